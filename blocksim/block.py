@@ -1,0 +1,237 @@
+"""The block protocol: what a block declares and which pure callbacks it implements.
+
+Contract for whoever writes a block (the engine relies on each point):
+
+1. Parameters are class attributes of type `Param`; the constructor binds positional
+   and keyword arguments to them in declaration order, checks each, stores it as an
+   attribute, then calls `check()` (cross-parameter validation, raise
+   `ParameterError` via `self.fail`) and `setup()` (declarations). Never override
+   `__init__`.
+2. `setup()` declares ports, states, sample time and zero crossings with the `add_*`
+   and `set_sample_time` methods. Shapes may be fixed tuples, the name of an input
+   whose shape they copy, or a callable of the dict of input shapes.
+3. Callbacks are pure functions of their arguments and the parameters. They receive
+   `t` (s), `u` (a tuple of the input values in port order), `x` (the continuous
+   state, `None` if there is none) and `d` (the discrete/work state, `None` if none).
+   A state or signal of shape () arrives as a float, any other as a numpy array of its
+   shape. Never mutate `u`, `x` or `d`; return new values.
+   - `outputs(t, u, x, d)` computes every output declared without its own `calc`, as
+     one value, or a tuple in declaration order when there are several. An output with
+     `calc=f` is computed by `f(t, u, x, d)` alone. Inputs a port does not feed through
+     to are not available to it (they hold a placeholder that refuses to be used).
+   - `derivatives(t, u, x, d)` returns dx/dt of the continuous state's shape.
+   - `update(t, u, x, d)` runs at the block's sample hits (every major step for a
+     continuous block) after all outputs; it returns the new discrete state or None.
+     It may raise `StopSimulation` to end the run or `AssertionFailure` to fail it.
+   - `zero_crossings(t, u, x, d)` returns the zero-crossing signals; when one crosses
+     zero in its declared direction the engine locates the time and calls
+     `event(t, u, x, d, fired)` (`fired`: bool array), which returns `(x, d)` with the
+     new states (either may be None: unchanged). Every event resets the solver.
+4. Blocks hold no run-time state: anything that must be remembered between steps (a
+   mode, a last input, a history buffer, a random generator's counter) is declared
+   discrete/work state and changed only through `update` or `event`.
+5. Declare direct feedthrough per output honestly: an output that reads an input at
+   the same instant must list it, an output that does not must not, or the engine
+   reports false algebraic loops or computes with stale values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import ParameterError, did_you_mean
+from .params import Param
+from .sample_time import CONTINUOUS, INHERITED, SampleTime, as_sample_time
+
+DIRECTIONS = {"rising": 1, "falling": -1, "either": 0, 1: 1, -1: -1, 0: 0}
+
+
+class InputPort:
+    """An input: `shape` None accepts any shape; a tuple demands that shape."""
+
+    def __init__(self, name, shape=None, doc="", unit=""):
+        self.name, self.shape, self.doc, self.unit = name, shape, doc, unit
+
+
+class OutputPort:
+    """An output: shape spec, the inputs it feeds through from, and its own calc (or None)."""
+
+    def __init__(self, name, shape, feedthrough, calc, doc="", unit=""):
+        self.name, self.shape, self.feedthrough = name, shape, feedthrough
+        self.calc, self.doc, self.unit = calc, doc, unit
+
+
+class StateDecl:
+    """A continuous or discrete state group: initial value and shape spec."""
+
+    def __init__(self, initial, shape=None):
+        self.initial = np.array(initial, dtype=float)
+        self.shape = shape
+
+
+class ZeroCrossingDecl:
+    """`count` zero-crossing signals (int, input name or callable) and their directions."""
+
+    def __init__(self, count, directions):
+        self.count, self.directions = count, directions
+
+
+class Block:
+    """Base class of every block; see the module docstring for the contract."""
+
+    _params: dict[str, Param] = {}
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        params = {}
+        for base in reversed(cls.__mro__[1:]):
+            params.update(getattr(base, "_params", {}))
+        for name, value in vars(cls).items():
+            if isinstance(value, Param):
+                params[name] = value
+        cls._params = params
+
+    def __init__(self, *args, **kwargs):
+        cls = type(self)
+        names = list(cls._params)
+        if len(args) > len(names):
+            raise ParameterError(f"{cls.__name__}: takes at most {len(names)} positional "
+                                 f"parameters ({', '.join(names)}), got {len(args)}")
+        values = dict(zip(names, args))
+        for key, value in kwargs.items():
+            if key not in cls._params:
+                raise ParameterError(f"{cls.__name__}: unknown parameter '{key}'."
+                                     + did_you_mean(key, names))
+            if key in values:
+                raise ParameterError(f"{cls.__name__}: parameter '{key}' given twice")
+            values[key] = value
+        for name, param in cls._params.items():
+            if name in values:
+                value = param.convert(values[name], cls.__name__)
+            elif param.required:
+                raise ParameterError(f"{cls.__name__}: missing required parameter '{name}' "
+                                     f"({param.doc})")
+            else:
+                value = param.convert(param.default, cls.__name__)
+            setattr(self, name, value)
+        self.input_ports: list[InputPort] = []
+        self.output_ports: list[OutputPort] = []
+        self.continuous_state: StateDecl | None = None
+        self.discrete_state: StateDecl | None = None
+        self.declared_rate: SampleTime = INHERITED
+        self.zero_crossing: ZeroCrossingDecl | None = None
+        self.logs: list[tuple[str, str, int]] = []
+        self.check()
+        self.setup()
+
+    # ---- hooks for subclasses -------------------------------------------------------
+    def check(self):
+        """Cross-parameter validation; call `self.fail(param, message)` on bad values."""
+
+    def setup(self):
+        """Declare ports, states, sample time and zero crossings."""
+
+    # ---- declarations ---------------------------------------------------------------
+    def add_input(self, name: str, shape=None, doc: str = "", unit: str = ""):
+        """Declare an input port (shape None: any, inferred from the source)."""
+        self._check_new_port(name)
+        self.input_ports.append(InputPort(name, shape, doc, unit))
+
+    def add_output(self, name: str, shape=None, feedthrough=True, calc=None,
+                   doc: str = "", unit: str = ""):
+        """Declare an output port.
+
+        shape: tuple, the name of an input to copy, a callable of the input shapes, or
+        None (the first input's shape, or () for a block without inputs).
+        feedthrough: True (all inputs), False (none) or the names of the inputs read.
+        calc: a callable (t, u, x, d) computing this port alone, else `outputs` does.
+        """
+        self._check_new_port(name)
+        self.output_ports.append(OutputPort(name, shape, feedthrough, calc, doc, unit))
+
+    def add_continuous_state(self, initial, shape=None):
+        """Declare the continuous state and its initial value (broadcast to `shape`)."""
+        self.continuous_state = StateDecl(initial, shape)
+        if self.declared_rate.is_inherited:
+            self.declared_rate = CONTINUOUS
+
+    def add_discrete_state(self, initial, shape=None):
+        """Declare the discrete/work state (updated only by `update` and `event`)."""
+        self.discrete_state = StateDecl(initial, shape)
+
+    def set_sample_time(self, sample_time, name: str = "sample_time"):
+        """Set the block's rate from a SampleTime, a period or `[period, offset]`."""
+        self.declared_rate = as_sample_time(sample_time, type(self).__name__, name)
+
+    def add_zero_crossings(self, count=1, directions="either"):
+        """Declare zero-crossing signals: count (int, input name or callable of the input
+        shapes) and directions ('rising', 'falling', 'either'; one for all, a list, or a
+        callable of the input shapes giving the list)."""
+        self.zero_crossing = ZeroCrossingDecl(count, directions)
+
+    def add_log(self, input_name: str, name: str, decimation: int = 1):
+        """Ask the engine to record input `input_name` in the Result as `name`."""
+        self.logs.append((input_name, name, int(decimation)))
+
+    def fail(self, param: str, message: str):
+        """Raise a ParameterError naming this block type and `param`."""
+        raise ParameterError(f"{type(self).__name__}: parameter '{param}' {message}")
+
+    def _check_new_port(self, name):
+        if any(p.name == name for p in self.input_ports) or any(p.name == name for p in self.output_ports):
+            raise ParameterError(f"{type(self).__name__}: port '{name}' declared twice")
+
+    # ---- callbacks (override what applies) --------------------------------------
+    def outputs(self, t, u, x, d):
+        raise NotImplementedError(f"{type(self).__name__} declares outputs but no outputs()")
+
+    def derivatives(self, t, u, x, d):
+        raise NotImplementedError(f"{type(self).__name__} declares a continuous state "
+                                  f"but no derivatives()")
+
+    def update(self, t, u, x, d):
+        return None
+
+    def zero_crossings(self, t, u, x, d):
+        raise NotImplementedError(f"{type(self).__name__} declares zero crossings "
+                                  f"but no zero_crossings()")
+
+    def event(self, t, u, x, d, fired):
+        return None, None
+
+    # ---- introspection ---------------------------------------------------------------
+    @classmethod
+    def description(cls) -> str:
+        """The first line of the class docstring."""
+        doc = (cls.__doc__ or "").strip()
+        return doc.splitlines()[0] if doc else ""
+
+    def params(self) -> dict:
+        """The block's parameter values by name."""
+        return {name: getattr(self, name) for name in type(self)._params}
+
+    def with_params(self, **changes) -> "Block":
+        """A new block of the same type with some parameters changed."""
+        values = self.params()
+        values.update(changes)
+        return type(self)(**values)
+
+    def has_update(self) -> bool:
+        return type(self).update is not Block.update
+
+    def input_names(self) -> list[str]:
+        return [p.name for p in self.input_ports]
+
+    def output_names(self) -> list[str]:
+        return [p.name for p in self.output_ports]
+
+    def __repr__(self):
+        args = ", ".join(f"{k}={_short(v)}" for k, v in self.params().items()
+                         if not callable(v))
+        return f"{type(self).__name__}({args})"
+
+
+def _short(value):
+    text = repr(value.tolist()) if isinstance(value, np.ndarray) else repr(value)
+    return text if len(text) <= 30 else text[:27] + "..."
+

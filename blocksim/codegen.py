@@ -1,0 +1,238 @@
+"""Generate the model's hot path: flat Python functions over pre-bound calls.
+
+`minor(t, x) -> dx/dt` evaluates only the output tasks the derivatives depend on, in
+sorted order, with every signal a local variable; `major(t, x, hits) -> signals`
+evaluates all of them (discrete ones only at their hits) and keeps held outputs. The
+source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
+is ever compiled. The `checked` variant wraps every call to name the block that fails
+and checks each value's shape and finiteness: it runs at initialisation and to
+diagnose a failure, never in the loop.
+"""
+
+from __future__ import annotations
+
+import itertools
+import linecache
+
+import numpy as np
+
+from .errors import DiagramError, SimulationError
+
+_counter = itertools.count()
+
+
+class Unavailable:
+    """Placeholder for an input that an output does not feed through from."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def _refuse(self, *args, **kwargs):
+        raise DiagramError(f"{self.where} is read by an output declared without "
+                           f"feedthrough from it: declare the feedthrough")
+
+    __array__ = __float__ = __index__ = __len__ = __iter__ = __getitem__ = _refuse
+    __add__ = __radd__ = __sub__ = __rsub__ = __mul__ = __rmul__ = _refuse
+    __truediv__ = __rtruediv__ = __pow__ = __rpow__ = __neg__ = __matmul__ = _refuse
+    __rmatmul__ = __lt__ = __le__ = __gt__ = __ge__ = __bool__ = __abs__ = _refuse
+
+    def __repr__(self):
+        return f"<unavailable {self.where}>"
+
+
+def _state_expr(name: str, start: int, shape, copy: bool) -> str:
+    if shape == ():
+        return f"{name}[{start}]"
+    size = int(np.prod(shape, dtype=int))
+    expr = f"{name}[{start}:{start + size}]"
+    if len(shape) > 1:
+        expr += f".reshape({tuple(shape)})"
+    return expr + (".copy()" if copy else "")
+
+
+class _Writer:
+    def __init__(self, model, checked: bool):
+        self.model, self.checked = model, checked
+        self.ns = {"np": np, "H": model.held_values, "D": model.discrete, "array": np.array,
+                   "ravel": np.ravel, "empty": np.empty}
+        self.lines: list[str] = []
+
+    def emit(self, text: str, indent: int = 1):
+        self.lines.append("    " * indent + text)
+
+    def const(self, prefix: str, value) -> str:
+        name = f"{prefix}{len(self.ns)}"
+        self.ns[name] = value
+        return name
+
+    def state_reads(self, cb, done: set, copy_d: bool, indent: int):
+        if cb.index in done:
+            return
+        done.add(cb.index)
+        if cb.x_shape is not None:
+            self.emit(f"x{cb.index} = {_state_expr('x', cb.x_start, cb.x_shape, False)}", indent)
+        if cb.d_shape is not None:
+            self.emit(f"d{cb.index} = {_state_expr('D', cb.d_start, cb.d_shape, copy_d)}", indent)
+
+    def args(self, cb, feedthrough) -> str:
+        parts = []
+        for i, (port, sid) in enumerate(zip(cb.block.input_ports, cb.inputs)):
+            if feedthrough is None or i in feedthrough:
+                parts.append(f"s{sid}")
+            else:
+                parts.append(self.const("NA", Unavailable(f"input '{cb.path}.{port.name}'")))
+        u = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+        x = f"x{cb.index}" if cb.x_shape is not None else "None"
+        d = f"d{cb.index}" if cb.d_shape is not None else "None"
+        return f"t, {u}, {x}, {d}"
+
+    def call(self, targets: str, fn: str, args: str, where: str, sids, indent: int):
+        if not self.checked:
+            self.emit(f"{targets} = {fn}({args})", indent)
+            return
+        self.emit("try:", indent)
+        self.emit(f"{targets} = {fn}({args})", indent + 1)
+        self.emit("except Exception as exc:", indent)
+        self.emit(f"raise blame(exc, {where!r}, t, x)", indent + 1)
+        for sid in sids:
+            self.emit(f"check(s{sid}, {sid}, t, x)", indent)
+
+    def task(self, task, done, copy_d, indent):
+        cb = task.block
+        self.state_reads(cb, done, copy_d, indent)
+        fn = self.const("c", task.calc)
+        sids = task.signals
+        targets = ", ".join(f"s{s}" for s in sids) + ("," if len(sids) > 1 else "")
+        if len(sids) > 1:
+            targets = targets.rstrip(",")
+        ports = ", ".join(cb.block.output_ports[p].name for p in task.ports)
+        self.call(targets, fn, self.args(cb, task.feedthrough), f"block {cb.label} output {ports}",
+                  sids, indent)
+
+    def loop(self, group, indent):
+        from .algebraic import LoopSolver
+        solver = self.model.loop_solvers.setdefault(id(group), LoopSolver(self.model, group))
+        fn = self.const("L", solver)
+        ext = ", ".join(f"s{s}" for s in solver.external) + ("," if len(solver.external) == 1 else "")
+        targets = ", ".join(f"s{s}" for s in solver.outputs)
+        if len(solver.outputs) == 1:
+            targets += ","
+        names = ", ".join(f"'{b}'" for b in group.blocks)
+        self.call(targets, fn, f"t, x, ({ext})", f"algebraic loop [{names}]", solver.outputs, indent)
+
+    def compile(self, name: str):
+        source = "\n".join(self.lines) + "\n"
+        filename = f"<blocksim {self.model.name} {name} {next(_counter)}>"
+        linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+        if self.checked:
+            self.ns["blame"] = self.model.blame
+            self.ns["check"] = self.model.check_value
+        exec(compile(source, filename, "exec"), self.ns)
+        fn = self.ns[name]
+        fn.source = source
+        return fn
+
+
+def _minor_cone(model):
+    """The items of the sorted order that the derivatives depend on."""
+    needed = set()
+    for cb in model.blocks:
+        if cb.x_size:
+            needed.update(cb.inputs)
+    chosen = []
+    for item in reversed(model.order):
+        tasks = item.tasks if hasattr(item, "torn") else [item]
+        if not any(s in needed for t in tasks for s in t.signals):
+            continue
+        if not hasattr(item, "torn") and not item.rate.is_continuous:
+            continue  # held between hits: read from H
+        chosen.append(item)
+        for t in tasks:
+            needed.update(t.block.inputs[i] for i in t.feedthrough)
+    chosen.reverse()
+    return chosen, needed
+
+
+def generate_minor(model, checked: bool = False):
+    w = _Writer(model, checked)
+    w.emit("def minor(t, x):", 0)
+    cone, needed = _minor_cone(model)
+    computed = {s for item in cone for t in (item.tasks if hasattr(item, "torn") else [item])
+                for s in t.signals}
+    for sid in sorted(needed - computed):
+        w.emit(f"s{sid} = H[{sid}]")
+    done = set()
+    for item in cone:
+        if hasattr(item, "torn"):
+            w.loop(item, 1)
+        else:
+            w.task(item, done, False, 1)
+    w.emit(f"dx = empty({model.n_states})")
+    for cb in model.blocks:
+        if not cb.x_size:
+            continue
+        w.state_reads(cb, done, False, 1)
+        fn = w.const("f", cb.block.derivatives)
+        a, b = cb.x_start, cb.x_start + cb.x_size
+        target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
+        value = f"{fn}({w.args(cb, None)})"
+        if len(cb.x_shape) > 1:
+            value = f"ravel({value})"
+        if checked:
+            w.emit("try:")
+            w.emit(f"dx{cb.index} = {value}", 2)
+            w.emit("except Exception as exc:")
+            w.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x)", 2)
+            w.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x)")
+            w.emit(f"{target} = dx{cb.index}")
+        else:
+            w.emit(f"{target} = {value}")
+    w.emit("return dx")
+    return w.compile("minor")
+
+
+def generate_major(model, checked: bool = False):
+    """major(t, x, hits): all signals as a list; hits[r] for discrete rate r, hits[-1]
+    for constants (True at initialisation)."""
+    w = _Writer(model, checked)
+    w.emit("def major(t, x, hits):", 0)
+    done = set()
+    for item in model.order:
+        if hasattr(item, "torn"):
+            w.loop(item, 1)
+            continue
+        rate = item.rate
+        if rate.is_continuous:
+            w.task(item, done, True, 1)
+            continue
+        r = -1 if rate.is_constant else model.rate_index(rate)
+        w.emit(f"if hits[{r}]:")
+        w.task(item, set(done), True, 2)
+        for sid in item.signals:
+            w.emit(f"H[{sid}] = array(s{sid}, dtype=float)", 2)
+        w.emit("else:")
+        for sid in item.signals:
+            w.emit(f"s{sid} = H[{sid}]", 2)
+    w.emit("return [" + ", ".join(f"s{s.id}" for s in model.signals) + "]")
+    return w.compile("major")
+
+
+def generate_pack(model, signals):
+    """pack(S, row): copy the chosen signals' values into a flat float row."""
+    w = _Writer(model, False)
+    w.emit("def pack(S, row):", 0)
+    offset = 0
+    for sig in signals:
+        if sig.shape == ():
+            w.emit(f"row[{offset}] = S[{sig.id}]")
+        else:
+            value = f"S[{sig.id}]" if len(sig.shape) == 1 else f"ravel(S[{sig.id}])"
+            w.emit(f"row[{offset}:{offset + sig.size}] = {value}")
+        offset += sig.size
+    w.emit("return row")
+    return w.compile("pack")
+
+
+def blame_message(exc, where: str, t) -> SimulationError:
+    return SimulationError(f"{where} failed at t = {t:.9g} s: {type(exc).__name__}: {exc}",
+                           time=float(t))

@@ -1,0 +1,132 @@
+"""Diagram and Subsystem: the builders users wire blocks with.
+
+A Diagram holds named blocks (or subsystems) and wires from output ports to input
+ports, in a networkx multigraph. It checks only what it must to store the wiring;
+`compile()` checks the rest with the whole picture in view.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import NamedTuple
+
+import networkx as nx
+
+from .block import Block
+from .errors import DiagramError
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class Wire(NamedTuple):
+    """One connection as written: source block/port, destination block/port, origin."""
+    src: str
+    src_port: str | None
+    dst: str
+    dst_port: str | None
+    origin: str | None = None  # "file:line" for wires read from a diagram file
+
+
+def check_name(name: str, what: str = "block") -> str:
+    if not isinstance(name, str) or not _NAME.match(name):
+        raise DiagramError(f"invalid {what} name {name!r}: use letters, digits and '_', "
+                           f"starting with a letter or '_'")
+    return name
+
+
+def split_endpoint(text: str) -> tuple[str, str | None]:
+    """'block.port' → ('block', 'port'); 'block' → ('block', None)."""
+    if not isinstance(text, str) or not text.strip():
+        raise DiagramError(f"a connection end must be 'block' or 'block.port', got {text!r}")
+    text = text.strip()
+    block, dot, port = text.partition(".")
+    if dot and (not port or "." in port):
+        raise DiagramError(f"a connection end must be 'block' or 'block.port', got {text!r}")
+    return block, (port if dot else None)
+
+
+class Diagram:
+    """A block diagram: `add` blocks, `connect` ports, `compile` to a Model."""
+
+    def __init__(self, name: str = "diagram", description: str = ""):
+        self.name = name
+        self.description = description
+        self.graph = nx.MultiDiGraph()
+        self.wires: list[Wire] = []
+        self.parameters: dict = {}     # the parameters a diagram file was built from
+        self.simulation: dict = {}     # default simulate() options (t_final, solver, ...)
+        self.log: list[str] = []       # default signals to log
+        self.origin: dict = {}         # name -> "file:line" where it was declared
+
+    @property
+    def blocks(self) -> dict:
+        """Blocks and subsystems by name, in the order they were added."""
+        return {n: data["block"] for n, data in self.graph.nodes(data=True) if "block" in data}
+
+    def add(self, name: str, block, origin: str | None = None):
+        """Add a Block or Subsystem under `name`; returns it."""
+        check_name(name)
+        if not isinstance(block, (Block, Diagram)):
+            raise DiagramError(f"{self.name}: '{name}' must be a Block or a Subsystem, "
+                               f"got {type(block).__name__}")
+        if isinstance(block, Diagram) and not isinstance(block, Subsystem):
+            raise DiagramError(f"{self.name}: '{name}' is a Diagram; wrap it as a Subsystem "
+                               f"with exported inputs and outputs to use it as a block")
+        if name in self.graph and "block" in self.graph.nodes[name]:
+            raise DiagramError(f"{self.name}: duplicate block name '{name}'")
+        self.graph.add_node(name, block=block)
+        if origin:
+            self.origin[name] = origin
+        return block
+
+    def connect(self, source: str, *destinations: str, origin: str | None = None):
+        """Wire output `source` ('block.port' or a single-output 'block') to inputs.
+
+        `origin` ("file:line") is for loaders, so errors can point into the file."""
+        if not destinations:
+            raise DiagramError(f"{self.name}: connect({source!r}) needs at least one destination")
+        src_block, src_port = split_endpoint(source)
+        for dst in destinations:
+            dst_block, dst_port = split_endpoint(dst)
+            self.wires.append(Wire(src_block, src_port, dst_block, dst_port, origin))
+            self.graph.add_edge(src_block, dst_block, src_port=src_port, dst_port=dst_port)
+        return self
+
+    def compile(self, algebraic_loops: str = "error"):
+        """Flatten, check and schedule the diagram into a `Model` (see compile.py)."""
+        from .compile import compile_diagram
+        return compile_diagram(self, algebraic_loops=algebraic_loops)
+
+    def __repr__(self):
+        return f"{type(self).__name__}({self.name!r}, {len(self.blocks)} blocks, {len(self.wires)} wires)"
+
+
+class Subsystem(Diagram):
+    """A diagram with exported ports, usable as a block; nests to any depth."""
+
+    def __init__(self, name: str = "subsystem", description: str = ""):
+        super().__init__(name, description)
+        self.exported_inputs: dict[str, list[str]] = {}
+        self.exported_outputs: dict[str, str] = {}
+
+    def add_input(self, name: str, *destinations: str):
+        """Export an input port `name` that feeds the inner inputs `destinations`."""
+        check_name(name, "port")
+        if name in self.exported_inputs or name in self.exported_outputs:
+            raise DiagramError(f"{self.name}: port '{name}' declared twice")
+        self.exported_inputs[name] = list(destinations)
+        return self
+
+    def add_output(self, name: str, source: str):
+        """Export an output port `name` driven by the inner output `source`."""
+        check_name(name, "port")
+        if name in self.exported_inputs or name in self.exported_outputs:
+            raise DiagramError(f"{self.name}: port '{name}' declared twice")
+        self.exported_outputs[name] = source
+        return self
+
+    def input_names(self) -> list[str]:
+        return list(self.exported_inputs)
+
+    def output_names(self) -> list[str]:
+        return list(self.exported_outputs)

@@ -1,0 +1,82 @@
+"""blocksim's error types: every error says where (file, block, port, time) and what.
+
+All derive from `BlocksimError`, so a caller can catch everything blocksim raises on
+bad input with one clause; nothing from numpy, scipy or yaml escapes unexplained.
+"""
+
+from __future__ import annotations
+
+import difflib
+
+
+class BlocksimError(Exception):
+    """Base of every error blocksim raises on bad input or a failed run."""
+
+
+class ParameterError(BlocksimError, ValueError):
+    """A block parameter has the wrong type or value."""
+
+
+class DiagramError(BlocksimError):
+    """The diagram is wired wrongly: unknown block or port, doubly driven input, ..."""
+
+
+class ShapeError(DiagramError):
+    """Two connected ports disagree on the shape of their signal."""
+
+
+class AlgebraicLoopError(DiagramError):
+    """A loop of direct-feedthrough ports; `loops` lists each loop's block names."""
+
+    def __init__(self, message: str, loops: list[list[str]]):
+        super().__init__(message)
+        self.loops = loops
+
+
+class SampleTimeError(DiagramError):
+    """Sample times that cannot be scheduled together."""
+
+
+class ExpressionError(BlocksimError, ValueError):
+    """An expression uses something the restricted evaluator does not allow."""
+
+
+class SimulationError(BlocksimError):
+    """A run failed. Carries where and when, and the partial `Result` computed so far."""
+
+    def __init__(self, message: str, *, time: float | None = None, block: str | None = None,
+                 state=None, result=None):
+        super().__init__(message)
+        self.time = time
+        self.block = block
+        self.state = state
+        self.result = result
+
+
+class EventStormError(SimulationError):
+    """Too many zero-crossing events at (almost) the same time: a Zeno run."""
+
+
+class StopSimulation(Exception):
+    """Raised by a block (e.g. Stop) to end a run cleanly at the current major step."""
+
+    def __init__(self, reason: str = ""):
+        super().__init__(reason)
+        self.reason = reason
+
+
+class AssertionFailure(SimulationError):
+    """A block's run-time assertion was violated."""
+
+
+def did_you_mean(name: str, candidates) -> str:
+    """' Did you mean 'x'?' for the nearest candidate names, or a list of valid names."""
+    candidates = sorted(str(c) for c in candidates)
+    close = difflib.get_close_matches(str(name), candidates, n=3, cutoff=0.5)
+    if close:
+        return " Did you mean " + " or ".join(repr(c) for c in close) + "?"
+    if not candidates:
+        return ""
+    shown = ", ".join(repr(c) for c in candidates[:12])
+    more = " ..." if len(candidates) > 12 else ""
+    return f" Valid names: {shown}{more}."

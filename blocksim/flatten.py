@@ -1,0 +1,117 @@
+"""Flatten nested subsystems into one list of blocks and one list of wires.
+
+Blocks get path names ('arm/joint2/valve'); a wire to or from a subsystem port is
+replaced by the wires to or from the inner ports it stands for. Exported outputs
+become aliases ('arm/joint2.torque' → 'arm/joint2/linkage.tau') that results accept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .block import Block
+from .diagram import Diagram, Subsystem, split_endpoint
+from .errors import DiagramError, did_you_mean
+
+
+@dataclass
+class FlatWire:
+    src: str          # block path
+    src_port: str
+    dst: str
+    dst_port: str
+    origin: str | None = None
+
+
+@dataclass
+class FlatDiagram:
+    blocks: dict[str, Block] = field(default_factory=dict)
+    wires: list[FlatWire] = field(default_factory=list)
+    aliases: dict[str, str] = field(default_factory=dict)   # 'sub.port' -> 'path.port'
+    origins: dict[str, str] = field(default_factory=dict)   # block path -> 'file:line'
+
+
+def flatten(diagram: Diagram) -> FlatDiagram:
+    flat = FlatDiagram()
+    _flatten_into(diagram, "", flat)
+    return flat
+
+
+def _where(diagram: Diagram, prefix: str, origin: str | None) -> str:
+    place = f"in subsystem '{prefix[:-1]}'" if prefix else f"in diagram '{diagram.name}'"
+    return f"{origin}: {place}" if origin else place
+
+
+def _flatten_into(diagram: Diagram, prefix: str, flat: FlatDiagram):
+    for name, item in diagram.blocks.items():
+        if name in diagram.origin:
+            flat.origins[prefix + name] = diagram.origin[name]
+        if isinstance(item, Subsystem):
+            _flatten_into(item, prefix + name + "/", flat)
+            for port, inner in item.exported_outputs.items():
+                path, pname = _resolve_source(item, prefix + name + "/", inner, None)
+                flat.aliases[f"{prefix}{name}.{port}"] = f"{path}.{pname}"
+        else:
+            flat.blocks[prefix + name] = item
+    for wire in diagram.wires:
+        where = _where(diagram, prefix, wire.origin)
+        src = _resolve_source(diagram, prefix, wire.src if wire.src_port is None
+                              else f"{wire.src}.{wire.src_port}", where)
+        for dst in _resolve_destinations(diagram, prefix, wire.dst, wire.dst_port, where):
+            flat.wires.append(FlatWire(src[0], src[1], dst[0], dst[1], wire.origin))
+
+
+def _lookup(diagram: Diagram, prefix: str, name: str, where: str, role: str):
+    blocks = diagram.blocks
+    if name not in blocks:
+        raise DiagramError(f"{where}: connection {role} unknown block '{prefix}{name}'."
+                           + did_you_mean(name, blocks))
+    return blocks[name]
+
+
+def _resolve_source(diagram: Diagram, prefix: str, text: str, where: str | None):
+    """The flat (block path, port) that output `text` ('b' or 'b.port') stands for."""
+    where = where or _where(diagram, prefix, None)
+    name, port = split_endpoint(text)
+    item = _lookup(diagram, prefix, name, where, "from")
+    outs = item.output_names()
+    if port is None:
+        if len(outs) != 1:
+            raise DiagramError(f"{where}: block '{prefix}{name}' has "
+                               f"{'no outputs' if not outs else 'outputs ' + ', '.join(outs)}; "
+                               f"name the port as '{name}.<port>'")
+        port = outs[0]
+    elif port not in outs:
+        raise DiagramError(f"{where}: block '{prefix}{name}' ({_type(item)}) has no output '{port}'."
+                           + did_you_mean(port, outs))
+    if isinstance(item, Subsystem):
+        return _resolve_source(item, prefix + name + "/", item.exported_outputs[port], None)
+    return prefix + name, port
+
+
+def _resolve_destinations(diagram: Diagram, prefix: str, name: str, port: str | None, where: str):
+    """The flat (block path, port) inputs that input `name.port` stands for."""
+    item = _lookup(diagram, prefix, name, where, "to")
+    ins = item.input_names()
+    if port is None:
+        if len(ins) != 1:
+            raise DiagramError(f"{where}: block '{prefix}{name}' has "
+                               f"{'no inputs' if not ins else 'inputs ' + ', '.join(ins)}; "
+                               f"name the port as '{name}.<port>'")
+        port = ins[0]
+    elif port not in ins:
+        raise DiagramError(f"{where}: block '{prefix}{name}' ({_type(item)}) has no input '{port}'."
+                           + did_you_mean(port, ins))
+    if not isinstance(item, Subsystem):
+        return [(prefix + name, port)]
+    inner_prefix = prefix + name + "/"
+    result = []
+    for inner in item.exported_inputs[port]:
+        iname, iport = split_endpoint(inner)
+        result += _resolve_destinations(item, inner_prefix, iname, iport,
+                                        _where(item, inner_prefix, None))
+    return result
+
+
+def _type(item) -> str:
+    return "Subsystem" if isinstance(item, Subsystem) else type(item).__name__

@@ -1,0 +1,291 @@
+"""Model: a compiled diagram — sorted tasks, state layout and its generated hot path.
+
+A Model holds the run's discrete/work state `discrete` (D) and the held outputs of
+discrete and constant tasks `held_values` (H) between major steps; a continuous state
+vector is passed in by the solver. One run at a time per Model: compile another one
+(cheap) for parallel runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from .codegen import generate_major, generate_minor
+from .errors import (BlocksimError, DiagramError, SimulationError, StopSimulation,
+                     did_you_mean)
+
+
+@dataclass
+class SimState:
+    """Everything needed to continue a run: time (s), continuous state, discrete/work
+    state and the held outputs of discrete and constant blocks."""
+    t: float
+    x: np.ndarray
+    d: np.ndarray
+    held: list = field(default_factory=list)
+
+    def copy(self) -> "SimState":
+        return SimState(self.t, self.x.copy(), self.d.copy(),
+                        [None if v is None else np.array(v, dtype=float) for v in self.held])
+
+
+class Model:
+    """The frozen, flat form of a diagram that `simulate` steps."""
+
+    def __init__(self, diagram, blocks, signals, tasks, order, aliases):
+        self.diagram = diagram
+        self.name = diagram.name
+        self.blocks, self.signals, self.tasks, self.order = blocks, signals, tasks, order
+        self.aliases = aliases
+        self.n_states = sum(cb.x_size for cb in blocks)
+        self.n_discrete = sum(cb.d_size for cb in blocks)
+        self.n_zero_crossings = sum(cb.zc_size for cb in blocks)
+        self.x0 = _concat([cb.x0 for cb in blocks if cb.x_size])
+        self.d0 = _concat([cb.d0 for cb in blocks if cb.d_size])
+        self.discrete = self.d0.copy()
+        self.held_values: list = [None] * len(signals)
+        self.rates = sorted({cb.rate for cb in blocks if cb.rate.is_discrete},
+                            key=lambda r: (r.period, r.offset))
+        self._rate_index = {r: i for i, r in enumerate(self.rates)}
+        self.loop_solvers: dict = {}
+        self.signal_index = {s.name: s.id for s in signals}
+        for alias, target in aliases.items():
+            self.signal_index[alias] = self.signal_index[target]
+        self.update_blocks = [cb for cb in blocks if cb.block.has_update()]
+        self.zc_blocks = [cb for cb in blocks if cb.zc_size]
+        self.zc_directions = _concat([cb.zc_directions for cb in self.zc_blocks]).astype(int)
+        self.log_requests = [(cb, name or cb.path, port, dec) for cb in blocks
+                             for (port, name, dec) in cb.block.logs]
+        self.minor = generate_minor(self)
+        self.major = generate_major(self)
+        self._checked = None
+        held = [s.id for cb in blocks if not cb.rate.is_continuous for s in
+                (signals[i] for i in cb.outputs)]
+        self.held_signals = held
+        self.discrete_feeds_continuous = bool(set(held) & self._minor_dependencies())
+
+    # ---- lookups ------------------------------------------------------------------------
+    def rate_index(self, rate) -> int:
+        return self._rate_index[rate]
+
+    def signal(self, name: str):
+        """The Signal named 'path.port' (or a subsystem port alias)."""
+        if name not in self.signal_index:
+            raise DiagramError(f"no signal '{name}' in model '{self.name}'."
+                               + did_you_mean(name, self.signal_index))
+        return self.signals[self.signal_index[name]]
+
+    def block(self, path: str):
+        for cb in self.blocks:
+            if cb.path == path:
+                return cb
+        raise DiagramError(f"no block '{path}' in model '{self.name}'."
+                           + did_you_mean(path, [cb.path for cb in self.blocks]))
+
+    def state_names(self) -> list[str]:
+        """One name per continuous state element: 'path' or 'path[i]'."""
+        names = []
+        for cb in self.blocks:
+            if cb.x_size == 1:
+                names.append(cb.path)
+            else:
+                names += [f"{cb.path}[{i}]" for i in range(cb.x_size)]
+        return names
+
+    # ---- generic (major-step) evaluation ---------------------------------------
+    def block_states(self, cb, x):
+        xb = db = None
+        if cb.x_shape is not None:
+            xb = _view(x, cb.x_start, cb.x_shape)
+        if cb.d_shape is not None:
+            db = _view(self.discrete, cb.d_start, cb.d_shape)
+            db = db if cb.d_shape == () else db.copy()
+        return xb, db
+
+    def block_inputs(self, cb, S) -> tuple:
+        return tuple(S[sid] for sid in cb.inputs)
+
+    def hits_at(self, t: float, init: bool = False) -> list:
+        return [init or r.is_hit(t) for r in self.rates] + [init]
+
+    def checked(self):
+        """(minor, major) generated with per-call checks, for init and diagnosis."""
+        if self._checked is None:
+            self._checked = (generate_minor(self, checked=True), generate_major(self, checked=True))
+        return self._checked
+
+    def run_updates(self, t, x, S, hits):
+        """Discrete and work-state updates at a major step (after all outputs)."""
+        for cb in self.update_blocks:
+            if cb.rate.is_discrete and not hits[self._rate_index[cb.rate]]:
+                continue
+            xb, db = self.block_states(cb, x)
+            try:
+                new = cb.block.update(t, self.block_inputs(cb, S), xb, db)
+            except (StopSimulation, BlocksimError):
+                raise
+            except Exception as exc:
+                raise self.blame(exc, f"block {cb.label} update", t, x) from exc
+            if new is not None and cb.d_size:
+                self._store_discrete(cb, new, t)
+
+    def zero_crossings(self, t, x, S) -> np.ndarray:
+        g = np.empty(self.n_zero_crossings)
+        for cb in self.zc_blocks:
+            xb, db = self.block_states(cb, x)
+            try:
+                value = cb.block.zero_crossings(t, self.block_inputs(cb, S), xb, db)
+            except BlocksimError:
+                raise
+            except Exception as exc:
+                raise self.blame(exc, f"block {cb.label} zero_crossings", t, x) from exc
+            g[cb.zc_start:cb.zc_start + cb.zc_size] = np.ravel(value)
+        return g
+
+    def run_events(self, t, x, S, fired) -> np.ndarray:
+        """Call each block's event action for its fired signals; returns the new x."""
+        x = np.array(x, dtype=float)
+        for cb in self.zc_blocks:
+            mine = fired[cb.zc_start:cb.zc_start + cb.zc_size]
+            if not mine.any():
+                continue
+            xb, db = self.block_states(cb, x)
+            try:
+                new_x, new_d = cb.block.event(t, self.block_inputs(cb, S), xb, db, mine.copy())
+            except BlocksimError:
+                raise
+            except Exception as exc:
+                raise self.blame(exc, f"block {cb.label} event", t, x) from exc
+            if new_x is not None and cb.x_size:
+                x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
+            if new_d is not None and cb.d_size:
+                self._store_discrete(cb, new_d, t)
+        return x
+
+    def _store_discrete(self, cb, value, t):
+        flat = np.ravel(np.asarray(value, dtype=float))
+        if flat.size != cb.d_size:
+            raise SimulationError(f"block {cb.label} returned a discrete state of {flat.size} "
+                                  f"values at t = {t:.9g} s; it declares {cb.d_size}",
+                                  time=float(t), block=cb.path)
+        self.discrete[cb.d_start:cb.d_start + cb.d_size] = flat
+
+    # ---- error reporting (used by the checked variants) ------------------------------
+    def blame(self, exc, where: str, t, x) -> SimulationError:
+        block = where.split("'")[1] if "'" in where else None
+        if isinstance(exc, SimulationError) and exc.block:
+            return exc
+        err = SimulationError(f"{where} failed at t = {float(t):.9g} s: "
+                              f"{type(exc).__name__}: {exc}", time=float(t), block=block,
+                              state=None if x is None else np.array(x, dtype=float))
+        err.__cause__ = exc
+        return err
+
+    def check_value(self, value, key, t, x):
+        if key >= 0:
+            sig = self.signals[key]
+            what, shape = f"output '{sig.name}'", sig.shape
+            cb = self.blocks[sig.block]
+        else:
+            cb = self.blocks[-1 - key]
+            what, shape = f"derivative of block '{cb.path}'", cb.x_shape
+        got = np.shape(value)
+        if got != shape and not (key < 0 and int(np.prod(got, dtype=int)) == cb.x_size
+                                 and len(shape) > 1):
+            raise SimulationError(f"{what} ({cb.type_name}) has shape {got}, expected {shape}",
+                                  time=float(t), block=cb.path)
+        try:
+            finite = np.all(np.isfinite(np.asarray(value, dtype=float)))
+        except (TypeError, ValueError):
+            raise SimulationError(f"{what} ({cb.type_name}) is not numeric: {value!r}",
+                                  time=float(t), block=cb.path) from None
+        if not finite:
+            raise SimulationError(f"{what} ({cb.type_name}) is not finite at t = {float(t):.9g} s: "
+                                  f"{value!r}", time=float(t), block=cb.path,
+                                  state=np.array(x, dtype=float))
+
+    # ---- structure ------------------------------------------------------------------
+    def _minor_dependencies(self) -> set:
+        from .codegen import _minor_cone
+        return _minor_cone(self)[1]
+
+    def jacobian_sparsity(self):
+        """Structural nonzeros of d(dx/dt)/dx, from the wiring (scipy sparse, bool)."""
+        dep = {}
+        for item in self.order:
+            tasks = item.tasks if hasattr(item, "torn") else [item]
+            group = set()
+            for task in tasks:
+                if task.block.x_size:
+                    group.add(task.block.index)
+                for i in task.feedthrough:
+                    group |= dep.get(task.block.inputs[i], set())
+            for task in tasks:
+                if not task.rate.is_continuous:
+                    continue
+                for sid in task.signals:
+                    dep[sid] = group if hasattr(item, "torn") else group.copy()
+        rows, cols = [], []
+        for cb in self.blocks:
+            if not cb.x_size:
+                continue
+            sources = {cb.index}
+            for sid in cb.inputs:
+                sources |= dep.get(sid, set())
+            for j in sources:
+                src = self.blocks[j]
+                r = np.arange(cb.x_start, cb.x_start + cb.x_size)
+                c = np.arange(src.x_start, src.x_start + src.x_size)
+                rr, cc = np.meshgrid(r, c, indexing="ij")
+                rows.append(rr.ravel())
+                cols.append(cc.ravel())
+        n = self.n_states
+        if not rows:
+            return sp.csr_matrix((n, n), dtype=bool)
+        data = np.ones(sum(len(r) for r in rows), dtype=bool)
+        return sp.csr_matrix((data, (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+
+    def describe(self) -> str:
+        """The schedule, state layout and sample times, as `blocksim check` prints them."""
+        lines = [f"model '{self.name}': {len(self.blocks)} blocks, {len(self.signals)} signals, "
+                 f"{self.n_states} continuous states, {self.n_discrete} discrete states, "
+                 f"{self.n_zero_crossings} zero crossings"]
+        lines.append("sample times: " + ", ".join(
+            ["continuous"] + [str(r) for r in self.rates]))
+        lines.append("sorted order (output tasks):")
+        for k, item in enumerate(self.order, 1):
+            if hasattr(item, "torn"):
+                lines.append(f"  {k:3d}. algebraic loop [{', '.join(item.blocks)}] "
+                             f"(torn at {', '.join(t.block.path for t in item.torn)})")
+            else:
+                ports = ", ".join(item.block.block.output_ports[p].name for p in item.ports)
+                lines.append(f"  {k:3d}. {item.block.path}.{{{ports}}} ({item.block.type_name}, "
+                             f"{item.rate})")
+        if self.n_states:
+            lines.append("continuous states:")
+            for cb in self.blocks:
+                if cb.x_size:
+                    lines.append(f"  x[{cb.x_start}:{cb.x_start + cb.x_size}] {cb.path} "
+                                 f"shape {cb.x_shape}")
+        if self.n_discrete:
+            lines.append("discrete/work states:")
+            for cb in self.blocks:
+                if cb.d_size:
+                    lines.append(f"  d[{cb.d_start}:{cb.d_start + cb.d_size}] {cb.path} "
+                                 f"({cb.rate})")
+        return "\n".join(lines)
+
+
+def _view(array, start, shape):
+    if shape == ():
+        return float(array[start])
+    size = int(np.prod(shape, dtype=int))
+    return array[start:start + size].reshape(shape)
+
+
+def _concat(parts) -> np.ndarray:
+    parts = [np.ravel(p) for p in parts if p is not None]
+    return np.concatenate(parts).astype(float) if parts else np.zeros(0)

@@ -1,0 +1,254 @@
+"""Result: the time vector, named signal arrays, states, statistics — saved atomically.
+
+`result["x.out"]` is an array of shape (n_times, *shape). Names are 'path.port',
+subsystem port aliases, and the names Scope/ToWorkspace blocks log under (those may be
+decimated: `result.time_of(name)` gives their times). `save` writes .npz (lossless,
+self-describing: a JSON header travels with the arrays) or .csv (one table; a comment
+line carries the header) through a temporary file and an atomic rename.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+
+import numpy as np
+
+from .errors import BlocksimError, did_you_mean
+from .model import SimState
+
+FORMAT = "blocksim-result-1"
+
+
+class ResultKeyError(BlocksimError, KeyError):
+    def __str__(self):
+        return self.args[0]
+
+
+class Result:
+    """What a run computed; see the module docstring."""
+
+    def __init__(self, t, values, layout, states=None, state_names=(), final_state=None,
+                 stats=None, logs=None, parameters=None, meta=None, aliases=None):
+        self.t = np.asarray(t, dtype=float)
+        self.values = np.asarray(values, dtype=float).reshape(len(self.t), -1)
+        self.layout = dict(layout)          # name -> (offset, shape)
+        self.states = (np.zeros((len(self.t), 0)) if states is None
+                       else np.asarray(states, dtype=float).reshape(len(self.t), -1))
+        self.state_names = list(state_names)
+        self.final_state = final_state
+        self.stats = dict(stats or {})
+        self.logs = dict(logs or {})        # name -> (times, values)
+        self.parameters = dict(parameters or {})
+        self.meta = dict(meta or {})
+        self.aliases = {k: v for k, v in (aliases or {}).items() if v in self.layout}
+
+    # ---- access ---------------------------------------------------------------------
+    @property
+    def names(self) -> list[str]:
+        return list(self.layout) + [n for n in self.logs if n not in self.layout]
+
+    def __contains__(self, name):
+        return name in self.layout or name in self.logs or name in self.aliases
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        name = self.aliases.get(name, name)
+        if name in self.layout:
+            offset, shape = self.layout[name]
+            size = int(np.prod(shape, dtype=int))
+            return self.values[:, offset:offset + size].reshape((len(self.t),) + tuple(shape))
+        if name in self.logs:
+            return self.logs[name][1]
+        raise ResultKeyError(f"no signal '{name}' in this result."
+                             + did_you_mean(name, self.names + list(self.aliases)))
+
+    def time_of(self, name: str) -> np.ndarray:
+        """The times at which signal `name` was recorded (s)."""
+        name = self.aliases.get(name, name)
+        if name in self.logs and name not in self.layout:
+            return self.logs[name][0]
+        self[name]
+        return self.t
+
+    def state(self, name: str) -> np.ndarray:
+        """A continuous state's trajectory by its name ('path' or 'path[i]')."""
+        if name not in self.state_names:
+            raise ResultKeyError(f"no state '{name}'." + did_you_mean(name, self.state_names))
+        return self.states[:, self.state_names.index(name)]
+
+    def final(self, name: str):
+        """The last value of a signal."""
+        return self[name][-1]
+
+    def to_dataframe(self):
+        """The main table as a pandas DataFrame (pandas must be installed)."""
+        import pandas as pd
+        columns, data = _columns(self)
+        return pd.DataFrame(data, columns=columns, index=pd.Index(self.t, name="t"))
+
+    def __repr__(self):
+        return (f"Result({len(self.t)} times from {self.t[0] if len(self.t) else 0:g} to "
+                f"{self.t[-1] if len(self.t) else 0:g} s, {len(self.names)} signals)")
+
+    # ---- files ---------------------------------------------------------------------
+    def header(self) -> dict:
+        fs = self.final_state
+        return {
+            "format": FORMAT,
+            "layout": {k: [int(o), list(s)] for k, (o, s) in self.layout.items()},
+            "state_names": self.state_names,
+            "stats": _jsonable(self.stats),
+            "parameters": _jsonable(self.parameters),
+            "meta": _jsonable(self.meta),
+            "logs": {k: list(np.shape(v[1])[1:]) for k, v in self.logs.items()},
+            "aliases": self.aliases,
+            "final_state": None if fs is None else {
+                "t": fs.t, "held": {str(i): np.asarray(v).tolist()
+                                    for i, v in enumerate(fs.held) if v is not None}},
+        }
+
+    def save(self, path):
+        """Write to `path` (.npz or .csv), atomically: a reader never sees half a file."""
+        path = os.fspath(path)
+        ext = os.path.splitext(path)[1].lower()
+        if ext not in (".npz", ".csv"):
+            raise BlocksimError(f"cannot save a result as '{path}': use a .npz or .csv file name")
+        folder = os.path.dirname(os.path.abspath(path))
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".blocksim-", suffix=ext, dir=folder)
+        try:
+            with os.fdopen(fd, "wb") as f:
+                if ext == ".npz":
+                    self._write_npz(f)
+                else:
+                    f.write(self._csv_text().encode())
+            os.replace(tmp, path)
+        except BaseException:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+            raise
+        return path
+
+    def _write_npz(self, f):
+        arrays = {"t": self.t, "values": self.values, "states": self.states,
+                  "header": np.array(json.dumps(self.header()))}
+        for i, (name, (times, vals)) in enumerate(self.logs.items()):
+            arrays[f"log{i}_t"], arrays[f"log{i}_v"] = times, vals
+        if self.final_state is not None:
+            arrays["final_x"], arrays["final_d"] = self.final_state.x, self.final_state.d
+        np.savez(f, **arrays)
+
+    def _csv_text(self) -> str:
+        columns, data = _columns(self)
+        extra_cols, extra = [], []
+        for name, (times, vals) in self.logs.items():
+            if name in self.layout:
+                continue
+            flat = np.asarray(vals, dtype=float).reshape(len(times), -1)
+            col = np.full((len(self.t), flat.shape[1]), np.nan)
+            idx = np.searchsorted(self.t, times)
+            col[np.clip(idx, 0, len(self.t) - 1)] = flat
+            extra.append(col)
+            extra_cols += _flat_names(name, np.shape(vals)[1:])
+        table = np.column_stack([self.t, data, self.states] + extra) if len(self.t) else np.zeros((0, 1))
+        names = ["t"] + columns + [f"state:{n}" for n in self.state_names] + extra_cols
+        lines = ["# " + json.dumps(self.header()), ",".join(names)]
+        for row in table:
+            lines.append(",".join("" if np.isnan(v) else repr(float(v)) for v in row))
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def load(cls, path) -> "Result":
+        """Read a result written by `save`."""
+        path = os.fspath(path)
+        ext = os.path.splitext(path)[1].lower()
+        try:
+            if ext == ".npz":
+                return cls._load_npz(path)
+            if ext == ".csv":
+                return cls._load_csv(path)
+        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+            raise BlocksimError(f"{path}: not a readable blocksim result ({exc})") from None
+        raise BlocksimError(f"cannot load '{path}': use a .npz or .csv file")
+
+    @classmethod
+    def _from_header(cls, head, t, values, states, logs, final_x, final_d):
+        if head.get("format") != FORMAT:
+            raise ValueError(f"format {head.get('format')!r}, expected {FORMAT!r}")
+        layout = {k: (o, tuple(s)) for k, (o, s) in head["layout"].items()}
+        fs = None
+        if head.get("final_state") is not None and final_x is not None:
+            held_map = head["final_state"]["held"]
+            n = max([int(k) for k in held_map] + [-1]) + 1
+            held = [None] * n
+            for k, v in held_map.items():
+                held[int(k)] = np.array(v, dtype=float)
+            fs = SimState(head["final_state"]["t"], np.asarray(final_x, dtype=float),
+                          np.asarray(final_d, dtype=float), held)
+        return cls(t, values, layout, states, head["state_names"], fs, head["stats"], logs,
+                   head["parameters"], head["meta"], head.get("aliases"))
+
+    @classmethod
+    def _load_npz(cls, path):
+        with np.load(path, allow_pickle=False) as z:
+            head = json.loads(str(z["header"]))
+            logs = {name: (z[f"log{i}_t"], z[f"log{i}_v"]) for i, name in enumerate(head["logs"])}
+            fx = z["final_x"] if "final_x" in z else None
+            fd = z["final_d"] if "final_d" in z else None
+            return cls._from_header(head, z["t"], z["values"], z["states"], logs, fx, fd)
+
+    @classmethod
+    def _load_csv(cls, path):
+        with open(path, encoding="utf-8") as f:
+            first = f.readline()
+            if not first.startswith("# "):
+                raise ValueError("missing the '# {header}' first line")
+            head = json.loads(first[2:])
+            f.readline()
+            rows = [[float(v) if v else np.nan for v in line.rstrip("\n").split(",")]
+                    for line in f if line.strip()]
+        width = sum(int(np.prod(s, dtype=int)) for _, s in head["layout"].values())
+        table = np.array(rows, dtype=float).reshape(len(rows), -1)
+        t = table[:, 0]
+        values = table[:, 1:1 + width]
+        ns = len(head["state_names"])
+        states = table[:, 1 + width:1 + width + ns]
+        col = 1 + width + ns
+        logs = {}
+        for name, shape in head["logs"].items():
+            if name in head["layout"]:
+                continue
+            size = int(np.prod(shape, dtype=int))
+            block = table[:, col:col + size]
+            keep = ~np.isnan(block).all(axis=1)
+            logs[name] = (t[keep], block[keep].reshape((int(keep.sum()),) + tuple(shape)))
+            col += size
+        return cls._from_header(head, t, values, states, logs, None, None)
+
+
+def _flat_names(name, shape):
+    if tuple(shape) == ():
+        return [name]
+    return [f"{name}[{','.join(map(str, idx))}]" for idx in np.ndindex(*shape)]
+
+
+def _columns(result):
+    names = []
+    for name, (_, shape) in result.layout.items():
+        names += _flat_names(name, shape)
+    return names, result.values
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, (str, int, float, bool)) or obj is None:
+        return obj
+    return repr(obj)

@@ -1,0 +1,429 @@
+"""simulate(): the Simulink loop over a compiled Model.
+
+At each major step: outputs in sorted order (discrete ones at their hits), record,
+updates of discrete and work states, one solver step that stops exactly at the next
+sample hit or the final time, then zero-crossing detection over the step, located by
+bisection on the solver's dense output, and the blocks' event actions. The solver is
+reset only after an event or when a discrete output that feeds the continuous part
+changed. A failed or interrupted run raises a SimulationError carrying the partial
+Result.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+
+import numpy as np
+
+from .diagram import Diagram
+from .errors import (BlocksimError, EventStormError, SimulationError, StopSimulation)
+from .model import Model, SimState
+from .recorder import Recorder
+from .sample_time import check_multiple, fundamental_step
+from .solvers import NoStates, SolverOptions, StepFailure, get_solver
+
+SIMULATE_OPTIONS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
+                    "first_step", "jac_sparsity", "max_consecutive_events")
+
+
+def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None, atol=None,
+             max_step=None, output_times=None, initial_state: SimState | None = None,
+             log=None, algebraic_loops="error", progress=False, first_step=None,
+             jac_sparsity="auto", max_consecutive_events=None):
+    """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
+
+    solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
+    'dormand_prince', Simulink's 'ode1'..'ode5') stepping at `dt` (default: the
+    fundamental sample time, else (t_final − t_start)/50), or a variable-step one
+    ('rk23', 'rk45', 'dop853', 'radau', 'bdf', 'lsoda') with rtol (default 1e-3), atol
+    (1e-6) and max_step ((t_final − t_start)/50). Defaults come from the diagram's
+    `simulation` settings where given. output_times: record only at these times.
+    initial_state: a `result.final_state` to continue from. log: signal names to
+    record (default: every signal). progress: show a progress bar on long runs.
+    """
+    if isinstance(model, Diagram):
+        model = model.compile(algebraic_loops=algebraic_loops)
+    if not isinstance(model, Model):
+        raise BlocksimError(f"simulate() needs a Diagram or a Model, got {type(model).__name__}")
+    defaults = dict(model.diagram.simulation)
+    unknown = set(defaults) - set(SIMULATE_OPTIONS)
+    if unknown:
+        raise BlocksimError(f"unknown simulation setting(s) {sorted(unknown)}; valid: "
+                            f"{', '.join(SIMULATE_OPTIONS)}")
+    opts = dict(t_final=t_final, t_start=t_start, solver=solver, dt=dt, rtol=rtol, atol=atol,
+                max_step=max_step, first_step=first_step,
+                max_consecutive_events=max_consecutive_events)
+    for key, value in opts.items():
+        if value is None and key in defaults:
+            opts[key] = defaults[key]
+    if jac_sparsity == "auto" and "jac_sparsity" in defaults:
+        jac_sparsity = defaults["jac_sparsity"]
+    if log is None and model.diagram.log:
+        log = model.diagram.log
+    run = _Run(model, opts, output_times, initial_state, log, progress, jac_sparsity)
+    return run.run()
+
+
+class _Run:
+    def __init__(self, model, opts, output_times, initial_state, log, progress, jac_sparsity):
+        self.model = model
+        if initial_state is not None and not isinstance(initial_state, SimState):
+            raise BlocksimError("initial_state must be a SimState, e.g. result.final_state")
+        t0 = opts["t_start"]
+        if t0 is None:
+            t0 = initial_state.t if initial_state is not None else 0.0
+        if opts["t_final"] is None:
+            raise BlocksimError("simulate() needs t_final (s)")
+        self.t0, self.tf = float(t0), float(opts["t_final"])
+        if not (math.isfinite(self.t0) and math.isfinite(self.tf)) or self.tf <= self.t0:
+            raise BlocksimError(f"t_final ({self.tf:g} s) must be finite and after "
+                                f"t_start ({self.t0:g} s)")
+        self.initial_state = initial_state
+        self.progress = progress
+        name = opts["solver"] or ("rk4" if opts["dt"] else "rk45")
+        cls = get_solver(name)
+        self.solver_name = cls.name
+        self.fixed = cls.fixed_step
+        span = self.tf - self.t0
+        o = SolverOptions()
+        if opts["rtol"] is not None:
+            o.rtol = float(opts["rtol"])
+        if opts["atol"] is not None:
+            o.atol = float(opts["atol"])
+        o.max_step = float(opts["max_step"]) if opts["max_step"] is not None else span / 50
+        o.first_step = opts["first_step"]
+        self.dt = None
+        if self.fixed:
+            self.dt = self._fixed_step(opts["dt"], span)
+        elif opts["dt"] is not None:
+            raise BlocksimError(f"dt is for fixed-step solvers; '{name}' is variable-step "
+                                f"(use max_step to bound its step)")
+        if cls.__dict__.get("stiff") or getattr(cls, "stiff", False):
+            o.jac_sparsity = self._sparsity(jac_sparsity)
+        self.options = o
+        self.cls = cls if model.n_states else NoStates
+        self.max_events = int(opts["max_consecutive_events"] or 1000)
+        self.output_times = None
+        if output_times is not None:
+            ot = np.asarray(output_times, dtype=float).ravel()
+            if ot.size == 0 or np.any(np.diff(ot) <= 0) or ot[0] < self.t0 or ot[-1] > self.tf:
+                raise BlocksimError("output_times must be increasing and within "
+                                    f"[{self.t0:g}, {self.tf:g}] s")
+            self.output_times = ot
+        self.recorder = Recorder(model, log)
+        self.n_events = 0
+
+    # ---- set-up helpers -------------------------------------------------------------
+    def _fixed_step(self, dt, span):
+        rates = self.model.rates
+        if dt is None:
+            periods = [r.period for r in rates] + [r.offset for r in rates if r.offset]
+            dt = fundamental_step(periods) if rates else span / 50
+        dt = float(dt)
+        if not (dt > 0 and math.isfinite(dt)):
+            raise BlocksimError(f"dt must be a positive step in s, got {dt}")
+        for r in rates:
+            check_multiple(r.period, dt, "sample time")
+            check_multiple(r.offset, dt, "sample-time offset")
+        return dt
+
+    def _sparsity(self, choice):
+        if choice is None or choice is False:
+            return None
+        if choice is True or choice == "auto":
+            pattern = self.model.jacobian_sparsity()
+            n = self.model.n_states
+            if choice == "auto" and (n < 40 or pattern.nnz > 0.3 * n * n):
+                return None   # dense LU is faster than sparse for small or dense systems
+            return pattern
+        return choice
+
+    # ---- the loop ----------------------------------------------------------------------
+    def run(self):
+        model, rec = self.model, self.recorder
+        wall = _time.perf_counter()
+        self.t, self.x = self.t0, None
+        bar = None
+        try:
+            t, x, S, hits = self._initialise()
+            self.t, self.x = t, x
+            self._record(t, S, x, t)
+            stepper = self.cls(model.minor, t, x, self.tf, self.options)
+            self.stepper = stepper
+            bar = self._progress_bar()
+            nz = model.n_zero_crossings
+            g = model.zero_crossings(t, x, S) if nz else None
+            nohits = [False] * (len(model.rates) + 1)
+            need_reset = False
+            last_event, storm = -math.inf, 0
+            while t < self.tf:
+                if model.update_blocks:
+                    model.run_updates(t, x, S, hits)
+                    if nz:
+                        g = model.zero_crossings(t, x, model.major(t, x, nohits))
+                if need_reset:
+                    stepper.reset(t, x)
+                    need_reset = False
+                stepper.set_bound(self._next_stop(t))
+                stepper.step()
+                t_new, x_new = stepper.t, stepper.x
+                if not math.isfinite(x_new.sum()):
+                    self._non_finite_state(t, x, t_new, x_new)
+                if nz:
+                    S_minus = model.major(t_new, x_new, nohits)
+                    g_new = model.zero_crossings(t_new, x_new, S_minus)
+                    fired = _crossings(g, g_new, model.zc_directions)
+                    if fired.any():
+                        t_e, x_e, fired = self._locate(t, t_new, g, fired)
+                        S_pre = model.major(t_e, x_e, nohits)
+                        self._record(t_e, S_pre, x_e, t)
+                        x_e = model.run_events(t_e, x_e, S_pre, fired)
+                        S = model.major(t_e, x_e, nohits)
+                        self.n_events += 1
+                        storm = storm + 1 if t_e - last_event <= self._storm_tol(t_e) else 0
+                        last_event = t_e
+                        if storm >= self.max_events:
+                            raise EventStormError(
+                                f"{storm} zero-crossing events in a row within "
+                                f"{self._storm_tol(t_e):.3g} s of each other near t = {t_e:.12g} s "
+                                f"(blocks {self._fired_blocks(fired)}): the model chatters or "
+                                f"is Zeno; raise max_consecutive_events or change the model",
+                                time=t_e, state=x_e)
+                        t, x, hits = t_e, x_e, nohits
+                        self._record(t, S, x, None)
+                        g = model.zero_crossings(t, x, S)
+                        need_reset = True
+                        self.t, self.x = t, x
+                        continue
+                hits = self._hits_at(t_new)
+                if any(hits):
+                    before = [model.held_values[i] for i in model.held_signals]
+                    S = model.major(t_new, x_new, hits)
+                    if model.discrete_feeds_continuous and _changed(
+                            before, [model.held_values[i] for i in model.held_signals]):
+                        need_reset = True
+                else:
+                    S = S_minus if nz else model.major(t_new, x_new, hits)
+                t_prev, t, x = t, t_new, x_new
+                self.t, self.x = t, x
+                self._record(t, S, x, t_prev, hits)
+                if nz:
+                    g = g_new if not any(hits) else model.zero_crossings(t, x, S)
+                if bar is not None:
+                    bar.update(t - bar.n)
+            stopped = None
+        except StopSimulation as stop:
+            stopped = stop.reason or "stop requested"
+        except SimulationError as err:
+            raise self._with_result(err, wall) from err.__cause__
+        except StepFailure as exc:
+            err = SimulationError(
+                f"solver '{self.solver_name}' failed at t = {self.t:.9g} s: {exc}. If the model is "
+                f"stiff (hydraulics, fast poles), try solver='radau' or 'bdf', or a smaller dt",
+                time=self.t, state=self.x)
+            raise self._with_result(err, wall) from None
+        except KeyboardInterrupt:
+            err = SimulationError(f"interrupted at t = {self.t:.9g} s", time=self.t, state=self.x)
+            raise self._with_result(err, wall) from None
+        except BlocksimError:
+            raise
+        except Exception as exc:
+            raise self._with_result(self._diagnose(exc), wall) from exc
+        finally:
+            if bar is not None:
+                bar.close()
+        return self._result(wall, stopped)
+
+    # ---- pieces of the loop ------------------------------------------------------
+    def _initialise(self):
+        model, st = self.model, self.initial_state
+        t = self.t0
+        if st is None:
+            x = model.x0.copy()
+            model.discrete[:] = model.d0
+            model.held_values[:] = [None] * len(model.signals)
+            hits = model.hits_at(t, init=True)
+        else:
+            if st.x.shape != model.x0.shape or st.d.shape != model.d0.shape:
+                raise BlocksimError(f"initial_state has {st.x.size} continuous and {st.d.size} "
+                                    f"discrete states; the model has {model.n_states} and "
+                                    f"{model.n_discrete}")
+            x = st.x.astype(float).copy()
+            model.discrete[:] = st.d
+            held = list(st.held) + [None] * (len(model.signals) - len(st.held))
+            model.held_values[:] = [None if v is None else np.array(v, dtype=float) for v in held]
+            hits = model.hits_at(t)
+            hits[-1] = True
+            for i in model.held_signals:   # a held output never computed must be now
+                if model.held_values[i] is None:
+                    hits = model.hits_at(t, init=True)
+                    break
+        self.next_hit = [r.next_index(t) for r in model.rates]
+        self._advance_hits(t)
+        minor_checked, major_checked = model.checked()
+        S = major_checked(t, x, hits)
+        if model.n_states:
+            minor_checked(t, x)
+        return t, x, S, hits
+
+    def _advance_hits(self, t):
+        hits = []
+        for i, r in enumerate(self.model.rates):
+            hit = False
+            tol = 1e-9 * r.period
+            while r.time_of(self.next_hit[i]) <= t + tol:
+                hit = hit or abs(r.time_of(self.next_hit[i]) - t) <= tol
+                self.next_hit[i] += 1
+            hits.append(hit)
+        return hits
+
+    def _hits_at(self, t):
+        return self._advance_hits(t) + [False]
+
+    def _next_stop(self, t):
+        if self.fixed:
+            k = math.floor((t - self.t0) / self.dt * (1 + 1e-12) + 1e-9) + 1
+            return min(self.t0 + k * self.dt, self.tf)
+        stop = self.tf
+        for r, n in zip(self.model.rates, self.next_hit):
+            stop = min(stop, r.time_of(n))
+        return stop
+
+    def _record(self, t, S, x, t_prev, hits=None):
+        if self.output_times is None:
+            row = self.recorder.record(t, S, x)
+            if not math.isfinite(row.sum()):
+                self._non_finite_output(t, x, hits)
+            return
+        ot = self.output_times
+        i = getattr(self, "_ot_next", 0)
+        if t_prev is None:
+            return
+        while i < len(ot) and ot[i] <= t + 1e-12 * max(1.0, abs(t)):
+            if abs(ot[i] - t) <= 1e-12 * max(1.0, abs(t)):
+                self.recorder.record(ot[i], S, x)
+            elif ot[i] > t_prev:
+                xi = self.stepper.dense()(ot[i])
+                nohits = [False] * (len(self.model.rates) + 1)
+                self.recorder.record(ot[i], self.model.major(ot[i], xi, nohits), xi)
+            i += 1
+        self._ot_next = i
+
+    def _locate(self, t_a, t_b, g_a, fired):
+        """Bisect [t_a, t_b] to the earliest crossing; returns (t, x, fired) just after it."""
+        model, dense = self.model, self.stepper.dense()
+        nohits = [False] * (len(model.rates) + 1)
+        tol = 1e-12 * max(1.0, abs(t_b))
+        lo, hi = t_a, t_b
+        x_hi = self.stepper.x
+        g_hi = None
+        while hi - lo > tol:
+            mid = lo + 0.5 * (hi - lo)
+            x_mid = dense(mid)
+            g_mid = model.zero_crossings(mid, x_mid, model.major(mid, x_mid, nohits))
+            now = _crossings(g_a, g_mid, model.zc_directions)
+            if now.any():
+                hi, x_hi, g_hi, fired = mid, x_mid, g_mid, now
+            else:
+                lo = mid
+        return hi, np.array(x_hi, dtype=float), fired
+
+    def _storm_tol(self, t):
+        return 1e-10 * max(1.0, abs(t))
+
+    def _fired_blocks(self, fired):
+        names = [cb.path for cb in self.model.zc_blocks
+                 if fired[cb.zc_start:cb.zc_start + cb.zc_size].any()]
+        return ", ".join(f"'{n}'" for n in names)
+
+    # ---- failures -----------------------------------------------------------------------
+    def _non_finite_state(self, t, x, t_new, x_new):
+        minor_checked, _ = self.model.checked()
+        minor_checked(t, x)   # raises, naming the block, if a value is already bad at t
+        bad = [n for n, v in zip(self.model.state_names(), x_new) if not math.isfinite(v)]
+        raise SimulationError(f"the state became non-finite in the step from t = {t:.9g} s to "
+                              f"{t_new:.9g} s (states {', '.join(bad[:8])}); the model is unstable "
+                              f"or stiff: try a smaller step or solver='radau'",
+                              time=t, block=bad[0].split("[")[0] if bad else None, state=x)
+
+    def _non_finite_output(self, t, x, hits):
+        _, major_checked = self.model.checked()
+        major_checked(t, x, hits or [False] * (len(self.model.rates) + 1))
+        raise SimulationError(f"a logged signal is not finite at t = {t:.9g} s", time=t, state=x)
+
+    def _diagnose(self, exc) -> SimulationError:
+        """Re-run the failing evaluation with checks, to name the block that failed."""
+        tb, frame = exc.__traceback__, None
+        while tb is not None:
+            if tb.tb_frame.f_code.co_filename.startswith("<blocksim "):
+                frame = tb.tb_frame
+            tb = tb.tb_next
+        if frame is not None:
+            loc = frame.f_locals
+            minor_checked, major_checked = self.model.checked()
+            try:
+                if frame.f_code.co_name == "minor":
+                    minor_checked(loc["t"], loc["x"])
+                elif frame.f_code.co_name == "major":
+                    major_checked(loc["t"], loc["x"], loc["hits"])
+            except SimulationError as err:
+                return err
+        return SimulationError(f"{type(exc).__name__} at t = {self.t:.9g} s: {exc}",
+                               time=self.t, state=self.x)
+
+    # ---- result ------------------------------------------------------------------------
+    def _progress_bar(self):
+        if not self.progress:
+            return None
+        from tqdm import tqdm
+        return tqdm(total=self.tf - self.t0, initial=0.0, unit="s", delay=2.0, leave=False,
+                    bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated [{elapsed}<{remaining}]")
+
+    def _stats(self, wall, stopped):
+        stepper = getattr(self, "stepper", None)
+        stats = stepper.stats() if stepper is not None else {
+            "steps": 0, "rejected_steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0}
+        stats.update({"events": self.n_events, "solver": self.solver_name,
+                      "wall_time": _time.perf_counter() - wall, "t_start": self.t0,
+                      "t_end": self.t, "t_final": self.tf, "stopped_by": stopped})
+        if self.fixed:
+            stats["dt"] = self.dt
+        else:
+            stats.update(rtol=self.options.rtol, atol=self.options.atol,
+                         max_step=self.options.max_step)
+        return stats
+
+    def _final_state(self):
+        if self.x is None:
+            return None
+        return SimState(self.t, np.array(self.x, dtype=float), self.model.discrete.copy(),
+                        [None if v is None else np.array(v, dtype=float)
+                         for v in self.model.held_values])
+
+    def _result(self, wall, stopped):
+        return self.recorder.result(self._final_state(), self._stats(wall, stopped),
+                                    self.model.diagram.parameters,
+                                    {"model": self.model.name})
+
+    def _with_result(self, err, wall):
+        try:
+            err.result = self._result(wall, None)
+        except Exception:   # the partial result is a courtesy; never hide the real error
+            err.result = None
+        if err.time is None:
+            err.time = self.t
+        return err
+
+
+def _crossings(g_a, g_b, directions):
+    rising = ((g_a < 0) & (g_b >= 0)) | ((g_a == 0) & (g_b > 0))
+    falling = ((g_a > 0) & (g_b <= 0)) | ((g_a == 0) & (g_b < 0))
+    return np.where(directions > 0, rising, np.where(directions < 0, falling, rising | falling))
+
+
+def _changed(before, after) -> bool:
+    for a, b in zip(before, after):
+        if a is None or b is None or not np.array_equal(a, b):
+            return True
+    return False

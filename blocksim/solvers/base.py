@@ -1,0 +1,113 @@
+"""The stepper interface every solver implements.
+
+Contract for whoever writes a solver (the simulation loop relies on each point):
+
+1. The constructor takes `(fun, t0, x0, t_bound, options)`, where `fun(t, x)` returns
+   dx/dt as a new array and `options` is a `SolverOptions`. It sets `t`, `x`.
+2. `step()` (public, do not override) advances from `t` by one step that never passes
+   `t_bound`, setting `t_old`, `x_old`, `t`, `x`; it counts steps and calls
+   `_step_impl()`, which returns None on success or a message on failure (then
+   `step()` raises `StepFailure`). The loop moves `t_bound` with `set_bound` to land
+   exactly on sample hits and the final time.
+3. `dense()` returns a callable interpolating x over `[t_old, t]` (for zero-crossing
+   location and output times).
+4. `reset(t, x)` restarts after a discontinuity (an event, a discrete change to a
+   continuous input): forget history, keep the counters.
+5. `stats()` returns steps, rejected steps, RHS and Jacobian evaluations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class StepFailure(Exception):
+    """A solver could not take a step (e.g. step size underflow)."""
+
+
+@dataclass
+class SolverOptions:
+    """Options shared by the solvers; tolerances are Simulink's defaults."""
+    rtol: float = 1e-3
+    atol: float = 1e-6
+    max_step: float = np.inf     # s
+    first_step: float | None = None  # s
+    dt: float | None = None      # s, fixed-step size
+    jac_sparsity: object = None
+
+
+class Stepper:
+    """Base class; see the module docstring for the contract."""
+
+    name = "stepper"
+    fixed_step = False
+
+    def __init__(self, fun, t0, x0, t_bound, options: SolverOptions):
+        self.fun = fun
+        self.options = options
+        self.t = float(t0)
+        self.x = np.array(x0, dtype=float)
+        self.t_old, self.x_old = self.t, self.x
+        self.t_bound = float(t_bound)
+        self.n_steps = 0
+        self.n_rejected = 0
+        self.n_rhs = 0
+        self.n_jac = 0
+
+    def step(self):
+        message = self._step_impl()
+        if message is not None:
+            raise StepFailure(message)
+        self.n_steps += 1
+
+    def set_bound(self, t_bound: float):
+        self.t_bound = float(t_bound)
+
+    def reset(self, t, x):
+        self.t, self.x = float(t), np.array(x, dtype=float)
+        self.t_old, self.x_old = self.t, self.x
+
+    def dense(self):
+        raise NotImplementedError
+
+    def stats(self) -> dict:
+        return {"steps": self.n_steps, "rejected_steps": self.n_rejected,
+                "rhs_evaluations": self.n_rhs, "jacobian_evaluations": self.n_jac}
+
+    def _step_impl(self):
+        raise NotImplementedError
+
+
+class Hermite:
+    """Cubic Hermite interpolant on [t0, t1] from states and derivatives at both ends."""
+
+    def __init__(self, t0, x0, f0, t1, x1, f1):
+        self.t0, self.h = t0, t1 - t0
+        self.x0, self.x1, self.f0, self.f1 = x0, x1, f0, f1
+
+    def __call__(self, t):
+        if self.h == 0.0:
+            return self.x1.copy()
+        s = (t - self.t0) / self.h
+        h00 = (1 + 2 * s) * (1 - s) ** 2
+        h10 = s * (1 - s) ** 2
+        h01 = s * s * (3 - 2 * s)
+        h11 = s * s * (s - 1)
+        return h00 * self.x0 + h10 * self.h * self.f0 + h01 * self.x1 + h11 * self.h * self.f1
+
+
+class NoStates(Stepper):
+    """For models without continuous states: jump straight to the next stop."""
+
+    name = "discrete"
+
+    def _step_impl(self):
+        self.t_old, self.x_old = self.t, self.x
+        self.t = self.t_bound
+        return None
+
+    def dense(self):
+        x = self.x
+        return lambda t: x.copy()

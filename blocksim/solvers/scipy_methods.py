@@ -1,0 +1,96 @@
+"""Variable-step solvers: scipy's OdeSolver classes driven one step at a time.
+
+The loop lands on sample hits by moving the solver's `t_bound` (and, for LSODA, the
+critical time the Fortran code reads) instead of rebuilding the solver, so history
+and step size survive hits that change nothing continuous — as in Simulink.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
+
+from .base import Stepper
+
+
+class ScipyStepper(Stepper):
+    """Wrap one scipy OdeSolver class; `reset` builds a fresh one."""
+
+    method = None
+    stiff = False
+
+    def __init__(self, fun, t0, x0, t_bound, options):
+        super().__init__(fun, t0, x0, t_bound, options)
+        self._done = {"nfev": 0, "njev": 0}
+        self.solver = self._make(self.t, self.x)
+
+    def _make(self, t, x):
+        o = self.options
+        kwargs = {"rtol": o.rtol, "atol": o.atol, "max_step": o.max_step}
+        if o.first_step is not None:
+            kwargs["first_step"] = min(o.first_step, max(self.t_bound - t, 1e-300))
+        if self.stiff and o.jac_sparsity is not None:
+            kwargs["jac_sparsity"] = o.jac_sparsity
+        return self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
+
+    def _step_impl(self):
+        s = self.solver
+        self.t_old, self.x_old = self.t, self.x
+        message = s.step()
+        if s.status == "failed":
+            return message or "step failed"
+        self.t, self.x = s.t, s.y
+        return None
+
+    def set_bound(self, t_bound):
+        super().set_bound(t_bound)
+        s = self.solver
+        s.t_bound = self.t_bound
+        s.status = "running"
+        if isinstance(s, LSODA):
+            s._lsoda_solver._integrator.rwork[0] = self.t_bound
+
+    def reset(self, t, x):
+        super().reset(t, x)
+        self._done["nfev"] += self.solver.nfev
+        self._done["njev"] += getattr(self.solver, "njev", 0)
+        self.solver = self._make(self.t, self.x)
+
+    def dense(self):
+        return self.solver.dense_output()
+
+    def stats(self):
+        out = super().stats()
+        out["rhs_evaluations"] = self._done["nfev"] + self.solver.nfev
+        out["jacobian_evaluations"] = self._done["njev"] + getattr(self.solver, "njev", 0)
+        return out
+
+
+class ScipyRK23(ScipyStepper):
+    """Bogacki–Shampine 3(2) with error control (Simulink ode23)."""
+    name, method = "rk23", RK23
+
+
+class ScipyRK45(ScipyStepper):
+    """Dormand–Prince 5(4) with error control (Simulink ode45)."""
+    name, method = "rk45", RK45
+
+
+class ScipyDOP853(ScipyStepper):
+    """Dormand–Prince 8(5,3), for tight tolerances."""
+    name, method = "dop853", DOP853
+
+
+class ScipyRadau(ScipyStepper):
+    """Radau IIA order 5, implicit: stiff systems."""
+    name, method, stiff = "radau", Radau, True
+
+
+class ScipyBDF(ScipyStepper):
+    """Variable-order BDF (1–5), implicit: stiff systems (Simulink ode15s)."""
+    name, method, stiff = "bdf", BDF, True
+
+
+class ScipyLSODA(ScipyStepper):
+    """LSODA: switches between Adams and BDF by detected stiffness."""
+    name, method = "lsoda", LSODA
