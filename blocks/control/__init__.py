@@ -1,0 +1,1 @@
+"""blocksim control library."""

@@ -1,0 +1,270 @@
+"""A restricted expression evaluator for diagram files and the Fcn block.
+
+Expressions are parsed with `ast` and checked against a whitelist: numbers, lists
+(numpy arrays), arithmetic, comparisons, `and`/`or`/`not`, `a if c else b`, names
+(parameters, `pi`, `e`, `inf`, `true`, `false`), calls of the math functions listed in
+FUNCTIONS, and numeric subscripts of values (u[0], A[1, 2], v[1:3]). There are no
+attributes, no other calls, no imports, no dunder names, no strings; size and nesting
+are bounded. The checked tree is turned into nested Python closures and evaluated by
+calling them: nothing is handed to eval or exec.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import operator
+
+import numpy as np
+
+from .errors import ExpressionError, did_you_mean
+
+MAX_LENGTH = 20_000     # characters
+MAX_NODES = 5_000
+MAX_DEPTH = 60
+MAX_ELEMENTS = 1_000_000  # elements an array constructor may create
+
+
+def _sized(fn):
+    def wrapper(*args, **kwargs):
+        n = args[0] if args else 0
+        total = int(np.prod(n)) if np.ndim(n) else int(n)
+        if total > MAX_ELEMENTS or total < 0:
+            raise ExpressionError(f"{fn.__name__}() of {total} elements is too large "
+                                  f"(at most {MAX_ELEMENTS})")
+        return fn(*args, **kwargs)
+    wrapper.__name__ = fn.__name__
+    return wrapper
+
+
+def _linspace(a, b, n=50):
+    _sized(lambda n: None)(n)
+    return np.linspace(a, b, int(n))
+
+
+def _reduce(fn, name):
+    def wrapper(*args):
+        if not args:
+            raise ExpressionError(f"{name}() needs at least one argument")
+        if len(args) == 1:
+            return (np.min if name == "min" else np.max)(args[0])
+        out = args[0]
+        for a in args[1:]:
+            out = fn(out, a)
+        return out
+    return wrapper
+
+
+FUNCTIONS = {
+    "sin": np.sin, "cos": np.cos, "tan": np.tan, "asin": np.arcsin, "acos": np.arccos,
+    "atan": np.arctan, "atan2": np.arctan2, "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh,
+    "exp": np.exp, "log": np.log, "log10": np.log10, "log2": np.log2, "sqrt": np.sqrt,
+    "abs": np.abs, "sign": np.sign, "floor": np.floor, "ceil": np.ceil, "round": np.round,
+    "hypot": np.hypot, "mod": np.mod, "deg2rad": np.deg2rad, "rad2deg": np.rad2deg,
+    "radians": np.deg2rad, "degrees": np.rad2deg, "clip": np.clip,
+    "min": _reduce(np.minimum, "min"), "max": _reduce(np.maximum, "max"),
+    "sum": np.sum, "prod": np.prod, "mean": np.mean, "norm": np.linalg.norm,
+    "dot": np.dot, "cross": np.cross, "transpose": np.transpose, "inv": np.linalg.inv,
+    "det": np.linalg.det, "diag": np.diag, "array": np.array, "hstack": np.hstack,
+    "vstack": np.vstack, "zeros": _sized(np.zeros), "ones": _sized(np.ones),
+    "eye": _sized(np.eye), "linspace": _linspace, "float": float, "int": int,
+}
+
+CONSTANTS = {"pi": math.pi, "e": math.e, "inf": math.inf, "true": True, "false": False,
+             "True": True, "False": False}
+
+_BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
+           ast.Div: operator.truediv, ast.FloorDiv: operator.floordiv, ast.Mod: operator.mod,
+           ast.Pow: operator.pow, ast.MatMult: operator.matmul}
+_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg, ast.Not: operator.not_}
+_COMPARE = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt,
+            ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge}
+
+
+class Expression:
+    """A checked expression; `names` are the free names it reads.
+
+    `Expression("k / m")(k=4.0, m=2.0)` → 2.0. `allowed` (optional) restricts the
+    names it may read, so an unknown name is reported when the expression is made.
+    """
+
+    def __init__(self, text, allowed=None):
+        if isinstance(text, bool) or not isinstance(text, (str, int, float)):
+            raise ExpressionError(f"an expression must be text or a number, got {text!r}")
+        self.text = str(text)
+        if len(self.text) > MAX_LENGTH:
+            raise ExpressionError(f"expression of {len(self.text)} characters is too long "
+                                  f"(at most {MAX_LENGTH})")
+        try:
+            tree = ast.parse(self.text.strip(), mode="eval")
+        except SyntaxError as exc:
+            raise ExpressionError(f"invalid expression {self._short()}: {exc.msg}") from None
+        except (RecursionError, MemoryError, ValueError):
+            raise ExpressionError(f"expression {self._short()} is nested too deeply") from None
+        count = sum(1 for _ in ast.walk(tree))
+        if count > MAX_NODES:
+            raise ExpressionError(f"expression {self._short()} has {count} parts (at most {MAX_NODES})")
+        self.names: set[str] = set()
+        self._allowed = allowed
+        self._fn = self._build(tree.body, 0)
+
+    def _short(self):
+        return repr(self.text if len(self.text) <= 60 else self.text[:57] + "...")
+
+    def _refuse(self, what):
+        raise ExpressionError(f"{what} is not allowed in expression {self._short()}")
+
+    def _build(self, node, depth):
+        if depth > MAX_DEPTH:
+            raise ExpressionError(f"expression {self._short()} is nested too deeply")
+        b = lambda n: self._build(n, depth + 1)  # noqa: E731
+        if isinstance(node, ast.Constant):
+            v = node.value
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                self._refuse(f"the constant {v!r}")
+            v = float(v)
+            return lambda env: v
+        if isinstance(node, ast.Name):
+            return self._name(node.id)
+        if isinstance(node, ast.BinOp):
+            op = _BINOPS.get(type(node.op))
+            if op is None:
+                self._refuse(f"the operator {type(node.op).__name__}")
+            left, right = b(node.left), b(node.right)
+            if op is operator.pow:
+                return lambda env: _power(left(env), right(env))
+            return lambda env: op(left(env), right(env))
+        if isinstance(node, ast.UnaryOp):
+            op = _UNARY.get(type(node.op))
+            if op is None:
+                self._refuse(f"the operator {type(node.op).__name__}")
+            arg = b(node.operand)
+            return lambda env: op(arg(env))
+        if isinstance(node, ast.BoolOp):
+            parts = [b(v) for v in node.values]
+            if isinstance(node.op, ast.And):
+                return lambda env: all(bool(p(env)) for p in parts)
+            return lambda env: any(bool(p(env)) for p in parts)
+        if isinstance(node, ast.Compare):
+            ops = [_COMPARE.get(type(o)) for o in node.ops]
+            if None in ops:
+                self._refuse("the comparison 'in'/'is'")
+            first, rest = b(node.left), [b(c) for c in node.comparators]
+
+            def compare(env):
+                a = first(env)
+                result = True
+                for op, c in zip(ops, rest):
+                    bval = c(env)
+                    result = result & op(a, bval)
+                    a = bval
+                return result
+            return compare
+        if isinstance(node, ast.IfExp):
+            test, yes, no = b(node.test), b(node.body), b(node.orelse)
+            return lambda env: yes(env) if bool(test(env)) else no(env)
+        if isinstance(node, (ast.List, ast.Tuple)):
+            parts = [b(e) for e in node.elts]
+            return lambda env: np.array([p(env) for p in parts], dtype=float)
+        if isinstance(node, ast.Call):
+            return self._call(node, b)
+        if isinstance(node, ast.Subscript):
+            value, index = b(node.value), self._index(node.slice, b)
+            return lambda env: _subscript(value(env), index(env))
+        if isinstance(node, ast.Attribute):
+            self._refuse(f"attribute access '.{node.attr}'")
+        self._refuse(f"'{type(node).__name__}'")
+
+    def _name(self, name):
+        if name.startswith("__"):
+            self._refuse(f"the name '{name}'")
+        if name in CONSTANTS:
+            value = CONSTANTS[name]
+            return lambda env: value
+        if self._allowed is not None and name not in self._allowed:
+            raise ExpressionError(f"unknown name '{name}' in expression {self._short()}."
+                                  + did_you_mean(name, list(self._allowed) + list(CONSTANTS)))
+        self.names.add(name)
+
+        def lookup(env):
+            try:
+                return env[name]
+            except KeyError:
+                raise ExpressionError(f"unknown name '{name}' in expression {self._short()}."
+                                      + did_you_mean(name, list(env) + list(CONSTANTS))) from None
+        return lookup
+
+    def _call(self, node, b):
+        if not isinstance(node.func, ast.Name):
+            self._refuse("calling anything but a named math function")
+        name = node.func.id
+        if name.startswith("__"):
+            self._refuse(f"the name '{name}'")
+        if name not in FUNCTIONS:
+            raise ExpressionError(f"unknown function '{name}' in expression {self._short()}."
+                                  + did_you_mean(name, FUNCTIONS))
+        if node.keywords:
+            self._refuse("keyword arguments")
+        fn, args = FUNCTIONS[name], [b(a) for a in node.args]
+        if any(isinstance(a, ast.Starred) for a in node.args):
+            self._refuse("'*' arguments")
+
+        def call(env):
+            try:
+                return fn(*[a(env) for a in args])
+            except ExpressionError:
+                raise
+            except (TypeError, ValueError, np.linalg.LinAlgError) as exc:
+                raise ExpressionError(f"{name}() in expression {self._short()}: {exc}") from None
+        return call
+
+    def _index(self, node, b):
+        if isinstance(node, ast.Tuple):
+            parts = [self._index(e, b) for e in node.elts]
+            return lambda env: tuple(p(env) for p in parts)
+        if isinstance(node, ast.Slice):
+            lo, hi, st = (None if n is None else b(n) for n in (node.lower, node.upper, node.step))
+            return lambda env: slice(*(None if f is None else _int(f(env))
+                                       for f in (lo, hi, st)))
+        inner = b(node)
+        return lambda env: _int(inner(env))
+
+    def __call__(self, env=None, **kwargs):
+        """Evaluate with names from the mapping `env` and/or keyword arguments."""
+        if kwargs:
+            env = {**(env or {}), **kwargs}
+        try:
+            return self._fn(env or {})
+        except ExpressionError:
+            raise
+        except (ArithmeticError, TypeError, ValueError, IndexError) as exc:
+            raise ExpressionError(f"cannot evaluate {self._short()}: {type(exc).__name__}: "
+                                  f"{exc}") from None
+
+    def __repr__(self):
+        return f"Expression({self.text!r})"
+
+
+def _power(a, b):
+    if np.ndim(a) == 0 and np.ndim(b) == 0 and abs(float(b)) > 1e4 and abs(float(a)) > 1:
+        raise ExpressionError(f"{float(a)!r} ** {float(b)!r} is too large")
+    return np.power(a, b) if (np.ndim(a) or np.ndim(b)) else float(a) ** float(b)
+
+
+def _int(v):
+    if isinstance(v, bool) or np.ndim(v) != 0 or float(v) != int(v):
+        raise ExpressionError(f"an index must be an integer, got {v!r}")
+    return int(v)
+
+
+def _subscript(value, index):
+    if not isinstance(value, (np.ndarray, float, int, np.generic)):
+        raise ExpressionError(f"cannot index a {type(value).__name__}")
+    return np.asarray(value)[index]
+
+
+def evaluate(text, env=None, allowed=None):
+    """Evaluate one expression (or pass a number through) with names from `env`."""
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        return float(text)
+    return Expression(text, allowed)(env or {})
