@@ -1,16 +1,20 @@
-"""Sea state and ship motion: wave spectra, encounter frequency, RAOs, the
-18-number sea-state signal synthesised or replayed from a file.
-
-Standalone math (no simulator blocks); see docs/marine.md.
+"""Sea state and ship motion: wave spectra, encounter frequency, RAOs, and the
+18-number sea-state signal, synthesised (ShipMotion) or replayed from a file
+(ShipMotionTable). Standalone math, no simulator blocks; see docs/marine.md.
 """
 from .encounter import GRAVITY, KNOT, encounter_frequency, knots
+from .presets import destroyer, destroyer_motion
 from .rao import ParametricRAO, TabulatedRAO
+from .response import response_std, significant_amplitude
 from .signals import DOFS, N_SIGNALS, SIGNALS
 from .spectra import SPECTRA, SeaStateCode, WaveSpectrum, ittc, jonswap, sea_state
 from .synthesis import ShipMotion
+from .table import ShipMotionTable, write_csv
 
 __all__ = [
     "DOFS", "GRAVITY", "KNOT", "N_SIGNALS", "SIGNALS", "SPECTRA",
-    "ParametricRAO", "SeaStateCode", "ShipMotion", "TabulatedRAO", "WaveSpectrum",
-    "encounter_frequency", "ittc", "jonswap", "knots", "sea_state",
+    "ParametricRAO", "SeaStateCode", "ShipMotion", "ShipMotionTable", "TabulatedRAO",
+    "WaveSpectrum", "destroyer", "destroyer_motion", "encounter_frequency", "ittc",
+    "jonswap", "knots", "response_std", "sea_state", "significant_amplitude",
+    "write_csv",
 ]

@@ -1,7 +1,7 @@
 """Parameter checks shared by the marine modules.
 
 Every message names the owner and the parameter, says what was expected and
-what was found, e.g. ``ShipMotion: hs must be a finite number >= 0 m, got -1``.
+what was found, e.g. ``ShipMotion: hs must be a finite number >= 0 (m), got -1``.
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def number(owner, name, value, unit="", *, minimum=None, maximum=None,
     if maximum is not None:
         bound.append(f"<= {maximum:g}")
     expected = "a finite number" + (" " + " and ".join(bound) if bound else "")
-    expected += f" {unit}" if unit else ""
+    expected += f" ({unit})" if unit else ""
     ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
     if ok:
         value = float(value)

@@ -25,7 +25,7 @@ import numpy as np
 from . import _checks
 from .encounter import encounter_frequency
 from .signals import DOFS, N_SIGNALS
-from .spectra import WaveSpectrum, sea_state
+from .spectra import SPECTRA, WaveSpectrum, sea_state
 
 _CHUNK = 4096   # times per block when evaluating arrays (bounds memory)
 
@@ -49,6 +49,10 @@ class ShipMotion:
     def __init__(self, hs, t0, spectrum="ITTC", gamma=3.3, speed=0.0, heading=math.pi,
                  raos=None, n_components=100, seed=0, omega_range=None):
         owner = "ShipMotion"
+        hs = _checks.number(owner, "hs", hs, "m", minimum=0.0)
+        t0 = _checks.number(owner, "t0", t0, "s", minimum=0.0, strict=True)
+        spectrum = _checks.choice(owner, "spectrum", spectrum, SPECTRA)
+        gamma = _checks.number(owner, "gamma", gamma, minimum=1.0, maximum=10.0)
         self.spectrum = WaveSpectrum(hs, t0, spectrum, gamma)
         self.speed = _checks.number(owner, "speed", speed, "m/s", minimum=0.0)
         self.heading = _checks.number(owner, "heading", heading, "rad")
