@@ -43,7 +43,9 @@ class ShipMotion:
     quantiles of the spectrum (0.39–2.16 rad/s in sea state 5).
 
     ``evaluate(t)`` gives an (18,) array for a scalar t (s) or (n_t, 18) for
-    an array of times. Thread-safe; everything is precomputed.
+    an array of times. Thread-safe; everything is precomputed. Attributes:
+    omega, omega_e (signed), amplitude A_k, phase ε_k, delta_omega, rao (6, N)
+    complex H, coefficients (6, N) = H·A·e^{iε}.
     """
 
     def __init__(self, hs, t0, spectrum="ITTC", gamma=3.3, speed=0.0, heading=math.pi,
@@ -83,14 +85,13 @@ class ShipMotion:
         self.rao = self._rao_matrix(raos)
 
         # x_j = Σ Re{c_jk e^{iω_e t}} = Σ Re(c)·cos − Im(c)·sin, c = H·A·e^{iε}
-        c = self.rao * (self.amplitude * np.exp(1j * self.phase))
+        ce = self.amplitude * np.exp(1j * self.phase)
+        c = self.coefficients = self.rao * ce
         we = self.omega_e
         cos_part = np.vstack([c.real, -we * c.imag, -we**2 * c.real])
         sin_part = np.vstack([-c.imag, -we * c.real, we**2 * c.imag])
         self._mc = np.ascontiguousarray(cos_part)     # (18, N)
         self._ms = np.ascontiguousarray(sin_part)
-        self._c = c
-        ce = self.amplitude * np.exp(1j * self.phase)
         self._ec, self._es = ce.real.copy(), -ce.imag
 
     @classmethod
@@ -159,7 +160,7 @@ class ShipMotion:
     def std(self):
         """Standard deviations (18,) of this realisation over infinite time:
         σ² = Σ_k |c_k|²·ω_e,kⁿ²/2 for displacement (n=0), rate, acceleration."""
-        p = np.abs(self._c) ** 2 / 2.0
+        p = np.abs(self.coefficients) ** 2 / 2.0
         we2 = self.omega_e**2
         return np.sqrt(np.concatenate([p.sum(1), (p * we2).sum(1), (p * we2**2).sum(1)]))
 

@@ -46,7 +46,7 @@ def test_rates_and_accelerations_are_derivatives():
     h, eps = 1e-3, 1e-15
     t = np.linspace(0.0, 600.0, 97)
     y, yp, ym = m.evaluate(t), m.evaluate(t + h), m.evaluate(t - h)
-    c, w = np.abs(m._c), np.abs(m.omega_e)
+    c, w = np.abs(m.coefficients), np.abs(m.omega_e)
     pos, vel, acc = slice(0, 6), slice(6, 12), slice(12, 18)
     amp = np.abs(y).max(0)
     checks = [
@@ -95,10 +95,10 @@ def test_welch_spectrum_matches_target(spectrum):
     # at a fixed point, compared with S(ω) over the band from the 10 % to the
     # 90 % energy quantile. Why these numbers: 256-s segments resolve
     # 2π/256 = 0.025 rad/s, fine against the peak (half-power width
-    # ≈ 0.15 rad/s for JONSWAP γ = 3.3; 128-s segments already bias the JONSWAP
+    # ≈ 0.12 rad/s for JONSWAP γ = 3.3; 128-s segments already bias the JONSWAP
     # peak by > 10 %); 400 components over 0.39–2.16 rad/s put about 5.5 lines
     # in each Welch bin, so the line spectrum looks continuous (100 components
-    # give 30 % ripples); 24 h gives ≈ 670 segments, a random error ≈ 3 % per
+    # give 30 % ripples); 24 h gives ≈ 670 segments, a random error ≈ 2–3 % per
     # bin. A wrong amplitude law (e.g. A_k = √(S·Δω)) fails by 50 %.
     m = ShipMotion(3.25, 9.7, spectrum=spectrum, n_components=400, seed=11)
     dt = 1.0

@@ -19,7 +19,7 @@ def _hall_meyer_bounds(m, h, column_powers):
     # |f − s| ≤ 5/384·h⁴·M4, |f' − s'| ≤ 1/24·h³·M4, |f'' − s''| ≤ 3/8·h²·M4,
     # M4 = max|f⁗| ≤ Σ|c_k|·|ω_e,k|⁴ for a sum of sinusoids (raised by the
     # column's own derivative order when rates/accelerations are tabulated).
-    c, w = np.abs(m._c), np.abs(m.omega_e)
+    c, w = np.abs(m.coefficients), np.abs(m.omega_e)
     return [(c * w ** (4 + p)).sum(1) for p in column_powers]
 
 
