@@ -176,18 +176,19 @@ def _bind_inputs(blocks, by_path, wires, signals):
                            "(a Constant or Terminator-style source if it is unused)")
 
 
-def _shape_of(spec, in_shapes: dict, first, lenient=False):
+def _shape_of(spec, in_shapes: dict, first, lenient=0):
     """An output's shape from its spec, or None while inputs it needs are unknown.
 
-    Lenient: a callable sees only the inputs known so far (how a loop of shape-copying
-    blocks gets its shape from the one input that enters it from outside)."""
+    Lenient (1: some inputs known, 2: none needed): a callable sees only the inputs
+    known so far — how a loop of shape-copying blocks gets its shape from the input
+    that enters it from outside, or from a block's own default (an Integrator's x0)."""
     if spec is None:
         return first
     if isinstance(spec, str):
         return in_shapes.get(spec)
     if callable(spec):
         known = {k: v for k, v in in_shapes.items() if v is not None}
-        if len(known) < len(in_shapes) and not (lenient and known):
+        if len(known) < len(in_shapes) and not (lenient == 2 or (lenient and known)):
             return None
         try:
             return tuple(spec(known))
@@ -231,7 +232,9 @@ def _infer_shapes(blocks, signals):
     while True:
         while _propagate(blocks, signals, lenient=False):
             pass
-        if all(s.shape is not None for s in signals) or not _propagate(blocks, signals, True):
+        if all(s.shape is not None for s in signals):
+            break
+        if not (_propagate(blocks, signals, 1) or _propagate(blocks, signals, 2)):
             break
     unknown = [s.name for s in signals if s.shape is None]
     if unknown:

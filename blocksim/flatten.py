@@ -69,10 +69,23 @@ def _lookup(diagram: Diagram, prefix: str, name: str, where: str, role: str):
     return blocks[name]
 
 
+def _descend(diagram: Diagram, prefix: str, name: str, where: str, role: str):
+    """Follow 'a/b/c' into nested subsystems: (diagram holding c, its prefix, 'c')."""
+    while "/" in name:
+        head, name = name.split("/", 1)
+        item = _lookup(diagram, prefix, head, where, role)
+        if not isinstance(item, Subsystem):
+            raise DiagramError(f"{where}: '{prefix}{head}' is a {_type(item)}, not a subsystem, "
+                               f"so '{prefix}{head}/{name}' does not exist")
+        diagram, prefix = item, prefix + head + "/"
+    return diagram, prefix, name
+
+
 def _resolve_source(diagram: Diagram, prefix: str, text: str, where: str | None):
-    """The flat (block path, port) that output `text` ('b' or 'b.port') stands for."""
+    """The flat (block path, port) that output `text` ('b', 'b.port', 'sub/b.port') stands for."""
     where = where or _where(diagram, prefix, None)
     name, port = split_endpoint(text)
+    diagram, prefix, name = _descend(diagram, prefix, name, where, "from")
     item = _lookup(diagram, prefix, name, where, "from")
     outs = item.output_names()
     if port is None:
@@ -91,6 +104,7 @@ def _resolve_source(diagram: Diagram, prefix: str, text: str, where: str | None)
 
 def _resolve_destinations(diagram: Diagram, prefix: str, name: str, port: str | None, where: str):
     """The flat (block path, port) inputs that input `name.port` stands for."""
+    diagram, prefix, name = _descend(diagram, prefix, name, where, "to")
     item = _lookup(diagram, prefix, name, where, "to")
     ins = item.input_names()
     if port is None:

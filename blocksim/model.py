@@ -65,7 +65,8 @@ class Model:
         held = [s.id for cb in blocks if not cb.rate.is_continuous for s in
                 (signals[i] for i in cb.outputs)]
         self.held_signals = held
-        self.discrete_feeds_continuous = bool(set(held) & self._minor_dependencies())
+        # held outputs the derivatives read: a change at a hit means a solver reset
+        self.held_feeding_continuous = sorted(set(held) & self._minor_dependencies())
 
     # ---- lookups ------------------------------------------------------------------------
     def rate_index(self, rate) -> int:

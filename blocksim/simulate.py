@@ -113,6 +113,7 @@ class _Run:
             self.output_times = ot
         self.recorder = Recorder(model, log)
         self.n_events = 0
+        self.event_times = []
 
     # ---- set-up helpers -------------------------------------------------------------
     def _fixed_step(self, dt, span):
@@ -181,6 +182,7 @@ class _Run:
                         x_e = model.run_events(t_e, x_e, S_pre, fired)
                         S = model.major(t_e, x_e, nohits)
                         self.n_events += 1
+                        self.event_times.append(t_e)
                         storm = storm + 1 if t_e - last_event <= self._storm_tol(t_e) else 0
                         last_event = t_e
                         if storm >= self.max_events:
@@ -198,10 +200,10 @@ class _Run:
                         continue
                 hits = self._hits_at(t_new)
                 if any(hits):
-                    before = [model.held_values[i] for i in model.held_signals]
+                    watched = model.held_feeding_continuous
+                    before = [model.held_values[i] for i in watched]
                     S = model.major(t_new, x_new, hits)
-                    if model.discrete_feeds_continuous and _changed(
-                            before, [model.held_values[i] for i in model.held_signals]):
+                    if watched and _changed(before, [model.held_values[i] for i in watched]):
                         need_reset = True
                 else:
                     S = S_minus if nz else model.major(t_new, x_new, hits)
@@ -260,12 +262,12 @@ class _Run:
                     hits = model.hits_at(t, init=True)
                     break
         self.next_hit = [r.next_index(t) for r in model.rates]
-        self._advance_hits(t)
+        update_hits = self._hits_at(t)   # updates only at true hits, outputs at all above
         minor_checked, major_checked = model.checked()
         S = major_checked(t, x, hits)
         if model.n_states:
             minor_checked(t, x)
-        return t, x, S, hits
+        return t, x, S, update_hits
 
     def _advance_hits(self, t):
         hits = []
@@ -384,7 +386,8 @@ class _Run:
         stepper = getattr(self, "stepper", None)
         stats = stepper.stats() if stepper is not None else {
             "steps": 0, "rejected_steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0}
-        stats.update({"events": self.n_events, "solver": self.solver_name,
+        stats.update({"events": self.n_events, "event_times": list(self.event_times),
+                      "solver": self.solver_name,
                       "wall_time": _time.perf_counter() - wall, "t_start": self.t0,
                       "t_end": self.t, "t_final": self.tf, "stopped_by": stopped})
         if self.fixed:
