@@ -36,7 +36,9 @@ class Integrator(Block):
             self.add_input("reset", doc="trigger: a zero crossing resets the state to x0")
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_continuous_state(self.x0, shape=shape or "in")
-        self.add_output("out", shape=shape or "in", feedthrough=False)
+        # a scalar x0 takes the input's shape; in a loop of unknown shapes it is scalar
+        self.add_output("out", shape=shape or (lambda shapes: shapes.get("in", ())),
+                        feedthrough=False)
         zc = []
         if self._limited:
             zc += [("upper", "rising"), ("lower", "falling")]
