@@ -74,6 +74,10 @@ def did_you_mean(name: str, candidates) -> str:
     candidates = sorted(str(c) for c in candidates)
     close = difflib.get_close_matches(str(name), candidates, n=3, cutoff=0.5)
     if close:
+        def score(c):
+            return difflib.SequenceMatcher(None, str(name), c).ratio()
+        best = score(close[0])
+        close = [c for c in close if score(c) >= best - 0.05]
         return " Did you mean " + " or ".join(repr(c) for c in close) + "?"
     if not candidates:
         return ""
