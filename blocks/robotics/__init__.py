@@ -5,7 +5,7 @@ See docs/robotics.md for the conventions (standard DH, base-frame axes, the
 Euler-angle rates, z up) and the two computation paths.
 """
 
-from .base_motion import (SEA_COORDINATES, SEA_SIZE, base_motion, body_rates, ned_to_zup,
+from .base_motion import (SEA_COORDINATES, SEA_SIZE, base_frame_motion, body_rates, ned_to_zup,
                           ship_motion, ship_pose, ship_rotation)
 from .link import Link
 from .payload import Payload
@@ -13,5 +13,5 @@ from .presets import hat_arm, puma560
 from .serial_arm import SerialArm
 
 __all__ = ["Link", "SerialArm", "Payload", "SEA_COORDINATES", "SEA_SIZE", "ned_to_zup",
-           "ship_pose", "ship_rotation", "ship_motion", "body_rates", "base_motion",
+           "ship_pose", "ship_rotation", "ship_motion", "body_rates", "base_frame_motion",
            "hat_arm", "puma560"]

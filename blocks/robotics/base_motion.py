@@ -121,7 +121,7 @@ def ship_motion(sea) -> dict:
             "w": w, "dw": dw}
 
 
-def base_motion(sea, mount: np.ndarray, gravity) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def base_frame_motion(sea, mount: np.ndarray, gravity) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Motion of the arm's base frame (T_ship·T_mount), all in BASE-frame axes.
 
     Returns (w, dw, a0): angular velocity (rad/s), angular acceleration (rad/s²), and

@@ -40,6 +40,12 @@ def _wrench(f_ext):
     return f
 
 
+def cache_key(arm) -> str:
+    """Hash of everything the generated code depends on: links, gravity, mount, tool,
+    payload and the code-generator version."""
+    return cache.key_of(("blocks.robotics", codegen.CODEGEN_VERSION, arm.key()))
+
+
 class GeneratedDynamics:
     """Dynamics of a `SerialArm` from generated code (see symbolic.py, codegen.py).
 
@@ -51,7 +57,7 @@ class GeneratedDynamics:
     def __init__(self, arm):
         self.arm = arm
         self.n = arm.n
-        self.key = cache.key_of(("blocks.robotics", codegen.CODEGEN_VERSION, arm.key()))
+        self.key = cache_key(arm)
         self.path = cache.path_for(self.key)
         t0 = time.perf_counter()
         mod = cache.load_module(self.path, self.key)

@@ -3,7 +3,7 @@
 Everything is resolved in BASE-frame axes. A moving base enters the Newton–Euler
 forward pass as the base frame's angular velocity and acceleration and its origin's
 acceleration (minus gravity), converted exactly from the 18-number sea state by
-`base_motion.base_motion`. Plain numpy, no derivation time; the reference the
+`base_motion.base_frame_motion`. Plain numpy, no derivation time; the reference the
 symbolic path is checked against.
 """
 
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .base_motion import base_motion
+from .base_motion import base_frame_motion
 
 _ZERO3 = np.zeros(3)
 
@@ -95,7 +95,7 @@ class NumericDynamics:
     def _base(self, sea):
         if sea is None:
             return _ZERO3, _ZERO3, -self.g_still
-        return base_motion(sea, self.mount, self.g)
+        return base_frame_motion(sea, self.mount, self.g)
 
     # --- recursive Newton–Euler --------------------------------------------
     def rnea(self, q, qd, qdd, base, frames=None):

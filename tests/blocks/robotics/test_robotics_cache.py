@@ -1,0 +1,90 @@
+"""The cache of generated code: keyed by the arm's parameters, atomic, fast to reload."""
+
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from blocks.robotics import Link, Payload, SerialArm, hat_arm
+from blocks.robotics.generated import cache_key
+
+
+@pytest.fixture
+def fresh_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(tmp_path))
+    return tmp_path
+
+
+def test_second_construction_loads_from_cache_fast(fresh_cache):
+    first = hat_arm("symbolic")
+    assert not first._impl.loaded_from_cache and first._impl.derive_seconds > 0
+    assert first._impl.path.parent == fresh_cache / "robotics"
+    t0 = time.perf_counter()
+    second = hat_arm("symbolic")
+    elapsed = time.perf_counter() - t0
+    assert second._impl.loaded_from_cache
+    assert elapsed < 1.0
+    q = np.array([0.1, 0.9, -1.3])
+    assert second.mass_matrix(q) == pytest.approx(first.mass_matrix(q), rel=1e-15)
+    # Atomic writes leave no temporary files behind.
+    assert [p.suffix for p in (fresh_cache / "robotics").iterdir() if p.is_file()] == [".py"]
+
+
+def test_key_changes_with_every_parameter():
+    base = cache_key(hat_arm())
+    assert cache_key(hat_arm()) == base
+    variants = [hat_arm(payload=226.8), hat_arm(mount=False)]
+    arm = hat_arm()
+    for kw in ({"gravity": (0, 0, -9.80665)}, {"tool": np.diag([1.0, 1, 1, 1]) + np.eye(4, k=3) * 0.01},
+               {"payload": Payload(226.7, np.eye(3))}):
+        variants.append(SerialArm(arm.links, **{"gravity": arm.gravity, "mount": arm.mount,
+                                                "payload": arm.payload, **kw}))
+    for change in ({"mass": 61.0}, {"com": (-0.6, 0.0, 0.01)}, {"a": 1.2000001}, {"offset": 1e-9},
+                   {"joint": "prismatic"}):
+        links = list(arm.links)
+        old = links[1]
+        params = dict(a=old.a, alpha=old.alpha, d=old.d, offset=old.offset, joint=old.joint,
+                      mass=old.mass, com=old.com, inertia=old.inertia)
+        params.update(change)
+        links[1] = Link(**params)
+        variants.append(SerialArm(links, gravity=arm.gravity, mount=arm.mount, payload=arm.payload))
+    keys = [cache_key(v) for v in variants]
+    assert base not in keys and len(set(keys)) == len(keys)
+
+
+def one_link(mass=2.0):
+    return SerialArm([Link(a=0.5, alpha=0.0, d=0.0, mass=mass, com=(-0.25, 0, 0))],
+                     payload=1.0, method="symbolic")
+
+
+def test_corrupt_cache_file_is_regenerated(fresh_cache):
+    arm = one_link()
+    path = arm._impl.path
+    path.write_text(path.read_text()[:200])  # truncated, as by a crash mid-write
+    again = one_link()
+    assert not again._impl.loaded_from_cache
+    assert again.forward_dynamics([0.3], [0.0], [0.0]) == pytest.approx(
+        one_link().forward_dynamics([0.3], [0.0], [0.0]))
+
+
+def test_concurrent_processes_share_the_cache(fresh_cache):
+    code = ("from blocks.robotics import Link, SerialArm\n"
+            "a = SerialArm([Link(a=0.7, alpha=0.3, d=0.1, mass=3.0, com=(-0.3, 0, 0))],"
+            " payload=2.0, method='symbolic')\n"
+            "print(repr(float(a.forward_dynamics([0.2], [0.1], [1.0])[0])))\n")
+    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+             for _ in range(2)]
+    outs = [p.communicate(timeout=120)[0] for p in procs]
+    assert all(p.returncode == 0 for p in procs)
+    assert outs[0] == outs[1]
+    assert len(list((fresh_cache / "robotics").glob("*.py"))) == 1
+    assert not list((fresh_cache / "robotics").glob("*.tmp"))
+
+
+def test_export_source(tmp_path, hat_pair):
+    text = hat_pair[0].export_source(tmp_path / "hat_dynamics.py")
+    assert (tmp_path / "hat_dynamics.py").read_text() == text
+    assert "def forward(q, qd, tau, sea, f):" in text
+    compile(text, "hat_dynamics.py", "exec")
