@@ -14,6 +14,9 @@ import os
 import tempfile
 from pathlib import Path
 
+# Bump when the generated code changes meaning or layout: it is part of the cache key.
+CODEGEN_VERSION = 4
+
 
 def cache_dir() -> Path:
     root = os.environ.get("BLOCKSIM_CACHE")

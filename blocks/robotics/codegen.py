@@ -12,8 +12,7 @@ import re
 import sympy as sp
 from sympy.printing.str import StrPrinter
 
-# Bump when the generated code changes meaning or layout: it is part of the cache key.
-CODEGEN_VERSION = 4
+from .cache import CODEGEN_VERSION
 
 
 class _Printer(StrPrinter):

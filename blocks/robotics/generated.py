@@ -6,15 +6,18 @@ import time
 
 import numpy as np
 
-from . import cache, codegen
+from . import cache
 from .base_motion import SEA_SIZE
 
 
 def _flat(x) -> list:
     """x as a list of numbers; ndarrays via tolist (Python floats are fastest)."""
-    if type(x) is list:
+    t = type(x)
+    if t is np.ndarray and x.ndim == 1:
+        return x.tolist()
+    if t is list:
         return x
-    if type(x) is tuple:
+    if t is tuple:
         return list(x)
     return np.asarray(x, dtype=float).ravel().tolist()
 
@@ -43,7 +46,7 @@ def _wrench(f_ext):
 def cache_key(arm) -> str:
     """Hash of everything the generated code depends on: links, gravity, mount, tool,
     payload and the code-generator version."""
-    return cache.key_of(("blocks.robotics", codegen.CODEGEN_VERSION, arm.key()))
+    return cache.key_of(("blocks.robotics", cache.CODEGEN_VERSION, arm.key()))
 
 
 class GeneratedDynamics:
@@ -64,7 +67,8 @@ class GeneratedDynamics:
         self.loaded_from_cache = mod is not None
         self.derive_seconds = 0.0
         if mod is None:
-            from .symbolic import derive  # sympy only when deriving
+            from . import codegen          # sympy only when deriving
+            from .symbolic import derive
             D = derive(arm)
             source = codegen.generate(D, self.key, repr(arm))
             cache.write_atomic(self.path, source)
