@@ -6,9 +6,11 @@
 
 from .block import Block
 from .diagram import Diagram, Subsystem
+from .dumper import dump
 from .errors import (AlgebraicLoopError, AssertionFailure, BlocksimError, DiagramError,
                      EventStormError, ExpressionError, ParameterError, SampleTimeError,
                      ShapeError, SimulationError, StopSimulation)
+from .loader import load
 from .model import Model, SimState
 from .params import REQUIRED, Array, Data, Flag, Function, Number, Param, Rate, Ref, Text
 from .result import Result
@@ -18,7 +20,7 @@ from .simulate import simulate
 __version__ = "0.1.0"
 
 __all__ = [
-    "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate",
+    "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
     "Param", "Number", "Array", "Rate", "Text", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",

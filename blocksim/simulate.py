@@ -158,6 +158,9 @@ class _Run:
             nohits = [False] * (len(model.rates) + 1)
             need_reset = False
             last_event, storm = -math.inf, 0
+            # A signal at exactly 0 that leaves it counts as crossing (an event action that
+            # put it there must see it leave), except at the start: a Step at t = 0 is no event.
+            leave_zero = False
             while t < self.tf:
                 if model.update_blocks:
                     model.run_updates(t, x, S, hits)
@@ -174,9 +177,9 @@ class _Run:
                 if nz:
                     S_minus = model.major(t_new, x_new, nohits)
                     g_new = model.zero_crossings(t_new, x_new, S_minus)
-                    fired = _crossings(g, g_new, model.zc_directions)
+                    fired = _crossings(g, g_new, model.zc_directions, leave_zero)
                     if fired.any():
-                        t_e, x_e, fired = self._locate(t, t_new, g, fired)
+                        t_e, x_e, fired = self._locate(t, t_new, g, fired, leave_zero)
                         S_pre = model.major(t_e, x_e, nohits)
                         self._record(t_e, S_pre, x_e, t)
                         x_e = model.run_events(t_e, x_e, S_pre, fired)
@@ -195,7 +198,7 @@ class _Run:
                         t, x, hits = t_e, x_e, nohits
                         self._record(t, S, x, None)
                         g = model.zero_crossings(t, x, S)
-                        need_reset = True
+                        need_reset = leave_zero = True
                         self.t, self.x = t, x
                         continue
                 hits = self._hits_at(t_new)
@@ -212,6 +215,7 @@ class _Run:
                 self._record(t, S, x, t_prev, hits)
                 if nz:
                     g = g_new if not any(hits) else model.zero_crossings(t, x, S)
+                    leave_zero = True
                 if bar is not None:
                     bar.update(t - bar.n)
             stopped = None
@@ -312,7 +316,7 @@ class _Run:
             i += 1
         self._ot_next = i
 
-    def _locate(self, t_a, t_b, g_a, fired):
+    def _locate(self, t_a, t_b, g_a, fired, leave_zero):
         """Bisect [t_a, t_b] to the earliest crossing; returns (t, x, fired) just after it."""
         model, dense = self.model, self.stepper.dense()
         nohits = [False] * (len(model.rates) + 1)
@@ -324,7 +328,7 @@ class _Run:
             mid = lo + 0.5 * (hi - lo)
             x_mid = dense(mid)
             g_mid = model.zero_crossings(mid, x_mid, model.major(mid, x_mid, nohits))
-            now = _crossings(g_a, g_mid, model.zc_directions)
+            now = _crossings(g_a, g_mid, model.zc_directions, leave_zero)
             if now.any():
                 hi, x_hi, g_hi, fired = mid, x_mid, g_mid, now
             else:
@@ -419,9 +423,12 @@ class _Run:
         return err
 
 
-def _crossings(g_a, g_b, directions):
-    rising = ((g_a < 0) & (g_b >= 0)) | ((g_a == 0) & (g_b > 0))
-    falling = ((g_a > 0) & (g_b <= 0)) | ((g_a == 0) & (g_b < 0))
+def _crossings(g_a, g_b, directions, leave_zero=True):
+    rising = (g_a < 0) & (g_b >= 0)
+    falling = (g_a > 0) & (g_b <= 0)
+    if leave_zero:
+        rising |= (g_a == 0) & (g_b > 0)
+        falling |= (g_a == 0) & (g_b < 0)
     return np.where(directions > 0, rising, np.where(directions < 0, falling, rising | falling))
 
 

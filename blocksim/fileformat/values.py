@@ -17,8 +17,10 @@ MAX_ITEMS = 1_000_000  # scalars a literal list may hold
 
 def evaluate(raw, env: dict):
     """A number, bool, expression text or nested list of them → float/bool/ndarray."""
-    count = [0]
-    return _evaluate(raw, env, count)
+    value = _evaluate(raw, env, [0])
+    if isinstance(value, (np.generic, np.ndarray)) and np.ndim(value) == 0:
+        return bool(value) if isinstance(value, np.bool_) else float(value)
+    return value
 
 
 def _evaluate(raw, env, count):

@@ -20,8 +20,8 @@ class ScipyStepper(Stepper):
     stiff = False
 
     def __init__(self, fun, t0, x0, t_bound, options):
-        super().__init__(fun, t0, x0, t_bound, options)
-        self._done = {"nfev": 0, "njev": 0}
+        super().__init__(_counted(fun, self), t0, x0, t_bound, options)
+        self._done = {"njev": 0}
         self.solver = self._make(self.t, self.x)
 
     def _make(self, t, x):
@@ -52,7 +52,6 @@ class ScipyStepper(Stepper):
 
     def reset(self, t, x):
         super().reset(t, x)
-        self._done["nfev"] += self.solver.nfev
         self._done["njev"] += getattr(self.solver, "njev", 0)
         self.solver = self._make(self.t, self.x)
 
@@ -60,10 +59,17 @@ class ScipyStepper(Stepper):
         return self.solver.dense_output()
 
     def stats(self):
-        out = super().stats()
-        out["rhs_evaluations"] = self._done["nfev"] + self.solver.nfev
+        out = super().stats()   # rhs_evaluations counted at the call, Jacobian columns included
         out["jacobian_evaluations"] = self._done["njev"] + getattr(self.solver, "njev", 0)
         return out
+
+
+def _counted(fun, stepper):
+    """fun, counting every call into stepper.n_rhs (scipy's nfev omits Jacobian columns)."""
+    def counted(t, x):
+        stepper.n_rhs += 1
+        return fun(t, x)
+    return counted
 
 
 class ScipyRK23(ScipyStepper):

@@ -1,0 +1,191 @@
+"""Diagram → diagram file: `dump(diagram, path)` writes what `load` reads back.
+
+Blocks are written from `block.params()` (only the values that differ from the
+defaults), arrays as lists, sample times as `period` or `[period, offset]`, the wiring
+as 'src.port -> dst.port' lines, subsystems inline (an included file becomes inline).
+Values are written evaluated: the expressions of the original file are not kept.
+A parameter holding a Python callable cannot be written (DumpError), nor a shared
+object whose class has no `to_config()`.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+import yaml
+
+from .diagram import Diagram, Subsystem
+from .errors import BlocksimError
+from .params import Function, Ref
+from .registry import block_types
+from .sample_time import SampleTime
+
+__all__ = ["dump", "dumps", "DumpError"]
+
+
+class DumpError(BlocksimError):
+    """A diagram holds something a diagram file cannot: code, an unregistered type."""
+
+
+def dump(diagram: Diagram, path) -> str:
+    """Write `diagram` to the YAML file `path` (atomically); returns the path."""
+    text = dumps(diagram)
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".blocksim-", suffix=".yaml", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def dumps(diagram: Diagram) -> str:
+    """The diagram file text of `diagram`."""
+    objects = _Objects()
+    doc = {"name": diagram.name}
+    if diagram.description:
+        doc["description"] = diagram.description
+    if diagram.parameters:
+        doc["parameters"] = {k: _data(v, f"parameter '{k}'") for k, v in diagram.parameters.items()}
+    body = _body(diagram, "", objects)
+    if objects.entries:
+        doc["objects"] = objects.entries
+    doc.update(body)
+    if diagram.simulation:
+        doc["simulation"] = {k: _data(v, f"simulation '{k}'") for k, v in diagram.simulation.items()}
+    if diagram.log:
+        doc["log"] = list(diagram.log)
+    return yaml.dump(doc, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=100,
+                     allow_unicode=True)
+
+
+def _body(diagram: Diagram, prefix: str, objects) -> dict:
+    objects.scope(getattr(diagram, "objects", {}))
+    blocks = {}
+    for name, item in diagram.blocks.items():
+        path = prefix + name
+        if isinstance(item, Subsystem):
+            entry = {"type": "Subsystem"}
+            if item.description:
+                entry["description"] = item.description
+            if item.parameters:
+                entry["parameters"] = {k: _data(v, f"parameter '{k}' of '{path}'")
+                                       for k, v in item.parameters.items()}
+            entry.update(_body(item, path + "/", objects))
+            if item.exported_inputs:
+                entry["inputs"] = {k: list(v) for k, v in item.exported_inputs.items()}
+            if item.exported_outputs:
+                entry["outputs"] = dict(item.exported_outputs)
+        else:
+            entry = _block(path, item, objects)
+        blocks[name] = entry
+    body = {"blocks": blocks}
+    wires = [_end(w.src, w.src_port) + " -> " + _end(w.dst, w.dst_port) for w in diagram.wires]
+    if wires:
+        body["connections"] = _Lines(wires)
+    return body
+
+
+def _block(path, block, objects) -> dict:
+    cls = type(block)
+    if block_types().get(cls.__name__) is not cls:
+        raise DumpError(f"block '{path}' is a {cls.__module__}.{cls.__name__}, which is not a "
+                        f"registered block type: a diagram file cannot name it")
+    entry = {"type": cls.__name__}
+    for name, param in cls._params.items():
+        value = getattr(block, name)
+        if isinstance(param.kind, Function):
+            if value is not None:
+                raise DumpError(f"block '{path}' ({cls.__name__}): parameter '{name}' holds a "
+                                f"Python callable, which a diagram file cannot hold")
+            continue
+        if not param.required and _same(value, param, cls):
+            continue
+        if isinstance(param.kind, Ref):
+            entry[name] = None if value is None else objects.name_of(value, f"'{path}.{name}'")
+        else:
+            entry[name] = _data(value, f"block '{path}' parameter '{name}'")
+    return entry
+
+
+def _same(value, param, cls) -> bool:
+    try:
+        default = param.convert(param.default, cls.__name__)
+    except BlocksimError:
+        return False
+    if isinstance(value, np.ndarray) or isinstance(default, np.ndarray):
+        return np.shape(value) == np.shape(default) and bool(np.array_equal(value, default))
+    try:
+        return bool(value == default) and type(value) is type(default)
+    except (TypeError, ValueError):
+        return False
+
+
+def _end(block, port):
+    return block if port is None else f"{block}.{port}"
+
+
+def _data(value, what):
+    """A value as YAML-safe plain data."""
+    if isinstance(value, SampleTime):
+        return value.period if value.offset == 0.0 else [value.period, value.offset]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (bool, int, float, str)) or value is None:
+        return value
+    if isinstance(value, dict):
+        return {_data(k, what): _data(v, what) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_data(v, what) for v in value]
+    raise DumpError(f"{what}: a {type(value).__name__} cannot be written to a diagram file")
+
+
+class _Lines(list):
+    """A list written one item per line (the connections)."""
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Dumper.add_representer(_Lines, lambda dumper, data: dumper.represent_sequence(
+    "tag:yaml.org,2002:seq", list(data), flow_style=False))
+
+
+class _Objects:
+    """Shared objects met while dumping, written once each under their file names."""
+
+    def __init__(self):
+        self.entries: dict = {}
+        self._names: dict[int, str] = {}
+        self._known: dict[int, str] = {}
+
+    def scope(self, objects: dict):
+        for name, obj in (objects or {}).items():
+            self._known.setdefault(id(obj), name)
+
+    def name_of(self, obj, where) -> str:
+        key = id(obj)
+        if key in self._names:
+            return self._names[key]
+        if not hasattr(obj, "to_config"):
+            raise DumpError(f"{where}: the {type(obj).__name__} object it refers to has no "
+                            f"to_config(), so it cannot be written to a diagram file")
+        name = base = self._known.get(key, type(obj).__name__.lower())
+        n = 2
+        while name in self.entries:
+            name, n = f"{base}{n}", n + 1
+        config = obj.to_config()
+        self.entries[name] = {"type": type(obj).__name__,
+                              **{k: _data(v, f"object '{name}'") for k, v in config.items()}}
+        self._names[key] = name
+        return name

@@ -1,0 +1,538 @@
+"""Diagram files (YAML) → `Diagram`: `load(path, overrides)`. Format: docs/diagram-format.md.
+
+A file has the sections `name`, `description`, `parameters` (numbers or expressions of
+earlier parameters), `objects` (shared non-block things), `blocks`, `connections`,
+`simulation` (default `simulate()` options) and `log` (signals to record). A block is
+`{type: Gain, gain: 1 / m}`, an inline subsystem `{type: Subsystem, blocks, connections,
+inputs, outputs, parameters}`, a subsystem from another file `{include: valve.yaml,
+parameters: {...}}`. Every value goes through the restricted evaluator, never `eval`;
+the YAML is read by a `yaml.SafeLoader` subclass. Each error is a `DiagramFileError`
+naming the file and line of the offending entry.
+
+`DiagramFile(path)` parses once; `.build(overrides)` makes a fresh Diagram, so a
+changed parameter recomputes everything that depends on it.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+
+import yaml
+
+from .diagram import Diagram, Subsystem, split_endpoint
+from .errors import BlocksimError, DiagramError, did_you_mean
+from .expressions import CONSTANTS
+from .fileformat.connections import ConnectionSyntaxError, parse_connection
+from .fileformat.objects import get_object_type, object_types, register_object_type
+from .fileformat.values import evaluate, plain
+from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
+from .params import Function, Ref
+from .registry import get_block_type
+
+__all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_object_type",
+           "register_object_type", "parse_overrides"]
+
+TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connections",
+            "simulation", "log", "inputs", "outputs")
+INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
+               "inputs", "outputs")
+INCLUDE_KEYS = ("include", "parameters")
+SIMULATION_KEYS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
+                   "first_step", "jac_sparsity", "max_consecutive_events")
+MAX_DEPTH = 40          # nesting of subsystems
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+class DiagramFileError(BlocksimError):
+    """An error in a diagram file; `file` and `line` (1-based, or None) say where."""
+
+    def __init__(self, message: str, file: str | None = None, line: int | None = None):
+        self.file, self.line, self.reason = file, line, message
+        where = f"{file}:{line}: " if file and line else (f"{file}: " if file else "")
+        super().__init__(where + message)
+
+
+def load(path, overrides: dict | None = None) -> Diagram:
+    """Read the diagram file `path`; `overrides` {'k': 8, 'valve.tau': '2*tau'} change
+    parameters ('name') or block parameters ('block.param', 'sub/block.param') first."""
+    return DiagramFile(path).build(overrides)
+
+
+def parse_overrides(items) -> dict:
+    """['k=8', 'valve.tau=0.003'] → {'k': 8, 'valve.tau': 0.003}; each value is read as a
+    YAML scalar or flow list, so `x0=[1, 2]` and `signs=+-` work as in a file."""
+    result = {}
+    for item in items or ():
+        name, eq, text = str(item).partition("=")
+        if not eq or not name.strip():
+            raise DiagramFileError(f"--set expects NAME=VALUE, got {item!r}")
+        try:
+            value = read_yaml(text) if text.strip() else ""
+        except (yaml.YAMLError, DuplicateKey, ValueError, RecursionError):
+            value = text
+        result[name.strip()] = plain(value)
+    return result
+
+
+class DiagramFile:
+    """A parsed diagram file; `build(overrides)` returns a new Diagram each call."""
+
+    def __init__(self, path):
+        self.path = os.fspath(path)
+        self.doc = _read(self.path)
+        _check_keys(self.doc, TOP_KEYS, self.path, "the diagram file")
+
+    def build(self, overrides: dict | None = None) -> Diagram:
+        return _Builder(self.path, overrides).top(self.doc)
+
+
+# ---- reading and small checks -------------------------------------------------------
+def _read(path, include_file=None, include_line=None) -> Map:
+    """Parse one file; a missing included file is reported at its `include:` line."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except FileNotFoundError:
+        if include_file:
+            raise DiagramFileError(f"included file '{path}' not found", include_file,
+                                   include_line) from None
+        raise DiagramFileError("file not found", path) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DiagramFileError(f"cannot read the file: {exc}", path, None) from None
+    try:
+        doc = read_yaml(text)
+    except DuplicateKey as dup:
+        raise DiagramFileError(f"duplicate key '{dup.key}' (first written at line "
+                               f"{dup.first_line}); YAML would silently keep only the last",
+                               path, dup.line) from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        what = " ".join(str(p) for p in (exc.context, exc.problem) if p)
+        raise DiagramFileError(f"YAML syntax error: {what}", path,
+                               mark.line + 1 if mark else None) from None
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError) as exc:
+        raise DiagramFileError(f"YAML error: {exc}", path) from None
+    except RecursionError:
+        raise DiagramFileError("the YAML is nested too deeply", path) from None
+    if doc is None:
+        raise DiagramFileError("the file is empty", path, None)
+    if not isinstance(doc, Map):
+        raise DiagramFileError(f"a diagram file must be a mapping of sections "
+                               f"({', '.join(TOP_KEYS[:6])}, ...), got {_kind(doc)}", path, 1)
+    return doc
+
+
+def _check_keys(m: Map, allowed, file, what):
+    for key in m:
+        if key not in allowed:
+            raise DiagramFileError(f"unknown key {key!r} in {what}."
+                                   + did_you_mean(str(key), allowed), file, m.line_of(key))
+
+
+def _kind(value) -> str:
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    text = repr(value)
+    return text if len(text) <= 50 else text[:47] + "..."
+
+
+def _type_name(item) -> str:
+    return "Subsystem" if isinstance(item, Subsystem) else type(item).__name__
+
+
+class _Scope:
+    """Where names resolve: the file, parameters, objects, include chain, block path."""
+
+    def __init__(self, file, env, objects, stack, path):
+        self.file, self.env, self.objects, self.stack, self.path = file, env, objects, stack, path
+
+
+# ---- building -------------------------------------------------------------------------
+class _Builder:
+    def __init__(self, path, overrides):
+        self.path = path
+        self.overrides = {}
+        for key, raw in (overrides or {}).items():
+            self.overrides[_split_override(key, path)] = (key, raw)
+        self.used = set()
+        self.seen: dict[tuple, set] = {}    # block path -> parameter names it accepts
+
+    def fail(self, message, file, line):
+        raise DiagramFileError(message, file, line)
+
+    # -- top level
+    def top(self, doc: Map) -> Diagram:
+        file = self.path
+        name = doc.get("name", os.path.splitext(os.path.basename(file))[0])
+        description = doc.get("description", "")
+        for key, value in (("name", name), ("description", description)):
+            if not isinstance(value, str):
+                self.fail(f"'{key}' must be text, got {_kind(value)}", file, doc.line_of(key))
+        env, own = self.parameters(self.section(doc, "parameters", Map, file), {}, {}, file, ())
+        objects = self.objects(self.section(doc, "objects", Map, file), env, {}, file)
+        scope = _Scope(file, env, objects, (os.path.abspath(file),), ())
+        is_sub = "inputs" in doc or "outputs" in doc
+        diagram = Subsystem(name, description) if is_sub else Diagram(name, description)
+        self.fill(diagram, doc, scope)
+        diagram.parameters = own
+        diagram.objects = objects
+        diagram.simulation = self.simulation(self.section(doc, "simulation", Map, file), env, file)
+        diagram.log = self.log(diagram, self.section(doc, "log", Seq, file), file)
+        self.check_overrides_used()
+        return diagram
+
+    def section(self, doc: Map, key, typ, file):
+        value = doc.get(key)
+        if value is None:
+            return typ(line=doc.line_of(key))
+        if not isinstance(value, typ):
+            want = "a mapping" if typ is Map else "a list"
+            self.fail(f"'{key}' must be {want}, got {_kind(value)}", file, doc.line_of(key))
+        return value
+
+    def parameters(self, section: Map, base_env, given, file, path):
+        """Evaluate a `parameters:` section in order over `base_env`; `given` (already
+        evaluated, from an include) and --set overrides replace the file's values."""
+        env, own = dict(base_env), {}
+        self.seen.setdefault(path, set()).update(k for k in section if isinstance(k, str))
+        for name, raw in section.items():
+            line = section.line_of(name)
+            if not isinstance(name, str) or not _NAME.match(name) or name.startswith("__"):
+                self.fail(f"invalid parameter name {name!r}: use letters, digits and '_'",
+                          file, line)
+            if name in CONSTANTS:
+                self.fail(f"parameter '{name}' would hide the constant of that name", file, line)
+            key = (path, name)
+            try:
+                if key in self.overrides:
+                    self.used.add(key)
+                    value = evaluate(self.overrides[key][1], env)
+                elif name in given:
+                    value = given[name]
+                else:
+                    value = evaluate(raw, env)
+            except BlocksimError as exc:
+                self.fail(f"parameter '{name}': {exc}", file, line)
+            env[name] = own[name] = value
+        return env, own
+
+    def objects(self, section: Map, env, outer, file):
+        objects = dict(outer)
+        for name, entry in section.items():
+            line = section.line_of(name)
+            if not isinstance(name, str) or not _NAME.match(name):
+                self.fail(f"invalid object name {name!r}", file, line)
+            if not isinstance(entry, Map) or not isinstance(entry.get("type"), str):
+                self.fail(f"object '{name}' must be a mapping with a 'type', got {_kind(entry)}",
+                          file, line)
+            try:
+                cls = get_object_type(entry["type"])
+            except BlocksimError as exc:
+                self.fail(f"object '{name}': {exc}", file, entry.line_of("type"))
+            data = {k: plain(v) for k, v in entry.items() if k != "type"}
+
+            def ev(value, _env=env):
+                return evaluate(value, _env)
+            try:
+                if hasattr(cls, "from_config"):
+                    obj = cls.from_config(data, ev)
+                else:
+                    obj = cls(**{str(k): ev(v) for k, v in data.items()})
+            except BlocksimError as exc:
+                self.fail(f"object '{name}' ({cls.__name__}): {exc}", file, line)
+            except Exception as exc:  # a library class's own complaint about bad data
+                self.fail(f"object '{name}' ({cls.__name__}) could not be built: "
+                          f"{type(exc).__name__}: {exc}", file, line)
+            objects[name] = obj
+        return objects
+
+    # -- blocks and wiring
+    def fill(self, container: Diagram, doc: Map, scope: _Scope):
+        file = scope.file
+        blocks = self.section(doc, "blocks", Map, file)
+        for name, entry in blocks.items():
+            line = blocks.line_of(name)
+            if not isinstance(name, str) or not _NAME.match(name):
+                self.fail(f"invalid block name {name!r}: use letters, digits and '_', starting "
+                          f"with a letter or '_'", file, line)
+            if not isinstance(entry, Map):
+                self.fail(f"block '{name}' must be a mapping with a 'type' (or an 'include'), "
+                          f"got {_kind(entry)}", file, line)
+            path = scope.path + (name,)
+            if len(path) > MAX_DEPTH:
+                self.fail(f"subsystems are nested more than {MAX_DEPTH} deep", file, line)
+            if "include" in entry:
+                item = self.include(name, entry, scope, path, line)
+            elif "type" not in entry:
+                self.fail(f"block '{name}' has no 'type' (nor an 'include')", file, line)
+            elif entry["type"] == "Subsystem":
+                item = self.inline(name, entry, scope, path)
+            else:
+                item = self.block(name, entry, scope, path, line)
+            try:
+                container.add(name, item, origin=f"{file}:{line}")
+            except DiagramError as exc:
+                self.fail(str(exc), file, line)
+        connections = self.section(doc, "connections", Seq, file)
+        for i, entry in enumerate(connections):
+            line = connections.line_of(i)
+            try:
+                pairs = parse_connection(entry)
+            except ConnectionSyntaxError as exc:
+                self.fail(str(exc), file, line)
+            for src, dsts in pairs:
+                self.endpoint(container, src, "from", file, line)
+                for dst in dsts:
+                    self.endpoint(container, dst, "to", file, line)
+                try:
+                    container.connect(src, *dsts, origin=f"{file}:{line}")
+                except DiagramError as exc:
+                    self.fail(str(exc), file, line)
+        if isinstance(container, Subsystem):
+            self.exports(container, doc, file)
+
+    def exports(self, sub: Subsystem, doc: Map, file):
+        inputs = self.section(doc, "inputs", Map, file)
+        for name, dsts in inputs.items():
+            line = inputs.line_of(name)
+            dsts = [dsts] if isinstance(dsts, str) else dsts
+            if not isinstance(dsts, list) or not all(isinstance(d, str) for d in dsts):
+                self.fail(f"input '{name}' must list the inner inputs it feeds, got "
+                          f"{_kind(dsts)}", file, line)
+            for dst in dsts:
+                self.endpoint(sub, dst, "to", file, line)
+            try:
+                sub.add_input(name, *dsts)
+            except DiagramError as exc:
+                self.fail(str(exc), file, line)
+        outputs = self.section(doc, "outputs", Map, file)
+        for name, src in outputs.items():
+            line = outputs.line_of(name)
+            if not isinstance(src, str):
+                self.fail(f"output '{name}' must name the inner output that drives it, got "
+                          f"{_kind(src)}", file, line)
+            self.endpoint(sub, src, "from", file, line)
+            try:
+                sub.add_output(name, src)
+            except DiagramError as exc:
+                self.fail(str(exc), file, line)
+
+    def endpoint(self, container: Diagram, text, role, file, line):
+        """Check that 'block', 'block.port' or (as a source) 'sub/block.port' exists."""
+        try:
+            name, port = split_endpoint(text)
+        except DiagramError as exc:
+            self.fail(str(exc), file, line)
+        parts = name.split("/")
+        if role == "to" and len(parts) > 1:
+            self.fail(f"connection to '{text}': an inner input is fed through its subsystem's "
+                      f"exported input, not by its path", file, line)
+        item = container
+        for i, head in enumerate(parts):
+            blocks = item.blocks
+            if head not in blocks:
+                inside = f" in '{'/'.join(parts[:i])}'" if i else ""
+                self.fail(f"connection {role} unknown block '{head}'{inside}."
+                          + did_you_mean(head, blocks), file, line)
+            item = blocks[head]
+            if i < len(parts) - 1 and not isinstance(item, Subsystem):
+                self.fail(f"'{'/'.join(parts[:i + 1])}' is a {_type_name(item)}, not a "
+                          f"subsystem, so '{name}' does not exist", file, line)
+        ports = item.output_names() if role == "from" else item.input_names()
+        what = "output" if role == "from" else "input"
+        if port is None:
+            if len(ports) != 1:
+                has = f"no {what}s" if not ports else f"{what}s " + ", ".join(ports)
+                self.fail(f"block '{name}' ({_type_name(item)}) has {has}; name the port as "
+                          f"'{name}.<port>'", file, line)
+        elif port not in ports:
+            self.fail(f"block '{name}' ({_type_name(item)}) has no {what} '{port}'."
+                      + (did_you_mean(port, ports) if ports else f" It has no {what}s."),
+                      file, line)
+
+    def block(self, name, entry: Map, scope: _Scope, path, line):
+        file = scope.file
+        type_name = entry["type"]
+        if not isinstance(type_name, str):
+            self.fail(f"block '{name}': 'type' must be a block type name, got "
+                      f"{_kind(type_name)}", file, entry.line_of("type"))
+        try:
+            cls = get_block_type(type_name)
+        except BlocksimError as exc:
+            self.fail(f"block '{name}': {exc}", file, entry.line_of("type"))
+        params = cls._params
+        self.seen[path] = set(params)
+        valid = f" {type_name}'s parameters: {', '.join(params) or '(none)'}."
+        for key in entry:
+            if key != "type" and key not in params:
+                hint = did_you_mean(str(key), params)
+                hint = hint if hint.startswith(" Did") else ""
+                self.fail(f"block '{name}' ({type_name}): unknown parameter {key!r}.{hint}"
+                          + valid, file, entry.line_of(key))
+        kwargs = {}
+        for pname, param in params.items():
+            okey = (path, pname)
+            if okey in self.overrides:
+                self.used.add(okey)
+                raw, where = self.overrides[okey][1], f"--set {self.overrides[okey][0]}"
+            elif pname in entry:
+                raw, where = entry[pname], None
+            elif param.required:
+                self.fail(f"block '{name}' ({type_name}): missing required parameter '{pname}' "
+                          f"({param.doc})." + valid, file, line)
+            else:
+                continue
+            kwargs[pname] = self.value(name, type_name, param, raw, scope,
+                                       entry.line_of(pname) if pname in entry else line, where)
+        try:
+            return cls(**kwargs)
+        except BlocksimError as exc:
+            self.fail(f"block '{name}': {exc}", file, line)
+        except Exception as exc:  # a library block's own complaint about a value
+            self.fail(f"block '{name}' ({type_name}) could not be built: "
+                      f"{type(exc).__name__}: {exc}", file, line)
+
+    def value(self, name, type_name, param, raw, scope, line, where):
+        """A block parameter's value as its kind reads it."""
+        label = f"block '{name}' ({type_name}) parameter '{param.name}'"
+        if where:
+            label += f" ({where})"
+        kind = param.kind
+        try:
+            if kind.evaluated:
+                return evaluate(raw, scope.env)
+            if isinstance(kind, Function):
+                self.fail(f"{label} takes a Python callable, which a diagram file cannot hold; "
+                          f"build this block through the Python API", scope.file, line)
+            if isinstance(kind, Ref):
+                if raw is None:
+                    return None
+                if not isinstance(raw, str) or raw not in scope.objects:
+                    self.fail(f"{label}: no object {_kind(raw)} in 'objects'."
+                              + did_you_mean(str(raw), scope.objects), scope.file, line)
+                return scope.objects[raw]
+            return plain(raw)
+        except DiagramFileError:
+            raise
+        except BlocksimError as exc:
+            self.fail(f"{label}: {exc}", scope.file, line)
+
+    def inline(self, name, entry: Map, scope: _Scope, path):
+        file = scope.file
+        _check_keys(entry, INLINE_KEYS, file, f"subsystem '{name}'")
+        description = entry.get("description", "")
+        env, own = self.parameters(self.section(entry, "parameters", Map, file), scope.env, {},
+                                   file, path)
+        objects = self.objects(self.section(entry, "objects", Map, file), env, scope.objects, file)
+        sub = Subsystem(name, description if isinstance(description, str) else "")
+        self.fill(sub, entry, _Scope(file, env, objects, scope.stack, path))
+        sub.parameters, sub.objects = own, objects
+        return sub
+
+    def include(self, name, entry: Map, scope: _Scope, path, line):
+        file = scope.file
+        _check_keys(entry, INCLUDE_KEYS, file, f"included subsystem '{name}'")
+        ref = entry["include"]
+        if not isinstance(ref, str) or not ref.strip():
+            self.fail(f"block '{name}': 'include' must be a file name, got {_kind(ref)}",
+                      file, line)
+        target = os.path.normpath(os.path.join(os.path.dirname(file), ref))
+        absolute = os.path.abspath(target)
+        if absolute in scope.stack:
+            chain = " -> ".join(os.path.basename(p) for p in scope.stack + (absolute,))
+            self.fail(f"block '{name}': '{ref}' includes itself ({chain})", file, line)
+        doc = _read(target, file, line)
+        _check_keys(doc, TOP_KEYS, target, "the included file")
+        passed = self.section(entry, "parameters", Map, file)
+        defaults = self.section(doc, "parameters", Map, target)
+        given = {}
+        for pname, raw in passed.items():
+            pline = passed.line_of(pname)
+            if pname not in defaults:
+                self.fail(f"included subsystem '{name}' ({ref}) has no parameter {pname!r}."
+                          + did_you_mean(str(pname), defaults), file, pline)
+            try:
+                given[pname] = evaluate(raw, scope.env)
+            except BlocksimError as exc:
+                self.fail(f"parameter '{pname}' of '{name}': {exc}", file, pline)
+        env, own = self.parameters(defaults, {}, given, target, path)
+        objects = self.objects(self.section(doc, "objects", Map, target), env, {}, target)
+        title = doc.get("name", name)
+        description = doc.get("description", "")
+        sub = Subsystem(title if isinstance(title, str) else name,
+                        description if isinstance(description, str) else "")
+        self.fill(sub, doc, _Scope(target, env, objects, scope.stack + (absolute,), path))
+        sub.parameters, sub.objects, sub.source = own, objects, target
+        return sub
+
+    # -- run settings
+    def simulation(self, section: Map, env, file) -> dict:
+        settings = {}
+        for key, raw in section.items():
+            line = section.line_of(key)
+            if key not in SIMULATION_KEYS:
+                self.fail(f"unknown simulation setting {key!r}."
+                          + did_you_mean(str(key), SIMULATION_KEYS), file, line)
+            if key == "solver":
+                from .solvers import get_solver
+                if not isinstance(raw, str):
+                    self.fail(f"simulation 'solver' must be a solver name, got {_kind(raw)}",
+                              file, line)
+                try:
+                    get_solver(raw)
+                except BlocksimError as exc:
+                    self.fail(str(exc), file, line)
+                settings[key] = raw
+            elif key == "jac_sparsity":
+                settings[key] = plain(raw)
+            else:
+                try:
+                    value = evaluate(raw, env)
+                except BlocksimError as exc:
+                    self.fail(f"simulation '{key}': {exc}", file, line)
+                if isinstance(value, bool) or not isinstance(value, float):
+                    self.fail(f"simulation '{key}' must be a number, got {_kind(raw)}", file, line)
+                settings[key] = int(value) if key == "max_consecutive_events" and \
+                    value == int(value) else value
+        return settings
+
+    def log(self, diagram, section: Seq, file) -> list:
+        names = []
+        for i, entry in enumerate(section):
+            line = section.line_of(i)
+            if not isinstance(entry, str):
+                self.fail(f"a 'log' entry must be a signal name like 'x.out', got {_kind(entry)}",
+                          file, line)
+            self.endpoint(diagram, entry, "from", file, line)
+            names.append(entry.strip())
+        return names
+
+    def check_overrides_used(self):
+        for key, (text, _) in self.overrides.items():
+            if key in self.used:
+                continue
+            path, pname = key
+            if path not in self.seen:
+                paths = ["/".join(p) for p in self.seen if p]
+                where = "/".join(path)
+                self.fail(f"--set {text}: no block or subsystem '{where}'."
+                          + did_you_mean(where, paths), self.path, None)
+            owner = f"block '{'/'.join(path)}'" if path else "the diagram's parameters"
+            self.fail(f"--set {text}: {owner} has no parameter '{pname}'."
+                      + did_you_mean(pname, self.seen[path]), self.path, None)
+
+
+def _split_override(key, file) -> tuple:
+    """'k' → ((), 'k'); 'valve.tau' → (('valve',), 'tau'); 'a/b/c.tau' → (('a','b','c'), 'tau')."""
+    text = str(key).strip()
+    path, dot, pname = text.rpartition(".")
+    if not dot:
+        path, pname = "", text
+    parts = tuple(path.split("/")) if path else ()
+    if not _NAME.match(pname) or not all(_NAME.match(p) for p in parts):
+        raise DiagramFileError(f"--set {text}: expected NAME, BLOCK.PARAM or "
+                               f"SUB/BLOCK.PARAM", file, None)
+    return parts, pname

@@ -1,0 +1,182 @@
+"""Plots of a Result: traces against time, one axis per signal group.
+
+`plot_result(result, signals=None, preset=None, path=None)` groups the signals by
+block ('x.out' and 'x.err' share an axis), gives a vector signal an axis of its own
+with its components labelled, and puts names and units (from the result's metadata,
+written by `blocksim run`) on the axes. A preset is plain data naming the panels:
+
+    PRESETS["msd"] = {"title": "...", "panels": [
+        {"signals": ["x.out"], "title": "position", "ylabel": "x", "unit": "m",
+         "labels": ["x"]}, ...]}
+
+A result file may carry its own presets in `result.meta["plot_presets"]`; those are
+found by name too. matplotlib is used without a display (the Agg backend).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import BlocksimError, did_you_mean
+
+MAX_AXES = 12   # a plot of everything shows at most this many groups
+
+PRESETS: dict[str, dict] = {
+    "msd": {
+        "title": "mass-spring-damper",
+        "panels": [
+            {"signals": ["x.out"], "title": "position", "ylabel": "x", "unit": "m",
+             "labels": ["x"]},
+            {"signals": ["v.out"], "title": "velocity", "ylabel": "v", "unit": "m/s",
+             "labels": ["v"]},
+        ],
+    },
+}
+
+
+def register_preset(name: str, spec: dict) -> dict:
+    """Add (or replace) a preset: {'title': ..., 'panels': [{'signals': [...], ...}]}."""
+    _check_preset(name, spec)
+    PRESETS[name] = spec
+    return spec
+
+
+def presets_for(result) -> dict:
+    """The built-in presets and those stored in `result.meta['plot_presets']`."""
+    found = dict(PRESETS)
+    found.update((result.meta or {}).get("plot_presets") or {})
+    return found
+
+
+def signal_groups(result, signals=None) -> list[dict]:
+    """Panels (as preset panels) for `signals` (default: every signal of the result)."""
+    names = list(signals) if signals else _default_signals(result)
+    for name in names:
+        if name not in result:
+            raise BlocksimError(f"no signal '{name}' in the result."
+                                + did_you_mean(name, result.names + list(result.aliases)))
+    panels, by_block = [], {}
+    for name in names:
+        shape = np.shape(result[name])[1:]
+        unit = _info(result, name).get("unit", "")
+        if shape != ():
+            panels.append({"signals": [name], "title": name, "unit": unit,
+                           "labels": _component_labels(name, shape)})
+            continue
+        block = name.rpartition(".")[0] or name
+        key = (block, unit)
+        if key not in by_block:
+            by_block[key] = {"signals": [], "title": block, "unit": unit, "labels": []}
+            panels.append(by_block[key])
+        by_block[key]["signals"].append(name)
+        by_block[key]["labels"].append(name)
+    return panels
+
+
+def plot_result(result, signals=None, preset=None, path=None, title=None):
+    """Draw the traces of `result` (see the module docstring); save to `path` if given.
+
+    Returns the matplotlib Figure."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    if preset is not None:
+        spec = _preset(result, preset)
+        panels, title = spec["panels"], title or spec.get("title")
+        if signals:
+            wanted = set(signals)
+            panels = [p for p in panels if wanted & set(p["signals"])]
+    else:
+        panels = signal_groups(result, signals)
+    if not panels:
+        raise BlocksimError("nothing to plot: the result holds no signals")
+    dropped = len(panels) - MAX_AXES
+    panels = panels[:MAX_AXES]
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False,
+                             figsize=(8.0, 1.2 + 1.9 * len(panels)))
+    for ax, panel in zip(axes[:, 0], panels):
+        _draw_panel(ax, result, panel)
+    axes[-1, 0].set_xlabel("time [s]")
+    heading = title or (result.meta or {}).get("model") or ""
+    if dropped > 0:
+        heading += f" (first {MAX_AXES} groups of {MAX_AXES + dropped}; choose with --signals)"
+    if heading:
+        fig.suptitle(heading)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=120)
+    return fig
+
+
+def _draw_panel(ax, result, panel):
+    labels = list(panel.get("labels") or [])
+    k = 0
+    for name in panel["signals"]:
+        if name not in result:
+            raise BlocksimError(f"preset signal '{name}' is not in the result."
+                                + did_you_mean(name, result.names + list(result.aliases)))
+        t, y = result.time_of(name), np.asarray(result[name], dtype=float)
+        y = y.reshape(len(y), -1)
+        # a discrete block's output is held between its sample hits: draw it as steps
+        held = _info(result, name).get("discrete", False)
+        for j in range(y.shape[1]):
+            label = labels[k] if k < len(labels) else (name if y.shape[1] == 1 else f"{name}[{j}]")
+            ax.plot(t, y[:, j], label=label, lw=1.4,
+                    drawstyle="steps-post" if held else "default")
+            k += 1
+    unit = panel.get("unit") or ""
+    ylabel = panel.get("ylabel") or ""
+    if unit:
+        ylabel = f"{ylabel} [{unit}]" if ylabel else f"[{unit}]"
+    ax.set_ylabel(ylabel)
+    if panel.get("title"):
+        ax.set_title(panel["title"], loc="left", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    if k > 1 or labels:
+        ax.legend(loc="best", fontsize=8, framealpha=0.8)
+
+
+def _info(result, name) -> dict:
+    """What `blocksim run` stored about a signal: unit, block type, discrete or not."""
+    info = (result.meta or {}).get("signals") or {}
+    return info.get(result.aliases.get(name, name)) or info.get(name) or {}
+
+
+def _default_signals(result) -> list[str]:
+    logged = (result.meta or {}).get("log") or []
+    names = [n for n in logged if n in result]
+    return names or list(result.names)
+
+
+def _component_labels(name, shape):
+    return [f"{name}[{','.join(map(str, idx))}]" for idx in np.ndindex(*shape)]
+
+
+def _preset(result, name):
+    found = presets_for(result)
+    if name not in found:
+        raise BlocksimError(f"unknown plot preset '{name}'." + did_you_mean(name, found))
+    spec = found[name]
+    _check_preset(name, spec)
+    return spec
+
+
+def _check_preset(name, spec):
+    ok = isinstance(spec, dict) and isinstance(spec.get("panels"), list) and all(
+        isinstance(p, dict) and isinstance(p.get("signals"), list) and p["signals"]
+        for p in spec["panels"])
+    if not ok:
+        raise BlocksimError(f"plot preset '{name}' must be {{'panels': [{{'signals': [...], "
+                            f"'title', 'ylabel', 'unit', 'labels'}}, ...]}}")
+
+
+def signal_metadata(model) -> dict:
+    """{signal name: {'unit', 'type', 'discrete'}} of a compiled model, for result.meta."""
+    info = {}
+    for sig in model.signals:
+        cb = model.blocks[sig.block]
+        port = cb.block.output_ports[sig.port]
+        info[sig.name] = {"unit": port.unit or "", "type": cb.type_name,
+                          "discrete": bool(cb.rate.is_discrete or cb.rate.is_constant)}
+    return info
