@@ -135,8 +135,8 @@ class SerialArm:
         """Force (N) a wrist sensor between arm and payload measures, base axes.
 
         m_p (g - a_p): a_p the payload's inertial acceleration, g the gravity vector,
-        both in base-frame axes; -m_p·9.81·ẑ at rest on a level base. The force
-        f_ext is not included (it acts at the tool point, outside the sensor).
+        both in base-frame axes; -m_p·9.81·ẑ at rest on a level base. f_ext is not
+        part of it.
         """
         return self._impl.load_force(q, qd, qdd, sea)
 

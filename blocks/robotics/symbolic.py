@@ -14,22 +14,27 @@ The derivation follows section 21.4.2 of the Robotics and Automation Handbook
   as in the chapter's Appendix B (NLT1..NLT5), and partitioned (Eq. 21.14):
   q̈_r = M_rr⁻¹ (Q_r + J_tᵀ F_ext − NLT_r − M_rs q̈_s).
 
-What keeps it fast (seconds, not the chapter's hours):
+What keeps it fast (about a second for the HAT arm with six-DOF base motion, a
+few for a 6-DOF arm; generated forward dynamics ~1000 float operations):
 
 * sin/cos of every angle are symbols (S, C) with dS/dq = C, dC/dq = -S, and
   nothing is ever expanded or simplified: the trees stay nested and
   common-subexpression elimination flattens them into short code;
-* velocities are resolved in base-frame axes (the kinetic energy does not depend on
-  the axes a velocity is written in), v = R_bᵀ ṗ_ship + ω_b × ρ + J_c q̇_r, so
-  R_bᵀR_b = 1 never has to be discovered by simplification;
-* M = Σ m J_vᵀJ_v + J_ωᵀ I J_ω is built from the Jacobians, and the time derivative
-  of the generalized momentum L = ∂T/∂q̇ (NLT1 + NLT2) and ∂T/∂q_r (NLT4) by the
-  product rule on the primitives (positions, Jacobians, rotations), with the
-  second derivatives of positions computed once (mixed partials commute);
+* velocities are resolved in the axes of frame 1 (the kinetic energy does not
+  depend on the axes a velocity is written in): the arm's own kinematics are then
+  free of q_1, and R_1ᵀR_1 = 1 never has to be rediscovered by simplification;
+* M = Σ m J_vᵀJ_v + J_ωᵀ I J_ω is built from the Jacobians; the time derivative of
+  the generalized momentum L = ∂T/∂q̇ (NLT1 + NLT2) and ∂T/∂q_r (NLT4) by the
+  product rule on the primitives (positions, Jacobians, rotations), using that
+  mixed partials commute, so the Hessian terms of D(J_k)·v and ∂T/∂q_k cancel
+  before any code is made;
 * only the robot rows r are formed: the sea coordinates are prescribed, and
   M_rs q̈_s (NLT3) is the momentum with the sea rates replaced by accelerations;
+* the ship's translational velocity cancels identically from the robot rows (and
+  from the tip acceleration), so it is left out; heave, surge and sway enter only
+  through their accelerations, the angles through gravity and the Euler rates;
 * bodies rigidly fixed to the same frame (the last link and the payload) are merged
-  into one rigid body first.
+  into one rigid body first (parallel-axis theorem).
 """
 
 from __future__ import annotations
