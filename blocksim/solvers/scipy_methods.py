@@ -18,10 +18,13 @@ class ScipyStepper(Stepper):
 
     method = None
     stiff = False
+    stages = None          # RHS calls per attempted step of an explicit RK method
+    dense_calls = 0        # extra RHS calls of one dense_output()
 
     def __init__(self, fun, t0, x0, t_bound, options):
         super().__init__(_counted(fun, self), t0, x0, t_bound, options)
         self._done = {"njev": 0}
+        self._overhead = 0     # RHS calls not spent on step attempts
         self.solver = self._make(self.t, self.x)
 
     def _make(self, t, x):
@@ -31,6 +34,7 @@ class ScipyStepper(Stepper):
             kwargs["first_step"] = min(o.first_step, max(self.t_bound - t, 1e-300))
         if self.stiff and o.jac_sparsity is not None:
             kwargs["jac_sparsity"] = o.jac_sparsity
+        self._overhead += 1 if "first_step" in kwargs else 2   # f(t0), initial-step probe
         return self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
 
     def _step_impl(self):
@@ -56,11 +60,18 @@ class ScipyStepper(Stepper):
         self.solver = self._make(self.t, self.x)
 
     def dense(self):
+        self._overhead += self.dense_calls
         return self.solver.dense_output()
 
     def stats(self):
         out = super().stats()   # rhs_evaluations counted at the call, Jacobian columns included
         out["jacobian_evaluations"] = self._done["njev"] + getattr(self.solver, "njev", 0)
+        if self.stages:
+            # every attempt of an explicit RK step costs `stages` calls: the rest were rejected
+            attempts = (self.n_rhs - self._overhead) // self.stages
+            out["rejected_steps"] = max(attempts - self.n_steps, 0)
+        else:
+            out["rejected_steps"] = None   # scipy's implicit methods do not report them
         return out
 
 
@@ -74,17 +85,17 @@ def _counted(fun, stepper):
 
 class ScipyRK23(ScipyStepper):
     """Bogacki–Shampine 3(2) with error control (Simulink ode23)."""
-    name, method = "rk23", RK23
+    name, method, stages = "rk23", RK23, 3
 
 
 class ScipyRK45(ScipyStepper):
     """Dormand–Prince 5(4) with error control (Simulink ode45)."""
-    name, method = "rk45", RK45
+    name, method, stages = "rk45", RK45, 6
 
 
 class ScipyDOP853(ScipyStepper):
     """Dormand–Prince 8(5,3), for tight tolerances."""
-    name, method = "dop853", DOP853
+    name, method, stages, dense_calls = "dop853", DOP853, 12, 3
 
 
 class ScipyRadau(ScipyStepper):

@@ -72,3 +72,25 @@ def test_zoh_p_controller_on_first_order_plant():
     # the variable-step solver landed on every sample hit
     for k in range(21):
         assert np.min(np.abs(r.t - 0.1 * k)) < 1e-12
+
+
+def test_rejected_steps_are_counted_for_explicit_methods():
+    # A stiff-ish pendulum at loose tolerance forces rejections. The count must equal
+    # (RHS calls − 2 start-up calls) / stages − accepted steps, checked here against a
+    # direct scipy run that counts its own calls the same way.
+    from scipy.integrate import RK45
+    import math
+    fn = lambda t, u, x, d: np.array([x[1], -1000 * math.sin(x[0])])  # noqa: E731
+    d = Diagram("pend")
+    d.add("p", SFunction(derivative=fn, output=lambda t, u, x, d: x[0], x0=[1.0, 0.0],
+                         inports=0, feedthrough=False))
+    r = simulate(d, t_final=5.0, solver="rk45", rtol=1e-3, max_step=np.inf)
+    s = RK45(lambda t, y: fn(t, (), y, None), 0.0, [1.0, 0.0], 5.0, rtol=1e-3, atol=1e-6)
+    n_steps = 0
+    while s.status == "running":
+        s.step()
+        n_steps += 1
+    assert r.stats["steps"] == n_steps
+    rejected = (s.nfev - 2) // 6 - n_steps
+    assert rejected > 0
+    assert r.stats["rejected_steps"] == rejected
