@@ -174,3 +174,19 @@ def test_dt_with_a_variable_step_solver_is_refused():
     with pytest.raises(BlocksimError) as err:
         simulate(first_order_lag_loop(), t_final=1.0, solver="rk45", dt=0.1)
     assert "dt is for fixed-step solvers; 'rk45' is variable-step" in str(err.value)
+
+
+def test_interrupted_run_returns_what_it_computed():
+    # Ctrl-C arrives as KeyboardInterrupt wherever Python is: here inside a block.
+    def output(t, u, x, d):
+        if t > 0.3:
+            raise KeyboardInterrupt
+        return u[0]
+    d = first_order_lag_loop()
+    d.add("tap", blocks.SFunction(output=output))
+    d.connect("y", "tap")
+    with pytest.raises(SimulationError) as err:
+        simulate(d, t_final=1.0, solver="rk4", dt=0.1)
+    assert str(err.value).startswith("interrupted at t = 0.3 s")
+    assert err.value.result.t[-1] == pytest.approx(0.3)
+    assert err.value.result["y.out"][-1] == pytest.approx(1 - math.exp(-0.3), abs=1e-5)
