@@ -179,7 +179,7 @@ def test_dt_with_a_variable_step_solver_is_refused():
 def test_interrupted_run_returns_what_it_computed():
     # Ctrl-C arrives as KeyboardInterrupt wherever Python is: here inside a block.
     def output(t, u, x, d):
-        if t > 0.3:
+        if t > 0.35:   # during the step from 0.3 to 0.4: 0.3 is the last complete time
             raise KeyboardInterrupt
         return u[0]
     d = first_order_lag_loop()
