@@ -66,12 +66,12 @@ def test_energy_conserved_without_torque(method, seconds):
 
     x0 = np.array([0.2, 1.0, -1.2, 0.5, -0.3, 0.8])
     sol = solve_ivp(rhs, (0, seconds), x0, method="DOP853", rtol=1e-11, atol=1e-11,
-                    dense_output=False, t_eval=np.linspace(0, seconds, 50))
+                    t_eval=np.linspace(0, seconds, 50))
     assert sol.success
     E = np.array([energy(x) for x in sol.y.T])
     swing = 0.5 * x0[3:] @ arm.mass_matrix(x0[:3]) @ x0[3:] + np.ptp(
         [potential_energy(arm, x[:3]) for x in sol.y.T])  # energy exchanged
-    assert np.abs(E - E[0]).max() < 1e-7 * swing
+    assert np.abs(E - E[0]).max() < 1e-8 * swing  # observed 1e-10; rtol 1e-6 gives 2e-5
 
 
 @pytest.mark.parametrize("method", ["numeric", "symbolic"])
