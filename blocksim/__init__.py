@@ -12,7 +12,8 @@ from .errors import (AlgebraicLoopError, AssertionFailure, BlocksimError, Diagra
                      ShapeError, SimulationError, StopSimulation)
 from .loader import load
 from .model import Model, SimState
-from .params import REQUIRED, Array, Data, Flag, Function, Number, Param, Rate, Ref, Text
+from .params import (REQUIRED, Array, Data, FilePath, Flag, Function, Number, Param, Rate, Ref,
+                     Text)
 from .result import Result
 from .sample_time import CONSTANT, CONTINUOUS, INHERITED, SampleTime
 from .simulate import simulate
@@ -21,7 +22,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
-    "Param", "Number", "Array", "Rate", "Text", "Flag", "Function", "Data", "Ref", "REQUIRED",
+    "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",
     "SampleTimeError", "ExpressionError", "SimulationError", "EventStormError",

@@ -43,10 +43,13 @@ class Number(Kind):
 
     evaluated = True
 
-    def __init__(self, min=None, max=None, integer=False, min_exclusive=False):
+    def __init__(self, min=None, max=None, integer=False, min_exclusive=False, optional=False):
         self.min, self.max, self.integer, self.min_exclusive = min, max, integer, min_exclusive
+        self.optional = optional  # None allowed ("not given")
 
     def convert(self, value):
+        if value is None and self.optional:
+            return None
         if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.ndarray, np.generic)):
             raise ValueError(f"expected a number, got {value!r}")
         arr = np.asarray(value)
@@ -136,6 +139,24 @@ class Text(Kind):
 
     def describe(self):
         return "one of " + ", ".join(self.choices) if self.choices else "string"
+
+
+class FilePath(Text):
+    """A file name; a diagram file's loader resolves it relative to that file."""
+
+    def __init__(self, optional=False):
+        super().__init__()
+        self.optional = optional
+
+    def convert(self, value):
+        if value is None and self.optional:
+            return None
+        if hasattr(value, "__fspath__"):
+            value = str(value)
+        return super().convert(value)
+
+    def describe(self):
+        return "file path"
 
 
 class Flag(Kind):
