@@ -1,0 +1,108 @@
+"""HydraulicCylinder: an asymmetric (single-rod) double-acting cylinder with compressible oil."""
+
+from __future__ import annotations
+
+import math
+
+from blocksim import Block, Number, Param
+
+from .chambers import PressureBounds
+
+
+def cylinder_areas(bore: float, rod: float) -> tuple[float, float]:
+    """(cap area A1, annulus area A2) in m² of a cylinder of bore and rod diameters in m."""
+    a1 = math.pi / 4.0 * bore ** 2
+    return a1, a1 - math.pi / 4.0 * rod ** 2
+
+
+class HydraulicCylinder(PressureBounds, Block):
+    """Single-rod cylinder: chamber flows and piston motion in, force and pressures out.
+
+    x = 0 is fully retracted, x = stroke fully extended; chamber 1 is the cap side
+    (area A1, pushes the piston out), chamber 2 the rod side (annulus A2).
+
+        V1 = V01 + A1·x                 V2 = V02 + A2·(S − x)
+        ṗ1 = β/V1·(Q1 − A1·v − Ci·(p1 − p2))
+        ṗ2 = β/V2·(Q2 + A2·v + Ci·(p1 − p2))
+        force = p1·A1 − p2·A2 − c·v − Fc·tanh(v/vs)
+
+    Pressures stay in [min_pressure, max_pressure] (cavitation floor and ideal relief,
+    see chambers.py). x is clipped to [0, S] inside the volumes (end stops belong to
+    the mechanics). `force` reads `v` at the same instant; p1 and p2 are states.
+    """
+
+    cap_area = Param(Number(min=0, min_exclusive=True), doc="piston (cap-side) area A1", unit="m²")
+    rod_side_area = Param(Number(min=0, min_exclusive=True),
+                          doc="annulus (rod-side) area A2 = A1 − rod area", unit="m²")
+    stroke = Param(Number(min=0, min_exclusive=True), doc="stroke S", unit="m")
+    dead_volume_cap = Param(Number(min=0, min_exclusive=True), 1e-4,
+                            "cap-side volume at x = 0 (hoses included) V01", unit="m³")
+    dead_volume_rod = Param(Number(min=0, min_exclusive=True), 1e-4,
+                            "rod-side volume at x = S (hoses included) V02", unit="m³")
+    bulk_modulus = Param(Number(min=0, min_exclusive=True), 1e9,
+                         "effective bulk modulus β of oil, hoses and entrained air", unit="Pa")
+    leakage = Param(Number(min=0), 0.0, "cross-port (piston seal) leakage conductance Ci",
+                    unit="m³/(s·Pa)")
+    viscous_friction = Param(Number(min=0), 0.0, "viscous friction coefficient c", unit="N·s/m")
+    coulomb_friction = Param(Number(min=0), 0.0, "Coulomb friction force Fc", unit="N")
+    coulomb_velocity = Param(Number(min=0, min_exclusive=True), 0.01,
+                             "velocity scale vs of the tanh-smoothed Coulomb friction", unit="m/s")
+    min_pressure = Param(Number(), 0.0, "cavitation floor of both chambers", unit="Pa")
+    max_pressure = Param(Number(), 25e6, "relief setting (upper bound) of both chambers",
+                         unit="Pa")
+    p1_0 = Param(Number(), 0.0, "initial cap-side pressure", unit="Pa")
+    p2_0 = Param(Number(), 0.0, "initial rod-side pressure", unit="Pa")
+
+    def check(self):
+        if self.rod_side_area >= self.cap_area:
+            self.fail("rod_side_area", f"must be smaller than cap_area ({self.cap_area:g} m²), "
+                                       f"got {self.rod_side_area:g} m²")
+        self._check_bounds()
+
+    def setup(self):
+        self._a1, self._a2, self._s = self.cap_area, self.rod_side_area, self.stroke
+        self._v01, self._v02, self._beta = self.dead_volume_cap, self.dead_volume_rod, self.bulk_modulus
+        self._ci, self._c = self.leakage, self.viscous_friction
+        self._fc, self._inv_vs = self.coulomb_friction, 1.0 / self.coulomb_velocity
+        self.add_input("Q1", (), doc="flow into the cap side", unit="m³/s")
+        self.add_input("Q2", (), doc="flow into the rod side", unit="m³/s")
+        self.add_input("x", (), doc="piston position from fully retracted", unit="m")
+        self.add_input("v", (), doc="piston velocity (positive extending)", unit="m/s")
+        self.add_output("force", (), feedthrough=["v"], doc="force on the rod, positive extending",
+                        unit="N")
+        self.add_output("p1", (), feedthrough=False, calc=_p1, doc="cap-side pressure", unit="Pa")
+        self.add_output("p2", (), feedthrough=False, calc=_p2, doc="rod-side pressure", unit="Pa")
+        self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
+        self._setup_bounds()
+
+    def friction(self, v: float) -> float:
+        """Friction force in N at velocity v in m/s (opposes v)."""
+        f = self._c * v
+        if self._fc:
+            f += self._fc * math.tanh(v * self._inv_vs)
+        return f
+
+    def volumes(self, x: float) -> tuple[float, float]:
+        """(V1, V2) in m³ at piston position x in m (clipped to the stroke)."""
+        x = 0.0 if x < 0.0 else (self._s if x > self._s else x)
+        return self._v01 + self._a1 * x, self._v02 + self._a2 * (self._s - x)
+
+    def outputs(self, t, u, x, d):
+        return float(x[0]) * self._a1 - float(x[1]) * self._a2 - self.friction(u[3])
+
+    def derivatives(self, t, u, x, d):
+        q1, q2, pos, vel = u
+        p1, p2 = float(x[0]), float(x[1])
+        v1, v2 = self.volumes(pos)
+        leak = self._ci * (p1 - p2)
+        r1 = self._beta / v1 * (q1 - self._a1 * vel - leak)
+        r2 = self._beta / v2 * (q2 + self._a2 * vel + leak)
+        return self._bounded(p1, r1), self._bounded(p2, r2)
+
+
+def _p1(t, u, x, d):
+    return float(x[0])
+
+
+def _p2(t, u, x, d):
+    return float(x[1])

@@ -1,0 +1,107 @@
+"""RotaryActuator: a vane actuator or hydraulic motor driving a revolute joint."""
+
+from __future__ import annotations
+
+import math
+
+from blocksim import Block, Number, Param, Text
+
+from .chambers import PressureBounds
+
+
+class RotaryActuator(PressureBounds, Block):
+    """Rotary actuator: chamber flows and shaft motion in, torque and pressures out.
+
+    Chamber 1 turns the shaft positive. With displacement D:
+
+        vane:  V1 = V01 + D·(θ − θmin),  V2 = V02 + D·(θmax − θ)   (θ clipped to the range)
+        motor: V1 = V01,                 V2 = V02                  (continuous rotation)
+        ṗ1 = β/V1·(Q1 − D·ω − Ci·(p1 − p2))
+        ṗ2 = β/V2·(Q2 + D·ω + Ci·(p1 − p2))
+        torque = D·(p1 − p2) − c·ω − Tc·tanh(ω/ωs)
+
+    Pressures stay in [min_pressure, max_pressure] (chambers.py). `torque` reads
+    `omega` at the same instant; `theta` enters the volumes only.
+    """
+
+    displacement = Param(Number(min=0, min_exclusive=True), doc="displacement D", unit="m³/rad")
+    kind = Param(Text(("vane", "motor")), "vane",
+                 "'vane': swept volumes depend on the angle; 'motor': constant volumes")
+    angle_min = Param(Number(), -math.pi / 2, "angle at which chamber 1 is smallest (vane)",
+                      unit="rad")
+    angle_max = Param(Number(), math.pi / 2, "angle at which chamber 2 is smallest (vane)",
+                      unit="rad")
+    dead_volume_1 = Param(Number(min=0, min_exclusive=True), 5e-5,
+                          "chamber-1 volume at angle_min (hoses included) V01", unit="m³")
+    dead_volume_2 = Param(Number(min=0, min_exclusive=True), 5e-5,
+                          "chamber-2 volume at angle_max (hoses included) V02", unit="m³")
+    bulk_modulus = Param(Number(min=0, min_exclusive=True), 1e9,
+                         "effective bulk modulus β of oil, hoses and entrained air", unit="Pa")
+    leakage = Param(Number(min=0), 0.0, "cross-port leakage conductance Ci", unit="m³/(s·Pa)")
+    viscous_friction = Param(Number(min=0), 0.0, "viscous friction coefficient c",
+                             unit="N·m·s/rad")
+    coulomb_friction = Param(Number(min=0), 0.0, "Coulomb friction torque Tc", unit="N·m")
+    coulomb_velocity = Param(Number(min=0, min_exclusive=True), 0.01,
+                             "speed scale ωs of the tanh-smoothed Coulomb friction", unit="rad/s")
+    min_pressure = Param(Number(), 0.0, "cavitation floor of both chambers", unit="Pa")
+    max_pressure = Param(Number(), 25e6, "relief setting (upper bound) of both chambers",
+                         unit="Pa")
+    p1_0 = Param(Number(), 0.0, "initial chamber-1 pressure", unit="Pa")
+    p2_0 = Param(Number(), 0.0, "initial chamber-2 pressure", unit="Pa")
+
+    def check(self):
+        if self.kind == "vane" and self.angle_max <= self.angle_min:
+            self.fail("angle_max", f"must exceed angle_min ({self.angle_min:g} rad), "
+                                   f"got {self.angle_max:g} rad")
+        self._check_bounds()
+
+    def setup(self):
+        self._d, self._beta = self.displacement, self.bulk_modulus
+        self._vane = self.kind == "vane"
+        self._lo, self._hi = self.angle_min, self.angle_max
+        self._v01, self._v02 = self.dead_volume_1, self.dead_volume_2
+        self._ci, self._c = self.leakage, self.viscous_friction
+        self._tc, self._inv_ws = self.coulomb_friction, 1.0 / self.coulomb_velocity
+        self.add_input("Q1", (), doc="flow into chamber 1", unit="m³/s")
+        self.add_input("Q2", (), doc="flow into chamber 2", unit="m³/s")
+        self.add_input("theta", (), doc="shaft angle", unit="rad")
+        self.add_input("omega", (), doc="shaft speed", unit="rad/s")
+        self.add_output("torque", (), feedthrough=["omega"], doc="torque on the shaft", unit="N·m")
+        self.add_output("p1", (), feedthrough=False, calc=_p1, doc="chamber-1 pressure", unit="Pa")
+        self.add_output("p2", (), feedthrough=False, calc=_p2, doc="chamber-2 pressure", unit="Pa")
+        self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
+        self._setup_bounds()
+
+    def friction(self, w: float) -> float:
+        """Friction torque in N·m at speed w in rad/s (opposes w)."""
+        f = self._c * w
+        if self._tc:
+            f += self._tc * math.tanh(w * self._inv_ws)
+        return f
+
+    def volumes(self, theta: float) -> tuple[float, float]:
+        """(V1, V2) in m³ at shaft angle theta in rad."""
+        if not self._vane:
+            return self._v01, self._v02
+        th = self._lo if theta < self._lo else (self._hi if theta > self._hi else theta)
+        return self._v01 + self._d * (th - self._lo), self._v02 + self._d * (self._hi - th)
+
+    def outputs(self, t, u, x, d):
+        return self._d * (float(x[0]) - float(x[1])) - self.friction(u[3])
+
+    def derivatives(self, t, u, x, d):
+        q1, q2, theta, w = u
+        p1, p2 = float(x[0]), float(x[1])
+        v1, v2 = self.volumes(theta)
+        leak = self._ci * (p1 - p2)
+        r1 = self._beta / v1 * (q1 - self._d * w - leak)
+        r2 = self._beta / v2 * (q2 + self._d * w + leak)
+        return self._bounded(p1, r1), self._bounded(p2, r2)
+
+
+def _p1(t, u, x, d):
+    return float(x[0])
+
+
+def _p2(t, u, x, d):
+    return float(x[1])

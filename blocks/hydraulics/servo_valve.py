@@ -1,0 +1,161 @@
+"""ServoValve: a four-way flow-control servo valve (Merritt ch. 5; Moog catalogue sizing)."""
+
+from __future__ import annotations
+
+import math
+
+from blocksim import Block, Flag, Number, Param, Text
+
+from .orifice import signed_sqrt
+
+LPM = 1e-3 / 60.0   # one litre per minute in m³/s
+
+
+class ServoValve(Block):
+    """Four-way servo valve: coil current and port pressures in, port flows out.
+
+    Spool: u = x_v/x_max follows the saturated command c = clip(i/i_rated, −1, 1) with
+    first-order (τ·u̇ = c − u) or second-order (ü = ωn²(c − u) − 2ζωn·u̇) dynamics; the
+    opening uses clip(u, −1, 1). Four metering edges P→A, A→T, P→B, B→T with normalised
+    openings max(0, ±u + underlap) pass q = K_v·a·sg(Δp) + C_leak·Δp each, sg the
+    regularised √ (orifice.py). Q1 = q_PA − q_AT and Q2 = q_PB − q_BT flow into
+    actuator ports A and B; Qs = q_PA + q_PB is drawn from supply, Qr = q_AT + q_BT
+    returned. For a critically centred valve (underlap 0, no leakage) and u ≥ 0:
+    Q1 = K_v·u·sg(Ps − p1), Q2 = −K_v·u·sg(p2 − Pr).
+
+    Sizing: 'rated' takes a datasheet's rated flow Q_N at the rated valve pressure drop
+    Δp_N (split over two metering edges, Moog's convention): K_v = Q_N/√(Δp_N/2), so a
+    fully open valve passes Q_N when each edge drops Δp_N/2. 'orifice' takes
+    K_v = Cd·w·x_max·√(2/ρ). Either way the coil's rated current i_rated opens it fully.
+
+    Feedthrough: Q1, Q2, Qs, Qr read p1, p2 (and ps, pr) at the same instant; the coil
+    current only moves the spool state, so no output reads `i` directly.
+    """
+
+    sizing = Param(Text(("rated", "orifice")), "rated",
+                   "how K_v is given: 'rated' (rated_flow at rated_pressure_drop) or "
+                   "'orifice' (discharge_coefficient, area_gradient, max_opening, density)")
+    rated_flow = Param(Number(min=0, min_exclusive=True), 38 * LPM,
+                       "rated flow at rated_pressure_drop, fully open (sizing 'rated')", unit="m³/s")
+    rated_pressure_drop = Param(Number(min=0, min_exclusive=True), 7e6,
+                                "valve pressure drop at rated flow, both edges together "
+                                "(sizing 'rated')", unit="Pa")
+    discharge_coefficient = Param(Number(min=0, min_exclusive=True), 0.62,
+                                  "orifice discharge coefficient Cd (sizing 'orifice')", unit="1")
+    area_gradient = Param(Number(min=0), 0.0,
+                          "metering-edge width w (area per spool travel, sizing 'orifice')", unit="m")
+    max_opening = Param(Number(min=0), 0.0, "spool travel at full opening x_max "
+                        "(sizing 'orifice')", unit="m")
+    density = Param(Number(min=0, min_exclusive=True), 850.0, "fluid density (sizing 'orifice')",
+                    unit="kg/m³")
+    rated_current = Param(Number(min=0, min_exclusive=True), 0.015,
+                          "coil current that opens the valve fully", unit="A")
+    supply_pressure = Param(Number(), 20.7e6, "supply pressure Ps (unless pressure_inputs)",
+                            unit="Pa")
+    return_pressure = Param(Number(), 0.2e6, "return pressure Pr (unless pressure_inputs)",
+                            unit="Pa")
+    pressure_inputs = Param(Flag(), False, "take Ps and Pr from inputs 'ps' and 'pr' instead")
+    spool_dynamics = Param(Text(("first_order", "second_order")), "first_order",
+                           "spool response to the coil current")
+    time_constant = Param(Number(min=0, min_exclusive=True), 3e-3,
+                          "spool time constant τ (first_order)", unit="s")
+    natural_frequency = Param(Number(min=0, min_exclusive=True), 2 * math.pi * 120,
+                              "spool natural frequency ωn (second_order)", unit="rad/s")
+    damping = Param(Number(min=0), 0.7, "spool damping ratio ζ (second_order)", unit="1")
+    underlap = Param(Number(min=-0.5, max=0.5), 0.0,
+                     "underlap as a fraction of max opening (negative: overlap)", unit="1")
+    leakage = Param(Number(min=0), 0.0, "laminar leakage conductance of each metering edge",
+                    unit="m³/(s·Pa)")
+    transition_pressure = Param(Number(min=0, min_exclusive=True), 2e4,
+                                "laminar-turbulent transition pressure p_cr of sg()", unit="Pa")
+    spool_0 = Param(Number(min=-1, max=1), 0.0, "initial normalised spool position", unit="1")
+
+    def check(self):
+        if self.sizing == "orifice":
+            for name in ("area_gradient", "max_opening"):
+                if getattr(self, name) <= 0:
+                    self.fail(name, f"must be > 0 with sizing 'orifice', got {getattr(self, name)}")
+        if not self.pressure_inputs and self.supply_pressure <= self.return_pressure:
+            self.fail("supply_pressure", f"must exceed return_pressure ({self.return_pressure:g} "
+                                         f"Pa), got {self.supply_pressure:g} Pa")
+
+    @property
+    def flow_gain(self) -> float:
+        """K_v in m³/(s·Pa^½): flow of a fully open edge per √Pa of its pressure drop."""
+        if self.sizing == "orifice":
+            return (self.discharge_coefficient * self.area_gradient * self.max_opening
+                    * math.sqrt(2.0 / self.density))
+        return self.rated_flow / math.sqrt(self.rated_pressure_drop / 2.0)
+
+    def setup(self):
+        self._kv = self.flow_gain
+        self._pcr2 = self.transition_pressure ** 2
+        self._lap = self.underlap
+        self._cl = self.leakage
+        self._ps, self._pr = self.supply_pressure, self.return_pressure
+        self._inv_ir = 1.0 / self.rated_current
+        self._second = self.spool_dynamics == "second_order"
+        self._inv_tau = 1.0 / self.time_constant
+        self._wn2 = self.natural_frequency ** 2
+        self._2zw = 2.0 * self.damping * self.natural_frequency
+        self.add_input("i", (), doc="coil current", unit="A")
+        self.add_input("p1", (), doc="pressure at port A (actuator chamber 1)", unit="Pa")
+        self.add_input("p2", (), doc="pressure at port B (actuator chamber 2)", unit="Pa")
+        reads = ["p1", "p2"]
+        if self.pressure_inputs:
+            self.add_input("ps", (), doc="supply pressure", unit="Pa")
+            self.add_input("pr", (), doc="return pressure", unit="Pa")
+            reads += ["ps", "pr"]
+        for name, doc in (("Q1", "flow into port A"), ("Q2", "flow into port B"),
+                          ("Qs", "flow drawn from supply"), ("Qr", "flow returned to tank")):
+            self.add_output(name, (), feedthrough=reads, doc=doc, unit="m³/s")
+        self.add_output("spool", (), feedthrough=False, calc=self._spool_output,
+                        doc="normalised spool position, saturated at ±1", unit="1")
+        if self._second:
+            self.add_continuous_state([self.spool_0, 0.0], shape=(2,))
+        else:
+            self.add_continuous_state(self.spool_0)
+
+    # ---- the orifice equations (also used by hydraulic_equilibrium) ------------------
+    def port_flows(self, u, p1, p2, ps=None, pr=None):
+        """(Q1, Q2, Qs, Qr) in m³/s at normalised spool position u and pressures in Pa."""
+        ps = self._ps if ps is None else ps
+        pr = self._pr if pr is None else pr
+        u = -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
+        kv, c2, lap, cl = self._kv, self._pcr2, self._lap, self._cl
+        a = u + lap            # P→A and B→T openings
+        b = lap - u            # P→B and A→T openings
+        q_pa = q_bt = q_pb = q_at = 0.0
+        if a > 0.0:
+            q_pa = kv * a * signed_sqrt(ps - p1, c2)
+            q_bt = kv * a * signed_sqrt(p2 - pr, c2)
+        if b > 0.0:
+            q_pb = kv * b * signed_sqrt(ps - p2, c2)
+            q_at = kv * b * signed_sqrt(p1 - pr, c2)
+        if cl:
+            q_pa += cl * (ps - p1)
+            q_at += cl * (p1 - pr)
+            q_pb += cl * (ps - p2)
+            q_bt += cl * (p2 - pr)
+        return q_pa - q_at, q_pb - q_bt, q_pa + q_pb, q_at + q_bt
+
+    # ---- callbacks -----------------------------------------------------------------
+    def _position(self, x):
+        u = float(x[0]) if self._second else x
+        return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
+
+    def _spool_output(self, t, u, x, d):
+        return self._position(x)
+
+    def outputs(self, t, u, x, d):
+        if self.pressure_inputs:
+            return self.port_flows(self._position(x), u[1], u[2], u[3], u[4])
+        return self.port_flows(self._position(x), u[1], u[2])
+
+    def derivatives(self, t, u, x, d):
+        c = u[0] * self._inv_ir
+        c = -1.0 if c < -1.0 else (1.0 if c > 1.0 else c)
+        if self._second:
+            pos, vel = float(x[0]), float(x[1])
+            return (vel, self._wn2 * (c - pos) - self._2zw * vel)
+        return (c - x) * self._inv_tau
