@@ -81,6 +81,12 @@ class SerialArm:
             from .generated import GeneratedDynamics
             self._impl = GeneratedDynamics(self)
 
+    @classmethod
+    def from_config(cls, data, evaluate):
+        """Build from a diagram file's `objects:` entry (see config.py)."""
+        from .config import serial_arm_from_config
+        return serial_arm_from_config(cls, data, evaluate)
+
     def key(self) -> tuple:
         """Exact description of every parameter that changes the dynamics."""
         return (tuple(link.key() for link in self.links), _hex(self.gravity), _hex(self.mount),

@@ -1,0 +1,115 @@
+"""ManipulatorDynamics: the chapter's S-function — a serial arm's forward dynamics as a block.
+
+State [q; q̇] (rad or m per joint, then their rates). Inputs: joint forces `tau` (n:
+N·m or N), the 18-number sea state `sea` (displacements, rates, accelerations of roll,
+pitch, yaw, heave, surge, sway; docs/robotics.md) and the tool wrench `f_ext` (3 forces
+N, or 6 with moments N·m, at the tool point in base-frame axes). Outputs `q`, `qd`,
+`tip` (tool position in the arm's base frame, m) and `tip_velocity` (m/s, relative to
+the base) come from the state alone; `load_force` (N, what a wrist sensor between arm
+and payload measures, base axes) feeds through from the inputs, so the arm sits in a
+loop through its state outputs without a false algebraic loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from blocksim import Array, Block, Number, Param, Ref
+
+from .serial_arm import SerialArm
+
+
+class ManipulatorDynamics(Block):
+    """A serial arm on a moving base: q̈ = M⁻¹(τ + Jᵀf − h(q, q̇, sea)), joint stops optional."""
+
+    arm = Param(Ref(SerialArm), doc="the arm (links, payload, mount, gravity)")
+    q0 = Param(Array(ndim=1), doc="initial joint positions", unit="rad or m")
+    qd0 = Param(Array(ndim=1), [], doc="initial joint rates (empty: zero)", unit="rad/s or m/s")
+    f_ext_size = Param(Number(integer=True, min=3, max=6), 3,
+                       "3: tool force only; 6: force and moment")
+    q_min = Param(Array(ndim=1, finite=False), [], "lower joint stops (empty: none)", unit="rad or m")
+    q_max = Param(Array(ndim=1, finite=False), [], "upper joint stops (empty: none)", unit="rad or m")
+
+    def check(self):
+        n = self.arm.n
+        for name in ("q0", "qd0", "q_min", "q_max"):
+            value = getattr(self, name)
+            if value.size not in ((n,) if name == "q0" else (0, n)):
+                self.fail(name, f"must have {n} entries (one per joint), got {value.size}")
+        if self.f_ext_size not in (3, 6):
+            self.fail("f_ext_size", f"must be 3 or 6, got {self.f_ext_size}")
+        self._qd0 = self.qd0 if self.qd0.size else np.zeros(n)
+        self._lo = self.q_min if self.q_min.size else np.full(n, -np.inf)
+        self._hi = self.q_max if self.q_max.size else np.full(n, np.inf)
+        if np.any(self._lo >= self._hi):
+            self.fail("q_min", "must be below q_max for every joint")
+        if np.any(self.q0 < self._lo) or np.any(self.q0 > self._hi):
+            self.fail("q0", f"must lie within the joint stops, got {self.q0.tolist()}")
+        self._stops = bool(np.any(np.isfinite(self._lo)) or np.any(np.isfinite(self._hi)))
+
+    def setup(self):
+        n = self.arm.n
+        self._n = n
+        self.add_input("tau", shape=(n,), unit="N·m or N")
+        self.add_input("sea", shape=(18,), doc="sea-state signal")
+        self.add_input("f_ext", shape=(self.f_ext_size,), unit="N (N·m)")
+        self.add_continuous_state(np.concatenate([self.q0, self._qd0]))
+        self.add_output("q", shape=(n,), feedthrough=False)
+        self.add_output("qd", shape=(n,), feedthrough=False)
+        self.add_output("tip", shape=(3,), feedthrough=False, unit="m")
+        self.add_output("tip_velocity", shape=(3,), feedthrough=False, unit="m/s")
+        self.add_output("load_force", shape=(3,), feedthrough=["tau", "sea", "f_ext"],
+                        calc=self._load_force, unit="N")
+        if self._stops:
+            self.add_zero_crossings(2 * n, ["rising"] * n + ["falling"] * n)
+
+    def outputs(self, t, u, x, d):
+        n = self._n
+        q, qd = x[:n], x[n:]
+        tip = self.arm.fkine(q)[:3, 3]
+        return q, qd, tip, self.arm.tip_velocity(q, qd)
+
+    def _accelerations(self, x, u):
+        n = self._n
+        q, qd = x[:n], x[n:]
+        qdd, load = self.arm.forward_dynamics_with_load(q, qd, u[0], u[1], u[2])
+        if self._stops:
+            qdd, load = self._at_stops(q, qd, qdd, load, u)
+        return qdd, load
+
+    def _at_stops(self, q, qd, qdd, load, u):
+        """Joints resting on a stop and pushed into it are locked: solve the others."""
+        locked = ((q >= self._hi) & (qdd > 0) & (qd >= 0)) | ((q <= self._lo) & (qdd < 0) & (qd <= 0))
+        if not locked.any():
+            return qdd, load
+        free = ~locked
+        M = self.arm.mass_matrix(q)
+        rhs = M @ qdd                        # = τ + Jᵀf − h, whatever qdd satisfied
+        qdd = np.zeros_like(qdd)
+        if free.any():
+            qdd[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
+        return qdd, self.arm.load_force(q, qd, qdd, u[1])
+
+    def derivatives(self, t, u, x, d):
+        n = self._n
+        qdd, _ = self._accelerations(x, u)
+        out = np.empty(2 * n)
+        out[:n] = x[n:]
+        out[n:] = qdd
+        return out
+
+    def _load_force(self, t, u, x, d):
+        return self._accelerations(x, u)[1]
+
+    def zero_crossings(self, t, u, x, d):
+        q = x[:self._n]
+        return np.concatenate([q - self._hi, q - self._lo])
+
+    def event(self, t, u, x, d, fired):
+        """A joint reaching a stop stops dead there (a perfectly inelastic stop)."""
+        n = self._n
+        new = np.array(x, dtype=float)
+        hit_hi, hit_lo = fired[:n], fired[n:]
+        new[:n] = np.where(hit_hi, self._hi, np.where(hit_lo, self._lo, new[:n]))
+        new[n:] = np.where(hit_hi | hit_lo, 0.0, new[n:])
+        return new, None
