@@ -24,13 +24,13 @@ from .sample_time import check_multiple, fundamental_step
 from .solvers import NoStates, SolverOptions, StepFailure, get_solver
 
 SIMULATE_OPTIONS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
-                    "first_step", "jac_sparsity", "max_consecutive_events")
+                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state")
 
 
 def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None, atol=None,
              max_step=None, output_times=None, initial_state: SimState | None = None,
              log=None, algebraic_loops="error", progress=False, first_step=None,
-             jac_sparsity="auto", max_consecutive_events=None):
+             jac_sparsity="auto", max_consecutive_events=None, steady_state=None):
     """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
 
     solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
@@ -39,8 +39,10 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     ('rk23', 'rk45', 'dop853', 'radau', 'bdf', 'lsoda') with rtol (default 1e-3), atol
     (1e-6) and max_step ((t_final − t_start)/50). Defaults come from the diagram's
     `simulation` settings where given. output_times: record only at these times.
-    initial_state: a `result.final_state` to continue from. log: signal names to
-    record (default: every signal). progress: show a progress bar on long runs.
+    initial_state: a `result.final_state` to continue from. steady_state: start from
+    rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
+    log: signal names to record (default: every signal). progress: show a progress bar
+    on long runs.
     """
     if isinstance(model, Diagram):
         model = model.compile(algebraic_loops=algebraic_loops)
@@ -53,7 +55,7 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
                             f"{', '.join(SIMULATE_OPTIONS)}")
     opts = dict(t_final=t_final, t_start=t_start, solver=solver, dt=dt, rtol=rtol, atol=atol,
                 max_step=max_step, first_step=first_step,
-                max_consecutive_events=max_consecutive_events)
+                max_consecutive_events=max_consecutive_events, steady_state=steady_state)
     for key, value in opts.items():
         if value is None and key in defaults:
             opts[key] = defaults[key]
@@ -80,6 +82,13 @@ class _Run:
             raise BlocksimError(f"t_final ({self.tf:g} s) must be finite and after "
                                 f"t_start ({self.t0:g} s)")
         self.initial_state = initial_state
+        self.steady = opts["steady_state"]
+        if self.steady is not None:
+            if initial_state is not None:
+                raise BlocksimError("give initial_state or steady_state, not both")
+            if not isinstance(self.steady, dict) or set(self.steady) - {"hold", "moving"}:
+                raise BlocksimError("steady_state must be a mapping with 'hold' and optionally "
+                                    f"'moving' (lists of block names), got {self.steady!r}")
         self.progress = progress
         name = opts["solver"] or ("rk4" if opts["dt"] else "rk45")
         cls = get_solver(name)
@@ -247,6 +256,10 @@ class _Run:
         t = self.t0
         if st is None:
             x = model.x0.copy()
+            if self.steady is not None:
+                from .trim import steady_state
+                x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
+                                 t=t)
             model.discrete[:] = model.d0
             model.held_values[:] = [None] * len(model.signals)
             hits = model.hits_at(t, init=True)
