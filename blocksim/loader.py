@@ -205,17 +205,18 @@ class _Builder:
                           file, line)
             if name in CONSTANTS:
                 self.fail(f"parameter '{name}' would hide the constant of that name", file, line)
-            key = (path, name)
+            key, label = (path, name), f"parameter '{name}'"
             try:
                 if key in self.overrides:
                     self.used.add(key)
+                    label += f" (--set {self.overrides[key][0]})"
                     value = evaluate(self.overrides[key][1], env)
                 elif name in given:
                     value = given[name]
                 else:
                     value = evaluate(raw, env)
             except BlocksimError as exc:
-                self.fail(f"parameter '{name}': {exc}", file, line)
+                self.fail(f"{label}: {exc}", file, line)
             env[name] = own[name] = value
         return env, own
 

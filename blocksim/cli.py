@@ -1,0 +1,265 @@
+"""The `blocksim` command: run, check, list blocks, plot results, draw diagrams.
+
+    blocksim run FILE [--set NAME=VALUE ...] [--t-final T] [--solver NAME] [--dt H]
+                      [--rtol R] [--atol A] [--out results.npz] [--plot traces.png] [--quiet]
+    blocksim check FILE [--set ...]
+    blocksim blocks [NAME]
+    blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
+    blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
+
+Exit codes: 0 success, 1 a diagram or simulation error (the message on stderr; the
+traceback too with --debug), 2 a usage error. See docs/cli.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+from .errors import BlocksimError, SimulationError
+
+EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
+
+
+def main(argv=None) -> int:
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    try:
+        return args.func(args) or EXIT_OK
+    except BlocksimError as exc:
+        if getattr(args, "debug", False):
+            raise
+        print(f"blocksim {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    except BrokenPipeError:     # `blocksim check f | head`: the reader left early
+        sys.stdout = open(os.devnull, "w")
+        return EXIT_OK
+    except KeyboardInterrupt:
+        print(f"blocksim {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+def _parser():
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help="show tracebacks of errors")
+    parser = argparse.ArgumentParser(prog="blocksim", parents=[common],
+                                     description="Simulink-like block-diagram simulation.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    def overrides(p):
+        p.add_argument("--set", dest="overrides", action="append", default=[],
+                       metavar="NAME=VALUE", help="change a parameter (k=8) or a block "
+                       "parameter (valve.tau=0.003, arm/joint2/valve.tau=...); repeatable")
+
+    run = sub.add_parser("run", parents=[common], help="simulate a diagram file",
+                         description="Simulate a diagram file and print a summary.")
+    run.add_argument("file", help="diagram file (.yaml)")
+    overrides(run)
+    run.add_argument("--t-final", type=float, metavar="T", help="final time, s")
+    run.add_argument("--solver", metavar="NAME", help="rk45, radau, bdf, rk4, ...")
+    run.add_argument("--dt", type=float, metavar="H", help="fixed step, s")
+    run.add_argument("--rtol", type=float, metavar="R", help="relative tolerance")
+    run.add_argument("--atol", type=float, metavar="A", help="absolute tolerance")
+    run.add_argument("--out", metavar="RESULTS", help="save the result (.npz or .csv)")
+    run.add_argument("--plot", metavar="PNG", help="plot the logged signals to this file")
+    run.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    run.set_defaults(func=cmd_run)
+
+    check = sub.add_parser("check", parents=[common], help="load and compile only",
+                           description="Load and compile a diagram file; print the schedule.")
+    check.add_argument("file")
+    overrides(check)
+    check.set_defaults(func=cmd_check)
+
+    blocks = sub.add_parser("blocks", parents=[common], help="the block library",
+                            description="List block types, or describe one.")
+    blocks.add_argument("name", nargs="?", help="a block type to describe")
+    blocks.set_defaults(func=cmd_blocks)
+
+    plot = sub.add_parser("plot", parents=[common], help="plot a saved result",
+                          description="Plot the traces of a saved result against time.")
+    plot.add_argument("results", help="a result file written by 'run --out' (.npz or .csv)")
+    plot.add_argument("--signals", metavar="A,B", help="comma-separated signal names")
+    plot.add_argument("--preset", metavar="NAME", help="a named plot layout")
+    plot.add_argument("-o", "--output", metavar="PNG", help="image file (default: RESULTS.png)")
+    plot.set_defaults(func=cmd_plot)
+
+    draw = sub.add_parser("draw", parents=[common], help="draw a diagram file",
+                          description="Draw a diagram: blocks, ports and wires.")
+    draw.add_argument("file")
+    draw.add_argument("-o", "--output", metavar="FILE", help="image (.svg, .png, .pdf; "
+                      "default FILE.svg)")
+    draw.add_argument("--depth", type=int, default=None, metavar="N",
+                      help="open subsystems N levels deep (default: all; 0: one box each)")
+    overrides(draw)
+    draw.set_defaults(func=cmd_draw)
+    return parser
+
+
+# ---- commands ------------------------------------------------------------------------
+def _load(args):
+    from .loader import load, parse_overrides
+    return load(args.file, parse_overrides(args.overrides))
+
+
+def cmd_run(args):
+    from .plotting import plot_result, signal_metadata
+    from .simulate import simulate
+
+    diagram = _load(args)
+    model = diagram.compile()
+    options = {k: getattr(args, k) for k in ("t_final", "solver", "dt", "rtol", "atol")
+               if getattr(args, k) is not None}
+    progress = not args.quiet and sys.stderr.isatty()
+    start = time.perf_counter()
+    try:
+        result = simulate(model, progress=progress, **options)
+    except SimulationError as exc:
+        if args.out and exc.result is not None:
+            _annotate(exc.result, diagram, model, args.file, signal_metadata)
+            exc.result.save(args.out)
+            raise SimulationError(f"{exc} (the partial result up to t = {exc.time:g} s is "
+                                  f"saved in {args.out})", time=exc.time, block=exc.block,
+                                  result=exc.result) from exc
+        raise
+    wall = time.perf_counter() - start
+    _annotate(result, diagram, model, args.file, signal_metadata)
+    if args.out:
+        result.save(args.out)
+    if args.plot:
+        import matplotlib.pyplot as plt
+        plt.close(plot_result(result, path=args.plot))
+    if not args.quiet:
+        print(_summary(diagram, model, result, wall, args))
+    return EXIT_OK
+
+
+def _annotate(result, diagram, model, file, signal_metadata):
+    result.meta.update(file=os.fspath(file), description=diagram.description,
+                       log=list(diagram.log), signals=signal_metadata(model))
+
+
+def _summary(diagram, model, result, wall, args) -> str:
+    s = result.stats
+    lines = [f"{diagram.name} ({args.file}): {len(model.blocks)} blocks, "
+             f"{model.n_states} continuous states, {model.n_discrete} discrete states"]
+    solver = str(s.get("solver", "?"))
+    tol = (f" (rtol {s['rtol']:g}, atol {s['atol']:g})" if "rtol" in s
+           else f" (dt {s['dt']:g} s)" if "dt" in s else "")
+    t0, t1 = s.get("t_start", result.t[0] if len(result.t) else 0.0), s.get("t_end", 0.0)
+    lines.append(f"solver {solver}{tol}, t = {t0:g} .. {t1:g} s"
+                 + (f", stopped by {s['stopped_by']}" if s.get("stopped_by") else ""))
+    lines.append(f"{s.get('steps', 0)} steps ({s.get('rejected_steps', 0)} rejected), "
+                 f"{s.get('rhs_evaluations', 0)} RHS evaluations, {s.get('events', 0)} events, "
+                 f"wall time {wall:.3f} s")
+    names = [n for n in (diagram.log or result.names) if n in result]
+    if names:
+        lines.append("final values:")
+        width = min(max(len(n) for n in names), 40)
+        for name in names[:20]:
+            value = np.asarray(result[name][-1]) if len(result[name]) else np.array(np.nan)
+            text = (f"{float(value):.6g}" if value.ndim == 0 else
+                    np.array2string(value, precision=5, max_line_width=70, threshold=12))
+            lines.append(f"  {name:<{width}}  {text}")
+        if len(names) > 20:
+            lines.append(f"  ... and {len(names) - 20} more")
+    if args.out:
+        lines.append(f"saved {args.out}")
+    if args.plot:
+        lines.append(f"plotted {args.plot}")
+    return "\n".join(lines)
+
+
+def cmd_check(args):
+    diagram = _load(args)
+    model = diagram.compile()
+    print(model.describe())
+    print(f"{args.file}: OK")
+    return EXIT_OK
+
+
+def cmd_blocks(args):
+    print(describe_block(args.name) if args.name else list_blocks())
+    return EXIT_OK
+
+
+def list_blocks() -> str:
+    """Every registered block type, by library module, with its one-line description."""
+    from .registry import block_types
+    types = block_types()
+    groups: dict[str, list] = {}
+    for name, cls in types.items():
+        groups.setdefault(cls.__module__, []).append((name, cls.description()))
+    width = max((len(n) for n in types), default=0)
+    lines = []
+    for module in sorted(groups):
+        lines.append(module)
+        lines += [f"  {name:<{width}}  {text}" for name, text in groups[module]]
+    lines.append(f"{len(types)} block types; 'blocksim blocks NAME' describes one.")
+    return "\n".join(lines)
+
+
+def describe_block(name: str) -> str:
+    """One block type's parameters (with units), ports and documentation."""
+    import inspect
+
+    from .registry import get_block_type
+    cls = get_block_type(name)
+    try:
+        from . import catalog   # the block catalogue, where present, says it best
+        text = catalog.describe(name)
+        if isinstance(text, str):
+            return text
+    except (ImportError, AttributeError):
+        pass
+    lines = [f"{name} ({cls.__module__}): {cls.description()}", "parameters:"]
+    lines += [f"  {p.describe()}" for p in cls._params.values()] or ["  (none)"]
+    try:
+        block = cls()
+    except BlocksimError:
+        lines.append("ports: depend on the required parameters")
+    else:
+        for what, ports in (("inputs", block.input_ports), ("outputs", block.output_ports)):
+            lines.append(f"{what} (with the default parameters):")
+            lines += [f"  {p.name}" + (f" [{p.unit}]" if p.unit else "")
+                      + (f" — {p.doc}" if p.doc else "") for p in ports] or ["  (none)"]
+    rest = inspect.cleandoc(cls.__doc__ or "").partition("\n")[2].strip()
+    if rest:
+        lines += ["", rest]
+    return "\n".join(lines)
+
+
+def cmd_plot(args):
+    import matplotlib.pyplot as plt
+
+    from .plotting import plot_result
+    from .result import Result
+    result = Result.load(args.results)
+    signals = [s.strip() for s in args.signals.split(",") if s.strip()] if args.signals else None
+    out = args.output or os.path.splitext(args.results)[0] + ".png"
+    plt.close(plot_result(result, signals=signals, preset=args.preset, path=out))
+    print(f"plotted {out}")
+    return EXIT_OK
+
+
+def cmd_draw(args):
+    import matplotlib.pyplot as plt
+
+    from .drawing import draw
+    diagram = _load(args)
+    out = args.output or os.path.splitext(args.file)[0] + ".svg"
+    plt.close(draw(diagram, path=out, depth=args.depth))
+    print(f"drew {out}")
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())
