@@ -6,6 +6,7 @@ from .encounter import GRAVITY, KNOT, encounter_frequency, knots
 from .presets import destroyer, destroyer_motion
 from .rao import ParametricRAO, TabulatedRAO
 from .response import response_std, significant_amplitude
+from .sea_state_blocks import SeaState, SeaStateFromTable
 from .signals import DOFS, N_SIGNALS, SIGNALS
 from .spectra import SPECTRA, SeaStateCode, WaveSpectrum, ittc, jonswap, sea_state
 from .synthesis import ShipMotion
@@ -13,7 +14,8 @@ from .table import ShipMotionTable, write_csv
 
 __all__ = [
     "DOFS", "GRAVITY", "KNOT", "N_SIGNALS", "SIGNALS", "SPECTRA",
-    "ParametricRAO", "SeaStateCode", "ShipMotion", "ShipMotionTable", "TabulatedRAO",
+    "ParametricRAO", "SeaState", "SeaStateCode", "SeaStateFromTable", "ShipMotion",
+    "ShipMotionTable", "TabulatedRAO",
     "WaveSpectrum", "destroyer", "destroyer_motion", "encounter_frequency", "ittc",
     "jonswap", "knots", "response_std", "sea_state", "significant_amplitude",
     "write_csv",

@@ -1,0 +1,112 @@
+"""Sea-state source blocks: the 18-number ship-motion signal of the HAT model.
+
+`SeaState` synthesises it (a `ShipMotion` built once in setup), `SeaStateFromTable`
+replays a recorded one from a CSV file (a `ShipMotionTable`). Output `out`, shape
+(18,): [roll, pitch, yaw, heave, surge, sway] (rad, m), then their rates, then their
+accelerations, in the convention of `signals.py` (x forward, y to port, z up,
+Euler-angle rates). See docs/marine.md.
+"""
+from __future__ import annotations
+
+import math
+
+from blocksim import Block, FilePath, Number, Param, Text
+
+from .encounter import knots
+from .presets import destroyer
+from .rao import TabulatedRAO
+from .signals import N_SIGNALS
+from .spectra import SPECTRA, sea_state
+from .synthesis import ShipMotion
+from .table import OUT_OF_RANGE, ShipMotionTable
+
+RAO_PRESETS = ("destroyer", "none")
+
+
+def _bare_wave():
+    """A unit heave RAO over all frequencies: heave is the wave elevation η."""
+    return {"heave": TabulatedRAO([1e-6, 1e6], [1.0, 1.0], [0.0, 0.0])}
+
+
+class SeaState(Block):
+    """Ship motion in irregular long-crested seas (sum of sinusoids): the 18 sea-state signals.
+
+    The sea is given by a sea-state code (mean Hs and most probable modal period of
+    the table in spectra.py; SS5: 3.25 m, 9.7 s), by `hs` and `t0`, or both (`hs` or
+    `t0` then override the code's value). `rao="none"` gives the bare wave: heave is
+    the wave elevation at the ship's origin, the other DOF are zero.
+    """
+
+    sea_state = Param(Number(min=0, max=9, integer=True, optional=True), 5,
+                      "sea-state code 0-9 setting hs and t0 from the table (None: give both)")
+    hs = Param(Number(min=0, optional=True), None,
+               "significant wave height (None: the sea-state code's mean)", unit="m")
+    t0 = Param(Number(min=0, min_exclusive=True, optional=True), None,
+               "peak (modal) period (None: the sea-state code's most probable)", unit="s")
+    spectrum = Param(Text(SPECTRA), "ITTC", "wave spectrum: ITTC or JONSWAP")
+    gamma = Param(Number(min=1, max=10), 3.3, "JONSWAP peak enhancement factor", unit="-")
+    speed = Param(Number(min=0), knots(20.0), "ship speed (default 20 kn)", unit="m/s")
+    heading = Param(Number(), 3 * math.pi / 4,
+                    "wave direction from the bow towards port: pi head seas, "
+                    "3pi/4 seas 45 deg off the bow, pi/2 beam", unit="rad")
+    rao = Param(Text(RAO_PRESETS), "destroyer", "ship response: destroyer, or none (bare wave)")
+    n_components = Param(Number(min=1, integer=True), 100, "number of wave components")
+    seed = Param(Number(min=0, integer=True), 0, "seed of the random frequencies and phases")
+
+    def check(self):
+        if self.sea_state is None:
+            for name in ("hs", "t0"):
+                if getattr(self, name) is None:
+                    self.fail(name, "is required when 'sea_state' is None "
+                                    "(give a sea-state code, or both hs and t0)")
+            self._hs, self._t0 = self.hs, self.t0
+            return
+        row = sea_state(self.sea_state)
+        self._hs = row.hs if self.hs is None else self.hs
+        self._t0 = row.t0 if self.t0 is None else self.t0
+        if self._t0 is None:
+            self.fail("t0", f"is required for sea state {row.code} ({row.description}): "
+                            f"the table gives no modal period for it")
+
+    def setup(self):
+        raos = destroyer() if self.rao == "destroyer" else _bare_wave()
+        self.motion = ShipMotion(self._hs, self._t0, spectrum=self.spectrum, gamma=self.gamma,
+                                 speed=self.speed, heading=self.heading, raos=raos,
+                                 n_components=self.n_components, seed=self.seed)
+        self._evaluate = self.motion.evaluate
+        self.add_output("out", shape=(N_SIGNALS,),
+                        doc="roll, pitch, yaw, heave, surge, sway; rates; accelerations",
+                        unit="rad, m; /s; /s²")
+
+    def outputs(self, t, u, x, d):
+        return self._evaluate(t)
+
+
+class SeaStateFromTable(Block):
+    """Recorded ship motion replayed from a CSV file: the 18 sea-state signals.
+
+    File format (table.py): `time` plus the 6 displacements (rates and accelerations
+    from a cubic spline) or all 18 signals; optional header, `#` comments.
+    """
+
+    file = Param(FilePath(), doc="CSV file of time and 6 or 18 signals (relative to the "
+                                 "diagram file when loaded from one)")
+    out_of_range = Param(Text(OUT_OF_RANGE), "error",
+                         "outside the recorded time: error, or hold the end displacements")
+
+    def check(self):
+        try:
+            self.table = ShipMotionTable.from_csv(self.file, out_of_range=self.out_of_range)
+        except OSError as exc:
+            self.fail("file", f"could not be read: {exc.strerror or exc}: {self.file!r}")
+        except ValueError as exc:
+            self.fail("file", f"is not a valid ship-motion table: {exc}")
+
+    def setup(self):
+        self._evaluate = self.table.evaluate
+        self.add_output("out", shape=(N_SIGNALS,),
+                        doc="roll, pitch, yaw, heave, surge, sway; rates; accelerations",
+                        unit="rad, m; /s; /s²")
+
+    def outputs(self, t, u, x, d):
+        return self._evaluate(t)
