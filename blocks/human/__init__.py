@@ -1,1 +1,5 @@
-"""blocksim human library."""
+"""blocksim human library: the human operator of a strength amplifier (docs/human_and_control.md)."""
+
+from .operator import HumanOperator
+
+__all__ = ["HumanOperator"]
