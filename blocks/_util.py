@@ -1,8 +1,15 @@
-"""Small helpers shared by the block library."""
+"""Small helpers shared by the block library: shapes, rates, linear systems, tables."""
 
 from __future__ import annotations
 
+import bisect
+
 import numpy as np
+
+from blocksim import ShapeError
+
+# A discrete mode that has not been set yet (the block derives it from t and u).
+UNSET = -1e300
 
 
 def scalar_or_array(value):
@@ -14,3 +21,186 @@ def scalar_or_array(value):
 def broadcast_shape(*shapes):
     """numpy's broadcast of the given shapes, as a tuple."""
     return tuple(np.broadcast_shapes(*shapes))
+
+
+def size_of(shape) -> int:
+    """The number of elements of a shape."""
+    return int(np.prod(shape, dtype=int))
+
+
+def require_discrete(block, name: str = "sample_time"):
+    """Fail unless the block's parameter `name` is a discrete sample time (period > 0)."""
+    st = getattr(block, name)
+    if not st.is_discrete:
+        block.fail(name, f"must be a discrete period > 0 s (or [period, offset]), got {st}")
+
+
+def broadcast_params(block, names, extra=()):
+    """The broadcast shape of the named array parameters (and `extra` shapes), or fail."""
+    shapes = [getattr(block, n).shape for n in names]
+    try:
+        return broadcast_shape(*shapes, *extra)
+    except ValueError:
+        listing = ", ".join(f"'{n}' {s}" for n, s in zip(names, shapes))
+        block.fail(names[0], f"and the other parameters must broadcast together, got {listing}")
+
+
+def shape_error(block, message):
+    """A ShapeError naming the block type (raised from shape callables at compile)."""
+    return ShapeError(f"{type(block).__name__}: {message}")
+
+
+# ---- transfer functions and state space ------------------------------------------------
+
+def strip_leading_zeros(coeffs):
+    coeffs = np.atleast_1d(np.asarray(coeffs, dtype=float))
+    nz = np.flatnonzero(coeffs)
+    return coeffs[nz[0]:] if nz.size else np.zeros(1)
+
+
+def proper_tf(block, num, den, num_name="num", den_name="den"):
+    """Normalised (num padded to len(den), monic den) of a proper rational function."""
+    den = strip_leading_zeros(den)
+    if den.size == 0 or not np.any(den):
+        block.fail(den_name, f"must have a nonzero coefficient, got {np.asarray(den).tolist()}")
+    num = strip_leading_zeros(num)
+    if num.size > den.size:
+        block.fail(num_name, f"has degree {num.size - 1} but '{den_name}' has degree "
+                             f"{den.size - 1}: an improper transfer function cannot be simulated "
+                             f"(its degree must not exceed the denominator's)")
+    num = np.concatenate([np.zeros(den.size - num.size), num]) / den[0]
+    return num, den / den[0]
+
+
+def tf_to_ss(num, den, realization="controllable"):
+    """(A, B, C, D) of num/den (both of length n+1, den monic) in canonical form.
+
+    Controllable (Simulink's, scipy's tf2ss): A's first row is −den[1:], B = e1.
+    Observable: the transpose (A', C', B', D)."""
+    n = den.size - 1
+    d0 = num[0]
+    A = np.zeros((n, n))
+    if n:
+        A[0, :] = -den[1:]
+        A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1))
+    if n:
+        B[0, 0] = 1.0
+    C = (num[1:] - d0 * den[1:]).reshape(1, n)
+    D = np.array([[d0]])
+    if realization == "observable":
+        A, B, C = A.T.copy(), C.T.copy(), B.T.copy()
+    return A, B, C, D
+
+
+def check_state_space(block, A, B, C, D, x0=None, names=("A", "B", "C", "D")):
+    """Validate the sizes of (A, B, C, D[, x0]); returns them as 2-D float arrays.
+
+    A 1-D B is a column (one input), a 1-D C a row (one output), a scalar D is
+    broadcast to (outputs, inputs). With an empty A the block is the static gain D."""
+    na, nb, nc, nd = names
+    A = np.asarray(A, dtype=float)
+    A = np.zeros((0, 0)) if A.size == 0 else A.reshape(1, 1) if A.ndim == 0 else A
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        block.fail(na, f"must be a square matrix, got shape {A.shape}")
+    n = A.shape[0]
+    D = np.asarray(D, dtype=float)
+    if n == 0:
+        D = D.reshape(1, 1) if D.ndim == 0 else np.atleast_2d(D)
+        p, m = D.shape
+        return A, np.zeros((0, m)), np.zeros((p, 0)), D, np.zeros(0)
+    B = np.asarray(B, dtype=float)
+    B = B.reshape(1, 1) if B.ndim == 0 else B.reshape(-1, 1) if B.ndim == 1 else B
+    if B.ndim != 2 or B.shape[0] != n:
+        block.fail(nb, f"must have {n} rows (the size of {na}), got shape {B.shape}")
+    C = np.asarray(C, dtype=float)
+    C = C.reshape(1, 1) if C.ndim == 0 else C.reshape(1, -1) if C.ndim == 1 else C
+    if C.ndim != 2 or C.shape[1] != n:
+        block.fail(nc, f"must have {n} columns (the size of {na}), got shape {C.shape}")
+    p, m = C.shape[0], B.shape[1]
+    if D.ndim == 0:
+        D = np.full((p, m), float(D))
+    elif D.ndim == 1 and D.size == p * m:
+        D = D.reshape(p, m)
+    if D.shape != (p, m):
+        block.fail(nd, f"must have shape {(p, m)} (rows of {nc} by columns of {nb}) or be a "
+                       f"scalar, got shape {D.shape}")
+    if x0 is not None:
+        x0 = np.asarray(x0, dtype=float)
+        if x0.size == 1:
+            x0 = np.full(n, float(x0.reshape(-1)[0]))
+        if x0.shape != (n,):
+            block.fail("x0", f"must be a scalar or a vector of {n} values (the size of {na}), "
+                             f"got shape {x0.shape}")
+    return A, B, C, D, x0
+
+
+# ---- 1-D tables -------------------------------------------------------------------------
+
+def check_breakpoints(block, name, bp):
+    bp = np.asarray(bp, dtype=float).ravel()
+    if bp.size < 2:
+        block.fail(name, f"needs at least 2 breakpoints, got {bp.size}")
+    if np.any(np.diff(bp) <= 0):
+        block.fail(name, f"must be strictly increasing, got {bp.tolist()[:10]}")
+    return bp
+
+
+class Table1D:
+    """y(x) from breakpoints `xp` (n,) and values `fp` (n, *shape).
+
+    method: 'linear', 'nearest' or 'cubic' (not-a-knot spline); clip: hold the end
+    values outside [xp[0], xp[-1]] (else extrapolate; 'nearest' always holds)."""
+
+    def __init__(self, xp, fp, method="linear", clip=True):
+        self.xp, self.fp = np.asarray(xp, dtype=float), np.asarray(fp, dtype=float)
+        self.method, self.clip = method, clip
+        self.n = self.xp.size
+        self._xl = self.xp.tolist()
+        self._mid = ((self.xp[:-1] + self.xp[1:]) / 2).tolist()
+        self._scalar = self.fp.ndim == 1
+        self._fl = self.fp.tolist() if self._scalar else None
+        if method == "cubic":
+            from scipy.interpolate import CubicSpline
+            self._spline = CubicSpline(self.xp, self.fp, axis=0, extrapolate=True)
+
+    def segment(self, x: float) -> int:
+        """Number of breakpoints at or below x (0 .. n)."""
+        return bisect.bisect_right(self._xl, x)
+
+    def at(self, x: float, k: int | None = None):
+        """The value at scalar x, evaluated on segment k (default: x's own segment)."""
+        if self.method == "nearest":
+            i = bisect.bisect_right(self._mid, x)
+            return self._fl[i] if self._scalar else self.fp[i]
+        if self.method == "cubic":
+            xc = min(max(x, self._xl[0]), self._xl[-1]) if self.clip else x
+            v = self._spline(xc)
+            return float(v) if self._scalar else v
+        if k is None:
+            k = bisect.bisect_right(self._xl, x)
+        if self.clip and (k == 0 or k == self.n):
+            i = 0 if k == 0 else self.n - 1
+            return self._fl[i] if self._scalar else self.fp[i]
+        i = min(max(k - 1, 0), self.n - 2)
+        x0, x1 = self._xl[i], self._xl[i + 1]
+        w = (x - x0) / (x1 - x0)
+        if self._scalar:
+            f0 = self._fl[i]
+            return f0 + w * (self._fl[i + 1] - f0)
+        return self.fp[i] + w * (self.fp[i + 1] - self.fp[i])
+
+    def many(self, x: np.ndarray) -> np.ndarray:
+        """Element-wise values for an array x (scalar-valued tables only)."""
+        x = np.asarray(x, dtype=float)
+        if self.method == "nearest":
+            i = np.searchsorted(self._mid, x, side="right")
+            return self.fp[i]
+        if self.clip:
+            x = np.clip(x, self.xp[0], self.xp[-1])
+        if self.method == "cubic":
+            return self._spline(x)
+        i = np.clip(np.searchsorted(self.xp, x, side="right") - 1, 0, self.n - 2)
+        x0, x1 = self.xp[i], self.xp[i + 1]
+        f0, f1 = self.fp[i], self.fp[i + 1]
+        return f0 + (x - x0) / (x1 - x0) * (f1 - f0)

@@ -1,10 +1,19 @@
-"""Continuous-time blocks with states (Simulink's Continuous library)."""
+"""Continuous-time blocks (Simulink's Continuous library).
+
+Integrator, Derivative, linear systems (TransferFunction, StateSpace, ZeroPole),
+TransportDelay and PID. Memory such as a delay's history or a derivative's last input
+is work state, changed only at major steps.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 
-from blocksim import Array, Block, Param, Text
+from blocksim import (REQUIRED, Array, Block, Data, Number, Param, ParameterError,
+                      SimulationError, Text)
+
+from ._util import (broadcast_params, broadcast_shape, check_state_space, proper_tf,
+                    scalar_or_array, shape_error, size_of, tf_to_ss)
 
 RESETS = ("none", "rising", "falling", "either")
 
@@ -89,3 +98,392 @@ class Integrator(Block):
             else:
                 new = np.where(hit, np.broadcast_to(self.x0, new.shape), new)
         return new, None
+
+
+# ---- Derivative --------------------------------------------------------------------------
+
+class Derivative(Block):
+    """out ≈ du/dt, Simulink-style: (u(t) − u_last)/(t − t_last) from the last major step.
+
+    The last major step's time, input and output are work state; the output is 0 at
+    the first step and keeps the last value when t equals t_last."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape="in", unit="in/s")
+        self.add_discrete_state(0.0, shape=lambda s: (2 + 2 * size_of(s["in"]),))
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        if d[0] == 0.0:
+            return 0.0 if isinstance(v, float) else np.zeros(np.shape(v))
+        m = (d.size - 2) // 2
+        dt = t - d[1]
+        if isinstance(v, float):
+            return float(d[3]) if dt <= 1e-15 * max(1.0, abs(t)) else (v - d[2]) / dt
+        if dt <= 1e-15 * max(1.0, abs(t)):
+            return d[2 + m:].reshape(np.shape(v)).copy()
+        return (v - d[2:2 + m].reshape(np.shape(v))) / dt
+
+    def update(self, t, u, x, d):
+        y = self.outputs(t, u, x, d)
+        return np.concatenate(([d[0] + 1.0, t], np.ravel(u[0]), np.ravel(y)))
+
+
+# ---- linear systems ---------------------------------------------------------------------
+
+def _siso_coefficients(coeffs, what):
+    """A 1-D coefficient vector from python-control's nested lists or scipy's arrays."""
+    if isinstance(coeffs, np.ndarray) and coeffs.dtype == object:
+        if coeffs.size != 1:
+            raise ParameterError(f"TransferFunction.from_control: only SISO systems, got a "
+                                 f"{coeffs.shape} {what}")
+        coeffs = coeffs.reshape(-1)[0]
+    while isinstance(coeffs, (list, tuple)) and len(coeffs) and \
+            isinstance(coeffs[0], (list, tuple, np.ndarray)) and np.ndim(coeffs[0]) >= 1 \
+            and not np.isscalar(coeffs[0]):
+        if len(coeffs) != 1:
+            raise ParameterError(f"TransferFunction.from_control: only SISO systems, got "
+                                 f"{len(coeffs)} rows of {what}")
+        coeffs = coeffs[0]
+    return np.asarray(coeffs, dtype=float).ravel()
+
+
+def _continuous_dt(sys, who):
+    dt = getattr(sys, "dt", None)
+    if dt not in (None, 0, 0.0, False):
+        raise ParameterError(f"{who}.from_control: the system is discrete-time (dt = {dt}); "
+                             f"use Discrete{who}.from_control")
+
+
+class _Linear(Block):
+    """Base of the LTI blocks: subclasses set self._abcd = (A, B, C, D) and self._x0 in
+    check(); `channels` systems are SISO and act element-wise on the input."""
+
+    channels = False
+
+    def setup(self):
+        A, B, C, D = self._abcd
+        self._n = n = A.shape[0]
+        self._D = D
+        self._feed = feed = bool(np.any(D != 0))
+        self.add_input("in")
+        if self.channels:
+            self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
+            self.add_output("out", shape="in", feedthrough=feed)
+            if n:
+                self.add_continuous_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
+        else:
+            self._m, self._p = D.shape[1], D.shape[0]
+            self.add_output("out", shape=self._out_shape, feedthrough=feed)
+            if n:
+                self.add_continuous_state(self._x0)
+
+    def _out_shape(self, shapes):
+        got = shapes["in"]
+        if size_of(got) != self._m or len(got) > 1:
+            raise shape_error(self, f"input must be a vector of {self._m} values (the columns "
+                                    f"of B and D), got shape {got}")
+        return () if self._p == 1 else (self._p,)
+
+    def outputs(self, t, u, x, d):
+        # without feedthrough (D = 0) the input is not available here
+        if self.channels:
+            if self._n == 0:
+                return self._d * u[0]
+            y = float(self._c @ x) if x.ndim == 1 else x @ self._c
+            return y + self._d * u[0] if self._feed else y
+        y = self._abcd[2] @ x if self._n else np.zeros(self._p)
+        if self._feed:
+            y = y + self._D @ np.atleast_1d(u[0])
+        return float(y[0]) if self._p == 1 else y
+
+    def derivatives(self, t, u, x, d):
+        v = u[0]
+        if self.channels:
+            if isinstance(v, float):
+                return self._a @ x + self._b * v
+            return x @ self._a.T + v[..., None] * self._b
+        A, B = self._abcd[0], self._abcd[1]
+        return A @ x + B @ np.atleast_1d(v)
+
+
+REALIZATIONS = ("controllable", "observable")
+
+
+class TransferFunction(_Linear):
+    """out = num(s)/den(s)·in: a linear SISO transfer function (element-wise on vectors).
+
+    Coefficients are in descending powers of s. Realised in controllable (Simulink's)
+    or observable canonical state-space form; direct feedthrough iff the function is
+    proper but not strictly proper (deg num = deg den)."""
+
+    num = Param(Array(ndim=1, allow_empty=False), [1.0], "numerator coefficients, "
+                "descending powers of s", unit="out/in·sᵏ")
+    den = Param(Array(ndim=1, allow_empty=False), [1.0, 1.0], "denominator coefficients, "
+                "descending powers of s", unit="sᵏ")
+    x0 = Param(Array(), 0.0, "initial state of the realisation (scalar or one per state)",
+               unit="any")
+    realization = Param(Text(REALIZATIONS), "controllable", "canonical state-space form")
+
+    channels = True
+
+    def check(self):
+        num, den = proper_tf(self, self.num, self.den)
+        A, B, C, D = tf_to_ss(num, den, self.realization)
+        self._abcd = (A, B, C, D)
+        self._x0 = check_state_space(self, A, B, C, D, self.x0)[4]
+
+    @classmethod
+    def from_control(cls, sys, **params):
+        """A TransferFunction from a python-control (or scipy.signal) SISO transfer function."""
+        _continuous_dt(sys, "TransferFunction")
+        return cls(num=_siso_coefficients(sys.num, "numerators"),
+                   den=_siso_coefficients(sys.den, "denominators"), **params)
+
+
+class StateSpace(_Linear):
+    """x' = A·x + B·in, out = C·x + D·in: a linear MIMO system.
+
+    The input is a vector of B's columns (a scalar when there is one), the output a
+    vector of C's rows (a scalar when there is one); direct feedthrough iff D ≠ 0."""
+
+    A = Param(Array(), REQUIRED, "state matrix (n×n)", unit="1/s")
+    B = Param(Array(), REQUIRED, "input matrix (n×m)", unit="x/(in·s)")
+    C = Param(Array(), REQUIRED, "output matrix (p×n)", unit="out/x")
+    D = Param(Array(), 0.0, "feedthrough matrix (p×m), or a scalar for all", unit="out/in")
+    x0 = Param(Array(), 0.0, "initial state (scalar or n values)", unit="x")
+
+    example = {"A": [[0.0, 1.0], [-1.0, -0.5]], "B": [0.0, 1.0], "C": [1.0, 0.0]}
+
+    def check(self):
+        A, B, C, D, x0 = check_state_space(self, self.A, self.B, self.C, self.D, self.x0)
+        self._abcd, self._x0 = (A, B, C, D), x0
+
+    @classmethod
+    def from_control(cls, sys, **params):
+        """A StateSpace from a python-control (or scipy.signal) state-space system."""
+        _continuous_dt(sys, "StateSpace")
+        return cls(A=np.asarray(sys.A), B=np.asarray(sys.B), C=np.asarray(sys.C),
+                   D=np.asarray(sys.D), **params)
+
+
+def _complex_vector(value):
+    try:
+        arr = np.atleast_1d(np.array(value, dtype=complex))
+    except (TypeError, ValueError):
+        raise ValueError(f"expected a list of real or complex numbers, got {value!r}") from None
+    if arr.ndim != 1 or not np.all(np.isfinite(arr)):
+        raise ValueError(f"expected a list of finite numbers, got {value!r}")
+    return arr
+
+
+class ZeroPole(_Linear):
+    """out = gain·Π(s − zeros)/Π(s − poles)·in (element-wise on vectors).
+
+    Complex zeros and poles must come in conjugate pairs; realised as a
+    TransferFunction in controllable canonical form."""
+
+    zeros = Param(Data(check=_complex_vector, description="vector (complex allowed)"), [],
+                  "zeros", unit="rad/s")
+    poles = Param(Data(check=_complex_vector, description="vector (complex allowed)"), [-1.0],
+                  "poles", unit="rad/s")
+    gain = Param(Number(), 1.0, "gain multiplying the numerator", unit="out/in·sᵏ")
+
+    channels = True
+
+    def check(self):
+        coeffs = []
+        for name in ("zeros", "poles"):
+            p = np.poly(getattr(self, name)) if getattr(self, name).size else np.ones(1)
+            if np.max(np.abs(p.imag), initial=0.0) > 1e-9 * np.max(np.abs(p)):
+                self.fail(name, f"complex values must come in conjugate pairs, got "
+                                f"{getattr(self, name).tolist()}")
+            coeffs.append(p.real)
+        num, den = proper_tf(self, self.gain * coeffs[0], coeffs[1], "zeros", "poles")
+        A, B, C, D = tf_to_ss(num, den)
+        self._abcd, self._x0 = (A, B, C, D), np.zeros(A.shape[0])
+
+
+# ---- TransportDelay ----------------------------------------------------------------------
+
+class TransportDelay(Block):
+    """out(t) = in(t − delay), from a history of the input at major steps (work state).
+
+    Between stored points the history is interpolated linearly. Until t − delay reaches
+    the start of the run the output is initial_output (the switch is located by a zero
+    crossing). When the delay is shorter than the current step, t − delay lies beyond
+    the last stored point and the output is extrapolated linearly from the last two;
+    keep max_step (or dt) below the delay to avoid that. No direct feedthrough, so the
+    block breaks algebraic loops. The signal has initial_output's shape."""
+
+    delay = Param(Number(min=0, min_exclusive=True), 1.0, "the time delay", unit="s")
+    initial_output = Param(Array(), 0.0, "output until t − delay reaches the start; its "
+                           "shape is the signal's (a vector for a vector signal)", unit="in")
+    buffer_size = Param(Number(min=2, integer=True), 1024,
+                        "major steps the history can hold within one delay", unit="1")
+
+    def setup(self):
+        self._init = scalar_or_array(self.initial_output)
+        self._shape = self.initial_output.shape
+        self._m = m = self.initial_output.size
+        self._N = N = self.buffer_size
+        self.add_input("in", shape=self._shape)
+        self.add_output("out", shape=self._shape, feedthrough=False)
+        # work state: [count, started, t_first, times (N), values (N × m)]
+        self.add_discrete_state(np.zeros(3 + N * (1 + m)))
+        self.add_zero_crossings(1, "rising")
+
+    def _history(self, d):
+        n, N = int(d[0]), self._N
+        return d[3:3 + n], d[3 + N:3 + N + n * self._m].reshape(n, self._m)
+
+    def outputs(self, t, u, x, d):
+        if d[1] == 0.0:
+            return self._init
+        times, vals = self._history(d)
+        s = t - self.delay
+        n = times.size
+        if n == 1 or s <= times[0]:
+            y = vals[0]
+        else:   # interpolate, or extrapolate from the last two points beyond the last
+            i = min(int(np.searchsorted(times, s, side="right")) - 1, n - 2)
+            t0, t1 = times[i], times[i + 1]
+            y = vals[i] + (s - t0) / (t1 - t0) * (vals[i + 1] - vals[i])
+        return float(y[0]) if self._shape == () else y.reshape(self._shape)
+
+    def update(self, t, u, x, d):
+        N, m = self._N, self._m
+        times, vals = self._history(d)
+        if times.size and t <= times[-1]:        # the same instant again: replace it
+            times, vals = times[:-1], vals[:-1]
+        # later outputs read t' − delay >= t − delay: keep one point at or before it
+        keep = max(int(np.searchsorted(times, t - self.delay, side="right")) - 1, 0)
+        times, vals = times[keep:], vals[keep:]
+        if times.size >= N:
+            raise SimulationError(
+                f"TransportDelay: the history needs more than buffer_size = {N} samples at "
+                f"t = {t:.9g} s (delay {self.delay:g} s); raise parameter 'buffer_size'",
+                time=float(t))
+        n = times.size
+        new = np.zeros_like(d)
+        new[0] = n + 1
+        new[2] = d[2] if d[0] > 0 else t
+        new[1] = 1.0 if d[1] or t - self.delay >= new[2] else 0.0
+        new[3:3 + n] = times
+        new[3 + n] = t
+        new[3 + N:3 + N + n * m] = vals.ravel()
+        new[3 + N + n * m:3 + N + (n + 1) * m] = np.ravel(u[0])
+        return new
+
+    def zero_crossings(self, t, u, x, d):
+        if d[1] or d[0] == 0:
+            return (-1.0,)
+        return (t - self.delay - d[2],)
+
+    def event(self, t, u, x, d, fired):
+        new = np.array(d, dtype=float)
+        new[1] = 1.0
+        return None, new
+
+
+# ---- PID ---------------------------------------------------------------------------------
+
+ANTI_WINDUP = ("none", "clamping", "back_calculation")
+
+
+class PID(Block):
+    """A parallel PID controller Kp + Ki/s + Kd·N·s/(s + N) on the error `in`.
+
+    out = clip(v, lower, upper) with v = Kp·e + I + D, where I is the integral term
+    (state, in output units: I' = Ki·e) and D = Kd·N·(e − f) the filtered derivative
+    (filter state f' = N·(e − f)). Anti-windup while saturated: 'clamping' stops the
+    integral when Ki·e drives further into the limit, 'back_calculation' adds
+    Kb·(out − v) to I'. The saturation instants are located by zero crossings. Gains
+    may be arrays (element-wise control of a vector error)."""
+
+    Kp = Param(Array(), 1.0, "proportional gain", unit="out/in")
+    Ki = Param(Array(), 0.0, "integral gain", unit="out/(in·s)")
+    Kd = Param(Array(), 0.0, "derivative gain", unit="out·s/in")
+    N = Param(Array(), 100.0, "derivative filter coefficient (filter pole at −N)", unit="1/s")
+    upper = Param(Array(finite=False), np.inf, "upper output limit", unit="out")
+    lower = Param(Array(finite=False), -np.inf, "lower output limit", unit="out")
+    anti_windup = Param(Text(ANTI_WINDUP), "none", "anti-windup method while saturated")
+    Kb = Param(Array(), 1.0, "back-calculation gain", unit="1/s")
+    initial_integral = Param(Array(), 0.0, "initial integral term I(0), in output units (the "
+                             "output a loaded loop needs in equilibrium)", unit="out")
+    initial_filter = Param(Array(), 0.0, "initial derivative-filter state f(0) (set it to e(0) "
+                           "to avoid a derivative kick)", unit="in")
+
+    _names = ("Kp", "Ki", "Kd", "N", "upper", "lower", "Kb", "initial_integral",
+              "initial_filter")
+
+    def check(self):
+        self._pshape = broadcast_params(self, list(self._names))
+        if np.any(self.lower > self.upper):
+            self.fail("lower", f"must not exceed 'upper' ({self.upper.tolist()}), got "
+                               f"{self.lower.tolist()}")
+        if np.any((self.N <= 0) & (self.Kd != 0)):
+            self.fail("N", f"must be > 0 where Kd ≠ 0, got {self.N.tolist()}")
+        if np.any(self.Kb < 0):
+            self.fail("Kb", f"must be >= 0, got {self.Kb.tolist()}")
+
+    def setup(self):
+        self._filter = bool(np.any(self.Kd != 0))
+        self._limited = bool(np.any(np.isfinite(self.upper)) or np.any(np.isfinite(self.lower)))
+        self._scalar = self._pshape == ()
+        b = {n: scalar_or_array(np.broadcast_to(getattr(self, n), self._pshape))
+             for n in self._names}
+        self._kp, self._ki, self._kd, self._n = b["Kp"], b["Ki"], b["Kd"], b["N"]
+        self._hi, self._lo, self._kb = b["upper"], b["lower"], b["Kb"]
+        self._aw = self.anti_windup
+        init = [np.broadcast_to(self.initial_integral, self._pshape)]
+        if self._filter:
+            init.append(np.broadcast_to(self.initial_filter, self._pshape))
+        k = len(init)
+        self.add_input("in", doc="the error e")
+        out = self._out_shape
+        feed = bool(np.any(self.Kp != 0) or self._filter)
+        self.add_output("out", shape=out, feedthrough=feed)
+        self.add_continuous_state(np.stack(init, axis=-1),
+                                  shape=lambda s: tuple(out(s)) + (k,))
+        if self._limited:
+            self.add_zero_crossings(lambda s: 2 * size_of(out(s)), "either")
+
+    def _out_shape(self, shapes):
+        try:
+            return broadcast_shape(self._pshape, shapes["in"])
+        except ValueError:
+            raise shape_error(self, f"gains of shape {self._pshape} do not broadcast with an "
+                                    f"error of shape {shapes['in']}") from None
+
+    def _sum(self, e, x):
+        """v = Kp·e + I + D (before saturation)."""
+        if self._filter:
+            return self._kp * e + x[..., 0] + self._kd * self._n * (e - x[..., 1])
+        return self._kp * e + x[..., 0]
+
+    def outputs(self, t, u, x, d):
+        v = self._sum(u[0], x)
+        if np.ndim(v) == 0:
+            return float(min(max(v, self._lo), self._hi))
+        return np.clip(v, self._lo, self._hi)
+
+    def derivatives(self, t, u, x, d):
+        e = u[0]
+        di = self._ki * e
+        if self._aw != "none" and self._limited:
+            v = self._sum(e, x)
+            if self._aw == "clamping":
+                stop = ((v >= self._hi) & (di > 0)) | ((v <= self._lo) & (di < 0))
+                di = np.where(stop, 0.0, di)
+            else:
+                di = di + self._kb * (np.clip(v, self._lo, self._hi) - v)
+        if self._filter:
+            return np.stack(np.broadcast_arrays(di, self._n * (e - x[..., 1])), axis=-1)
+        return np.reshape(np.broadcast_to(di, np.shape(x)[:-1]), np.shape(x))
+
+    def zero_crossings(self, t, u, x, d):
+        v = np.ravel(self._sum(u[0], x))
+        return np.concatenate((v - np.ravel(np.broadcast_to(self._hi, v.shape)),
+                               v - np.ravel(np.broadcast_to(self._lo, v.shape))))

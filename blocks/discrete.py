@@ -1,8 +1,18 @@
-"""Discrete-time blocks (Simulink's Discrete library)."""
+"""Discrete-time blocks (Simulink's Discrete library).
+
+Each runs at its sample time (period > 0, or [period, offset]); its memory is the
+block's discrete state, updated at its hits after all outputs. Memory runs at the rate
+it inherits (every major step when driven by a continuous signal).
+"""
 
 from __future__ import annotations
 
-from blocksim import Array, Block, Param, Rate
+import numpy as np
+
+from blocksim import REQUIRED, Array, Block, Number, Param, ParameterError, Rate, Text
+
+from ._util import (broadcast_params, broadcast_shape, check_state_space, proper_tf,
+                    require_discrete, scalar_or_array, shape_error, size_of, tf_to_ss)
 
 
 class UnitDelay(Block):
@@ -12,8 +22,7 @@ class UnitDelay(Block):
     sample_time = Param(Rate(), 1.0, "sample period, or [period, offset]", unit="s")
 
     def check(self):
-        if not self.sample_time.is_discrete:
-            self.fail("sample_time", f"must be a discrete period > 0, got {self.sample_time}")
+        require_discrete(self)
 
     def setup(self):
         self.add_input("in")
@@ -29,14 +38,34 @@ class UnitDelay(Block):
         return u[0]
 
 
+class Memory(Block):
+    """out = the input at the previous major step (x0 at the first): Simulink's Memory.
+
+    It inherits its rate: driven by a discrete signal it is a unit delay at that rate,
+    driven by a continuous one it delays by one major (solver) step."""
+
+    x0 = Param(Array(), 0.0, "initial output (broadcast to the input's shape)", unit="in")
+
+    def setup(self):
+        self.add_input("in")
+        shape = None if self.x0.ndim == 0 else self.x0.shape
+        self.add_discrete_state(self.x0, shape=shape or "in")
+        self.add_output("out", shape=shape or "in", feedthrough=False)
+
+    def outputs(self, t, u, x, d):
+        return d
+
+    def update(self, t, u, x, d):
+        return u[0]
+
+
 class ZeroOrderHold(Block):
     """Samples its input at each sample hit and holds it until the next."""
 
     sample_time = Param(Rate(), 1.0, "sample period, or [period, offset]", unit="s")
 
     def check(self):
-        if not self.sample_time.is_discrete:
-            self.fail("sample_time", f"must be a discrete period > 0, got {self.sample_time}")
+        require_discrete(self)
 
     def setup(self):
         self.add_input("in")
@@ -45,3 +74,318 @@ class ZeroOrderHold(Block):
 
     def outputs(self, t, u, x, d):
         return u[0]
+
+
+# ---- linear systems ---------------------------------------------------------------------
+
+def _discrete_dt(sys, who, params):
+    dt = getattr(sys, "dt", None)
+    if dt in (None, 0, 0.0, False):
+        raise ParameterError(f"{who}.from_control: the system is continuous-time; use "
+                             f"{who.replace('Discrete', '')}.from_control")
+    if "sample_time" not in params:
+        if dt is True:
+            raise ParameterError(f"{who}.from_control: the system's sample time is "
+                                 f"unspecified (dt = True); pass sample_time=")
+        params["sample_time"] = float(dt)
+    return params
+
+
+class _DiscreteLinear(Block):
+    """Base of the discrete LTI blocks: x[n+1] = A·x[n] + B·u[n], y[n] = C·x[n] + D·u[n].
+
+    Subclasses set self._abcd and self._x0 in check(); `channels` systems are SISO and
+    act element-wise on the input."""
+
+    channels = False
+
+    def setup(self):
+        require_discrete(self)
+        A, B, C, D = self._abcd
+        self._n = n = A.shape[0]
+        self._feed = feed = bool(np.any(D != 0))
+        self.add_input("in")
+        if self.channels:
+            self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
+            self.add_output("out", shape="in", feedthrough=feed)
+            if n:
+                self.add_discrete_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
+        else:
+            self._m, self._p = D.shape[1], D.shape[0]
+            self.add_output("out", shape=self._out_shape, feedthrough=feed)
+            if n:
+                self.add_discrete_state(self._x0)
+        self.set_sample_time(self.sample_time)
+
+    def has_update(self):
+        return self._n > 0
+
+    def _out_shape(self, shapes):
+        got = shapes["in"]
+        if size_of(got) != self._m or len(got) > 1:
+            raise shape_error(self, f"input must be a vector of {self._m} values (the columns "
+                                    f"of B and D), got shape {got}")
+        return () if self._p == 1 else (self._p,)
+
+    def outputs(self, t, u, x, d):
+        if self.channels:
+            if self._n == 0:
+                return self._d * u[0]
+            y = float(self._c @ d) if d.ndim == 1 else d @ self._c
+            return y + self._d * u[0] if self._feed else y
+        y = self._abcd[2] @ d if self._n else np.zeros(self._p)
+        if self._feed:
+            y = y + self._abcd[3] @ np.atleast_1d(u[0])
+        return float(y[0]) if self._p == 1 else y
+
+    def update(self, t, u, x, d):
+        v = u[0]
+        if self.channels:
+            if d.ndim == 1:
+                return self._a @ d + self._b * v
+            return d @ self._a.T + v[..., None] * self._b
+        A, B = self._abcd[0], self._abcd[1]
+        return A @ d + B @ np.atleast_1d(v)
+
+
+class DiscreteTransferFunction(_DiscreteLinear):
+    """out = num(z)/den(z)·in: a discrete SISO transfer function (element-wise on vectors).
+
+    Coefficients in descending powers of z (a shorter numerator is aligned to the right,
+    as Simulink's Discrete Transfer Fcn); controllable or observable canonical form;
+    direct feedthrough iff deg num = deg den."""
+
+    num = Param(Array(ndim=1, allow_empty=False), [1.0], "numerator coefficients, "
+                "descending powers of z", unit="out/in")
+    den = Param(Array(ndim=1, allow_empty=False), [1.0, -0.5], "denominator coefficients, "
+                "descending powers of z", unit="1")
+    sample_time = Param(Rate(), 1.0, "sample period, or [period, offset]", unit="s")
+    x0 = Param(Array(), 0.0, "initial state of the realisation (scalar or one per state)",
+               unit="any")
+    realization = Param(Text(("controllable", "observable")), "controllable",
+                        "canonical state-space form")
+
+    channels = True
+
+    def check(self):
+        num, den = proper_tf(self, self.num, self.den)
+        A, B, C, D = tf_to_ss(num, den, self.realization)
+        self._abcd = (A, B, C, D)
+        self._x0 = check_state_space(self, A, B, C, D, self.x0)[4]
+
+    @classmethod
+    def from_control(cls, sys, **params):
+        """From a python-control (or scipy.signal) discrete SISO transfer function."""
+        from .continuous import _siso_coefficients
+        params = _discrete_dt(sys, "DiscreteTransferFunction", params)
+        return cls(num=_siso_coefficients(sys.num, "numerators"),
+                   den=_siso_coefficients(sys.den, "denominators"), **params)
+
+
+class DiscreteFilter(DiscreteTransferFunction):
+    """out = num(z⁻¹)/den(z⁻¹)·in, coefficients in ascending powers of z⁻¹ (DSP style).
+
+    Simulink's Discrete Filter: [b0, b1, ...] / [a0, a1, ...] means
+    (b0 + b1·z⁻¹ + ...)/(a0 + a1·z⁻¹ + ...); direct feedthrough iff b0 ≠ 0."""
+
+    num = Param(Array(ndim=1, allow_empty=False), [1.0], "numerator coefficients, "
+                "ascending powers of z⁻¹", unit="out/in")
+    den = Param(Array(ndim=1, allow_empty=False), [1.0, -0.5], "denominator coefficients, "
+                "ascending powers of z⁻¹", unit="1")
+
+    def check(self):
+        if self.den[0] == 0:
+            self.fail("den", f"must have a nonzero first coefficient a0, got "
+                             f"{self.den.tolist()}")
+        n = max(self.num.size, self.den.size)
+        num = np.concatenate([self.num, np.zeros(n - self.num.size)])
+        den = np.concatenate([self.den, np.zeros(n - self.den.size)])
+        num, den = proper_tf(self, num, den)
+        A, B, C, D = tf_to_ss(num, den, self.realization)
+        self._abcd = (A, B, C, D)
+        self._x0 = check_state_space(self, A, B, C, D, self.x0)[4]
+
+
+class DiscreteStateSpace(_DiscreteLinear):
+    """x[n+1] = A·x[n] + B·in[n], out[n] = C·x[n] + D·in[n]: a discrete MIMO system.
+
+    Input: a vector of B's columns (a scalar when there is one); output: a vector of C's
+    rows (a scalar when there is one); direct feedthrough iff D ≠ 0."""
+
+    A = Param(Array(), REQUIRED, "state matrix (n×n)", unit="1")
+    B = Param(Array(), REQUIRED, "input matrix (n×m)", unit="x/in")
+    C = Param(Array(), REQUIRED, "output matrix (p×n)", unit="out/x")
+    D = Param(Array(), 0.0, "feedthrough matrix (p×m), or a scalar for all", unit="out/in")
+    x0 = Param(Array(), 0.0, "initial state (scalar or n values)", unit="x")
+    sample_time = Param(Rate(), 1.0, "sample period, or [period, offset]", unit="s")
+
+    example = {"A": [[1.0, 0.1], [0.0, 1.0]], "B": [0.005, 0.1], "C": [1.0, 0.0]}
+
+    def check(self):
+        A, B, C, D, x0 = check_state_space(self, self.A, self.B, self.C, self.D, self.x0)
+        self._abcd, self._x0 = (A, B, C, D), x0
+
+    @classmethod
+    def from_control(cls, sys, **params):
+        """From a python-control (or scipy.signal) discrete state-space system."""
+        params = _discrete_dt(sys, "DiscreteStateSpace", params)
+        return cls(A=np.asarray(sys.A), B=np.asarray(sys.B), C=np.asarray(sys.C),
+                   D=np.asarray(sys.D), **params)
+
+
+# ---- integrator and PID -----------------------------------------------------------------
+
+METHODS = ("forward_euler", "backward_euler", "trapezoidal")
+_WEIGHTS = {"forward_euler": (0.0, 1.0), "backward_euler": (1.0, 0.0), "trapezoidal": (0.5, 0.5)}
+
+
+class DiscreteIntegrator(Block):
+    """out[n] = out[n−1] + K·Ts·(integrand): Simulink's Discrete-Time Integrator.
+
+    out[0] = x0; then forward Euler uses in[n−1] (no direct feedthrough), backward
+    Euler in[n], trapezoidal (in[n] + in[n−1])/2. The output is clipped to
+    [lower, upper]. Work state per element: (started, out[n−1], in[n−1])."""
+
+    method = Param(Text(METHODS), "forward_euler", "integration method")
+    gain = Param(Number(), 1.0, "gain K multiplying the input", unit="out/(in·s)")
+    x0 = Param(Array(), 0.0, "initial output", unit="out")
+    upper = Param(Array(finite=False), np.inf, "upper limit of the output", unit="out")
+    lower = Param(Array(finite=False), -np.inf, "lower limit of the output", unit="out")
+    sample_time = Param(Rate(), 1.0, "sample period, or [period, offset]", unit="s")
+
+    def check(self):
+        require_discrete(self)
+        if np.any(self.lower > self.upper):
+            self.fail("lower", f"must not exceed 'upper' ({self.upper.tolist()}), "
+                               f"got {self.lower.tolist()}")
+        broadcast_params(self, ["x0", "upper", "lower"])
+
+    def setup(self):
+        self._kt = self.gain * self.sample_time.period
+        self._w1, self._w0 = _WEIGHTS[self.method]
+        self._lo, self._hi = scalar_or_array(self.lower), scalar_or_array(self.upper)
+        x0 = np.clip(self.x0, self.lower, self.upper)
+        self.add_input("in", shape=x0.shape if x0.ndim else None)
+        init = np.stack(np.broadcast_arrays(0.0, x0, 0.0), axis=-1)
+        if x0.ndim:
+            self.add_discrete_state(init)
+            self.add_output("out", shape=x0.shape, feedthrough=self._w1 != 0)
+        else:
+            self.add_discrete_state(init, shape=lambda s: tuple(s["in"]) + (3,))
+            self.add_output("out", shape="in", feedthrough=self._w1 != 0)
+        self.set_sample_time(self.sample_time)
+
+    def outputs(self, t, u, x, d):
+        started, y, v0 = d[..., 0], d[..., 1], d[..., 2]
+        if d.ndim == 1:
+            if not started:
+                return float(y)
+            inc = self._w0 * v0 + (self._w1 * u[0] if self._w1 else 0.0)
+            return float(min(max(y + self._kt * inc, self._lo), self._hi))
+        inc = self._w0 * v0 + (self._w1 * u[0] if self._w1 else 0.0)
+        return np.where(started > 0, np.clip(y + self._kt * inc, self._lo, self._hi), y)
+
+    def update(self, t, u, x, d):
+        y = self.outputs(t, u, x, d)
+        return np.stack(np.broadcast_arrays(1.0, y, u[0]), axis=-1)
+
+
+class DiscretePID(Block):
+    """A discrete parallel PID: Kp + Ki·I(z) + Kd·N/(1 + N·I(z)) on the error `in`.
+
+    I(z) is the integration method's Ts/(z−1) (forward Euler), Ts·z/(z−1) (backward
+    Euler) or Ts/2·(z+1)/(z−1) (trapezoidal), used for the integral and for the
+    derivative filter. Output limits with anti-windup as in PID (the anti-windup terms
+    act one sample late). Work state per element: (started, I, f, e[n−1], c[n−1],
+    gate[n−1])."""
+
+    Kp = Param(Array(), 1.0, "proportional gain", unit="out/in")
+    Ki = Param(Array(), 0.0, "integral gain", unit="out/(in·s)")
+    Kd = Param(Array(), 0.0, "derivative gain", unit="out·s/in")
+    N = Param(Array(), 100.0, "derivative filter coefficient", unit="1/s")
+    sample_time = Param(Rate(), 0.01, "sample period, or [period, offset]", unit="s")
+    method = Param(Text(METHODS), "forward_euler", "integration method of I and the filter")
+    upper = Param(Array(finite=False), np.inf, "upper output limit", unit="out")
+    lower = Param(Array(finite=False), -np.inf, "lower output limit", unit="out")
+    anti_windup = Param(Text(("none", "clamping", "back_calculation")), "none",
+                        "anti-windup method while saturated")
+    Kb = Param(Array(), 1.0, "back-calculation gain", unit="1/s")
+    initial_integral = Param(Array(), 0.0, "initial integral term I[0], in output units",
+                             unit="out")
+    initial_filter = Param(Array(), 0.0, "initial derivative-filter state f[0]", unit="in")
+
+    _names = ("Kp", "Ki", "Kd", "N", "upper", "lower", "Kb", "initial_integral",
+              "initial_filter")
+
+    def check(self):
+        require_discrete(self)
+        self._pshape = broadcast_params(self, list(self._names))
+        if np.any(self.lower > self.upper):
+            self.fail("lower", f"must not exceed 'upper' ({self.upper.tolist()}), got "
+                               f"{self.lower.tolist()}")
+        if np.any(self.N < 0):
+            self.fail("N", f"must be >= 0, got {self.N.tolist()}")
+        if np.any(self.Kb < 0):
+            self.fail("Kb", f"must be >= 0, got {self.Kb.tolist()}")
+
+    def setup(self):
+        ts = self.sample_time.period
+        self._ts = ts
+        self._w1, self._w0 = _WEIGHTS[self.method]
+        b = {n: scalar_or_array(np.broadcast_to(getattr(self, n), self._pshape))
+             for n in self._names}
+        self._kp, self._ki, self._kd, self._n = b["Kp"], b["Ki"], b["Kd"], b["N"]
+        self._hi, self._lo, self._kb = b["upper"], b["lower"], b["Kb"]
+        a = ts * self._n
+        # f[n] = (f[n-1]·(1 − w0·a) + a·(w1·e[n] + w0·e[n-1])) / (1 + w1·a)
+        self._fa, self._fden = a, 1.0 + self._w1 * a
+        feed = bool(np.any(self.Kp != 0) or np.any(self.Kd != 0)
+                    or (self._w1 and np.any(self.Ki != 0)))
+        self._feed = feed
+        zeros = np.zeros(self._pshape)
+        init = np.stack([zeros, np.broadcast_to(self.initial_integral, self._pshape),
+                         np.broadcast_to(self.initial_filter, self._pshape), zeros, zeros,
+                         zeros + 1.0], axis=-1)
+        self.add_input("in", doc="the error e")
+        out = self._out_shape
+        self.add_output("out", shape=out, feedthrough=feed)
+        self.add_discrete_state(init, shape=lambda s: tuple(out(s)) + (6,))
+        self.set_sample_time(self.sample_time)
+
+    def _out_shape(self, shapes):
+        try:
+            return broadcast_shape(self._pshape, shapes["in"])
+        except ValueError:
+            raise shape_error(self, f"gains of shape {self._pshape} do not broadcast with an "
+                                    f"error of shape {shapes['in']}") from None
+
+    def _step(self, u, d):
+        """(v, I[n], f[n]) at this hit from the stored previous values."""
+        started, i_prev, f_prev, e_prev, c_prev, gate = (d[..., k] for k in range(6))
+        e = u[0] if self._feed else 0.0     # unused when there is no feedthrough
+        w1, w0 = self._w1, self._w0
+        integ = i_prev + self._ts * (gate * self._ki * (w1 * e + w0 * e_prev) + c_prev)
+        filt = (f_prev * (1.0 - w0 * self._fa) + self._fa * (w1 * e + w0 * e_prev)) / self._fden
+        integ = np.where(started > 0, integ, i_prev)
+        filt = np.where(started > 0, filt, f_prev)
+        v = self._kp * e + integ + self._kd * self._n * (e - filt)
+        return v, integ, filt
+
+    def outputs(self, t, u, x, d):
+        v = self._step(u, d)[0]
+        y = np.clip(v, self._lo, self._hi)
+        return float(y) if np.ndim(y) == 0 else y
+
+    def update(self, t, u, x, d):
+        e = u[0]
+        v, integ, filt = self._step(u, d)
+        y = np.clip(v, self._lo, self._hi)
+        c = np.zeros_like(v)
+        gate = np.ones_like(v)
+        if self.anti_windup == "back_calculation":
+            c = self._kb * (y - v)
+        elif self.anti_windup == "clamping":
+            push = self._ki * e
+            gate = np.where(((v >= self._hi) & (push > 0)) | ((v <= self._lo) & (push < 0)),
+                            0.0, 1.0)
+        return np.stack(np.broadcast_arrays(1.0, integ, filt, e, c, gate), axis=-1)

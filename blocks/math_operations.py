@@ -1,12 +1,21 @@
-"""Math operations: gains, sums, products (Simulink's Math Operations library)."""
+"""Math operations (Simulink's Math Operations and Lookup Tables libraries).
+
+Gains, sums, products, element-wise functions, expressions and lookup tables. All
+are stateless with direct feedthrough; Abs locates its kink by a zero crossing.
+"""
 
 from __future__ import annotations
 
+import bisect
+import math
+
 import numpy as np
 
-from blocksim import Array, Block, Param, ShapeError, Text
+from blocksim import REQUIRED, Array, Block, Data, ExpressionError, Flag, Number, Param, \
+    ShapeError, Text
+from blocksim.expressions import Expression
 
-from ._util import broadcast_shape, scalar_or_array
+from ._util import Table1D, broadcast_shape, check_breakpoints, scalar_or_array, shape_error
 
 
 class Gain(Block):
@@ -50,10 +59,13 @@ class Sum(Block):
 
     A single sign sums the elements of its one input."""
 
-    signs = Param(Text(), "++", "one '+' or '-' per input ('|' is ignored)")
+    signs = Param(Text(), "++", "one '+' or '-' per input ('|' is ignored), or a count "
+                                "of inputs to add ('3' is '+++')")
 
     def check(self):
         signs = self.signs.replace("|", "")
+        if signs.isdigit() and int(signs) > 0:
+            signs = "+" * int(signs)
         if not signs or set(signs) - {"+", "-"}:
             self.fail("signs", f"must be a string of '+' and '-', got {self.signs!r}")
         self._signs = tuple(1.0 if c == "+" else -1.0 for c in signs)
@@ -87,11 +99,14 @@ class Product(Block):
 
     multiplication 'elementwise' or 'matrix' (then '/' multiplies by the inverse)."""
 
-    ops = Param(Text(), "**", "one '*' or '/' per input")
+    ops = Param(Text(), "**", "one '*' or '/' per input, or a count of inputs to "
+                              "multiply ('3' is '***')")
     multiplication = Param(Text(("elementwise", "matrix")), "elementwise",
                            "element-wise or matrix products")
 
     def check(self):
+        if self.ops.isdigit() and int(self.ops) > 0:
+            self.ops = "*" * int(self.ops)
         if not self.ops or set(self.ops) - {"*", "/"}:
             self.fail("ops", f"must be a string of '*' and '/', got {self.ops!r}")
 
@@ -133,3 +148,342 @@ class Product(Block):
             else:
                 y = y * v if op == "*" else y / v
         return y
+
+
+def _broadcast_inputs(block):
+    """A shape callable: the broadcast of all input shapes (ShapeError naming the block)."""
+    def shape(shapes):
+        try:
+            return broadcast_shape(*shapes.values())
+        except ValueError:
+            raise shape_error(block, "inputs of shapes " + ", ".join(map(str, shapes.values()))
+                              + " do not broadcast together") from None
+    return shape
+
+
+class Abs(Block):
+    """out = |in|, element-wise; the kink at 0 is located by a zero crossing."""
+
+    detect_crossings = Param(Flag(), True, "locate sign changes of the input by zero crossings")
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape="in")
+        if self.detect_crossings:
+            self.add_zero_crossings("in", "either")
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        return abs(v) if isinstance(v, float) else np.abs(v)
+
+    def zero_crossings(self, t, u, x, d):
+        return np.ravel(u[0])
+
+
+_UNARY = {
+    "exp": (math.exp, np.exp), "log": (math.log, np.log), "log10": (math.log10, np.log10),
+    "pow10": (lambda v: 10.0 ** v, lambda v: np.power(10.0, v)),
+    "sqrt": (math.sqrt, np.sqrt), "square": (lambda v: v * v, np.square),
+    "reciprocal": (lambda v: 1.0 / v, np.reciprocal),
+}
+_BINARY = {
+    "pow": (lambda a, b: a ** b, np.power), "mod": (lambda a, b: a % b, np.mod),
+    "rem": (math.fmod, np.fmod), "hypot": (math.hypot, np.hypot),
+}
+
+
+class MathFunction(Block):
+    """An element-wise math function: exp, log, log10, pow10 (10^u), sqrt, square,
+    reciprocal; with two inputs in1, in2: pow (in1^in2), mod (sign of in2, as Simulink's
+    mod), rem (sign of in1), hypot."""
+
+    function = Param(Text(tuple(_UNARY) + tuple(_BINARY)), "exp", "the function")
+
+    def setup(self):
+        if self.function in _BINARY:
+            self._scalar_fn, self._array_fn = _BINARY[self.function]
+            self.add_input("in1")
+            self.add_input("in2")
+            self.add_output("out", shape=_broadcast_inputs(self))
+            self._binary = True
+        else:
+            self._scalar_fn, self._array_fn = _UNARY[self.function]
+            self.add_input("in")
+            self.add_output("out", shape="in")
+            self._binary = False
+
+    def outputs(self, t, u, x, d):
+        if self._binary:
+            a, b = u
+            if isinstance(a, float) and isinstance(b, float):
+                return self._scalar_fn(a, b)
+            return self._array_fn(a, b)
+        v = u[0]
+        return self._scalar_fn(v) if isinstance(v, float) else self._array_fn(v)
+
+
+_TRIG = {"sin": (math.sin, np.sin), "cos": (math.cos, np.cos), "tan": (math.tan, np.tan),
+         "asin": (math.asin, np.arcsin), "acos": (math.acos, np.arccos),
+         "atan": (math.atan, np.arctan), "sinh": (math.sinh, np.sinh),
+         "cosh": (math.cosh, np.cosh), "tanh": (math.tanh, np.tanh),
+         "asinh": (math.asinh, np.arcsinh), "acosh": (math.acosh, np.arccosh),
+         "atanh": (math.atanh, np.arctanh), "atan2": (math.atan2, np.arctan2)}
+
+
+class Trig(Block):
+    """An element-wise trigonometric function of an angle in rad (atan2: in1 = y, in2 = x)."""
+
+    function = Param(Text(tuple(_TRIG)), "sin", "the function")
+
+    def setup(self):
+        self._scalar_fn, self._array_fn = _TRIG[self.function]
+        if self.function == "atan2":
+            self.add_input("in1", doc="y")
+            self.add_input("in2", doc="x")
+            self.add_output("out", shape=_broadcast_inputs(self), unit="rad")
+        else:
+            self.add_input("in")
+            self.add_output("out", shape="in")
+
+    def outputs(self, t, u, x, d):
+        if len(u) == 2:
+            a, b = u
+            if isinstance(a, float) and isinstance(b, float):
+                return self._scalar_fn(a, b)
+            return self._array_fn(a, b)
+        v = u[0]
+        return self._scalar_fn(v) if isinstance(v, float) else self._array_fn(v)
+
+
+class MinMax(Block):
+    """The minimum or maximum: of one input's elements (scalar out), or element-wise
+    across several inputs in1..inN."""
+
+    function = Param(Text(("min", "max")), "min", "min or max")
+    inputs = Param(Number(min=1, integer=True), 1, "number of inputs", unit="1")
+
+    def setup(self):
+        self._max = self.function == "max"
+        if self.inputs == 1:
+            self.add_input("in")
+            self.add_output("out", shape=())
+        else:
+            for i in range(self.inputs):
+                self.add_input(f"in{i + 1}")
+            self.add_output("out", shape=_broadcast_inputs(self))
+
+    def outputs(self, t, u, x, d):
+        if len(u) == 1:
+            return float(np.max(u[0]) if self._max else np.min(u[0]))
+        if all(isinstance(v, float) for v in u):
+            return max(u) if self._max else min(u)
+        fn = np.maximum if self._max else np.minimum
+        y = u[0]
+        for v in u[1:]:
+            y = fn(y, v)
+        return y
+
+
+def _constants(value):
+    if not isinstance(value, dict):
+        raise ValueError(f"expected a mapping of names to numbers, got {value!r}")
+    out = {}
+    for name, v in value.items():
+        if not isinstance(name, str) or not name.isidentifier() or name in ("u", "t"):
+            raise ValueError(f"has an invalid name {name!r} (identifiers other than u and t)")
+        try:
+            arr = np.array(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"'{name}' must be a number or an array, got {v!r}") from None
+        out[name] = float(arr) if arr.ndim == 0 else arr
+    return out
+
+
+class Fcn(Block):
+    """out = an expression of the input `u`, the time `t` (s) and named parameters.
+
+    The expression is read by blocksim's restricted evaluator (numbers, arithmetic,
+    comparisons, `a if c else b`, u[i], and math functions such as sin, exp, sqrt,
+    atan2, min, max, clip): e.g. "k * sin(u[0]) + u[1] ** 2"."""
+
+    expression = Param(Text(), REQUIRED, "the expression of u, t and the parameters")
+    parameters = Param(Data(check=_constants, description="mapping of names to numbers"), {},
+                       "named constants the expression reads (their units are the user's)")
+
+    example = {"expression": "k * sin(u)", "parameters": {"k": 2.0}}
+
+    def check(self):
+        try:
+            self._expr = Expression(self.expression, allowed={"u", "t", *self.parameters})
+        except ExpressionError as exc:
+            self.fail("expression", f"is not valid: {exc}")
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=self._out_shape)
+
+    def _out_shape(self, shapes):
+        probe = 1.0 if shapes["in"] == () else np.ones(shapes["in"])
+        try:
+            value = self._expr({**self.parameters, "u": probe, "t": 0.0})
+        except ExpressionError as exc:
+            raise shape_error(self, f"cannot evaluate {self.expression!r} for an input of shape "
+                                    f"{shapes['in']}: {exc}") from None
+        return np.shape(value)
+
+    def outputs(self, t, u, x, d):
+        value = self._expr({**self.parameters, "u": u[0], "t": t})
+        return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
+
+
+METHODS = ("linear", "nearest", "cubic")
+EXTRAPOLATION = ("clip", "extrapolate")
+
+
+class Lookup1D(Block):
+    """out = table(in): a 1-D lookup table, element-wise on the input.
+
+    Interpolation linear, nearest or cubic (a not-a-knot spline); outside the
+    breakpoints clip (hold the end values) or extrapolate (the end segment, or the
+    spline's end polynomial)."""
+
+    breakpoints = Param(Array(ndim=1), REQUIRED, "input values, strictly increasing",
+                        unit="in")
+    table = Param(Array(ndim=1), REQUIRED, "output values, one per breakpoint", unit="out")
+    method = Param(Text(METHODS), "linear", "interpolation between breakpoints")
+    extrapolation = Param(Text(EXTRAPOLATION), "clip", "outside the breakpoints")
+
+    example = {"breakpoints": [0.0, 1.0, 2.0], "table": [0.0, 1.0, 4.0]}
+
+    def check(self):
+        bp = check_breakpoints(self, "breakpoints", self.breakpoints)
+        if self.table.shape != bp.shape:
+            self.fail("table", f"must have one value per breakpoint ({bp.size}), got shape "
+                               f"{self.table.shape}")
+        self._table = Table1D(bp, self.table, self.method, self.extrapolation == "clip")
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape="in")
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        return self._table.at(v) if isinstance(v, float) else self._table.many(v)
+
+
+def _breakpoint_list(value):
+    if not isinstance(value, (list, tuple)) or not value:
+        raise ValueError(f"expected a list of breakpoint vectors, one per dimension, got {value!r}")
+    out = []
+    for k, bp in enumerate(value):
+        try:
+            arr = np.array(bp, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"dimension {k + 1}: expected numbers, got {bp!r}") from None
+        if arr.ndim != 1 or arr.size < 2 or np.any(np.diff(arr) <= 0) \
+                or not np.all(np.isfinite(arr)):
+            raise ValueError(f"dimension {k + 1}: expected at least 2 strictly increasing "
+                             f"finite values, got {arr.tolist()}")
+        out.append(arr)
+    return out
+
+
+class LookupND(Block):
+    """out = table(in1, ..., inN): an N-D lookup table on a rectangular grid.
+
+    One input per dimension (scalars, or arrays of one broadcast shape for element-wise
+    lookups); table has shape (len(breakpoints[0]), ..., len(breakpoints[N-1])).
+    Interpolation linear, nearest or cubic; outside the grid clip or extrapolate."""
+
+    breakpoints = Param(Data(check=_breakpoint_list, description="list of vectors"), REQUIRED,
+                        "the grid: one strictly increasing vector per dimension (input units)")
+    table = Param(Array(), REQUIRED, "output values on the grid", unit="out")
+    method = Param(Text(METHODS), "linear", "interpolation between grid points")
+    extrapolation = Param(Text(EXTRAPOLATION), "clip", "outside the grid")
+
+    example = {"breakpoints": [[0.0, 1.0], [0.0, 1.0, 2.0]],
+               "table": [[0.0, 1.0, 2.0], [1.0, 2.0, 3.0]]}
+
+    def check(self):
+        want = tuple(bp.size for bp in self.breakpoints)
+        if self.table.shape != want:
+            self.fail("table", f"must have shape {want} (the breakpoint counts), got shape "
+                               f"{self.table.shape}")
+        if self.method == "cubic" and min(want) < 4:
+            self.fail("method", f"'cubic' needs at least 4 breakpoints per dimension, got {want}")
+        from scipy.interpolate import RegularGridInterpolator
+        self._interp = RegularGridInterpolator(
+            self.breakpoints, self.table, method=self.method, bounds_error=False,
+            fill_value=None)
+        self._lo = np.array([bp[0] for bp in self.breakpoints])
+        self._hi = np.array([bp[-1] for bp in self.breakpoints])
+        self._bpl = [bp.tolist() for bp in self.breakpoints]
+        self._clip = self.extrapolation == "clip"
+
+    def setup(self):
+        for k in range(len(self.breakpoints)):
+            self.add_input(f"in{k + 1}")
+        self.add_output("out", shape=_broadcast_inputs(self))
+
+    def _linear(self, u):
+        """Multilinear interpolation at one point (the fast path for scalar inputs)."""
+        corner, weights = [], []
+        for v, bp in zip(u, self._bpl):
+            if self._clip:
+                v = min(max(v, bp[0]), bp[-1])
+            i = min(max(bisect.bisect_right(bp, v) - 1, 0), len(bp) - 2)
+            corner.append(i)
+            weights.append((v - bp[i]) / (bp[i + 1] - bp[i]))
+        cell = self.table[tuple(slice(i, i + 2) for i in corner)]
+        for w in weights:
+            cell = cell[0] + w * (cell[1] - cell[0])
+        return float(cell)
+
+    def outputs(self, t, u, x, d):
+        if self.method == "linear" and all(isinstance(v, float) for v in u):
+            return self._linear(u)
+        arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in u])
+        pts = np.stack(arrays, axis=-1)
+        if self._clip:
+            pts = np.clip(pts, self._lo, self._hi)
+        y = self._interp(pts.reshape(-1, len(u))).reshape(arrays[0].shape)
+        return float(y) if y.ndim == 0 else y
+
+
+class DotProduct(Block):
+    """out = Σ in1·in2 over all elements (a scalar)."""
+
+    def setup(self):
+        self.add_input("in1")
+        self.add_input("in2")
+        self.add_output("out", shape=self._out_shape)
+
+    def _out_shape(self, shapes):
+        if shapes["in1"] != shapes["in2"]:
+            raise shape_error(self, f"inputs must have one shape, got {shapes['in1']} and "
+                                    f"{shapes['in2']}")
+        return ()
+
+    def outputs(self, t, u, x, d):
+        a, b = u
+        return a * b if isinstance(a, float) else float(np.vdot(a, b))
+
+
+class MatrixMultiply(Block):
+    """out = in1 @ in2 (matrix–matrix, matrix–vector or vector–vector products)."""
+
+    def setup(self):
+        self.add_input("in1")
+        self.add_input("in2")
+        self.add_output("out", shape=self._out_shape)
+
+    def _out_shape(self, shapes):
+        a, b = shapes["in1"], shapes["in2"]
+        try:
+            return np.matmul(np.zeros(a), np.zeros(b)).shape
+        except ValueError:
+            raise shape_error(self, f"cannot multiply shapes {a} @ {b}") from None
+
+    def outputs(self, t, u, x, d):
+        y = u[0] @ u[1]
+        return float(y) if np.ndim(y) == 0 else y

@@ -1,14 +1,25 @@
-"""Sources: blocks without inputs that generate signals (Simulink's Sources library)."""
+"""Sources: blocks without inputs that generate signals (Simulink's Sources library).
+
+Sources whose output jumps or kinks at known instants (Step, Ramp, PulseGenerator,
+SignalGenerator square/sawtooth, FromTable) keep the current piece ("segment") as a
+mode in their work state: a zero crossing t − t_edge ends the solver step exactly at
+each edge and the event moves to the next segment, so within a step the output keeps
+the form it started with, as Simulink's modes do — integrals of these signals are
+exact, not smeared over the step that contains the edge.
+"""
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
 
-from blocksim import CONSTANT, Array, Block, Number, Param
+from blocksim import CONSTANT, Array, Block, Flag, Number, Param, Rate, Text
 
-from ._util import scalar_or_array
+from ._util import UNSET, Table1D, broadcast_params, require_discrete, scalar_or_array
+
+NO_EDGE = math.inf
 
 
 class Constant(Block):
@@ -25,7 +36,48 @@ class Constant(Block):
         return self._value
 
 
-class Step(Block):
+class Clock(Block):
+    """The simulation time t (s)."""
+
+    def setup(self):
+        self.add_output("out", shape=(), doc="time", unit="s")
+
+    def outputs(self, t, u, x, d):
+        return t
+
+
+class _Segmented(Block):
+    """Base of time-driven sources made of pieces: segment k runs up to edge(k).
+
+    Subclasses define segment(t) (non-decreasing; consistent with edge: t >= edge(k)
+    implies segment(t) > k), edge(k) (NO_EDGE when none follows) and value(t, k), and
+    call `_declare_segments()` in setup."""
+
+    def _declare_segments(self):
+        self.add_discrete_state(UNSET)
+        self.add_zero_crossings(1, "rising")
+
+    def _mode(self, t, d):
+        return self.segment(t) if d is None or d == UNSET else int(d)
+
+    def outputs(self, t, u, x, d):
+        return self.value(t, self._mode(t, d))
+
+    def has_update(self):
+        return self.discrete_state is not None
+
+    def update(self, t, u, x, d):
+        return float(self.segment(t))
+
+    def zero_crossings(self, t, u, x, d):
+        e = self.edge(self._mode(t, d))
+        return (-1.0 if e == NO_EDGE else t - e,)
+
+    def event(self, t, u, x, d, fired):
+        return None, float(self.segment(t))
+
+
+class Step(_Segmented):
     """A step from `initial` to `final` at `step_time`, located by a zero crossing."""
 
     step_time = Param(Number(), 1.0, "time of the step", unit="s")
@@ -38,15 +90,42 @@ class Step(Block):
                                f"got {self.final.shape}")
 
     def setup(self):
-        self._initial, self._final = scalar_or_array(self.initial), scalar_or_array(self.final)
+        self._values = (scalar_or_array(self.initial), scalar_or_array(self.final))
         self.add_output("out", shape=self.initial.shape)
-        self.add_zero_crossings(1, "rising")
+        self._declare_segments()
 
-    def outputs(self, t, u, x, d):
-        return self._final if t >= self.step_time else self._initial
+    def segment(self, t):
+        return 1 if t >= self.step_time else 0
 
-    def zero_crossings(self, t, u, x, d):
-        return (t - self.step_time,)
+    def edge(self, k):
+        return self.step_time if k == 0 else NO_EDGE
+
+    def value(self, t, k):
+        return self._values[k]
+
+
+class Ramp(_Segmented):
+    """initial_output until start_time, then rising at `slope`: y = y0 + slope·(t − t0)."""
+
+    slope = Param(Array(), 1.0, "rate of change after the start", unit="any/s")
+    start_time = Param(Number(), 0.0, "time the ramp starts", unit="s")
+    initial_output = Param(Array(), 0.0, "output before the start", unit="any")
+
+    def setup(self):
+        shape = broadcast_params(self, ["slope", "initial_output"])
+        self._k = scalar_or_array(np.broadcast_to(self.slope, shape))
+        self._y0 = scalar_or_array(np.broadcast_to(self.initial_output, shape))
+        self.add_output("out", shape=shape)
+        self._declare_segments()
+
+    def segment(self, t):
+        return 1 if t >= self.start_time else 0
+
+    def edge(self, k):
+        return self.start_time if k == 0 else NO_EDGE
+
+    def value(self, t, k):
+        return self._y0 + self._k * (t - self.start_time) if k else self._y0
 
 
 class Sine(Block):
@@ -58,13 +137,7 @@ class Sine(Block):
     bias = Param(Array(), 0.0, "offset added to the sine", unit="any")
 
     def check(self):
-        try:
-            self._shape = np.broadcast_shapes(self.amplitude.shape, self.frequency.shape,
-                                              self.phase.shape, self.bias.shape)
-        except ValueError:
-            self.fail("amplitude", "frequency, phase and bias must broadcast together, got shapes "
-                      f"{self.amplitude.shape}, {self.frequency.shape}, {self.phase.shape}, "
-                      f"{self.bias.shape}")
+        self._shape = broadcast_params(self, ["amplitude", "frequency", "phase", "bias"])
 
     def setup(self):
         self._a, self._w = scalar_or_array(self.amplitude), scalar_or_array(self.frequency)
@@ -76,3 +149,235 @@ class Sine(Block):
         if self._scalar:
             return self._b + self._a * math.sin(self._w * t + self._p)
         return self._b + self._a * np.sin(self._w * t + self._p)
+
+
+class PulseGenerator(_Segmented):
+    """A rectangular pulse train: `amplitude` for pulse_width % of each period, else 0.
+
+    The first pulse starts at phase_delay; each edge is located by a zero crossing."""
+
+    amplitude = Param(Array(), 1.0, "pulse height", unit="any")
+    period = Param(Number(min=0, min_exclusive=True), 1.0, "pulse period", unit="s")
+    pulse_width = Param(Number(min=0, min_exclusive=True), 50.0,
+                        "pulse width, in percent of the period (0 < width < 100)", unit="%")
+    phase_delay = Param(Number(), 0.0, "time the first pulse starts", unit="s")
+
+    def check(self):
+        if self.pulse_width >= 100:
+            self.fail("pulse_width", f"must be < 100 (percent of the period), got "
+                                     f"{self.pulse_width}")
+
+    def setup(self):
+        self._on = scalar_or_array(self.amplitude)
+        self._off = scalar_or_array(np.zeros_like(self.amplitude))
+        self._width = self.period * self.pulse_width / 100.0
+        self.add_output("out", shape=self.amplitude.shape)
+        self._declare_segments()
+
+    def edge(self, k):
+        n, r = divmod(k, 2)
+        return self.phase_delay + n * self.period + (self._width if r else 0.0)
+
+    def segment(self, t):
+        if t < self.phase_delay:
+            return 0
+        n = math.floor((t - self.phase_delay) / self.period)
+        while self.edge(2 * n) > t:        # correct the rounding of the division
+            n -= 1
+        while self.edge(2 * n + 2) <= t:
+            n += 1
+        return 2 * n + (2 if t >= self.edge(2 * n + 1) else 1)
+
+    def value(self, t, k):
+        return self._on if k % 2 else self._off
+
+
+class SignalGenerator(_Segmented):
+    """A sine, square or sawtooth wave of `amplitude` and angular `frequency`.
+
+    square: +amplitude for the first half of each period 2π/frequency, −amplitude for
+    the second; sawtooth: rises from −amplitude to +amplitude over each period. Their
+    jumps are located by zero crossings."""
+
+    waveform = Param(Text(("sine", "square", "sawtooth")), "sine", "the wave form")
+    amplitude = Param(Array(), 1.0, "amplitude", unit="any")
+    frequency = Param(Number(min=0, min_exclusive=True), 1.0, "angular frequency",
+                      unit="rad/s")
+
+    def setup(self):
+        self._a = scalar_or_array(self.amplitude)
+        self._period = 2 * math.pi / self.frequency
+        # square: segments are half periods; sawtooth: whole periods
+        self._piece = self._period / 2 if self.waveform == "square" else self._period
+        self.add_output("out", shape=self.amplitude.shape)
+        if self.waveform != "sine":
+            self._declare_segments()
+
+    def edge(self, k):
+        return (k + 1) * self._piece
+
+    def segment(self, t):
+        k = math.floor(t / self._piece)
+        while k * self._piece > t:
+            k -= 1
+        while (k + 1) * self._piece <= t:
+            k += 1
+        return k
+
+    def value(self, t, k):
+        if self.waveform == "square":
+            return self._a if k % 2 == 0 else -self._a
+        return self._a * (2.0 * (t - k * self._piece) / self._piece - 1.0)
+
+    def outputs(self, t, u, x, d):
+        if self.waveform == "sine":
+            return self._a * (math.sin(self.frequency * t) if np.ndim(self._a) == 0
+                              else np.sin(self.frequency * t))
+        return self.value(t, self._mode(t, d))
+
+
+class Chirp(Block):
+    """A linear frequency sweep: amplitude·sin(ω0·t + (ω1 − ω0)·t²/(2·T)).
+
+    The angular frequency starts at initial_frequency and reaches target_frequency at
+    target_time (it keeps changing at the same rate afterwards)."""
+
+    amplitude = Param(Array(), 1.0, "amplitude", unit="any")
+    initial_frequency = Param(Number(min=0), 0.1, "angular frequency at t = 0", unit="rad/s")
+    target_frequency = Param(Number(min=0), 1.0, "angular frequency at target_time",
+                             unit="rad/s")
+    target_time = Param(Number(min=0, min_exclusive=True), 100.0,
+                        "time the target frequency is reached", unit="s")
+
+    def setup(self):
+        self._a = scalar_or_array(self.amplitude)
+        self._w0 = self.initial_frequency
+        self._c = (self.target_frequency - self.initial_frequency) / (2 * self.target_time)
+        self.add_output("out", shape=self.amplitude.shape)
+
+    def outputs(self, t, u, x, d):
+        phase = self._w0 * t + self._c * t * t
+        return self._a * (math.sin(phase) if np.ndim(self._a) == 0 else np.sin(phase))
+
+
+class WhiteNoise(Block):
+    """Band-limited white noise: a normal sample of variance power/sample_time per hit.
+
+    Simulink's Band-Limited White Noise: `power` is the height of the noise's power
+    spectral density. Sample n (the hit index, t = n·Ts + offset) is drawn from a
+    generator seeded with (seed, n), so a run is reproducible, a continued run gives
+    the same samples as an uninterrupted one, and the index is the only memory."""
+
+    power = Param(Array(), 0.1, "noise power (height of the PSD)", unit="any²·s")
+    sample_time = Param(Rate(), 0.1, "sample period, or [period, offset]", unit="s")
+    seed = Param(Number(min=0, integer=True), 23341, "seed of the generator", unit="1")
+
+    def check(self):
+        require_discrete(self)
+        if np.any(self.power < 0):
+            self.fail("power", f"must be >= 0, got {self.power.tolist()}")
+
+    def setup(self):
+        self._std = scalar_or_array(np.sqrt(self.power / self.sample_time.period))
+        self._shape = self.power.shape
+        self.add_output("out", shape=self._shape, feedthrough=False)
+        self.add_discrete_state(UNSET)
+        self.set_sample_time(self.sample_time)
+
+    def _index(self, t, d):
+        return round(self.sample_time.hit_index(t)) if d == UNSET else int(d)
+
+    def sample(self, n: int):
+        """Sample n of the sequence (seed, n) → N(0, power/Ts)."""
+        key = 2 * n if n >= 0 else -2 * n - 1
+        rng = np.random.default_rng([self.seed, key])
+        if self._shape == ():
+            return self._std * float(rng.standard_normal())
+        return self._std * rng.standard_normal(self._shape)
+
+    def outputs(self, t, u, x, d):
+        return self.sample(self._index(t, d))
+
+    def update(self, t, u, x, d):
+        return float(self._index(t, d) + 1)
+
+
+class FromTable(_Segmented):
+    """Replays a signal given as samples: time/value arrays or a CSV file (From Workspace).
+
+    values has one row per time (a 1-D `values` gives a scalar signal). A CSV file
+    has the time (s) in its first column and the signal in the others; a header line
+    and '#' comments are skipped. Before time[0] the first value is held; after the
+    last time the last value is held or (linear) the last segment extrapolated. With
+    locate_breakpoints each sample time is a zero crossing (the solver steps to it and
+    the zero-order jumps are exact); turn it off for long, dense tables."""
+
+    time = Param(Array(ndim=1), [], "sample times, strictly increasing", unit="s")
+    values = Param(Array(), [], "samples: one row per time", unit="any")
+    file = Param(Text(), "", "CSV file to read instead of time/values")
+    interpolation = Param(Text(("linear", "zero_order")), "linear",
+                          "between samples: linear, or hold the last sample")
+    after_end = Param(Text(("hold", "extrapolate")), "hold",
+                      "after the last time: hold the last value or extrapolate")
+    locate_breakpoints = Param(Flag(), True, "locate each sample time by a zero crossing")
+
+    example = {"time": [0.0, 1.0, 2.0], "values": [0.0, 1.0, 0.5]}
+
+    def check(self):
+        if self.file:
+            if self.time.size or self.values.size:
+                self.fail("file", "replaces 'time' and 'values'; give one or the other")
+            self._t, self._v = self._read_csv(self.file)
+        else:
+            if self.time.size == 0:
+                self.fail("time", "needs at least one sample time (or give 'file')")
+            self._t, self._v = self.time, self.values
+            if self._v.ndim == 0 or self._v.shape[0] != self._t.size:
+                self.fail("values", f"must have one row per time ({self._t.size}), got shape "
+                                    f"{self._v.shape}")
+        if np.any(np.diff(self._t) <= 0):
+            self.fail("time", "must be strictly increasing")
+
+    def _read_csv(self, path):
+        try:
+            with open(path, encoding="utf-8") as fh:
+                lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+        except OSError as exc:
+            self.fail("file", f"cannot be read: {exc}")
+        try:
+            float(lines[0].split(",")[0])
+        except (ValueError, IndexError):
+            lines = lines[1:]            # a header line
+        try:
+            data = np.array([[float(c) for c in ln.split(",")] for ln in lines], dtype=float)
+        except ValueError as exc:
+            self.fail("file", f"{path!r}: not a table of numbers ({exc})")
+        if data.ndim != 2 or data.shape[0] == 0 or data.shape[1] < 2:
+            self.fail("file", f"{path!r}: needs rows of 'time, value[, value ...]', got "
+                              f"shape {data.shape}")
+        if not np.all(np.isfinite(data)):
+            self.fail("file", f"{path!r}: contains non-finite numbers")
+        values = data[:, 1] if data.shape[1] == 2 else data[:, 1:]
+        return data[:, 0], values
+
+    def setup(self):
+        self._n = self._t.size
+        self._tl = self._t.tolist()
+        self._zoh = self.interpolation == "zero_order" or self._n == 1
+        self._rows = [scalar_or_array(r) for r in self._v]
+        if not self._zoh:
+            self._table = Table1D(self._t, self._v, "linear", clip=self.after_end == "hold")
+        self.add_output("out", shape=self._v.shape[1:])
+        if self.locate_breakpoints:
+            self._declare_segments()
+
+    def segment(self, t):
+        return bisect.bisect_right(self._tl, t)
+
+    def edge(self, k):
+        return self._tl[k] if k < self._n else NO_EDGE
+
+    def value(self, t, k):
+        if self._zoh:
+            return self._rows[k - 1 if k else 0]
+        return self._table.at(t, k)

@@ -42,12 +42,15 @@ class SFunction(Block):
     outports = Param(Data(description="count, names or {name: shape}"), 1, "output ports")
     feedthrough = Param(Data(description="true, false or input names"), True,
                         "which inputs the outputs read at the same instant")
-    x0 = Param(Array(ndim=1), [], "initial continuous state (empty: none)")
-    d0 = Param(Array(ndim=1), [], "initial discrete state (empty: none)")
+    x0 = Param(Array(ndim=1), [], "initial continuous state (empty: none)", unit="any")
+    d0 = Param(Array(ndim=1), [], "initial discrete state (empty: none)", unit="any")
     sample_time = Param(Rate(), -1.0, "sample time of the update, [period, offset]", unit="s")
-    n_zero_crossings = Param(Number(min=0, integer=True), 0, "number of zero-crossing signals")
+    n_zero_crossings = Param(Number(min=0, integer=True), 0, "number of zero-crossing signals",
+                             unit="1")
     directions = Param(Data(description="direction or list"), "either",
                        "zero-crossing directions: rising, falling or either")
+
+    example = {"output": lambda t, u, x, d: u[0]}
 
     def check(self):
         self._in = _ports(self.inports, "inports")

@@ -1,0 +1,344 @@
+"""Discontinuities (Simulink's Discontinuities library).
+
+Each block computes its output from its inputs (and, for Relay, Backlash and
+RateLimiter, the memory kept in its work state) at every evaluation, so it is right at
+every major step and in discrete use. Where the output jumps or kinks, zero crossings
+end the solver step at the switching instant (turn them off with
+detect_crossings=False); the step that crossed is then cut there, and the solver
+restarts from it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from blocksim import Array, Block, Flag, Number, Param, Text
+
+from ._util import UNSET, broadcast_shape, scalar_or_array, shape_error, size_of
+
+
+def _shape_with(block, names):
+    """Output shape: the input's broadcast with the named parameters' shapes."""
+    pshapes = [getattr(block, n).shape for n in names]
+
+    def shape(shapes):
+        try:
+            return broadcast_shape(shapes["in"], *pshapes)
+        except ValueError:
+            raise shape_error(block, f"parameters of shapes {pshapes} do not broadcast with an "
+                                     f"input of shape {shapes['in']}") from None
+    return shape
+
+
+def _levels(u, *levels):
+    """Zero-crossing signals u − level for each level, flattened and concatenated."""
+    v = np.ravel(u)
+    return np.concatenate([v - np.ravel(np.broadcast_to(lv, v.shape)) for lv in levels])
+
+
+class Saturation(Block):
+    """out = in limited to [lower, upper]; the limits are located by zero crossings."""
+
+    upper = Param(Array(finite=False), 0.5, "upper limit", unit="in")
+    lower = Param(Array(finite=False), -0.5, "lower limit", unit="in")
+    detect_crossings = Param(Flag(), True, "locate the limits by zero crossings")
+
+    def check(self):
+        if np.any(self.lower > self.upper):
+            self.fail("lower", f"must not exceed 'upper' ({self.upper.tolist()}), got "
+                               f"{self.lower.tolist()}")
+
+    def setup(self):
+        self._hi, self._lo = scalar_or_array(self.upper), scalar_or_array(self.lower)
+        self.add_input("in")
+        shape = _shape_with(self, ["upper", "lower"])
+        self.add_output("out", shape=shape)
+        if self.detect_crossings:
+            self.add_zero_crossings(lambda s: 2 * size_of(shape(s)), "either")
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        if isinstance(v, float) and not isinstance(self._hi, np.ndarray) \
+                and not isinstance(self._lo, np.ndarray):
+            return min(max(v, self._lo), self._hi)
+        return np.clip(v, self._lo, self._hi)
+
+    def zero_crossings(self, t, u, x, d):
+        return _levels(np.broadcast_to(u[0], np.broadcast_shapes(
+            np.shape(u[0]), np.shape(self._hi), np.shape(self._lo))), self._hi, self._lo)
+
+
+class DeadZone(Block):
+    """out = 0 inside [start, end], in − end above it, in − start below it."""
+
+    start = Param(Array(), -0.5, "lower end of the dead zone", unit="in")
+    end = Param(Array(), 0.5, "upper end of the dead zone", unit="in")
+    detect_crossings = Param(Flag(), True, "locate the zone's ends by zero crossings")
+
+    def check(self):
+        if np.any(self.start > self.end):
+            self.fail("start", f"must not exceed 'end' ({self.end.tolist()}), got "
+                               f"{self.start.tolist()}")
+
+    def setup(self):
+        self._s, self._e = scalar_or_array(self.start), scalar_or_array(self.end)
+        self.add_input("in")
+        shape = _shape_with(self, ["start", "end"])
+        self.add_output("out", shape=shape)
+        if self.detect_crossings:
+            self.add_zero_crossings(lambda s: 2 * size_of(shape(s)), "either")
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        if isinstance(v, float) and np.ndim(self._s) == 0 and np.ndim(self._e) == 0:
+            return v - self._e if v > self._e else v - self._s if v < self._s else 0.0
+        return np.where(v > self._e, v - self._e, np.where(v < self._s, v - self._s, 0.0))
+
+    def zero_crossings(self, t, u, x, d):
+        v = np.broadcast_to(u[0], np.broadcast_shapes(np.shape(u[0]), np.shape(self._s),
+                                                      np.shape(self._e)))
+        return _levels(v, self._s, self._e)
+
+
+class RateLimiter(Block):
+    """Limits the output's rate of change to [falling, rising] (Simulink's Rate Limiter).
+
+    out = clip(in, y_last + falling·Δt, y_last + rising·Δt), with y_last and its time
+    from the last major step (work state); the first output is the input."""
+
+    rising = Param(Array(), 1.0, "largest rate of increase (> 0)", unit="in/s")
+    falling = Param(Array(), -1.0, "largest rate of decrease (< 0)", unit="in/s")
+
+    def check(self):
+        if np.any(self.rising <= 0):
+            self.fail("rising", f"must be > 0, got {self.rising.tolist()}")
+        if np.any(self.falling >= 0):
+            self.fail("falling", f"must be < 0, got {self.falling.tolist()}")
+
+    def setup(self):
+        self._r, self._f = scalar_or_array(self.rising), scalar_or_array(self.falling)
+        self.add_input("in")
+        self.add_output("out", shape="in")
+        # work state: [started, t_last, y_last ...]
+        self.add_discrete_state(0.0, shape=lambda s: (2 + size_of(s["in"]),))
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        if d[0] == 0.0:
+            return v
+        dt = t - d[1]
+        if isinstance(v, float):
+            y = d[2]
+            return float(min(max(v, y + self._f * dt), y + self._r * dt))
+        y = d[2:].reshape(np.shape(v))
+        return np.clip(v, y + self._f * dt, y + self._r * dt)
+
+    def update(self, t, u, x, d):
+        y = self.outputs(t, u, x, d)
+        return np.concatenate(([1.0, t], np.ravel(y)))
+
+
+CRITERIA = ("u2 >= threshold", "u2 > threshold", "u2 ~= 0")
+
+
+class Switch(Block):
+    """out = in1 where the control in2 passes the criterion, else in3.
+
+    Criteria: 'u2 >= threshold', 'u2 > threshold', 'u2 ~= 0' (nonzero). Element-wise
+    when the control is an array; switching instants are zero crossings of u2 − threshold."""
+
+    threshold = Param(Number(), 0.0, "switching threshold of the control", unit="in2")
+    criterion = Param(Text(CRITERIA), "u2 >= threshold", "when in1 is passed")
+    detect_crossings = Param(Flag(), True, "locate switching instants by zero crossings")
+
+    def setup(self):
+        self._c = CRITERIA.index(self.criterion)
+        self._thr = 0.0 if self._c == 2 else self.threshold
+        self.add_input("in1")
+        self.add_input("in2", doc="the control")
+        self.add_input("in3")
+        self.add_output("out", shape=self._out_shape)
+        if self.detect_crossings:
+            self.add_zero_crossings("in2", "either")
+
+    def _out_shape(self, shapes):
+        try:
+            return broadcast_shape(shapes["in1"], shapes["in2"], shapes["in3"])
+        except ValueError:
+            raise shape_error(self, f"inputs of shapes {shapes['in1']}, {shapes['in2']}, "
+                                    f"{shapes['in3']} do not broadcast together") from None
+
+    def _passes(self, c):
+        if self._c == 0:
+            return c >= self._thr
+        if self._c == 1:
+            return c > self._thr
+        return c != 0
+
+    def outputs(self, t, u, x, d):
+        a, c, b = u
+        if isinstance(c, float):
+            return a if self._passes(c) else b
+        return np.where(self._passes(c), a, b)
+
+    def zero_crossings(self, t, u, x, d):
+        return np.ravel(u[1]) - self._thr
+
+
+class Relay(Block):
+    """on_value once in >= on_point, off_value once in <= off_point, else as before.
+
+    The on/off mode (per element) is work state; at the start it is on iff
+    in >= on_point. Switching instants are located by zero crossings."""
+
+    on_point = Param(Array(), 0.5, "input level that switches on", unit="in")
+    off_point = Param(Array(), -0.5, "input level that switches off (<= on_point)", unit="in")
+    on_value = Param(Array(), 1.0, "output when on", unit="out")
+    off_value = Param(Array(), 0.0, "output when off", unit="out")
+
+    def check(self):
+        if np.any(self.off_point > self.on_point):
+            self.fail("off_point", f"must not exceed 'on_point' ({self.on_point.tolist()}), "
+                                   f"got {self.off_point.tolist()}")
+
+    def setup(self):
+        self._on, self._off = scalar_or_array(self.on_point), scalar_or_array(self.off_point)
+        self._von, self._voff = scalar_or_array(self.on_value), scalar_or_array(self.off_value)
+        self.add_input("in")
+        shape = _shape_with(self, ["on_point", "off_point", "on_value", "off_value"])
+        self.add_output("out", shape=shape)
+        self.add_discrete_state(UNSET, shape=shape)
+        self.add_zero_crossings(lambda s: size_of(shape(s)), "rising")
+
+    def _mode(self, v, d):
+        """The mode after seeing input v, from the stored mode d (1 on, 0 off)."""
+        if isinstance(d, float):
+            if d == UNSET:
+                return 1.0 if v >= self._on else 0.0
+            if d:
+                return 0.0 if v <= self._off else 1.0
+            return 1.0 if v >= self._on else 0.0
+        on_now = v >= self._on
+        return np.where(d == UNSET, on_now,
+                        np.where(d > 0, ~(v <= self._off), on_now)).astype(float)
+
+    def outputs(self, t, u, x, d):
+        m = self._mode(u[0], d)
+        if isinstance(m, float):
+            return self._von if m else self._voff
+        return np.where(m > 0, self._von, self._voff)
+
+    def update(self, t, u, x, d):
+        return self._mode(u[0], d)
+
+    def zero_crossings(self, t, u, x, d):
+        # off: u − on_point rises through 0 to switch on; on: off_point − u does to switch off
+        v = np.broadcast_to(u[0], np.shape(d))
+        return np.ravel(np.where(d > 0, self._off - v, v - self._on))
+
+    def event(self, t, u, x, d, fired):
+        return None, self._mode(u[0], d)
+
+
+class Backlash(Block):
+    """Play of total `width` between input and output (Simulink's Backlash).
+
+    The output follows the input once the input pushes it from either side of the
+    dead band, and holds while the input moves inside it. The output is work state."""
+
+    width = Param(Array(), 1.0, "total width of the dead band (>= 0)", unit="in")
+    initial_output = Param(Array(), 0.0, "initial output", unit="in")
+
+    def check(self):
+        if np.any(self.width < 0):
+            self.fail("width", f"must be >= 0, got {self.width.tolist()}")
+
+    def setup(self):
+        self._h = scalar_or_array(self.width / 2.0)
+        self.add_input("in")
+        shape = None if self.initial_output.ndim == 0 else self.initial_output.shape
+        self.add_output("out", shape=shape or "in")
+        self.add_discrete_state(self.initial_output, shape=shape or "in")
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        if isinstance(v, float):
+            return float(min(max(d, v - self._h), v + self._h))
+        return np.clip(d, v - self._h, v + self._h)
+
+    def update(self, t, u, x, d):
+        return self.outputs(t, u, x, d)
+
+
+class Quantizer(Block):
+    """out = interval·round(in/interval), rounding half away from zero."""
+
+    interval = Param(Number(min=0, min_exclusive=True), 0.5, "quantization interval",
+                     unit="in")
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape="in")
+
+    def outputs(self, t, u, x, d):
+        q, v = self.interval, u[0]
+        if isinstance(v, float):
+            return q * math.copysign(math.floor(abs(v) / q + 0.5), v)
+        return q * np.sign(v) * np.floor(np.abs(v) / q + 0.5)
+
+
+class CoulombViscousFriction(Block):
+    """out = sign(in)·(offset + gain·|in|): Coulomb plus viscous friction of a velocity.
+
+    The jump at zero velocity is located by a zero crossing; sign(0) = 0."""
+
+    offset = Param(Array(), 1.0, "Coulomb friction level", unit="out")
+    gain = Param(Array(), 1.0, "viscous friction coefficient", unit="out/in")
+    detect_crossings = Param(Flag(), True, "locate sign changes of the input")
+
+    def setup(self):
+        self._c, self._k = scalar_or_array(self.offset), scalar_or_array(self.gain)
+        self.add_input("in")
+        shape = _shape_with(self, ["offset", "gain"])
+        self.add_output("out", shape=shape)
+        if self.detect_crossings:
+            self.add_zero_crossings("in", "either")
+
+    def outputs(self, t, u, x, d):
+        v = u[0]
+        if isinstance(v, float) and np.ndim(self._c) == 0 and np.ndim(self._k) == 0:
+            return (self._c if v > 0 else -self._c if v < 0 else 0.0) + self._k * v
+        return np.sign(v) * self._c + self._k * v
+
+    def zero_crossings(self, t, u, x, d):
+        return np.ravel(u[0])
+
+
+class HitCrossing(Block):
+    """out = 1 at the instant the input crosses `offset` in `direction`, else 0.
+
+    The crossing is located by a zero crossing; the result holds two points at that
+    instant (0 before, 1 after) and the output is 0 again from the next step."""
+
+    offset = Param(Number(), 0.0, "level to detect", unit="in")
+    direction = Param(Text(("rising", "falling", "either")), "either", "crossing direction")
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape="in", feedthrough=False)
+        self.add_discrete_state(0.0, shape="in")
+        self.add_zero_crossings("in", self.direction)
+
+    def outputs(self, t, u, x, d):
+        return d
+
+    def update(self, t, u, x, d):
+        return 0.0 if isinstance(d, float) else np.zeros_like(d)
+
+    def zero_crossings(self, t, u, x, d):
+        return np.ravel(u[0]) - self.offset
+
+    def event(self, t, u, x, d, fired):
+        return None, fired.astype(float).reshape(np.shape(d))

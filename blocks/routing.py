@@ -1,0 +1,165 @@
+"""Signal routing (Simulink's Signal Routing library): Mux, Demux, Selector,
+Concatenate, and RateTransition between sample rates."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from blocksim import Array, Block, Data, Number, Param, Rate, Text
+
+from ._util import require_discrete, shape_error, size_of
+
+
+class Mux(Block):
+    """out = the inputs in1..inN flattened and joined into one vector."""
+
+    inputs = Param(Number(min=1, integer=True), 2, "number of inputs", unit="1")
+
+    def setup(self):
+        for i in range(self.inputs):
+            self.add_input(f"in{i + 1}")
+        self.add_output("out", shape=lambda s: (sum(size_of(v) for v in s.values()),))
+
+    def outputs(self, t, u, x, d):
+        return np.concatenate([np.ravel(v) for v in u])
+
+
+def _split(value):
+    if isinstance(value, bool):
+        raise ValueError(f"expected a count or a list of sizes, got {value!r}")
+    if isinstance(value, (int, np.integer)) and value >= 1:
+        return int(value)
+    if isinstance(value, (list, tuple)) and value and all(
+            isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1
+            for n in value):
+        return [int(n) for n in value]
+    raise ValueError(f"expected a count >= 1 or a list of sizes >= 1, got {value!r}")
+
+
+class Demux(Block):
+    """Splits a vector into out1..outN: equal parts (a count) or given sizes (a list).
+
+    A part of size 1 is a scalar."""
+
+    split = Param(Data(check=_split, description="count or list of sizes"), 2,
+                  "number of equal parts, or the size of each part")
+
+    def setup(self):
+        self.add_input("in")
+        k = self.split if isinstance(self.split, int) else len(self.split)
+        for i in range(k):
+            self.add_output(f"out{i + 1}", shape=self._part(i))
+
+    def _sizes(self, n):
+        if isinstance(self.split, int):
+            if n % self.split:
+                raise shape_error(self, f"an input of {n} elements does not split into "
+                                        f"{self.split} equal parts")
+            return [n // self.split] * self.split
+        if sum(self.split) != n:
+            raise shape_error(self, f"parts {self.split} add up to {sum(self.split)}, the "
+                                    f"input has {n} elements")
+        return self.split
+
+    def _part(self, i):
+        def shape(shapes):
+            m = self._sizes(size_of(shapes["in"]))[i]
+            return () if m == 1 else (m,)
+        return shape
+
+    def outputs(self, t, u, x, d):
+        v = np.ravel(u[0])
+        sizes = self._sizes(v.size)
+        parts, start = [], 0
+        for m in sizes:
+            parts.append(float(v[start]) if m == 1 else v[start:start + m].copy())
+            start += m
+        return tuple(parts) if len(parts) > 1 else parts[0]
+
+
+class Selector(Block):
+    """out = elements of the (flattened) input at `indices` (0-based, row-major).
+
+    A scalar index gives a scalar output, a vector of indices a vector."""
+
+    indices = Param(Array(), 0, "0-based indices into the flattened input", unit="1")
+
+    def check(self):
+        if np.any(self.indices < 0) or np.any(self.indices != np.round(self.indices)):
+            self.fail("indices", f"must be integers >= 0, got {self.indices.tolist()}")
+        if self.indices.ndim > 1:
+            self.fail("indices", f"must be a number or a vector, got shape {self.indices.shape}")
+        self._idx = self.indices.astype(int)
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=self._out_shape)
+
+    def _out_shape(self, shapes):
+        n = size_of(shapes["in"])
+        if self._idx.size and self._idx.max() >= n:
+            raise shape_error(self, f"index {int(self._idx.max())} is out of range for an input "
+                                    f"of {n} elements")
+        return self._idx.shape
+
+    def outputs(self, t, u, x, d):
+        y = np.ravel(u[0])[self._idx]
+        return float(y) if self._idx.ndim == 0 else y
+
+
+class Concatenate(Block):
+    """out = in1..inN joined along `axis` (scalars count as 1-element vectors)."""
+
+    inputs = Param(Number(min=1, integer=True), 2, "number of inputs", unit="1")
+    axis = Param(Number(min=0, integer=True), 0, "axis to join along", unit="1")
+
+    def setup(self):
+        for i in range(self.inputs):
+            self.add_input(f"in{i + 1}")
+        self.add_output("out", shape=self._out_shape)
+
+    def _out_shape(self, shapes):
+        try:
+            return np.concatenate([np.atleast_1d(np.zeros(s)) for s in shapes.values()],
+                                  axis=self.axis).shape
+        except (ValueError, np.exceptions.AxisError):
+            raise shape_error(self, f"inputs of shapes {list(shapes.values())} cannot be "
+                                    f"joined along axis {self.axis}") from None
+
+    def outputs(self, t, u, x, d):
+        return np.concatenate([np.atleast_1d(v) for v in u], axis=self.axis)
+
+
+class RateTransition(Block):
+    """Moves a signal to the rate `sample_time`, deterministically.
+
+    'hold': at each output hit, the input's current value (from a slower rate: its
+    latest sample held; from a faster or continuous one: a sample of it); direct
+    feedthrough. 'delay': the input as it was at the previous output hit (x0 at the
+    first): a unit delay at the output rate, which breaks algebraic loops."""
+
+    sample_time = Param(Rate(), 0.1, "output sample period, or [period, offset]", unit="s")
+    mode = Param(Text(("hold", "delay")), "hold", "transfer: hold (feedthrough) or delay")
+    x0 = Param(Array(), 0.0, "initial output in 'delay' mode", unit="in")
+
+    def check(self):
+        require_discrete(self)
+
+    def setup(self):
+        self.add_input("in")
+        shape = None if self.x0.ndim == 0 else self.x0.shape
+        if self.mode == "hold":
+            self.add_output("out", shape="in")
+        else:
+            self.add_discrete_state(self.x0, shape=shape or "in")
+            self.add_output("out", shape=shape or "in", feedthrough=False)
+        self.set_sample_time(self.sample_time)
+
+    def has_update(self):
+        return self.mode == "delay"
+
+    def outputs(self, t, u, x, d):
+        return u[0] if self.mode == "hold" else d
+
+    def update(self, t, u, x, d):
+        return u[0]

@@ -1,0 +1,29 @@
+"""Helpers shared by the standard block library's tests."""
+
+import numpy as np
+
+from blocksim import Diagram, simulate
+
+
+def run(parts: dict, wires, t_final, algebraic_loops="error", **options):
+    """Simulate the blocks `parts` ({name: block}) wired by (source, destination) pairs."""
+    d = Diagram("test")
+    for name, block in parts.items():
+        d.add(name, block)
+    for src, *dsts in wires:
+        d.connect(src, *dsts)
+    return simulate(d.compile(algebraic_loops=algebraic_loops), t_final=t_final, **options)
+
+
+def away_from(t, instants, margin=1e-9):
+    """Mask of the times farther than `margin` from every instant (where a signal jumps,
+    a result holds two rows, before and after)."""
+    t = np.asarray(t)
+    mask = np.ones(t.shape, dtype=bool)
+    for s in np.atleast_1d(instants):
+        mask &= np.abs(t - s) > margin
+    return mask
+
+
+def event_times(result):
+    return np.array(result.stats.get("event_times", []), dtype=float)
