@@ -1,1 +1,10 @@
-"""blocksim control library."""
+"""blocksim control library: accommodation (admittance) control, resolved-rate kinematics
+and inverse kinematics of the HAT strength amplifier (docs/human_and_control.md).
+Joint controllers are the standard library's PID."""
+
+from .accommodation import Accommodation
+from .inverse_kinematics import InverseKinematics, InverseKinematicsError, inverse_kinematics
+from .resolved_rate import ResolvedRate, damped_solve
+
+__all__ = ["Accommodation", "InverseKinematics", "InverseKinematicsError", "ResolvedRate",
+           "damped_solve", "inverse_kinematics"]

@@ -1,0 +1,54 @@
+"""Accommodation (admittance) control of a strength amplifier (Kazerooni's extenders)."""
+from __future__ import annotations
+
+import math
+
+from blocksim import Array, Block, Number, Param
+
+from ._gains import apply, vector_gain
+
+
+class Accommodation(Block):
+    """Commanded tip velocity ẋ_cmd = K_a·(α·F_human + F_load).
+
+    F_load is the force a wrist sensor between arm and payload measures (−m·g·ẑ at
+    rest), so the arm stops where α·F_human = −F_load: the human carries m·g/α.
+    Deadband δ (N) on the net force f = α·F_human + F_load, applied to its norm:
+    f·max(0, 1 − δ/|f|); the net force, not the human force, is zero at rest, so
+    the deadband stops creep from sensor offsets and noise without moving the
+    equilibrium. Velocity limit on the norm of ẋ_cmd (scaled, direction kept).
+    """
+
+    amplification = Param(Number(min=0, min_exclusive=True), 100.0,
+                          "force amplification alpha", unit="-")
+    admittance = Param(Array(ndim=(0, 2)), 3e-5,
+                       "admittance K_a, a scalar or a 3x3 matrix", unit="m/(N·s)")
+    velocity_limit = Param(Number(min=0, min_exclusive=True, optional=True), None,
+                           "limit on the norm of the commanded velocity (None: none)",
+                           unit="m/s")
+    deadband = Param(Number(min=0), 0.0,
+                     "deadband on the norm of the net force alpha·F_human + F_load", unit="N")
+
+    def check(self):
+        self._ka = vector_gain(self, "admittance")
+
+    def setup(self):
+        self._alpha = float(self.amplification)
+        self.add_input("human_force", shape=(3,), doc="force of the human on the handle",
+                       unit="N")
+        self.add_input("load_force", shape=(3,), doc="wrist-sensor force of the payload",
+                       unit="N")
+        self.add_output("velocity", shape=(3,), doc="commanded tip velocity", unit="m/s")
+
+    def outputs(self, t, u, x, d):
+        human, load = u
+        f = self._alpha * human + load
+        if self.deadband > 0.0:
+            n = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
+            f = f * (1.0 - self.deadband / n) if n > self.deadband else 0.0 * f
+        v = apply(self._ka, f)
+        if self.velocity_limit is not None:
+            s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+            if s > self.velocity_limit:
+                v = v * (self.velocity_limit / s)
+        return v
