@@ -18,7 +18,7 @@ import yaml
 
 from .diagram import Diagram, Subsystem
 from .errors import BlocksimError
-from .params import Function, Ref
+from .params import FilePath, Function, Ref
 from .registry import block_types
 from .sample_time import SampleTime
 
@@ -30,9 +30,11 @@ class DumpError(BlocksimError):
 
 
 def dump(diagram: Diagram, path) -> str:
-    """Write `diagram` to the YAML file `path` (atomically); returns the path."""
-    text = dumps(diagram)
+    """Write `diagram` to the YAML file `path` (atomically); returns the path.
+
+    File-path parameters are written relative to the new file's folder."""
     path = os.fspath(path)
+    text = dumps(diagram, base=os.path.dirname(os.path.abspath(path)))
     folder = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(prefix=".blocksim-", suffix=".yaml", dir=folder)
     try:
@@ -46,9 +48,11 @@ def dump(diagram: Diagram, path) -> str:
     return path
 
 
-def dumps(diagram: Diagram) -> str:
-    """The diagram file text of `diagram`."""
+def dumps(diagram: Diagram, base=None) -> str:
+    """The diagram file text of `diagram`; file paths relative to folder `base` if given
+    (else absolute)."""
     objects = _Objects()
+    objects.base = base
     doc = {"name": diagram.name}
     if diagram.description:
         doc["description"] = diagram.description
@@ -58,6 +62,8 @@ def dumps(diagram: Diagram) -> str:
     if objects.entries:
         doc["objects"] = objects.entries
     doc.update(body)
+    if isinstance(diagram, Subsystem):    # a subsystem file: its exported ports too
+        doc.update(_exports(diagram))
     if diagram.simulation:
         doc["simulation"] = {k: _data(v, f"simulation '{k}'") for k, v in diagram.simulation.items()}
     if diagram.log:
@@ -79,18 +85,24 @@ def _body(diagram: Diagram, prefix: str, objects) -> dict:
                 entry["parameters"] = {k: _data(v, f"parameter '{k}' of '{path}'")
                                        for k, v in item.parameters.items()}
             entry.update(_body(item, path + "/", objects))
-            if item.exported_inputs:
-                entry["inputs"] = {k: list(v) for k, v in item.exported_inputs.items()}
-            if item.exported_outputs:
-                entry["outputs"] = dict(item.exported_outputs)
+            entry.update(_exports(item))
         else:
-            entry = _block(path, item, objects)
+            entry = _Flow(_block(path, item, objects))
         blocks[name] = entry
     body = {"blocks": blocks}
     wires = [_end(w.src, w.src_port) + " -> " + _end(w.dst, w.dst_port) for w in diagram.wires]
     if wires:
         body["connections"] = _Lines(wires)
     return body
+
+
+def _exports(sub: Subsystem) -> dict:
+    out = {}
+    if sub.exported_inputs:
+        out["inputs"] = {k: list(v) for k, v in sub.exported_inputs.items()}
+    if sub.exported_outputs:
+        out["outputs"] = dict(sub.exported_outputs)
+    return out
 
 
 def _block(path, block, objects) -> dict:
@@ -110,6 +122,9 @@ def _block(path, block, objects) -> dict:
             continue
         if isinstance(param.kind, Ref):
             entry[name] = None if value is None else objects.name_of(value, f"'{path}.{name}'")
+        elif isinstance(param.kind, FilePath) and isinstance(value, str) and value:
+            entry[name] = (os.path.relpath(os.path.abspath(value), objects.base)
+                           if objects.base else os.path.abspath(value))
         else:
             entry[name] = _data(value, f"block '{path}' parameter '{name}'")
     return entry
@@ -153,8 +168,16 @@ class _Lines(list):
     """A list written one item per line (the connections)."""
 
 
+class _Flow(dict):
+    """A mapping written on one line (a block entry)."""
+
+
 class _Dumper(yaml.SafeDumper):
     pass
+
+
+_Dumper.add_representer(_Flow, lambda dumper, data: dumper.represent_mapping(
+    "tag:yaml.org,2002:map", dict(data), flow_style=True))
 
 
 _Dumper.add_representer(_Lines, lambda dumper, data: dumper.represent_sequence(
@@ -165,6 +188,7 @@ class _Objects:
     """Shared objects met while dumping, written once each under their file names."""
 
     def __init__(self):
+        self.base = None                 # folder file paths are written relative to
         self.entries: dict = {}
         self._names: dict[int, str] = {}
         self._known: dict[int, str] = {}

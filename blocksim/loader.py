@@ -27,7 +27,7 @@ from .fileformat.connections import ConnectionSyntaxError, parse_connection
 from .fileformat.objects import get_object_type, object_types, register_object_type
 from .fileformat.values import evaluate, plain
 from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
-from .params import Function, Ref
+from .params import FilePath, Function, Ref
 from .registry import get_block_type
 
 __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_object_type",
@@ -415,6 +415,9 @@ class _Builder:
                     self.fail(f"{label}: no object {_kind(raw)} in 'objects'."
                               + did_you_mean(str(raw), scope.objects), scope.file, line)
                 return scope.objects[raw]
+            if isinstance(kind, FilePath) and isinstance(raw, str) and raw.strip():
+                # relative to the file that names it; absolute, so a dump elsewhere still works
+                return os.path.abspath(os.path.join(os.path.dirname(scope.file), raw))
             return plain(raw)
         except DiagramFileError:
             raise
@@ -461,10 +464,8 @@ class _Builder:
                 self.fail(f"parameter '{pname}' of '{name}': {exc}", file, pline)
         env, own = self.parameters(defaults, {}, given, target, path)
         objects = self.objects(self.section(doc, "objects", Map, target), env, {}, target)
-        title = doc.get("name", name)
         description = doc.get("description", "")
-        sub = Subsystem(title if isinstance(title, str) else name,
-                        description if isinstance(description, str) else "")
+        sub = Subsystem(name, description if isinstance(description, str) else "")
         self.fill(sub, doc, _Scope(target, env, objects, scope.stack + (absolute,), path))
         sub.parameters, sub.objects, sub.source = own, objects, target
         return sub
