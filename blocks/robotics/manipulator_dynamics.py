@@ -23,7 +23,11 @@ class ManipulatorDynamics(Block):
     """A serial arm on a moving base: q̈ = M⁻¹(τ + Jᵀf − h(q, q̇, sea)), joint stops optional."""
 
     arm = Param(Ref(SerialArm), doc="the arm (links, payload, mount, gravity)")
-    q0 = Param(Array(ndim=1), doc="initial joint positions", unit="rad or m")
+    q0 = Param(Array(ndim=1), [], doc="initial joint positions (empty: from tip0)",
+               unit="rad or m")
+    tip0 = Param(Array(ndim=1), [], "initial tool position, base frame (when q0 is empty)",
+                 unit="m")
+    q_guess = Param(Array(ndim=1), [], "guess for solving tip0, picks the branch", unit="rad")
     qd0 = Param(Array(ndim=1), [], doc="initial joint rates (empty: zero)", unit="rad/s or m/s")
     f_ext_size = Param(Number(integer=True, min=3, max=6), 3,
                        "3: tool force only; 6: force and moment")
@@ -32,8 +36,10 @@ class ManipulatorDynamics(Block):
 
     def check(self):
         n = self.arm.n
-        for name in ("q0", "qd0", "q_min", "q_max"):
+        self._q0 = self.q0 if self.q0.size else self._solve_tip0(n)
+        for name in ("_q0", "qd0", "q_min", "q_max"):
             value = getattr(self, name)
+            name = name.lstrip("_")
             if value.size not in ((n,) if name == "q0" else (0, n)):
                 self.fail(name, f"must have {n} entries (one per joint), got {value.size}")
         if self.f_ext_size not in (3, 6):
@@ -43,9 +49,20 @@ class ManipulatorDynamics(Block):
         self._hi = self.q_max if self.q_max.size else np.full(n, np.inf)
         if np.any(self._lo >= self._hi):
             self.fail("q_min", "must be below q_max for every joint")
-        if np.any(self.q0 < self._lo) or np.any(self.q0 > self._hi):
-            self.fail("q0", f"must lie within the joint stops, got {self.q0.tolist()}")
+        if np.any(self._q0 < self._lo) or np.any(self._q0 > self._hi):
+            self.fail("q0", f"must lie within the joint stops, got {self._q0.tolist()}")
         self._stops = bool(np.any(np.isfinite(self._lo)) or np.any(np.isfinite(self._hi)))
+
+    def _solve_tip0(self, n):
+        from blocks.control.inverse_kinematics import InverseKinematicsError, inverse_kinematics
+        if self.tip0.shape != (3,):
+            self.fail("q0", "or 'tip0' (3 values, m) is required")
+        if self.q_guess.shape != (n,):
+            self.fail("q_guess", f"must have {n} values to solve tip0, got {self.q_guess.size}")
+        try:
+            return inverse_kinematics(self.arm, self.tip0, self.q_guess)
+        except InverseKinematicsError as exc:
+            self.fail("tip0", f"has no joint solution: {exc}")
 
     def setup(self):
         n = self.arm.n
@@ -53,7 +70,7 @@ class ManipulatorDynamics(Block):
         self.add_input("tau", shape=(n,), unit="N·m or N")
         self.add_input("sea", shape=(18,), doc="sea-state signal")
         self.add_input("f_ext", shape=(self.f_ext_size,), unit="N (N·m)")
-        self.add_continuous_state(np.concatenate([self.q0, self._qd0]))
+        self.add_continuous_state(np.concatenate([self._q0, self._qd0]))
         self.add_output("q", shape=(n,), feedthrough=False)
         self.add_output("qd", shape=(n,), feedthrough=False)
         self.add_output("tip", shape=(3,), feedthrough=False, unit="m")

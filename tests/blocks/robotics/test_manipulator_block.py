@@ -128,6 +128,12 @@ def test_joint_stop_is_reached_at_the_energy_time_and_held():
     assert np.all(r["arm.qd"][after, 0] == 0.0)
 
 
+def test_initial_pose_from_a_tip_position():
+    # HAT_MODEL.md: the tip at (1.88, 0, 1.20) m is the home pose (0°, 61.64°, -83.97°).
+    blk = ManipulatorDynamics(arm=hat_arm(), tip0=[1.88, 0.0, 1.20], q_guess=HAT_HOME)
+    assert np.allclose(np.degrees(blk._q0), [0.0, 61.64, -83.97], atol=0.01)
+
+
 def test_bad_parameters_name_block_and_parameter():
     with pytest.raises(ParameterError) as err:
         ManipulatorDynamics(arm=vertical_pendulum(), q0=[0.0, 1.0])
