@@ -1,6 +1,7 @@
 """Sea state and ship motion: wave spectra, encounter frequency, RAOs, and the
 18-number sea-state signal, synthesised (ShipMotion) or replayed from a file
-(ShipMotionTable). Standalone math, no simulator blocks; see docs/marine.md.
+(ShipMotionTable), and the blocks SeaState and SeaStateFromTable that put them in a
+diagram; see docs/marine.md and docs/human_and_control.md.
 """
 from .encounter import GRAVITY, KNOT, encounter_frequency, knots
 from .presets import destroyer, destroyer_motion
