@@ -112,3 +112,15 @@ def test_blocks_are_registered_by_class_name():
     for name in ("ServoValve", "HydraulicCylinder", "RotaryActuator", "CylinderLinkage",
                  "PressureSource"):
         assert get_block_type(name) is getattr(hyd, name)
+
+
+def test_docs_list_every_parameter():
+    # docs/hydraulics.md's tables must not fall behind the declarations
+    import pathlib
+
+    import blocks.hydraulics as hyd
+    text = (pathlib.Path(__file__).parents[3] / "docs" / "hydraulics.md").read_text()
+    for name in ("ServoValve", "HydraulicCylinder", "RotaryActuator", "CylinderLinkage",
+                 "PressureSource"):
+        for param in getattr(hyd, name)._params:
+            assert f"`{param}`" in text, f"{name}.{param} missing from docs/hydraulics.md"
