@@ -61,7 +61,8 @@ class CompiledBlock:
 
     @property
     def label(self) -> str:
-        return f"'{self.path}' ({self.type_name})"
+        where = f" at {self.origin}" if self.origin else ""
+        return f"'{self.path}' ({self.type_name}{where})"
 
     @property
     def x_size(self) -> int:
@@ -166,7 +167,8 @@ def _bind_inputs(blocks, by_path, wires, signals):
         for port in cb.block.input_ports:
             key = (cb.path, port.name)
             if key not in driver:
-                missing.append(f"'{cb.path}.{port.name}' ({cb.type_name})")
+                where = f" at {cb.origin}" if cb.origin else ""
+                missing.append(f"'{cb.path}.{port.name}' ({cb.type_name}{where})")
                 cb.inputs.append(None)
             else:
                 cb.inputs.append(driver[key][0])

@@ -94,6 +94,8 @@ class Array(Kind):
             arr = np.array(value, dtype=float)
         except (TypeError, ValueError):
             raise ValueError(f"expected a number or an array of numbers, got {value!r}") from None
+        if arr.ndim > 8:
+            raise ValueError(f"expected an array of at most 8 dimensions, got {arr.ndim}")
         if np.any(np.isnan(arr)) or (self.finite and not np.all(np.isfinite(arr))):
             raise ValueError(f"expected {'finite ' if self.finite else ''}numbers, got {value!r}")
         if self.ndim is not None:

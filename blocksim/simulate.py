@@ -101,6 +101,8 @@ class _Run:
         if opts["atol"] is not None:
             o.atol = float(opts["atol"])
         o.max_step = float(opts["max_step"]) if opts["max_step"] is not None else span / 50
+        if cls.fixed_step:
+            o.max_step = math.inf   # the grid bounds the step
         o.first_step = opts["first_step"]
         self.dt = None
         if self.fixed:

@@ -99,13 +99,13 @@ class Hermite:
 
 
 class NoStates(Stepper):
-    """For models without continuous states: jump straight to the next stop."""
+    """For models without continuous states: jump to the next stop, at most max_step on."""
 
     name = "discrete"
 
     def _step_impl(self):
         self.t_old, self.x_old = self.t, self.x
-        self.t = self.t_bound
+        self.t = min(self.t_bound, self.t + self.options.max_step)
         return None
 
     def dense(self):

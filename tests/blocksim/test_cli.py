@@ -74,7 +74,7 @@ def test_compile_errors_exit_1_without_traceback(tmp_path):
     bad.write_text("blocks:\n  g: {type: Gain}\n")
     code, _, stderr = blocksim_cmd("check", bad)
     assert code == 1 and "Traceback" not in stderr
-    assert stderr.startswith("blocksim check: error: unconnected input: 'g.in' (Gain)")
+    assert stderr.startswith("blocksim check: error: unconnected input: 'g.in' (Gain at ")
 
 
 def test_usage_errors_exit_2():
