@@ -86,9 +86,10 @@ class _Run:
         if self.steady is not None:
             if initial_state is not None:
                 raise BlocksimError("give initial_state or steady_state, not both")
-            if not isinstance(self.steady, dict) or set(self.steady) - {"hold", "moving"}:
+            if not isinstance(self.steady, dict) or set(self.steady) - {"hold", "moving", "bounds"}:
                 raise BlocksimError("steady_state must be a mapping with 'hold' and optionally "
-                                    f"'moving' (lists of block names), got {self.steady!r}")
+                                    "'moving' (lists of block names) and 'bounds' ({name: "
+                                    f"[low, high]}}), got {self.steady!r}")
         self.progress = progress
         name = opts["solver"] or ("rk4" if opts["dt"] else "rk45")
         cls = get_solver(name)
@@ -261,7 +262,7 @@ class _Run:
             if self.steady is not None:
                 from .trim import steady_state
                 x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
-                                 t=t)
+                                 self.steady.get("bounds"), t=t)
             model.discrete[:] = model.d0
             model.held_values[:] = [None] * len(model.signals)
             hits = model.hits_at(t, init=True)

@@ -1,10 +1,14 @@
 """Steady-state initialisation (Simulink's trim): states that make the derivatives vanish.
 
-`steady_state(model, hold=[...], moving=[...])` keeps the continuous states of the
-`hold` blocks at their initial values and solves for all others so that every
-derivative is zero, except those of the `moving` blocks (which may move from the
+`steady_state(model, hold=[...], moving=[...], bounds={...})` keeps the continuous
+states of the `hold` blocks at their initial values and solves for all others so that
+every derivative is zero, except those of the `moving` blocks (which may move from the
 start). A loaded hydraulic arm starts at rest this way: hold the arm's joint angles,
 solve for the chamber pressures, spool positions and controller states that hold it.
+Where a model has several rest states (a closed valve traps any pressures that balance
+the load), `bounds` keeps the search where the physics is: `{"j2/cylinder": [Pr, Ps]}`
+bounds all of a block's states, `{"j2/cylinder[0]": [...]}` one of them. The initial
+state is the starting guess.
 """
 
 from __future__ import annotations
@@ -25,9 +29,28 @@ def _indices(model, names, what):
     return np.array(sorted(set(idx)), dtype=int)
 
 
-def steady_state(model, hold=(), moving=(), t=0.0, x0=None, tol=1e-10):
+def _bounds(model, bounds, free):
+    lo, hi = np.full(model.n_states, -np.inf), np.full(model.n_states, np.inf)
+    names = model.state_names()
+    for key, pair in (bounds or {}).items():
+        try:
+            low, high = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise BlocksimError(f"steady state: bounds of '{key}' must be [low, high], "
+                                f"got {pair!r}") from None
+        if key in names:
+            idx = [names.index(key)]
+        else:
+            cb = model.block(key)
+            idx = list(range(cb.x_start, cb.x_start + cb.x_size))
+        lo[idx], hi[idx] = low, high
+    return lo[free], hi[free]
+
+
+def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-10):
     """The continuous state (array) with zero derivatives, `hold` blocks kept at x0.
 
+    bounds: {block path or state name: [low, high]} for the solved states.
     Raises SimulationError, naming the worst states, if no such state is found within
     `tol` (relative to each derivative's scale at x0).
     """
@@ -50,8 +73,20 @@ def steady_state(model, hold=(), moving=(), t=0.0, x0=None, tol=1e-10):
         x[free] = z
         return model.minor(t, x)[rows] / scale
 
-    sol = least_squares(residual, x0[free], method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                        x_scale="jac", max_nfev=200 * (free.size + 1))
+    lo, hi = _bounds(model, bounds, free)
+    guess = x0[free]
+    opts = dict(xtol=1e-15, ftol=1e-15, gtol=1e-15, x_scale="jac", max_nfev=200 * (free.size + 1))
+    if np.isfinite(lo).any() or np.isfinite(hi).any():
+        # a bounded search finds the basin of the physical rest state; an unbounded
+        # Levenberg–Marquardt polish then converges where bounded methods stall
+        span = np.where(np.isfinite(hi - lo), hi - lo, 1.0)
+        guess = np.clip(guess, lo + 1e-6 * span, hi - 1e-6 * span)
+        sol = least_squares(residual, guess, bounds=(lo, hi), method="dogbox", **opts)
+        polished = least_squares(residual, sol.x, method="lm", **opts)
+        if np.all(polished.x >= lo) and np.all(polished.x <= hi) and polished.cost <= sol.cost:
+            sol = polished
+    else:
+        sol = least_squares(residual, guess, method="lm", **opts)
     x = x0.copy()
     x[free] = sol.x
     r = model.minor(t, x)[rows]
