@@ -126,9 +126,9 @@ def cmd_run(args):
         if args.out and exc.result is not None:
             _annotate(exc.result, diagram, model, args.file, signal_metadata)
             exc.result.save(args.out)
-            raise SimulationError(f"{exc} (the partial result up to t = {exc.time:g} s is "
-                                  f"saved in {args.out})", time=exc.time, block=exc.block,
-                                  result=exc.result) from exc
+            upto = f" up to t = {exc.time:g} s" if exc.time is not None else ""
+            raise SimulationError(f"{exc} (the partial result{upto} is saved in {args.out})",
+                                  time=exc.time, block=exc.block, result=exc.result) from exc
         raise
     wall = time.perf_counter() - start
     _annotate(result, diagram, model, args.file, signal_metadata)

@@ -410,7 +410,7 @@ class _Layout:
             for i, (a, b) in enumerate(zip(e.route, e.route[1:])):
                 na, nb = self.nodes[a], self.nodes[b]
                 yb = nb.y if nb.kind == "virtual" else end[1]
-                if abs(y - yb) > 0.5:
+                if abs(y - yb) > 1e-9:
                     key = (na.layer, (a, e.src_port) if i == 0 else (a, None))
                     ends.setdefault(key, (y, set()))[1].add(yb)
                     fanout.setdefault(key, set()).add((e.dst, e.dst_port))

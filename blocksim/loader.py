@@ -166,8 +166,9 @@ class _Builder:
     # -- top level
     def top(self, doc: Map) -> Diagram:
         file = self.path
-        name = doc.get("name", os.path.splitext(os.path.basename(file))[0])
-        description = doc.get("description", "")
+        name, description = doc.get("name"), doc.get("description")   # `key:` alone is None
+        name = os.path.splitext(os.path.basename(file))[0] if name is None else name
+        description = "" if description is None else description
         for key, value in (("name", name), ("description", description)):
             if not isinstance(value, str):
                 self.fail(f"'{key}' must be text, got {_kind(value)}", file, doc.line_of(key))

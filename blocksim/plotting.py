@@ -1,7 +1,8 @@
 """Plots of a Result: traces against time, one axis per signal group.
 
 `plot_result(result, signals=None, preset=None, path=None)` groups the signals by
-block ('x.out' and 'x.err' share an axis), gives a vector signal an axis of its own
+block ('x.out' and 'x.err' share an axis; each exported port of a subsystem,
+'motor.omega', is a quantity of its own), gives a vector signal an axis of its own
 with its components labelled, and puts names and units (from the result's metadata,
 written by `blocksim run`) on the axes. A preset is plain data naming the panels:
 
@@ -63,7 +64,8 @@ def signal_groups(result, signals=None) -> list[dict]:
             panels.append({"signals": [name], "title": name, "unit": unit,
                            "labels": _component_labels(name, shape)})
             continue
-        block = name.rpartition(".")[0] or name
+        # one block's outputs share an axis; a subsystem's ports are separate quantities
+        block = name if name in result.aliases else (name.rpartition(".")[0] or name)
         key = (block, unit)
         if key not in by_block:
             by_block[key] = {"signals": [], "title": block, "unit": unit, "labels": []}
@@ -133,7 +135,7 @@ def _draw_panel(ax, result, panel):
     if panel.get("title"):
         ax.set_title(panel["title"], loc="left", fontsize=10)
     ax.grid(True, alpha=0.3)
-    if k > 1 or labels:
+    if k > 1:
         ax.legend(loc="best", fontsize=8, framealpha=0.8)
 
 

@@ -68,13 +68,13 @@ def test_check_prints_the_schedule_and_errors_exit_1_without_traceback(tmp_path)
     assert code == 1 and "Traceback" in stderr and "DiagramFileError" in stderr
 
 
-def test_compile_errors_exit_1_without_traceback(tmp_path):
-    # an unconnected input is found by compile (the engine), not by the loader
+def test_compile_errors_point_into_the_file(tmp_path):
+    # an unconnected input is found by compile (the engine), which names the block's origin
     bad = tmp_path / "open.yaml"
     bad.write_text("blocks:\n  g: {type: Gain}\n")
     code, _, stderr = blocksim_cmd("check", bad)
     assert code == 1 and "Traceback" not in stderr
-    assert stderr.startswith("blocksim check: error: unconnected input: 'g.in' (Gain at ")
+    assert stderr.startswith(f"blocksim check: error: unconnected input: 'g.in' (Gain at {bad}:2)")
 
 
 def test_usage_errors_exit_2():
@@ -112,3 +112,18 @@ def test_plot_and_draw_write_images(tmp_path):
 def test_bad_set_syntax_is_an_error(argv, tmp_path):
     code, _, stderr = blocksim_cmd(*argv, cwd=tmp_path)
     assert code == 1 and "--set expects NAME=VALUE, got 'novalue'" in stderr
+
+
+def test_a_failed_run_saves_the_partial_result(tmp_path):
+    # x' = x^2, x(0) = 1 has the solution 1/(1 - t), which leaves every bound at t = 1 s
+    path = tmp_path / "blow.yaml"
+    path.write_text("blocks:\n  sq: {type: Product, ops: '**'}\n  x: {type: Integrator, x0: 1.0}\n"
+                    "connections:\n  - x -> sq.in1\n  - x -> sq.in2\n  - sq -> x\n"
+                    "simulation: {t_final: 2, solver: rk45}\n")
+    out = tmp_path / "blow.npz"
+    code, _, stderr = blocksim_cmd("run", path, "--out", out)
+    assert code == 1 and "Traceback" not in stderr
+    assert f"is saved in {out}" in stderr
+    partial = Result.load(out)
+    assert 0.99 < partial.t[-1] < 1.0
+    np.testing.assert_allclose(partial["x.out"][:10], 1 / (1 - partial.t[:10]), rtol=1e-3)
