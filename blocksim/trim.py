@@ -52,7 +52,7 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
 
     bounds: {block path or state name: [low, high]} for the solved states.
     Raises SimulationError, naming the worst states, if no such state is found within
-    `tol` (relative to each derivative's scale at x0).
+    `tol` (relative to each derivative's size at x0, or its state's size per second).
     """
     x0 = model.x0.copy() if x0 is None else np.array(x0, dtype=float)
     held = _indices(model, hold, "hold")
@@ -66,7 +66,9 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
     model.discrete[:] = model.d0
     model.checked()[1](t, x0, model.hits_at(t, init=True))   # fill held outputs
     f0 = minor_checked(t, x0)
-    scale = np.maximum(np.abs(f0[rows]), 1.0)
+    # a derivative counts as zero when small against its size at x0 and against its
+    # state's own size per second (pressures of 1e7 Pa settle to a few mPa/s)
+    scale = np.maximum(np.maximum(np.abs(f0[rows]), np.abs(x0[rows])), 1.0)
 
     def residual(z):
         x = x0.copy()

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from blocksim import Block, FilePath, Number, Param, Text
 
 from .encounter import knots
@@ -52,6 +54,8 @@ class SeaState(Block):
     rao = Param(Text(RAO_PRESETS), "destroyer", "ship response: destroyer, or none (bare wave)")
     n_components = Param(Number(min=1, integer=True), 100, "number of wave components")
     seed = Param(Number(min=0, integer=True), 0, "seed of the random frequencies and phases")
+    ramp_time = Param(Number(min=0), 0.0, "the sea fades in over this time (smooth ramp; "
+                                          "0: from the start at full strength)", unit="s")
 
     def check(self):
         if self.sea_state is None:
@@ -79,7 +83,20 @@ class SeaState(Block):
                         unit="rad, m; /s; /s²")
 
     def outputs(self, t, u, x, d):
-        return self._evaluate(t)
+        eta = self._evaluate(t)
+        T = self.ramp_time
+        if T <= 0.0 or t >= T:
+            return eta
+        if t <= 0.0:
+            return eta * 0.0
+        # r(s) = 10s³ − 15s⁴ + 6s⁵ rises from 0 to 1 with zero slope and curvature at both
+        # ends; the ramped motion r·η is differentiated exactly (product rule)
+        s = t / T
+        r = s**3 * (10 - 15 * s + 6 * s * s)
+        r1 = 30 * s * s * (1 - s) ** 2 / T
+        r2 = 60 * s * (1 - s) * (1 - 2 * s) / (T * T)
+        p, v, a = eta[:6], eta[6:12], eta[12:]
+        return np.concatenate([r * p, r1 * p + r * v, r2 * p + 2 * r1 * v + r * a])
 
 
 class SeaStateFromTable(Block):

@@ -150,3 +150,21 @@ def test_bad_table_files(tmp_path):
     with pytest.raises(ParameterError, match=r"SeaStateFromTable: parameter 'file' is not a valid "
                                              r"ship-motion table: .*bad.csv, line 1: expected 7"):
         SeaStateFromTable(str(bad))
+
+
+def test_ramp_in_is_exactly_differentiated():
+    # With a ramp the output is r(t)·η(t); its rate and acceleration entries must be the
+    # time derivatives of its displacement entries (central differences, O(h²)), and at
+    # and after the ramp time it equals the unramped signal.
+    import numpy as np
+    from blocks.marine import SeaState as _SeaState
+    ramped, plain = _SeaState(seed=3, ramp_time=8.0), _SeaState(seed=3)
+    f = lambda t: ramped.outputs(t, (), None, None)  # noqa: E731
+    assert np.array_equal(f(0.0), np.zeros(18))
+    assert np.array_equal(f(8.0), plain.outputs(8.0, (), None, None))
+    h = 1e-4
+    for t in (0.5, 3.0, 6.7):
+        fd_rate = (f(t + h)[:6] - f(t - h)[:6]) / (2 * h)
+        fd_acc = (f(t + h)[6:12] - f(t - h)[6:12]) / (2 * h)
+        assert np.allclose(f(t)[6:12], fd_rate, rtol=1e-6, atol=1e-9)
+        assert np.allclose(f(t)[12:], fd_acc, rtol=1e-6, atol=1e-9)
