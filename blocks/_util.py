@@ -23,6 +23,12 @@ def broadcast_shape(*shapes):
     return tuple(np.broadcast_shapes(*shapes))
 
 
+def like_input(name: str = "in"):
+    """An output-shape spec: the shape of input `name`, or () while it is unknown (so a
+    loop of shape-copying blocks through this one defaults to scalar signals)."""
+    return lambda shapes: shapes.get(name, ())
+
+
 def size_of(shape) -> int:
     """The number of elements of a shape."""
     return int(np.prod(shape, dtype=int))

@@ -12,18 +12,46 @@ import numpy as np
 from blocksim import (REQUIRED, Array, Block, Data, Number, Param, ParameterError,
                       SimulationError, Text)
 
-from ._util import (broadcast_params, broadcast_shape, check_state_space, proper_tf,
-                    scalar_or_array, shape_error, size_of, tf_to_ss)
+from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space,
+                    like_input, proper_tf, scalar_or_array, shape_error, size_of, tf_to_ss)
 
 RESETS = ("none", "rising", "falling", "either")
+
+
+def crossed(before, after, direction):
+    """Element-wise: did a signal go from `before` to `after` in `direction`?
+
+    rising: from < 0 to >= 0, or from 0 to > 0 (falling mirrored), as zero crossings."""
+    rising = ((before < 0) & (after >= 0)) | ((before == 0) & (after > 0))
+    falling = ((before > 0) & (after <= 0)) | ((before == 0) & (after < 0))
+    if direction == "rising":
+        return rising
+    if direction == "falling":
+        return falling
+    return rising | falling
+
+
+def pending_signal(t, pending):
+    """A zero-crossing signal that rises through 0 just after the instant `pending`.
+
+    A trigger that changed across a sample hit or another block's event (where no zero
+    crossing sees it) is noticed in update(), which stores that instant; this signal
+    then fires an event at once in the next step."""
+    if pending == UNSET:
+        return -1.0
+    return t - pending - 1e-12 * max(1.0, abs(pending))
 
 
 class Integrator(Block):
     """out = x0 + ∫ in dt, optionally limited to [lower, upper] and reset by a trigger.
 
     Limits: hitting a limit is located by a zero crossing and the state clamped; while
-    at a limit an input pushing outward integrates nothing. Reset: an input `reset`
-    whose zero crossing in the chosen direction sets the state back to x0.
+    at a limit an input pushing outward integrates nothing. Reset: when the input
+    `reset` (a scalar, or one per state element) crosses 0 in the chosen direction the
+    state goes back to x0 — located by a zero crossing when it crosses within a step,
+    and at the instant itself when it jumps at a sample hit or another block's event
+    (compared with its value at the last major step, kept in work state, as Simulink
+    does).
     """
 
     x0 = Param(Array(), 0.0, "initial condition (broadcast to the input's shape)", unit="∫in·dt")
@@ -41,24 +69,28 @@ class Integrator(Block):
 
     def setup(self):
         self.add_input("in")
-        if self.reset != "none":
-            self.add_input("reset", doc="trigger: a zero crossing resets the state to x0")
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_continuous_state(self.x0, shape=shape or "in")
         # a scalar x0 takes the input's shape; in a loop of unknown shapes it is scalar
-        self.add_output("out", shape=shape or (lambda shapes: shapes.get("in", ())),
-                        feedthrough=False)
+        self.add_output("out", shape=shape or like_input(), feedthrough=False)
+
+        def size(shapes):
+            return size_of(shape or shapes["in"])
         zc = []
         if self._limited:
             zc += [("upper", "rising"), ("lower", "falling")]
         if self.reset != "none":
+            self.add_input("reset", doc="trigger: crossing 0 resets the state to x0")
             zc += [("reset", self.reset)]
+            # work state: [pending instant, which elements reset then (n), reset at the
+            # last major step (n)]
+            self.add_discrete_state(UNSET, shape=lambda s: (1 + 2 * size(s),))
         self._zc = [name for name, _ in zc]
         if zc:
-            def size(shapes):
-                return int(np.prod(shape or shapes["in"], dtype=int))
-            self.add_zero_crossings(lambda shapes: len(zc) * size(shapes),
-                                    lambda shapes: [dirn for _, dirn in zc for _ in range(size(shapes))])
+            extra = 1 if self.reset != "none" else 0
+            self.add_zero_crossings(
+                lambda s: len(zc) * size(s) + extra,
+                lambda s: [dirn for _, dirn in zc for _ in range(size(s))] + ["rising"] * extra)
 
     def outputs(self, t, u, x, d):
         if self._limited:
@@ -74,6 +106,24 @@ class Integrator(Block):
         v = np.where((x <= self.lower) & (v < 0), 0.0, v)
         return v if np.ndim(x) else float(v)
 
+    def _reset_signal(self, u, x):
+        return np.ravel(u[1]) * np.ones(np.size(x))
+
+    def has_update(self):
+        return self.reset != "none"
+
+    def update(self, t, u, x, d):
+        n = np.size(x)
+        now = self._reset_signal(u, x)
+        last = d[1 + n:]
+        new = d.copy()
+        new[1 + n:] = now
+        if last[0] != UNSET and d[0] == UNSET:
+            jumped = crossed(last, now, self.reset)
+            if jumped.any():
+                new[0], new[1:1 + n] = t, jumped
+        return new
+
     def zero_crossings(self, t, u, x, d):
         parts = []
         for name in self._zc:
@@ -82,22 +132,31 @@ class Integrator(Block):
             elif name == "lower":
                 parts.append(np.ravel(x - self.lower))
             else:
-                parts.append(np.ravel(u[1]) * np.ones(np.size(x)))
+                parts.append(self._reset_signal(u, x))
+        if self.reset != "none":
+            parts.append([pending_signal(t, d[0])])
         return np.concatenate(parts)
 
     def event(self, t, u, x, d, fired):
         n = np.size(x)
-        fired = fired.reshape(len(self._zc), n)
         new = np.array(x, dtype=float).reshape(n)
-        for k, name in enumerate(self._zc):
-            hit = fired[k]
+        k = len(self._zc)
+        hits = fired[:k * n].reshape(k, n)
+        new_d = None
+        if self.reset != "none":
+            new_d = d.copy()
+            if fired[-1]:                      # a reset noticed at a hit or event
+                hits[-1] |= d[1:1 + n] > 0
+                new_d[0], new_d[1:1 + n] = UNSET, 0.0
+            new_d[1 + n:] = self._reset_signal(u, x)
+        for j, name in enumerate(self._zc):
             if name == "upper":
-                new = np.where(hit, np.broadcast_to(self.upper, new.shape), new)
+                new = np.where(hits[j], np.broadcast_to(self.upper, new.shape), new)
             elif name == "lower":
-                new = np.where(hit, np.broadcast_to(self.lower, new.shape), new)
+                new = np.where(hits[j], np.broadcast_to(self.lower, new.shape), new)
             else:
-                new = np.where(hit, np.broadcast_to(self.x0, new.shape), new)
-        return new, None
+                new = np.where(hits[j], np.broadcast_to(self.x0, new.shape), new)
+        return new, new_d
 
 
 # ---- Derivative --------------------------------------------------------------------------
@@ -170,7 +229,7 @@ class _Linear(Block):
         self.add_input("in")
         if self.channels:
             self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
-            self.add_output("out", shape="in", feedthrough=feed)
+            self.add_output("out", shape=like_input(), feedthrough=feed)
             if n:
                 self.add_continuous_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
         else:
@@ -399,8 +458,12 @@ class PID(Block):
     (state, in output units: I' = Ki·e) and D = Kd·N·(e − f) the filtered derivative
     (filter state f' = N·(e − f)). Anti-windup while saturated: 'clamping' stops the
     integral when Ki·e drives further into the limit, 'back_calculation' adds
-    Kb·(out − v) to I'. The saturation instants are located by zero crossings. Gains
-    may be arrays (element-wise control of a vector error)."""
+    Kb·(out − v) to I'. The saturation instants are located by zero crossings. For
+    clamping, whether the output is saturated is a mode (work state): entering
+    saturation is located (no solver step integrates across the stop of I'), leaving it
+    takes effect at the next major step — so when the loop slides along a limit the
+    integral alternates step by step instead of chattering within a step. Gains may be
+    arrays (element-wise control of a vector error)."""
 
     Kp = Param(Array(), 1.0, "proportional gain", unit="out/in")
     Ki = Param(Array(), 0.0, "integral gain", unit="out/(in·s)")
@@ -443,19 +506,44 @@ class PID(Block):
         k = len(init)
         self.add_input("in", doc="the error e")
         out = self._out_shape
-        feed = bool(np.any(self.Kp != 0) or self._filter)
+        self._feed = feed = bool(np.any(self.Kp != 0) or self._filter)
         self.add_output("out", shape=out, feedthrough=feed)
         self.add_continuous_state(np.stack(init, axis=-1),
                                   shape=lambda s: tuple(out(s)) + (k,))
+        self._clamp = self._aw == "clamping" and self._limited
         if self._limited:
-            self.add_zero_crossings(lambda s: 2 * size_of(out(s)), "either")
+            if self._clamp:    # only entering a limit is an event
+                dirs = lambda s: ["rising"] * size_of(out(s)) + ["falling"] * size_of(out(s))  # noqa: E731
+            else:
+                dirs = "either"
+            self.add_zero_crossings(lambda s: 2 * size_of(out(s)), dirs)
+        if self._clamp:     # saturation mode: +1 upper, −1 lower, 0 within
+            self.add_discrete_state(UNSET, shape=out)
 
     def _out_shape(self, shapes):
         try:
-            return broadcast_shape(self._pshape, shapes["in"])
+            return broadcast_shape(self._pshape, shapes.get("in", ()))
         except ValueError:
             raise shape_error(self, f"gains of shape {self._pshape} do not broadcast with an "
                                     f"error of shape {shapes['in']}") from None
+
+    def _saturation(self, v):
+        return np.where(v >= self._hi, 1.0, np.where(v <= self._lo, -1.0, 0.0))
+
+    def has_update(self):
+        return self._clamp
+
+    def update(self, t, u, x, d):
+        return self._saturation(self._sum(u[0], x))
+
+    def event(self, t, u, x, d, fired):
+        if not self._clamp:
+            return None, None
+        n = fired.size // 2
+        shape = np.shape(d)
+        up, low = fired[:n].reshape(shape), fired[n:].reshape(shape)
+        mode = np.where(up, 1.0, np.where(low, -1.0, d))
+        return None, float(mode) if shape == () else mode
 
     def _sum(self, e, x):
         """v = Kp·e + I + D (before saturation)."""
@@ -464,7 +552,7 @@ class PID(Block):
         return self._kp * e + x[..., 0]
 
     def outputs(self, t, u, x, d):
-        v = self._sum(u[0], x)
+        v = self._sum(u[0], x) if self._feed else x[..., 0]   # no feedthrough: I alone
         if np.ndim(v) == 0:
             return float(min(max(v, self._lo), self._hi))
         return np.clip(v, self._lo, self._hi)
@@ -472,13 +560,12 @@ class PID(Block):
     def derivatives(self, t, u, x, d):
         e = u[0]
         di = self._ki * e
-        if self._aw != "none" and self._limited:
+        if self._clamp:
+            mode = np.where(d == UNSET, self._saturation(self._sum(e, x)), d)
+            di = np.where(((mode > 0) & (di > 0)) | ((mode < 0) & (di < 0)), 0.0, di)
+        elif self._aw == "back_calculation" and self._limited:
             v = self._sum(e, x)
-            if self._aw == "clamping":
-                stop = ((v >= self._hi) & (di > 0)) | ((v <= self._lo) & (di < 0))
-                di = np.where(stop, 0.0, di)
-            else:
-                di = di + self._kb * (np.clip(v, self._lo, self._hi) - v)
+            di = di + self._kb * (np.clip(v, self._lo, self._hi) - v)
         if self._filter:
             return np.stack(np.broadcast_arrays(di, self._n * (e - x[..., 1])), axis=-1)
         return np.reshape(np.broadcast_to(di, np.shape(x)[:-1]), np.shape(x))

@@ -11,8 +11,9 @@ import numpy as np
 
 from blocksim import REQUIRED, Array, Block, Number, Param, ParameterError, Rate, Text
 
-from ._util import (broadcast_params, broadcast_shape, check_state_space, proper_tf,
-                    require_discrete, scalar_or_array, shape_error, size_of, tf_to_ss)
+from ._util import (broadcast_params, broadcast_shape, check_state_space, like_input,
+                    proper_tf, require_discrete, scalar_or_array, shape_error, size_of,
+                    tf_to_ss)
 
 
 class UnitDelay(Block):
@@ -28,7 +29,7 @@ class UnitDelay(Block):
         self.add_input("in")
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_discrete_state(self.x0, shape=shape or "in")
-        self.add_output("out", shape=shape or "in", feedthrough=False)
+        self.add_output("out", shape=shape or like_input(), feedthrough=False)
         self.set_sample_time(self.sample_time)
 
     def outputs(self, t, u, x, d):
@@ -50,7 +51,7 @@ class Memory(Block):
         self.add_input("in")
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_discrete_state(self.x0, shape=shape or "in")
-        self.add_output("out", shape=shape or "in", feedthrough=False)
+        self.add_output("out", shape=shape or like_input(), feedthrough=False)
 
     def outputs(self, t, u, x, d):
         return d
@@ -107,7 +108,7 @@ class _DiscreteLinear(Block):
         self.add_input("in")
         if self.channels:
             self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
-            self.add_output("out", shape="in", feedthrough=feed)
+            self.add_output("out", shape=like_input(), feedthrough=feed)
             if n:
                 self.add_discrete_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
         else:
@@ -272,7 +273,7 @@ class DiscreteIntegrator(Block):
             self.add_output("out", shape=x0.shape, feedthrough=self._w1 != 0)
         else:
             self.add_discrete_state(init, shape=lambda s: tuple(s["in"]) + (3,))
-            self.add_output("out", shape="in", feedthrough=self._w1 != 0)
+            self.add_output("out", shape=like_input(), feedthrough=self._w1 != 0)
         self.set_sample_time(self.sample_time)
 
     def outputs(self, t, u, x, d):
@@ -354,7 +355,7 @@ class DiscretePID(Block):
 
     def _out_shape(self, shapes):
         try:
-            return broadcast_shape(self._pshape, shapes["in"])
+            return broadcast_shape(self._pshape, shapes.get("in", ()))
         except ValueError:
             raise shape_error(self, f"gains of shape {self._pshape} do not broadcast with an "
                                     f"error of shape {shapes['in']}") from None

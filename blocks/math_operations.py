@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from blocksim import REQUIRED, Array, Block, Data, ExpressionError, Flag, Number, Param, \
+from blocksim import CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number, Param, \
     ShapeError, Text
 from blocksim.expressions import Expression
 
@@ -321,6 +321,8 @@ class Fcn(Block):
     def setup(self):
         self.add_input("in")
         self.add_output("out", shape=self._out_shape)
+        if "t" in self._expr.names:      # a function of time changes between input hits
+            self.set_sample_time(CONTINUOUS)
 
     def _out_shape(self, shapes):
         probe = 1.0 if shapes["in"] == () else np.ones(shapes["in"])

@@ -7,7 +7,7 @@ import numpy as np
 
 from blocksim import Array, Block, Data, Number, Param, Rate, Text
 
-from ._util import require_discrete, shape_error, size_of
+from ._util import like_input, require_discrete, shape_error, size_of
 
 
 class Mux(Block):
@@ -152,7 +152,7 @@ class RateTransition(Block):
             self.add_output("out", shape="in")
         else:
             self.add_discrete_state(self.x0, shape=shape or "in")
-            self.add_output("out", shape=shape or "in", feedthrough=False)
+            self.add_output("out", shape=shape or like_input(), feedthrough=False)
         self.set_sample_time(self.sample_time)
 
     def has_update(self):
