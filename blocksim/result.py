@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zipfile
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from .errors import BlocksimError, did_you_mean
 from .model import SimState
 
 FORMAT = "blocksim-result-1"
+VOLATILE = ("wall_time",)   # statistics left out of files, so equal runs give equal files
 
 
 class ResultKeyError(BlocksimError, KeyError):
@@ -98,7 +100,8 @@ class Result:
             "format": FORMAT,
             "layout": {k: [int(o), list(s)] for k, (o, s) in self.layout.items()},
             "state_names": self.state_names,
-            "stats": _jsonable(self.stats),
+            # wall time varies run to run; the file holds only what the diagram determines
+            "stats": _jsonable({k: v for k, v in self.stats.items() if k not in VOLATILE}),
             "parameters": _jsonable(self.parameters),
             "meta": _jsonable(self.meta),
             "logs": {k: list(np.shape(v[1])[1:]) for k, v in self.logs.items()},
@@ -137,7 +140,14 @@ class Result:
             arrays[f"log{i}_t"], arrays[f"log{i}_v"] = times, vals
         if self.final_state is not None:
             arrays["final_x"], arrays["final_d"] = self.final_state.x, self.final_state.d
-        np.savez(f, **arrays)
+        # np.savez stamps each member with the current time; a fixed stamp makes the
+        # same result the same bytes
+        with zipfile.ZipFile(f, "w", compression=zipfile.ZIP_DEFLATED) as z:
+            for name, value in arrays.items():
+                info = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+                info.compress_type = zipfile.ZIP_DEFLATED
+                with z.open(info, "w", force_zip64=True) as member:
+                    np.lib.format.write_array(member, np.asanyarray(value), allow_pickle=False)
 
     def _csv_text(self) -> str:
         columns, data = _columns(self)

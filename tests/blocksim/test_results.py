@@ -91,3 +91,14 @@ def test_same_diagram_same_numbers():
     a = simulate(lag_with_scope(), t_final=2.0, solver="rk45")
     b = simulate(lag_with_scope(), t_final=2.0, solver="rk45")
     assert np.array_equal(a.values, b.values) and np.array_equal(a.t, b.t)
+
+
+def test_equal_runs_write_equal_files(tmp_path):
+    # The same diagram gives the same numbers and so the same bytes (no time stamps,
+    # no wall time in the file); a different one gives different bytes.
+    for i in range(2):
+        simulate(lag_with_scope(), t_final=2.0, solver="rk45").save(tmp_path / f"a{i}.npz")
+    assert (tmp_path / "a0.npz").read_bytes() == (tmp_path / "a1.npz").read_bytes()
+    simulate(lag_with_scope(), t_final=2.5, solver="rk45").save(tmp_path / "b.npz")
+    assert (tmp_path / "a0.npz").read_bytes() != (tmp_path / "b.npz").read_bytes()
+    assert "wall_time" not in Result.load(tmp_path / "a0.npz").stats
