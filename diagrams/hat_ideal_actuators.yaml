@@ -1,0 +1,127 @@
+# The HAT model of hat.yaml with its hydraulics replaced by ideal torque sources: the
+# joint controllers command joint torques directly. Same arm, payload, human, sea and
+# accommodation; a physics check of the hydraulic diagram (both must agree at rest)
+# and a comparison of what the hydraulics add. See docs/validation/hat.md.
+name: hat_ideal_actuators
+description: HAT strength amplifier with ideal torque actuators, on a destroyer in sea state 5
+parameters:
+  # --- switches (blocksim run hat.yaml --set sea_state_on=0 --set hand_motion_on=0)
+  seed: 1                       # seed of the sea's random wave phases
+  heading: 3 * pi / 4           # wave direction from the bow, rad: pi head seas, 3pi/4 45 deg off the bow
+  sea_state_on: 1               # 1: sea state 5 moves the ship; 0: calm water
+  hand_motion_on: 1             # 1: the hand's three sine waves; 0: the hand holds still
+  # --- gravity and payload
+  g: 9.81                       # m/s^2
+  payload_mass: 226.7           # kg (2224 N)
+  # --- arm (standard DH; base yaw, shoulder pitch, elbow pitch; links as slender rods)
+  d1: 0.6                       # m
+  a1: 0.2                       # m
+  a2: 1.2                       # m
+  a3: 1.2                       # m
+  m1: 80.0                      # kg
+  m2: 60.0                      # kg
+  m3: 40.0                      # kg
+  mount: [5.0, 0.0, 3.0]        # arm base from the ship's centre of motion (fwd, port, up), m
+  # --- regulation point, human and accommodation
+  tip_home: [1.88, 0.0, 1.20]   # the point the human holds the tip at, arm base frame, m
+  tip_offset: [0.0, 0.0, 0.0]   # start the tip this far from it, m (the hand stays)
+  q_guess: [0.0, 1.0, -1.5]     # picks the elbow-up inverse-kinematics branch, rad
+  amplification: 100.0          # force amplification alpha
+  admittance: 3.0e-5            # accommodation gain K_a, m/(N s)
+  human_stiffness: 500.0        # K_h, N/m
+  human_damping: 15.0           # B_h, N s/m
+  hand_point: tip_home + [0, 0, payload_mass * g / (amplification * human_stiffness)]  # m
+  hand_amplitude: [0.006, 0.004, 0.018]  # the three hand sine waves X, Y, Z, m
+  hand_frequency: [0.21, 0.33, 0.13]     # rad/s
+  # --- sea
+  sea_state_code: 5             # 2.5-4 m significant height, 9.7 s modal period
+  ship_speed: 20 * 1852 / 3600  # 20 knots, m/s
+  sea_ramp_time: 10.0           # the sea fades in over this time, s
+  # --- joint controllers Gc1..Gc3: tau = Kp e + Ki int(e) + Kd de/dt (about 10 rad/s
+  # joint bandwidth on the home-pose inertias 892, 833, 346 kg m^2)
+  Kp: [9.0e4, 8.0e4, 3.5e4]     # N m/rad
+  Ki: [1.8e5, 1.6e5, 7.0e4]     # N m/(rad s)
+  Kd: [1.4e4, 1.3e4, 5.5e3]     # N m s/rad
+  derivative_filter: 200.0      # N of the filtered derivative, 1/s
+  # --- system identification input (added to the desired joint angles)
+  id_time: 1.0e9                # time of the identification step, s (never, by default)
+  id_amplitude: [0.0, 0.0, 0.0] # its size per joint, rad
+objects:
+  hat_arm:
+    type: SerialArm
+    gravity: [0, 0, -g]
+    mount: {translation: mount}
+    payload: payload_mass
+    method: symbolic
+    links:
+      - {d: d1, a: a1, alpha: pi / 2, mass: m1, model: rod}
+      - {d: 0, a: a2, alpha: 0, mass: m2, model: rod}
+      - {d: 0, a: a3, alpha: 0, mass: m3, model: rod}
+blocks:
+  sea:
+    type: SeaState
+    sea_state: sea_state_code
+    speed: ship_speed
+    heading: heading
+    seed: seed
+    ramp_time: sea_ramp_time
+  sea_switch: {type: Gain, gain: sea_state_on}
+  hand:
+    include: hat/hand.yaml
+    parameters:
+      point: hand_point
+      amplitude: hand_amplitude
+      frequency: hand_frequency
+      motion_on: hand_motion_on
+  human:
+    type: HumanOperator
+    stiffness: human_stiffness
+    damping: human_damping
+    hand_velocity_input: true
+  accommodation:
+    type: Accommodation
+    amplification: amplification
+    admittance: admittance
+  planner:                      # desired tip velocity -> desired joint angles
+    type: ResolvedRate
+    arm: hat_arm
+    tip0: tip_home + tip_offset
+    q_guess: q_guess
+  id_command: {type: Step, step_time: id_time, initial: [0, 0, 0], final: id_amplitude}
+  q_desired: {type: Sum, signs: "++"}
+  joint_error: {type: Sum, signs: "+-"}
+  errors: {type: Demux, split: 3}
+  Gc1: {type: PID, Kp: "Kp[0]", Ki: "Ki[0]", Kd: "Kd[0]", N: derivative_filter}
+  Gc2: {type: PID, Kp: "Kp[1]", Ki: "Ki[1]", Kd: "Kd[1]", N: derivative_filter}
+  Gc3: {type: PID, Kp: "Kp[2]", Ki: "Ki[2]", Kd: "Kd[2]", N: derivative_filter}
+  torques: {type: Mux, inputs: 3}  # the ideal actuators: torque = command
+  arm:                          # the chapter's S-function: Lagrange dynamics on the moving deck
+    type: ManipulatorDynamics
+    arm: hat_arm
+    tip0: tip_home + tip_offset
+    q_guess: q_guess
+connections:
+  - sea -> sea_switch -> arm.sea
+  - hand.position -> human.hand
+  - hand.velocity -> human.hand_velocity
+  - arm.tip -> human.tip
+  - arm.tip_velocity -> human.tip_velocity
+  - human.force -> accommodation.human_force, arm.f_ext
+  - arm.load_force -> accommodation.load_force
+  - accommodation -> planner
+  - planner.q -> q_desired.in1
+  - id_command -> q_desired.in2
+  - q_desired -> joint_error.in1
+  - arm.q -> joint_error.in2
+  - joint_error -> errors
+  - errors.out1 -> Gc1 -> torques.in1
+  - errors.out2 -> Gc2 -> torques.in2
+  - errors.out3 -> Gc3 -> torques.in3
+  - torques -> arm.tau
+simulation:
+  t_final: 120.0
+  solver: bdf
+  rtol: 1.0e-6
+  atol: 1.0e-6
+log: [human.force, arm.tip, arm.q, arm.qd, planner.q, torques.out, arm.load_force,
+      sea_switch.out]
