@@ -27,3 +27,16 @@ def away_from(t, instants, margin=1e-9):
 
 def event_times(result):
     return np.array(result.stats.get("event_times", []), dtype=float)
+
+
+def at(result, name, times):
+    """Signal `name` at each of `times`: the last row recorded at exactly that time
+    (after the events and sample hits there)."""
+    values = result[name]
+    rows = []
+    for tk in np.atleast_1d(times):
+        idx = np.flatnonzero(result.t == tk)
+        if idx.size == 0:
+            raise AssertionError(f"no row at t = {tk!r}")
+        rows.append(values[idx[-1]])
+    return np.array(rows)
