@@ -42,7 +42,7 @@ def draw(diagram: Diagram, path=None, depth: int | None = None):
     layout = _Layout(diagram, depth, ())
     head = diagram.name + (f" — {diagram.description}" if diagram.description else "")
     margin, top = 18.0, 30.0
-    width = max(layout.width, 6.0 * len(head)) + 2 * margin
+    width = max(layout.width, _width(head, 10.5, "bold")) + 2 * margin
     height = layout.height + top + margin
     fig = plt.figure(figsize=(width / 72.0, height / 72.0))
     ax = fig.add_axes((0, 0, 1, 1))
@@ -89,15 +89,33 @@ def _size(node):
     if node.kind == "virtual":
         return 0.0, 0.0
     if node.kind in ("inport", "outport"):
-        return 0.6 * PORT_FONT * len(node.label) + 14.0, 13.0
+        return _width(node.label, PORT_FONT) + 14.0, 13.0
     if node.inner is not None:
         return node.inner.width + 2 * PAD, node.inner.height + TITLE + PAD
-    ports_in = max((len(p) for p in node.inputs if _labelled(node.inputs)), default=0)
-    ports_out = max((len(p) for p in node.outputs if _labelled(node.outputs, "out")), default=0)
-    text = max(0.62 * FONT * len(node.label), 0.55 * TYPE_FONT * len(node.type_label))
-    width = text + 2 * 0.6 * PORT_FONT * max(ports_in, ports_out) + 18.0  # text is centred
+    ports_in = max((_width(p, PORT_FONT) for p in node.inputs if _labelled(node.inputs)),
+                   default=0.0)
+    ports_out = max((_width(p, PORT_FONT) for p in node.outputs
+                     if _labelled(node.outputs, "out")), default=0.0)
+    text = max(_width(node.label, FONT, "bold"), _width(node.type_label, TYPE_FONT, "italic"))
+    width = text + 2 * max(ports_in, ports_out) + 26.0     # the text is centred
     height = max(34.0, PORT_PITCH * (max(len(node.inputs), len(node.outputs)) + 1))
     return max(width, 44.0), height
+
+
+_widths: dict = {}
+
+
+def _width(text, size, style="normal"):
+    """The width of `text` in points at font `size`, as matplotlib will draw it."""
+    key = (text, size, style)
+    if key not in _widths:
+        from matplotlib.font_manager import FontProperties
+        from matplotlib.textpath import TextPath
+        prop = FontProperties(size=size, weight="bold" if style == "bold" else "normal",
+                              style="italic" if style == "italic" else "normal")
+        # drawn text comes out ~6% wider than its outline (hinting, side bearings)
+        _widths[key] = 1.08 * TextPath((0, 0), text, prop=prop).get_extents().width if text else 0.0
+    return _widths[key]
 
 
 def _labelled(ports, trivial="in"):

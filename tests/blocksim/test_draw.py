@@ -62,7 +62,8 @@ def test_layout_geometry(path, depth):
     layout = _Layout(blocksim.load(path), depth, ())
     all_boxes = boxes(layout)
     for level, ox, oy in levels(layout):
-        own = [b for b in boxes(level, ox, oy) if b[0] in level.nodes]
+        own = [(n.key, ox + n.x, oy + n.y, ox + n.x + n.w, oy + n.y + n.h)
+               for n in level.nodes.values() if n.kind != "virtual"]
         # boxes of one level never overlap
         for i, a in enumerate(own):
             for b in own[i + 1:]:

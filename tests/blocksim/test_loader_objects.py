@@ -112,3 +112,28 @@ def test_object_errors_name_the_line(tmp_path):
     assert info.value.line == 3
     assert info.value.reason == ("object 'spring' (LoaderTestSpring) could not be built: "
                                  "ValueError: a spring needs k and rest, got ['k', 'rset']")
+
+
+def test_object_types_are_found_in_entry_point_modules(monkeypatch):
+    """A library module lists its object classes in `__objects__`, like blocks in __all__."""
+    import types
+
+    from blocksim.fileformat import objects as registry
+
+    class LoaderTestTable:
+        def __init__(self, values):
+            self.values = values
+
+    module = types.SimpleNamespace(__objects__=[LoaderTestTable])
+
+    class EntryPoint:
+        name, value = "fake", "fake_library"
+
+        def load(self):
+            return module
+
+    monkeypatch.setattr(registry, "_objects", {})
+    monkeypatch.setattr(registry, "_loaded", False)
+    monkeypatch.setattr(registry, "entry_points", lambda group: [EntryPoint()])
+    assert registry.object_types() == {"LoaderTestTable": LoaderTestTable}
+    assert registry.get_object_type("LoaderTestTable") is LoaderTestTable
