@@ -12,34 +12,11 @@ import numpy as np
 from blocksim import (REQUIRED, Array, Block, Data, Number, Param, ParameterError,
                       SimulationError, Text)
 
-from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space,
-                    like_input, proper_tf, scalar_or_array, shape_error, size_of, tf_to_ss)
+from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, crossed,
+                    like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
+                    size_of, tf_to_ss)
 
 RESETS = ("none", "rising", "falling", "either")
-
-
-def crossed(before, after, direction):
-    """Element-wise: did a signal go from `before` to `after` in `direction`?
-
-    rising: from < 0 to >= 0, or from 0 to > 0 (falling mirrored), as zero crossings."""
-    rising = ((before < 0) & (after >= 0)) | ((before == 0) & (after > 0))
-    falling = ((before > 0) & (after <= 0)) | ((before == 0) & (after < 0))
-    if direction == "rising":
-        return rising
-    if direction == "falling":
-        return falling
-    return rising | falling
-
-
-def pending_signal(t, pending):
-    """A zero-crossing signal that rises through 0 just after the instant `pending`.
-
-    A trigger that changed across a sample hit or another block's event (where no zero
-    crossing sees it) is noticed in update(), which stores that instant; this signal
-    then fires an event at once in the next step."""
-    if pending == UNSET:
-        return -1.0
-    return t - pending - 1e-12 * max(1.0, abs(pending))
 
 
 class Integrator(Block):

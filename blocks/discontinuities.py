@@ -14,9 +14,10 @@ import math
 
 import numpy as np
 
-from blocksim import Array, Block, Flag, Number, Param, Text
+from blocksim import CONTINUOUS, Array, Block, Flag, Number, Param, Text
 
-from ._util import UNSET, broadcast_shape, scalar_or_array, shape_error, size_of
+from ._util import (UNSET, broadcast_shape, crossed, like_input, scalar_or_array, shape_error,
+                    size_of)
 
 
 def _shape_with(block, names):
@@ -239,7 +240,11 @@ class Relay(Block):
         return np.ravel(np.where(d > 0, self._off - v, v - self._on))
 
     def event(self, t, u, x, d, fired):
-        return None, self._mode(u[0], d)
+        # the signal that fired is the one that switches the stored mode: toggle it
+        if isinstance(d, float):
+            return None, (1.0 - d if d != UNSET else self._mode(u[0], d)) if fired[0] else d
+        flip = fired.reshape(np.shape(d)) & (d != UNSET)
+        return None, np.where(flip, 1.0 - d, d)
 
 
 class Backlash(Block):
@@ -319,26 +324,54 @@ class CoulombViscousFriction(Block):
 class HitCrossing(Block):
     """out = 1 at the instant the input crosses `offset` in `direction`, else 0.
 
-    The crossing is located by a zero crossing; the result holds two points at that
-    instant (0 before, 1 after) and the output is 0 again from the next step."""
+    A crossing within a solver step is located by a zero crossing; a jump across the
+    offset at a sample hit or in another block's event is seen by comparing with the
+    input at the last major step (work state) and reported 1e-12 s after it. The result
+    holds two points at that instant (0 before, 1 after); the output is 0 again from
+    the next step."""
 
     offset = Param(Number(), 0.0, "level to detect", unit="in")
     direction = Param(Text(("rising", "falling", "either")), "either", "crossing direction")
 
     def setup(self):
         self.add_input("in")
-        self.add_output("out", shape="in", feedthrough=False)
-        self.add_discrete_state(0.0, shape="in")
-        self.add_zero_crossings("in", self.direction)
+        self.add_output("out", shape=like_input(), feedthrough=False)
+        # work state per element: (output flag, input at the last major step, pending)
+        self.add_discrete_state([0.0, UNSET, UNSET], shape=lambda s: tuple(s["in"]) + (3,))
+        self.add_zero_crossings(lambda s: 2 * size_of(s["in"]),
+                                lambda s: [self.direction] * size_of(s["in"])
+                                + ["rising"] * size_of(s["in"]))
+        self.set_sample_time(CONTINUOUS)      # the pulse is at the instant, not a hit
 
     def outputs(self, t, u, x, d):
-        return d
+        flag = d[..., 0]
+        return float(flag) if d.ndim == 1 else flag.copy()
+
+    def has_update(self):
+        return True
 
     def update(self, t, u, x, d):
-        return 0.0 if isinstance(d, float) else np.zeros_like(d)
+        new = np.array(d, dtype=float)
+        now = np.asarray(u[0], dtype=float) - self.offset
+        new[..., 0] = 0.0
+        last = d[..., 1]
+        jumped = (last != UNSET) & (d[..., 2] == UNSET) & crossed(last, now, self.direction)
+        new[..., 2] = np.where(jumped, t, d[..., 2])
+        new[..., 1] = now
+        return new
 
     def zero_crossings(self, t, u, x, d):
-        return np.ravel(u[0]) - self.offset
+        pending = np.ravel(d[..., 2])
+        late = np.where(pending == UNSET, -1.0,
+                        t - pending - 1e-12 * np.maximum(1.0, np.abs(pending)))
+        return np.concatenate((np.ravel(u[0]) - self.offset, late))
 
     def event(self, t, u, x, d, fired):
-        return None, fired.astype(float).reshape(np.shape(d))
+        n = fired.size // 2
+        shape = np.shape(d)[:-1]
+        new = np.array(d, dtype=float)
+        by_pending = fired[n:].reshape(shape) & (d[..., 2] != UNSET)
+        new[..., 0] = np.where(fired[:n].reshape(shape) | by_pending, 1.0, d[..., 0])
+        new[..., 2] = np.where(by_pending, UNSET, d[..., 2])
+        new[..., 1] = np.asarray(u[0], dtype=float) - self.offset
+        return None, new

@@ -3,7 +3,8 @@
 `catalog()` gives, per block type, its one-line description, its parameters (kind,
 unit, default, doc) and its ports (names, shapes, feedthrough) — the ports from an
 instance built with default parameters, or with the class attribute `example` (a dict
-of parameters) when some are required. `describe(name)` is the text of one block (for
+of parameters) when some are required. `example` may also be a function returning that dict, for parameters that are objects
+(an arm, a table) built on demand. `describe(name)` is the text of one block (for
 `blocksim blocks NAME`); `markdown(library)` is the block reference:
 
     python -m blocksim.catalog --library blocks > docs/blocks.md
@@ -63,8 +64,13 @@ def _feedthrough(port, inputs) -> list:
     return list(port.feedthrough)
 
 
+def _example(cls) -> dict:
+    example = getattr(cls, "example", None) or {}
+    return example() if callable(example) else dict(example)
+
+
 def _instance(cls):
-    return cls(**getattr(cls, "example", {}))
+    return cls(**_example(cls))
 
 
 def entry(name: str, cls) -> dict:
@@ -78,9 +84,10 @@ def entry(name: str, cls) -> dict:
                        "physical": _is_physical(p)})
     out = {"name": name, "library": _library_of(name, cls), "module": cls.__module__,
            "description": cls.description(), "doc": doc, "parameters": params,
-           "example": _value(getattr(cls, "example", {})) or None, "error": None,
+           "example": None, "error": None,
            "inputs": None, "outputs": None}
     try:
+        out["example"] = _value(_example(cls)) or None
         block = _instance(cls)
     except Exception as exc:   # reported in the entry: give the class an `example`
         out["error"] = (f"cannot build an instance to list its ports ({type(exc).__name__}: "
