@@ -154,7 +154,7 @@ class _Run:
 
     # ---- the loop ----------------------------------------------------------------------
     def run(self):
-        model, rec = self.model, self.recorder
+        model = self.model
         wall = _time.perf_counter()
         self.t, self.x = self.t0, None
         bar = None
@@ -166,10 +166,10 @@ class _Run:
             self.stepper = stepper
             bar = self._progress_bar()
             nz = model.n_zero_crossings
+            self.nohits = nohits = [False] * (len(model.rates) + 1)
             g = model.zero_crossings(t, x, S) if nz else None
-            nohits = [False] * (len(model.rates) + 1)
-            need_reset = False
-            last_event, storm = -math.inf, 0
+            self.need_reset = False
+            self.last_event, self.storm = -math.inf, 0
             # A signal at exactly 0 that leaves it counts as crossing (an event action that
             # put it there must see it leave), except at the start: a Step at t = 0 is no event.
             leave_zero = False
@@ -178,9 +178,9 @@ class _Run:
                     model.run_updates(t, x, S, hits)
                     if nz:
                         g = model.zero_crossings(t, x, model.major(t, x, nohits))
-                if need_reset:
+                if self.need_reset:
                     stepper.reset(t, x)
-                    need_reset = False
+                    self.need_reset = False
                 stepper.set_bound(self._next_stop(t))
                 stepper.step()
                 t_new, x_new = stepper.t, stepper.x
@@ -191,27 +191,10 @@ class _Run:
                     g_new = model.zero_crossings(t_new, x_new, S_minus)
                     fired = _crossings(g, g_new, model.zc_directions, leave_zero)
                     if fired.any():
-                        t_e, x_e, fired = self._locate(t, t_new, g, fired, leave_zero)
-                        S_pre = model.major(t_e, x_e, nohits)
-                        self._record(t_e, S_pre, x_e, t)
-                        x_e = model.run_events(t_e, x_e, S_pre, fired)
-                        S = model.major(t_e, x_e, nohits)
-                        self.n_events += 1
-                        self.event_times.append(t_e)
-                        storm = storm + 1 if t_e - last_event <= self._storm_tol(t_e) else 0
-                        last_event = t_e
-                        if storm >= self.max_events:
-                            raise EventStormError(
-                                f"{storm} zero-crossing events in a row within "
-                                f"{self._storm_tol(t_e):.3g} s of each other near t = {t_e:.12g} s "
-                                f"(blocks {self._fired_blocks(fired)}): the model chatters or "
-                                f"is Zeno; raise max_consecutive_events or change the model",
-                                time=t_e, state=x_e)
-                        t, x, hits = t_e, x_e, nohits
-                        self._record(t, S, x, None)
-                        g = model.zero_crossings(t, x, S)
-                        need_reset = leave_zero = True
-                        self.t, self.x = t, x
+                        t_lo, t_e, fired = self._locate(t, t_new, g, fired, leave_zero)
+                        x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
+                        t, x, S, g = self._fire(t_e, x_e, model.major(t_e, x_e, nohits), fired, t)
+                        hits, leave_zero = nohits, True
                         continue
                 hits = self._hits_at(t_new)
                 if any(hits):
@@ -219,15 +202,23 @@ class _Run:
                     before = [model.held_values[i] for i in watched]
                     S = model.major(t_new, x_new, hits)
                     if watched and _changed(before, [model.held_values[i] for i in watched]):
-                        need_reset = True
+                        self.need_reset = True
                 else:
                     S = S_minus if nz else model.major(t_new, x_new, hits)
                 t_prev, t, x = t, t_new, x_new
                 self.t, self.x = t, x
+                if nz and any(hits):
+                    # signals that jumped at the hit (a trigger fed by a held output) fire now
+                    g_hit = model.zero_crossings(t, x, S)
+                    fired = _crossings(g_new, g_hit, model.zc_directions, True)
+                    if fired.any():
+                        t, x, S, g = self._fire(t, x, S, fired, t_prev)
+                        leave_zero = True
+                        continue
+                    g_new = g_hit
                 self._record(t, S, x, t_prev, hits)
                 if nz:
-                    g = g_new if not any(hits) else model.zero_crossings(t, x, S)
-                    leave_zero = True
+                    g, leave_zero = g_new, True
                 if bar is not None:
                     bar.update(t - bar.n)
             stopped = None
@@ -252,6 +243,67 @@ class _Run:
             if bar is not None:
                 bar.close()
         return self._result(wall, stopped)
+
+    def _fire(self, t, x, S, fired, t_prev):
+        """Run event actions at t, again while the new state crosses further signals;
+        record before and after. Returns the state after: (t, x, S, zero-crossing values)."""
+        model = self.model
+        self._record(t, S, x, t_prev)
+        while True:
+            g_before = model.zero_crossings(t, x, S)
+            x = model.run_events(t, x, S, fired)
+            S = model.major(t, x, self.nohits)
+            self.n_events += 1
+            self.event_times.append(t)
+            self.storm = self.storm + 1 if t - self.last_event <= self._storm_tol(t) else 0
+            self.last_event = t
+            if self.storm >= self.max_events:
+                raise EventStormError(
+                    f"{self.storm} zero-crossing events in a row within "
+                    f"{self._storm_tol(t):.3g} s of each other near t = {t:.12g} s "
+                    f"(blocks {self._fired_blocks(fired)}): the model chatters or "
+                    f"is Zeno; raise max_consecutive_events or change the model",
+                    time=t, state=x)
+            g = model.zero_crossings(t, x, S)
+            # other signals the action pushed across fire too (those just fired do not)
+            fired = _crossings(g_before, g, model.zc_directions, False) & ~fired
+            if not fired.any():
+                break
+        self._record(t, S, x, None)
+        self.need_reset = True
+        self.t, self.x = t, x
+        return t, x, S, g
+
+    def _state_after(self, t, x, t_lo, t_hi, g_a, fired, leave_zero):
+        """The state just after a located crossing at t_hi.
+
+        The step that found the crossing integrated across it, and where the crossing is a
+        jump in the inputs its stages beyond the jump are wrong. So integrate afresh from
+        (t, x) to t_lo, just before it (every stage sees the old inputs), and take one
+        tiny Euler step to t_hi. If the fresh trajectory has not yet crossed there (a
+        state crossing it moved by its own integration error), the located step's dense
+        output, which crossed by construction, gives the state instead.
+        """
+        dense = self.stepper.dense()
+        if t_lo - t > 1e-9 * max(1.0, abs(t)):
+            stepper = self.stepper
+            stepper.reset(t, x)
+            stepper.set_bound(t_lo)
+            try:
+                while stepper.t < t_lo:
+                    stepper.step()
+            except StepFailure:
+                return np.array(dense(t_hi), dtype=float)
+            x_lo = np.array(stepper.x, dtype=float)
+        else:
+            x_lo = np.array(dense(t_lo), dtype=float)
+        x_hi = x_lo + (t_hi - t_lo) * self.model.minor(t_lo, x_lo)
+        model = self.model
+        g_hi = model.zero_crossings(t_hi, x_hi, model.major(t_hi, x_hi, self.nohits))
+        crossed = _crossings(g_a, g_hi, model.zc_directions, leave_zero)
+        if np.all(crossed[fired]):
+            return x_hi
+        return np.array(dense(t_hi), dtype=float)
 
     # ---- pieces of the loop ------------------------------------------------------
     def _initialise(self):
@@ -333,23 +385,21 @@ class _Run:
         self._ot_next = i
 
     def _locate(self, t_a, t_b, g_a, fired, leave_zero):
-        """Bisect [t_a, t_b] to the earliest crossing; returns (t, x, fired) just after it."""
+        """Bisect [t_a, t_b] to the earliest crossing: (t just before it, t just after it,
+        the signals crossed by then)."""
         model, dense = self.model, self.stepper.dense()
-        nohits = [False] * (len(model.rates) + 1)
         tol = 1e-12 * max(1.0, abs(t_b))
         lo, hi = t_a, t_b
-        x_hi = self.stepper.x
-        g_hi = None
         while hi - lo > tol:
             mid = lo + 0.5 * (hi - lo)
             x_mid = dense(mid)
-            g_mid = model.zero_crossings(mid, x_mid, model.major(mid, x_mid, nohits))
+            g_mid = model.zero_crossings(mid, x_mid, model.major(mid, x_mid, self.nohits))
             now = _crossings(g_a, g_mid, model.zc_directions, leave_zero)
             if now.any():
-                hi, x_hi, g_hi, fired = mid, x_mid, g_mid, now
+                hi, fired = mid, now
             else:
                 lo = mid
-        return hi, np.array(x_hi, dtype=float), fired
+        return lo, hi, fired
 
     def _storm_tol(self, t):
         return 1e-10 * max(1.0, abs(t))

@@ -45,10 +45,14 @@ class PressureBounds:
         return (p1 - self._pmax, p2 - self._pmax, p1 - self._pmin, p2 - self._pmin)
 
     def event(self, t, u, x, d, fired):
+        """Clamp the chamber that hit a bound; a chamber within a hair of a bound at the
+        same instant is clamped too (else a stiff solver restarts a femtosecond before
+        its crossing and cannot step over it)."""
+        hair = 1e-7 * (self._pmax - self._pmin)
         p = [float(x[0]), float(x[1])]
         for k in (0, 1):
-            if fired[k]:
+            if fired[k] or p[k] > self._pmax - hair:
                 p[k] = self._pmax
-            if fired[k + 2]:
+            elif fired[k + 2] or p[k] < self._pmin + hair:
                 p[k] = self._pmin
         return p, None

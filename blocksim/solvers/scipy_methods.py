@@ -25,7 +25,7 @@ class ScipyStepper(Stepper):
         super().__init__(_counted(fun, self), t0, x0, t_bound, options)
         self._done = {"njev": 0}
         self._overhead = 0     # RHS calls not spent on step attempts
-        self.solver = self._make(self.t, self.x)
+        self.solver = None     # built at the first step, once the loop has set the bound
 
     def _make(self, t, x):
         o = self.options
@@ -38,6 +38,9 @@ class ScipyStepper(Stepper):
         return self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
 
     def _step_impl(self):
+        if self.solver is None:
+            # built here, not at reset: its first step is chosen within [t, t_bound]
+            self.solver = self._make(self.t, self.x)
         s = self.solver
         self.t_old, self.x_old = self.t, self.x
         message = s.step()
@@ -49,6 +52,8 @@ class ScipyStepper(Stepper):
     def set_bound(self, t_bound):
         super().set_bound(t_bound)
         s = self.solver
+        if s is None:
+            return
         s.t_bound = self.t_bound
         s.status = "running"
         if isinstance(s, LSODA):
@@ -57,7 +62,7 @@ class ScipyStepper(Stepper):
     def reset(self, t, x):
         super().reset(t, x)
         self._done["njev"] += getattr(self.solver, "njev", 0)
-        self.solver = self._make(self.t, self.x)
+        self.solver = None
 
     def dense(self):
         self._overhead += self.dense_calls

@@ -10,6 +10,9 @@ integrates only up to the located crossing. A fix: after locating t_e, redo the 
 from t to the last bisection point before the crossing (all its stages see the old
 value), then apply the event. (The standard library's time sources avoid this by
 keeping their current segment as a mode.)
+
+Fixed: the loop re-integrates from the step start to just before a located crossing,
+and compares zero-crossing signals across sample hits and event actions.
 """
 
 import numpy as np
@@ -23,8 +26,6 @@ def pure_step(t, u, x, d):
     return 1.0 if t >= 1.0 else 0.0
 
 
-@pytest.mark.xfail(reason="event state taken from a step integrated across the jump",
-                   strict=True)
 def test_integral_of_a_jump_is_exact_at_default_tolerances():
     d = Diagram("step_integral")
     d.add("s", blocks.SFunction(output=pure_step, inports=0, outports=1,

@@ -9,6 +9,9 @@ value at the previous major step. A fix: compare the signals before and after a 
 (and before and after an event action) and fire those that crossed, iterating while
 events fire. (The standard library's Integrator reset and HitCrossing work around it
 by comparing with the value at the last major step themselves.)
+
+Fixed: the loop re-integrates from the step start to just before a located crossing,
+and compares zero-crossing signals across sample hits and event actions.
 """
 
 import numpy as np
@@ -27,8 +30,6 @@ def resettable_clock():
                             event=lambda t, u, x, d, fired: (np.array([0.0]), None))
 
 
-@pytest.mark.xfail(reason="zero-crossing signals are not compared across sample hits",
-                   strict=True)
 def test_trigger_from_a_discrete_signal_fires():
     d = Diagram("discrete_trigger")
     d.add("s", blocks.Step(1.2))
