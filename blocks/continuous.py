@@ -43,6 +43,7 @@ class Integrator(Block):
         if np.any(self.x0 > self.upper) or np.any(self.x0 < self.lower):
             self.fail("x0", f"must lie within [lower, upper], got {self.x0.tolist()}")
         self._limited = bool(np.any(np.isfinite(self.upper)) or np.any(np.isfinite(self.lower)))
+        self._hi, self._lo = float(np.max(self.upper)), float(np.min(self.lower))
 
     def setup(self):
         self.add_input("in")
@@ -79,6 +80,9 @@ class Integrator(Block):
         v = u[0]
         if not self._limited:
             return v
+        if isinstance(x, float) and isinstance(v, float) and self.upper.ndim == 0 \
+                and self.lower.ndim == 0:
+            return 0.0 if (x >= self._hi and v > 0) or (x <= self._lo and v < 0) else v
         v = np.where((x >= self.upper) & (v > 0), 0.0, v)
         v = np.where((x <= self.lower) & (v < 0), 0.0, v)
         return v if np.ndim(x) else float(v)
@@ -536,6 +540,8 @@ class PID(Block):
 
     def derivatives(self, t, u, x, d):
         e = u[0]
+        if self._scalar and isinstance(e, float):
+            return self._scalar_derivatives(e, x, d)
         di = self._ki * e
         if self._clamp:
             mode = np.where(d == UNSET, self._saturation(self._sum(e, x)), d)
@@ -547,7 +553,24 @@ class PID(Block):
             return np.stack(np.broadcast_arrays(di, self._n * (e - x[..., 1])), axis=-1)
         return np.reshape(np.broadcast_to(di, np.shape(x)[:-1]), np.shape(x))
 
+    def _scalar_derivatives(self, e, x, d):
+        i_dot = self._ki * e
+        xf = float(x[1]) if self._filter else 0.0
+        if self._clamp:
+            mode = d if d != UNSET else float(self._saturation(self._sum(e, x)))
+            if (mode > 0 and i_dot > 0) or (mode < 0 and i_dot < 0):
+                i_dot = 0.0
+        elif self._aw == "back_calculation" and self._limited:
+            v = self._kp * e + float(x[0]) + self._kd * self._n * (e - xf)
+            i_dot += self._kb * (min(max(v, self._lo), self._hi) - v)
+        if self._filter:
+            return np.array((i_dot, self._n * (e - xf)))
+        return np.array((i_dot,))
+
     def zero_crossings(self, t, u, x, d):
+        if self._scalar and isinstance(u[0], float):
+            v = float(self._sum(u[0], x))
+            return (v - self._hi, v - self._lo)
         v = np.ravel(self._sum(u[0], x))
         return np.concatenate((v - np.ravel(np.broadcast_to(self._hi, v.shape)),
                                v - np.ravel(np.broadcast_to(self._lo, v.shape))))

@@ -67,8 +67,11 @@ class Saturation(Block):
         return np.clip(v, self._lo, self._hi)
 
     def zero_crossings(self, t, u, x, d):
-        return _levels(np.broadcast_to(u[0], np.broadcast_shapes(
-            np.shape(u[0]), np.shape(self._hi), np.shape(self._lo))), self._hi, self._lo)
+        v = u[0]
+        if isinstance(v, float) and isinstance(self._hi, float) and isinstance(self._lo, float):
+            return (v - self._hi, v - self._lo)
+        return _levels(np.broadcast_to(v, np.broadcast_shapes(
+            np.shape(v), np.shape(self._hi), np.shape(self._lo))), self._hi, self._lo)
 
 
 class DeadZone(Block):
@@ -98,8 +101,11 @@ class DeadZone(Block):
         return np.where(v > self._e, v - self._e, np.where(v < self._s, v - self._s, 0.0))
 
     def zero_crossings(self, t, u, x, d):
-        v = np.broadcast_to(u[0], np.broadcast_shapes(np.shape(u[0]), np.shape(self._s),
-                                                      np.shape(self._e)))
+        v = u[0]
+        if isinstance(v, float) and isinstance(self._s, float) and isinstance(self._e, float):
+            return (v - self._s, v - self._e)
+        v = np.broadcast_to(v, np.broadcast_shapes(np.shape(v), np.shape(self._s),
+                                                   np.shape(self._e)))
         return _levels(v, self._s, self._e)
 
 
@@ -236,6 +242,8 @@ class Relay(Block):
 
     def zero_crossings(self, t, u, x, d):
         # off: u − on_point rises through 0 to switch on; on: off_point − u does to switch off
+        if isinstance(d, float) and isinstance(self._on, float) and isinstance(self._off, float):
+            return (self._off - u[0] if d > 0 else u[0] - self._on,)
         v = np.broadcast_to(u[0], np.shape(d))
         return np.ravel(np.where(d > 0, self._off - v, v - self._on))
 
