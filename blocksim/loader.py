@@ -29,6 +29,7 @@ from .fileformat.values import evaluate, plain
 from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
 from .params import FilePath, Function, Ref
 from .registry import get_block_type
+from .simulate import SIMULATE_OPTIONS
 
 __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_object_type",
            "register_object_type", "parse_overrides"]
@@ -38,8 +39,7 @@ TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connectio
 INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
-SIMULATION_KEYS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
-                   "first_step", "jac_sparsity", "max_consecutive_events")
+SIMULATION_KEYS = SIMULATE_OPTIONS
 MAX_DEPTH = 40          # nesting of subsystems
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -491,6 +491,8 @@ class _Builder:
                 settings[key] = raw
             elif key == "jac_sparsity":
                 settings[key] = plain(raw)
+            elif key == "steady_state":
+                settings[key] = self.steady_state(raw, env, file, line)
             else:
                 try:
                     value = evaluate(raw, env)
@@ -501,6 +503,36 @@ class _Builder:
                 settings[key] = int(value) if key == "max_consecutive_events" and \
                     value == int(value) else value
         return settings
+
+    def steady_state(self, raw, env, file, line) -> dict:
+        """`{hold: [blocks], moving: [blocks], bounds: {name: [low, high]}}` (trim.py)."""
+        if not isinstance(raw, Map) or set(raw) - {"hold", "moving", "bounds"}:
+            self.fail("simulation 'steady_state' must be a mapping of 'hold' and optionally "
+                      "'moving' (lists of block paths) and 'bounds' ({block or state: "
+                      "[low, high]})", file, line)
+        spec = {}
+        for key in ("hold", "moving"):
+            names = raw.get(key, [])
+            if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+                self.fail(f"steady_state '{key}' must be a list of block paths", file,
+                          raw.line_of(key) if key in raw else line)
+            spec[key] = list(names)
+        bounds = raw.get("bounds", Map())
+        if not isinstance(bounds, Map):
+            self.fail("steady_state 'bounds' must map block paths or state names to "
+                      "[low, high]", file, raw.line_of("bounds"))
+        spec["bounds"] = {}
+        for name, pair in bounds.items():
+            try:
+                value = [float(v) for v in evaluate(pair, env)]
+            except (BlocksimError, TypeError, ValueError) as exc:
+                self.fail(f"steady_state bounds of '{name}': expected [low, high] ({exc})",
+                          file, bounds.line_of(name))
+            if len(value) != 2:
+                self.fail(f"steady_state bounds of '{name}': expected [low, high], got "
+                          f"{len(value)} values", file, bounds.line_of(name))
+            spec["bounds"][str(name)] = value
+        return spec
 
     def log(self, diagram, section: Seq, file) -> list:
         names = []

@@ -136,6 +136,13 @@ simulation:
   solver: bdf
   rtol: 1.0e-6
   atol: 1.0e-6
+  steady_state:                 # start at rest: hold the arm and the planner where they
+    hold: [arm, planner]        # are, solve every other state for zero derivatives
+    moving: [planner]           # (the planner may move from the start: a displaced tip)
+    bounds:                     # pressures between return and supply: the physical rest state
+      hydraulics/j1/actuator: [return_pressure, supply_pressure]
+      hydraulics/j2/cylinder: [return_pressure, supply_pressure]
+      hydraulics/j3/cylinder: [return_pressure, supply_pressure]
 log: [human.force, arm.tip, arm.q, arm.qd, planner.q, currents.out, arm.load_force,
       hydraulics/j1.p1, hydraulics/j1.p2, hydraulics/j2.p1, hydraulics/j2.p2,
       hydraulics/j3.p1, hydraulics/j3.p2, sea_switch.out]

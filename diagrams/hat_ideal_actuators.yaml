@@ -123,5 +123,8 @@ simulation:
   solver: bdf
   rtol: 1.0e-6
   atol: 1.0e-6
+  steady_state:                 # start at rest: hold the arm and the planner where they
+    hold: [arm, planner]        # are, solve every other state for zero derivatives
+    moving: [planner]           # (the planner may move from the start: a displaced tip)
 log: [human.force, arm.tip, arm.q, arm.qd, planner.q, torques.out, arm.load_force,
       sea_switch.out]

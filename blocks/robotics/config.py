@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from .link import Link
+from .payload import Payload
 from .presets import rod_link
 
 _LINK_KEYS = {"a", "alpha", "d", "offset", "joint", "mass", "com", "inertia", "model"}
@@ -83,7 +84,30 @@ def serial_arm_from_config(cls, data, evaluate):
         if name in data:
             kwargs[name] = _transform(data[name], evaluate, name)
     if "payload" in data:
-        kwargs["payload"] = float(evaluate(data["payload"]))
+        payload = data["payload"]
+        if isinstance(payload, dict):
+            unknown = set(payload) - {"mass", "inertia"}
+            if unknown:
+                raise ValueError(f"SerialArm: payload takes 'mass' (kg) and 'inertia' "
+                                 f"(3x3, kg m^2), got {sorted(unknown)}")
+            kwargs["payload"] = Payload(float(evaluate(payload.get("mass", 0.0))),
+                                        np.asarray(evaluate(payload["inertia"]), dtype=float)
+                                        if "inertia" in payload else None)
+        else:
+            kwargs["payload"] = float(evaluate(payload))
     if "method" in data:
         kwargs["method"] = data["method"]
     return cls(**kwargs)
+
+
+def serial_arm_to_config(arm) -> dict:
+    """The data `serial_arm_from_config` reads back into the same arm (links written out
+    with their COM and inertia; a rod link becomes its explicit equivalent)."""
+    links = [{"a": link.a, "alpha": link.alpha, "d": link.d, "offset": link.offset,
+              "joint": link.joint, "mass": link.mass, "com": link.com.tolist(),
+              "inertia": link.inertia.tolist()} for link in arm.links]
+    payload = {"mass": arm.payload.mass}
+    if arm.payload.inertia.any():
+        payload["inertia"] = arm.payload.inertia.tolist()
+    return {"links": links, "gravity": arm.gravity.tolist(), "mount": arm.mount.tolist(),
+            "tool": arm.tool.tolist(), "payload": payload, "method": arm.method}

@@ -87,6 +87,11 @@ class SerialArm:
         from .config import serial_arm_from_config
         return serial_arm_from_config(cls, data, evaluate)
 
+    def to_config(self) -> dict:
+        """Data for a diagram file's `objects:` entry (the inverse of from_config)."""
+        from .config import serial_arm_to_config
+        return serial_arm_to_config(self)
+
     def key(self) -> tuple:
         """Exact description of every parameter that changes the dynamics."""
         return (tuple(link.key() for link in self.links), _hex(self.gravity), _hex(self.mount),

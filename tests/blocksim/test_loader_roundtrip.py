@@ -27,9 +27,16 @@ def structure(d):
             out["blocks"][name] = structure(item)
         else:
             out["blocks"][name] = (type(item).__name__, {
-                k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v)
-                for k, v in item.params().items()})
+                k: _comparable(v) for k, v in item.params().items()})
     return out
+
+
+def _comparable(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if hasattr(value, "to_config"):      # a shared object (a SerialArm): by its data
+        return value.to_config()
+    return value
 
 
 def test_there_are_example_files():
