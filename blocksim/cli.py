@@ -144,7 +144,8 @@ def cmd_run(args):
 
 def _annotate(result, diagram, model, file, signal_metadata):
     result.meta.update(file=os.fspath(file), description=diagram.description,
-                       log=list(diagram.log), signals=signal_metadata(model))
+                       log=list(diagram.log), signals=signal_metadata(model),
+                       plot_presets=dict(diagram.plots))
 
 
 def _summary(diagram, model, result, wall, args) -> str:

@@ -68,6 +68,8 @@ def dumps(diagram: Diagram, base=None) -> str:
         doc["simulation"] = {k: _data(v, f"simulation '{k}'") for k, v in diagram.simulation.items()}
     if diagram.log:
         doc["log"] = list(diagram.log)
+    if getattr(diagram, "plots", None):
+        doc["plots"] = diagram.plots
     return yaml.dump(doc, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=100,
                      allow_unicode=True)
 

@@ -35,7 +35,7 @@ __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_objec
            "register_object_type", "parse_overrides"]
 
 TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connections",
-            "simulation", "log", "inputs", "outputs")
+            "simulation", "log", "plots", "inputs", "outputs")
 INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
@@ -182,6 +182,7 @@ class _Builder:
         diagram.objects = objects
         diagram.simulation = self.simulation(self.section(doc, "simulation", Map, file), env, file)
         diagram.log = self.log(diagram, self.section(doc, "log", Seq, file), file)
+        diagram.plots = self.plots(self.section(doc, "plots", Map, file), file)
         self.check_overrides_used()
         return diagram
 
@@ -533,6 +534,17 @@ class _Builder:
                           f"{len(value)} values", file, bounds.line_of(name))
             spec["bounds"][str(name)] = value
         return spec
+
+    def plots(self, section: Map, file) -> dict:
+        """Named plot layouts (`blocksim plot --preset NAME`), checked, as plain data."""
+        from .plotting import check_preset
+        presets = {}
+        for name, spec in section.items():
+            try:
+                presets[str(name)] = check_preset(str(name), plain(spec))
+            except BlocksimError as exc:
+                self.fail(str(exc), file, section.line_of(name))
+        return presets
 
     def log(self, diagram, section: Seq, file) -> list:
         names = []

@@ -37,7 +37,7 @@ PRESETS: dict[str, dict] = {
 
 def register_preset(name: str, spec: dict) -> dict:
     """Add (or replace) a preset: {'title': ..., 'panels': [{'signals': [...], ...}]}."""
-    _check_preset(name, spec)
+    check_preset(name, spec)
     PRESETS[name] = spec
     return spec
 
@@ -115,10 +115,13 @@ def _draw_panel(ax, result, panel):
     labels = list(panel.get("labels") or [])
     k = 0
     for name in panel["signals"]:
+        name, component = _component(name)
         if name not in result:
             raise BlocksimError(f"preset signal '{name}' is not in the result."
                                 + did_you_mean(name, result.names + list(result.aliases)))
         t, y = result.time_of(name), np.asarray(result[name], dtype=float)
+        if component is not None:
+            y = y[(slice(None),) + component]
         y = y.reshape(len(y), -1)
         # a discrete block's output is held between its sample hits: draw it as steps
         held = _info(result, name).get("discrete", False)
@@ -137,6 +140,17 @@ def _draw_panel(ax, result, panel):
     ax.grid(True, alpha=0.3)
     if k > 1:
         ax.legend(loc="best", fontsize=8, framealpha=0.8)
+
+
+def _component(name):
+    """'arm.tip[2]' → ('arm.tip', (2,)): one component of a vector signal."""
+    base, bracket, rest = name.partition("[")
+    if not bracket or not rest.endswith("]"):
+        return name, None
+    try:
+        return base, tuple(int(i) for i in rest[:-1].split(","))
+    except ValueError:
+        return name, None
 
 
 def _info(result, name) -> dict:
@@ -159,18 +173,18 @@ def _preset(result, name):
     found = presets_for(result)
     if name not in found:
         raise BlocksimError(f"unknown plot preset '{name}'." + did_you_mean(name, found))
-    spec = found[name]
-    _check_preset(name, spec)
-    return spec
+    return check_preset(name, found[name])
 
 
-def _check_preset(name, spec):
+def check_preset(name, spec) -> dict:
+    """`spec` if it is a valid preset, else a BlocksimError saying the expected form."""
     ok = isinstance(spec, dict) and isinstance(spec.get("panels"), list) and all(
         isinstance(p, dict) and isinstance(p.get("signals"), list) and p["signals"]
         for p in spec["panels"])
     if not ok:
         raise BlocksimError(f"plot preset '{name}' must be {{'panels': [{{'signals': [...], "
                             f"'title', 'ylabel', 'unit', 'labels'}}, ...]}}")
+    return spec
 
 
 def signal_metadata(model) -> dict:

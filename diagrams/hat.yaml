@@ -146,3 +146,16 @@ simulation:
 log: [human.force, arm.tip, arm.q, arm.qd, planner.q, currents.out, arm.load_force,
       hydraulics/j1.p1, hydraulics/j1.p2, hydraulics/j2.p1, hydraulics/j2.p2,
       hydraulics/j3.p1, hydraulics/j3.p2, sea_switch.out]
+plots:                          # blocksim plot RESULTS --preset hat_force (or hat_tip)
+  hat_force:                    # Figures 21.16-21.17: the force the human applies
+    title: force the human applies to the handle (chapter Figs. 21.16-21.17)
+    panels:
+      - {signals: ["human.force[0]"], title: X-direction human force, ylabel: F_x, unit: N}
+      - {signals: ["human.force[1]"], title: Y-direction human force, ylabel: F_y, unit: N}
+      - {signals: ["human.force[2]"], title: Z-direction human force, ylabel: F_z, unit: N}
+  hat_tip:                      # Figures 21.18-21.20: the tip in the arm's base frame
+    title: tip position in the arm's base frame (chapter Figs. 21.18-21.20)
+    panels:
+      - {signals: ["arm.tip[0]"], title: X-direction tip position, ylabel: x, unit: m}
+      - {signals: ["arm.tip[1]"], title: Y-direction tip position, ylabel: y, unit: m}
+      - {signals: ["arm.tip[2]"], title: Z-direction tip position, ylabel: z, unit: m}
