@@ -108,6 +108,12 @@ class InverseKinematics(Block):
     state and so on the branch of q_guess along a trajectory) or from q_guess.
     """
 
+    @staticmethod
+    def example():
+        """The HAT arm, for the block reference."""
+        from blocks.robotics.presets import HAT_HOME, hat_arm
+        return {"arm": hat_arm(), "q_guess": HAT_HOME}
+
     arm = Param(Ref(SerialArm), doc="the arm (its tool point and kinematics)")
     q_guess = Param(Array(ndim=1), doc="initial guess, picks the branch (e.g. elbow-up)",
                     unit="rad")

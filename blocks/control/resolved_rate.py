@@ -39,6 +39,12 @@ class ResolvedRate(Block):
     fkine(q_des) (m, base frame). Initial angles q0, or solved from tip0 and q_guess.
     """
 
+    @staticmethod
+    def example():
+        """The HAT arm at home, for the block reference."""
+        from blocks.robotics.presets import HAT_HOME, hat_arm
+        return {"arm": hat_arm(), "q0": HAT_HOME}
+
     arm = Param(Ref(SerialArm), doc="the arm (its tool point and kinematics)")
     q0 = Param(Array(ndim=1), [], "initial joint angles (empty: from tip0)", unit="rad")
     tip0 = Param(Array(ndim=1), [], "initial tool position, base frame (used when q0 is empty)",

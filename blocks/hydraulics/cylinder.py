@@ -31,6 +31,9 @@ class HydraulicCylinder(PressureBounds, Block):
     the mechanics). `force` reads `v` at the same instant; p1 and p2 are states.
     """
 
+    # bore 63.5 mm, rod 35 mm, stroke 0.32 m (HAT_MODEL.md), for the block reference
+    example = {"cap_area": 3.167e-3, "rod_side_area": 2.205e-3, "stroke": 0.32}
+
     cap_area = Param(Number(min=0, min_exclusive=True), doc="piston (cap-side) area A1", unit="m²")
     rod_side_area = Param(Number(min=0, min_exclusive=True),
                           doc="annulus (rod-side) area A2 = A1 − rod area", unit="m²")

@@ -22,6 +22,10 @@ class CylinderLinkage(Block):
     theta_dot; torque reads theta and force.
     """
 
+    # the HAT joint-2 linkage (HAT_MODEL.md), for the block reference
+    example = {"pin_radius_a": 0.2, "pin_radius_b": 0.6, "phi_offset": 0.495,
+               "retracted_length": 0.455, "stroke": 0.32, "theta_min": 0.5, "theta_max": 1.65}
+
     pin_radius_a = Param(Number(min=0, min_exclusive=True), doc="distance a of one cylinder pin "
                          "from the joint axis", unit="m")
     pin_radius_b = Param(Number(min=0, min_exclusive=True), doc="distance b of the other pin "

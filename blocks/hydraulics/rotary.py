@@ -24,6 +24,8 @@ class RotaryActuator(PressureBounds, Block):
     `omega` at the same instant; `theta` enters the volumes only.
     """
 
+    example = {"displacement": 2.5e-4}   # HAT joint 1 (HAT_MODEL.md), for the block reference
+
     displacement = Param(Number(min=0, min_exclusive=True), doc="displacement D", unit="m³/rad")
     kind = Param(Text(("vane", "motor")), "vane",
                  "'vane': swept volumes depend on the angle; 'motor': constant volumes")

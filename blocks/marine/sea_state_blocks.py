@@ -106,6 +106,12 @@ class SeaStateFromTable(Block):
     from a cubic spline) or all 18 signals; optional header, `#` comments.
     """
 
+    @staticmethod
+    def example():
+        """A short recorded series shipped with the library, for the block reference."""
+        import os
+        return {"file": os.path.join(os.path.dirname(__file__), "sample_motion.csv")}
+
     file = Param(FilePath(), doc="CSV file of time and 6 or 18 signals (relative to the "
                                  "diagram file when loaded from one)")
     out_of_range = Param(Text(OUT_OF_RANGE), "error",

@@ -22,6 +22,12 @@ from .serial_arm import SerialArm
 class ManipulatorDynamics(Block):
     """A serial arm on a moving base: q̈ = M⁻¹(τ + Jᵀf − h(q, q̇, sea)), joint stops optional."""
 
+    @staticmethod
+    def example():
+        """The HAT arm at home, for the block reference."""
+        from .presets import HAT_HOME, hat_arm
+        return {"arm": hat_arm(), "q0": HAT_HOME}
+
     arm = Param(Ref(SerialArm), doc="the arm (links, payload, mount, gravity)")
     q0 = Param(Array(ndim=1), [], doc="initial joint positions (empty: from tip0)",
                unit="rad or m")
