@@ -194,7 +194,10 @@ class _Run:
                         t_lo, t_e, fired = self._locate(t, t_new, g, fired, leave_zero)
                         x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
                         t, x, S, g = self._fire(t_e, x_e, model.major(t_e, x_e, nohits), fired, t)
-                        hits, leave_zero = nohits, True
+                        hits, leave_zero = self._hits_at(t), True
+                        if any(hits):   # the event fell on a sample hit: take the hit too
+                            S = model.major(t, x, hits)
+                            self._record(t, S, x, None)
                         continue
                 hits = self._hits_at(t_new)
                 if any(hits):

@@ -6,6 +6,7 @@ A Step at t = 0.3 s (an event located at the grid point) and a counter sampled e
 grid point, so the discrete blocks never run at t = 0.3 s — a DiscretePID or a
 DiscreteIntegrator then silently loses a sample. Variable-step solvers are not
 affected (the next stop is the pending hit itself).
+Fixed: after an event the loop takes any sample hit that falls on the event's instant.
 """
 
 import pytest
@@ -31,8 +32,6 @@ def test_counter_off_the_event(solver, options):
     assert r["n.out1"][-1] == 10.0        # updates at 0, 0.1, ..., 0.9 before t = 1
 
 
-@pytest.mark.xfail(reason="fixed-step: the sample hit at an event's instant is skipped",
-                   strict=True)
 def test_counter_with_an_event_at_a_hit_fixed_step():
     r = simulate(counter_and_step(0.3), t_final=1.0, solver="rk4", dt=0.1)
     assert r["n.out1"][-1] == 10.0
