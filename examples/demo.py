@@ -1,6 +1,10 @@
-"""`make demo`: run the flagship diagram and write its plots (see docs/validation/hat.md).
+"""`make demo`: run the flagship diagram for its 120 s and write its results and figures.
 
-Until the flagship diagram lands this runs the mass-spring-damper example and plots it.
+    python examples/demo.py [out]
+
+Runs diagrams/hat.yaml (sea state 5 and the hand's sine waves on) the way
+`blocksim run` does, saves out/hat.npz, and draws the chapter's figures with
+examples/plot_hat.py (out/hat_human_force.png, out/hat_tip.png).
 """
 
 from __future__ import annotations
@@ -8,34 +12,36 @@ from __future__ import annotations
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
-from msd_api import build  # noqa: E402
+import blocksim  # noqa: E402
+from plot_hat import PUBLISHED_TIP, STATIC_FORCE, plot_hat  # noqa: E402
 
-from blocksim import simulate  # noqa: E402
+DIAGRAM = os.path.join(HERE, "..", "diagrams", "hat.yaml")
 
 
 def main(out_dir="out"):
     os.makedirs(out_dir, exist_ok=True)
-    r = simulate(build(), t_final=30.0, solver="rk45", rtol=1e-6, progress=True)
-    r.save(os.path.join(out_dir, "msd.npz"))
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    ax.plot(r.t, r["x.out"], label="position x (m)")
-    ax.plot(r.t, r["v.out"], label="velocity v (m/s)")
-    ax.set_xlabel("time (s)")
-    ax.legend()
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out_dir, "msd.png"), dpi=120)
-    print(f"{r.stats['steps']} steps, {r.stats['rhs_evaluations']} RHS evaluations; "
-          f"wrote {out_dir}/msd.npz and {out_dir}/msd.png")
+    diagram = blocksim.load(DIAGRAM)
+    print(f"running {os.path.relpath(DIAGRAM)}: {diagram.description}")
+    result = blocksim.simulate(diagram, progress=True)
+    result.save(os.path.join(out_dir, "hat.npz"))
+    s = result.stats
+    print(f"{s['solver']}: {s['steps']} steps, {s['rhs_evaluations']} RHS evaluations, "
+          f"{s['wall_time']:.1f} s wall time for {s['t_end']:g} s simulated")
+    force, tip = result["human.force"], result["arm.tip"]
+    print(f"human force Z: static {STATIC_FORCE:.2f} N, range {force[:, 2].min():.2f} to "
+          f"{force[:, 2].max():.2f} N")
+    for i, axis in enumerate("XYZ"):
+        lo, hi = PUBLISHED_TIP[axis]
+        print(f"tip {axis}: {tip[:, i].min():+.4f} to {tip[:, i].max():+.4f} m "
+              f"(span {1e3 * np.ptp(tip[:, i]):.1f} mm; published {lo:+.4f} to {hi:+.4f} m)")
+    for path in [os.path.join(out_dir, "hat.npz")] + plot_hat(result, out_dir):
+        print(f"wrote {path}")
 
 
 if __name__ == "__main__":
-    main()
+    main(*sys.argv[1:])
