@@ -26,6 +26,12 @@ from .inverse_kinematics import InverseKinematicsError, inverse_kinematics
 
 def damped_solve(J, v, threshold, damping):
     """J⁺_λ·v for a 3×n J (module docstring); threshold ε and damping λ in J's units."""
+    if J.shape == (3, 3):
+        # σ_min = |det J|/(σ1·σ2) >= |det J|/‖J‖_F²: when that bound clears ε no singular
+        # value is damped and J⁺_λ = J⁻¹ exactly, so skip the SVD (the common case)
+        det = np.linalg.det(J)
+        if abs(det) >= threshold * float(np.sum(J * J)):
+            return np.linalg.solve(J, v)
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
     lam2 = damping * damping * np.maximum(0.0, 1.0 - (s / threshold) ** 2)
     return Vt.T @ (s / (s * s + lam2) * (U.T @ v))

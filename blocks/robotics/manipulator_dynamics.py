@@ -73,6 +73,7 @@ class ManipulatorDynamics(Block):
     def setup(self):
         n = self.arm.n
         self._n = n
+        self._memo = None
         self.add_input("tau", shape=(n,), unit="N·m or N")
         self.add_input("sea", shape=(18,), doc="sea-state signal")
         self.add_input("f_ext", shape=(self.f_ext_size,), unit="N (N·m)")
@@ -93,11 +94,20 @@ class ManipulatorDynamics(Block):
         return q, qd, tip, self.arm.tip_velocity(q, qd)
 
     def _accelerations(self, x, u):
+        # The load force (an output) and q̈ (the derivative) come from one evaluation of
+        # the dynamics; the engine hands both calls of one RHS evaluation the very same
+        # state and input objects, so a cache keyed on their identity (held in one tuple,
+        # replaced atomically) computes it once. It changes no result.
+        memo = self._memo
+        if memo is not None and memo[0] is x and memo[1] is u[0] and memo[2] is u[1] \
+                and memo[3] is u[2]:
+            return memo[4]
         n = self._n
         q, qd = x[:n], x[n:]
         qdd, load = self.arm.forward_dynamics_with_load(q, qd, u[0], u[1], u[2])
         if self._stops:
             qdd, load = self._at_stops(q, qd, qdd, load, u)
+        self._memo = (x, u[0], u[1], u[2], (qdd, load))
         return qdd, load
 
     def _at_stops(self, q, qd, qdd, load, u):
