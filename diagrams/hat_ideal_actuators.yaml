@@ -120,7 +120,7 @@ connections:
   - torques -> arm.tau
 simulation:
   t_final: 120.0
-  solver: bdf
+  solver: radau                 # stiff (oil compliance, spool lag): see benchmarks/hat.py
   rtol: 1.0e-6
   atol: 1.0e-6
   steady_state:                 # start at rest: hold the arm and the planner where they
