@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import inspect
+import os
 import math
 import sys
 
@@ -43,6 +44,10 @@ def _value(value):
         return {k: _value(v) for k, v in value.items()}
     if callable(value):
         return getattr(value, "__qualname__", repr(value))
+    if isinstance(value, str) and os.path.isabs(value):
+        return os.path.basename(value)   # a file: its name, the same on every machine
+    if not isinstance(value, (str, int, float, bool, type(None))):
+        return f"<{type(value).__name__}>"   # a shared object (a SerialArm, ...)
     return value
 
 
@@ -184,11 +189,13 @@ def _groups(entries: dict):
     """Entries grouped by module, in the order of each library package's __all__."""
     order = {}
     for e in entries.values():
-        package = importlib.import_module(e["library"]) if e["library"] else None
+        package = importlib.import_module(e["module"].rpartition(".")[0] or e["module"])
         names = list(getattr(package, "__all__", [])) if package else []
         order[e["name"]] = names.index(e["name"]) if e["name"] in names else len(names)
     groups: dict[str, list] = {}
-    for e in sorted(entries.values(), key=lambda e: (order[e["name"]], e["name"])):
+    def key(e):   # the standard library first, then each library in turn, in __all__ order
+        return (e["library"] != "blocks", e["library"] or "", order[e["name"]], e["name"])
+    for e in sorted(entries.values(), key=key):
         groups.setdefault(e["module"], []).append(e)
     return groups
 

@@ -13,8 +13,8 @@ DOCS = Path(__file__).resolve().parents[2] / "docs" / "blocks.md"
 
 
 def test_docs_blocks_md_is_the_generated_reference():
-    # regenerate with: python -m blocksim.catalog --library blocks > docs/blocks.md
-    assert DOCS.read_text(encoding="utf-8") == markdown("blocks")
+    # regenerate with: python -m blocksim.catalog > docs/blocks.md
+    assert DOCS.read_text(encoding="utf-8") == markdown()
 
 
 @pytest.mark.parametrize("name", sorted(block_types()))
