@@ -18,28 +18,18 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
+import os
+
 import blocks
 from blocksim import Diagram, simulate
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples"))
+from msd_api import build as build_msd  # noqa: E402
+
 
 def msd_diagram():
-    d = Diagram("msd")
-    d.add("u", blocks.Sine(amplitude=1.0, frequency=1.0))
-    d.add("sum", blocks.Sum(signs="+--"))
-    d.add("acc", blocks.Gain(1.0))
-    d.add("v", blocks.Integrator(x0=0.0))
-    d.add("x", blocks.Integrator(x0=0.0))
-    d.add("c", blocks.Gain(0.5))
-    d.add("k", blocks.Gain(4.0))
-    d.connect("u", "sum.in1")
-    d.connect("c", "sum.in2")
-    d.connect("k", "sum.in3")
-    d.connect("sum", "acc")
-    d.connect("acc", "v")
-    d.connect("v", "x")
-    d.connect("v", "c")
-    d.connect("x", "k")
-    return d
+    """The README's mass-spring-damper (examples/msd_api.py): m = 1, c = 0.5, k = 4."""
+    return build_msd()
 
 
 def msd_rhs(t, y):

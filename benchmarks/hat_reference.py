@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from blocks.marine import ShipMotion, destroyer, knots
-from blocks.robotics import Link, SerialArm
+from blocks.robotics import SerialArm
 from blocks.robotics.presets import rod_link
 
 # --- the numbers of diagrams/hat.yaml and its subsystem files (HAT_MODEL.md) ----------

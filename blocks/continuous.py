@@ -12,6 +12,7 @@ import numpy as np
 from blocksim import (REQUIRED, Array, Block, Data, Number, Param, ParameterError,
                       SimulationError, Text)
 
+from ._linear import LinearBlock
 from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, crossed,
                     like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
                     size_of, tf_to_ss)
@@ -196,56 +197,17 @@ def _continuous_dt(sys, who):
                              f"use Discrete{who}.from_control")
 
 
-class _Linear(Block):
-    """Base of the LTI blocks: subclasses set self._abcd = (A, B, C, D) and self._x0 in
-    check(); `channels` systems are SISO and act element-wise on the input."""
-
-    channels = False
+class _Linear(LinearBlock):
+    """Base of the continuous LTI blocks: x' = A·x + B·u, y = C·x + D·u (see _linear.py)."""
 
     def setup(self):
-        A, B, C, D = self._abcd
-        self._n = n = A.shape[0]
-        self._D = D
-        self._feed = feed = bool(np.any(D != 0))
-        self.add_input("in")
-        if self.channels:
-            self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
-            self.add_output("out", shape=like_input(), feedthrough=feed)
-            if n:
-                self.add_continuous_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
-        else:
-            self._m, self._p = D.shape[1], D.shape[0]
-            self.add_output("out", shape=self._out_shape, feedthrough=feed)
-            if n:
-                self.add_continuous_state(self._x0)
-
-    def _out_shape(self, shapes):
-        got = shapes["in"]
-        if size_of(got) != self._m or len(got) > 1:
-            raise shape_error(self, f"input must be a vector of {self._m} values (the columns "
-                                    f"of B and D), got shape {got}")
-        return () if self._p == 1 else (self._p,)
+        self._declare(self.add_continuous_state)
 
     def outputs(self, t, u, x, d):
-        # without feedthrough (D = 0) the input is not available here
-        if self.channels:
-            if self._n == 0:
-                return self._d * u[0]
-            y = float(self._c @ x) if x.ndim == 1 else x @ self._c
-            return y + self._d * u[0] if self._feed else y
-        y = self._abcd[2] @ x if self._n else np.zeros(self._p)
-        if self._feed:
-            y = y + self._D @ np.atleast_1d(u[0])
-        return float(y[0]) if self._p == 1 else y
+        return self._output(x, u)
 
     def derivatives(self, t, u, x, d):
-        v = u[0]
-        if self.channels:
-            if isinstance(v, float):
-                return self._a @ x + self._b * v
-            return x @ self._a.T + v[..., None] * self._b
-        A, B = self._abcd[0], self._abcd[1]
-        return A @ x + B @ np.atleast_1d(v)
+        return self._state_map(x, u)
 
 
 REALIZATIONS = ("controllable", "observable")

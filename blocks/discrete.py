@@ -11,8 +11,9 @@ import numpy as np
 
 from blocksim import REQUIRED, Array, Block, Number, Param, ParameterError, Rate, Text
 
+from ._linear import LinearBlock
 from ._util import (broadcast_params, broadcast_shape, check_state_space, like_input,
-                    proper_tf, require_discrete, scalar_or_array, shape_error, size_of,
+                    proper_tf, require_discrete, scalar_or_array, shape_error,
                     tf_to_ss)
 
 
@@ -92,61 +93,23 @@ def _discrete_dt(sys, who, params):
     return params
 
 
-class _DiscreteLinear(Block):
-    """Base of the discrete LTI blocks: x[n+1] = A·x[n] + B·u[n], y[n] = C·x[n] + D·u[n].
-
-    Subclasses set self._abcd and self._x0 in check(); `channels` systems are SISO and
-    act element-wise on the input."""
-
-    channels = False
+class _DiscreteLinear(LinearBlock):
+    """Base of the discrete LTI blocks: x[n+1] = A·x[n] + B·u[n], y[n] = C·x[n] + D·u[n]
+    (see _linear.py)."""
 
     def setup(self):
         require_discrete(self)
-        A, B, C, D = self._abcd
-        self._n = n = A.shape[0]
-        self._feed = feed = bool(np.any(D != 0))
-        self.add_input("in")
-        if self.channels:
-            self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
-            self.add_output("out", shape=like_input(), feedthrough=feed)
-            if n:
-                self.add_discrete_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
-        else:
-            self._m, self._p = D.shape[1], D.shape[0]
-            self.add_output("out", shape=self._out_shape, feedthrough=feed)
-            if n:
-                self.add_discrete_state(self._x0)
+        self._declare(self.add_discrete_state)
         self.set_sample_time(self.sample_time)
 
     def has_update(self):
         return self._n > 0
 
-    def _out_shape(self, shapes):
-        got = shapes["in"]
-        if size_of(got) != self._m or len(got) > 1:
-            raise shape_error(self, f"input must be a vector of {self._m} values (the columns "
-                                    f"of B and D), got shape {got}")
-        return () if self._p == 1 else (self._p,)
-
     def outputs(self, t, u, x, d):
-        if self.channels:
-            if self._n == 0:
-                return self._d * u[0]
-            y = float(self._c @ d) if d.ndim == 1 else d @ self._c
-            return y + self._d * u[0] if self._feed else y
-        y = self._abcd[2] @ d if self._n else np.zeros(self._p)
-        if self._feed:
-            y = y + self._abcd[3] @ np.atleast_1d(u[0])
-        return float(y[0]) if self._p == 1 else y
+        return self._output(d, u)
 
     def update(self, t, u, x, d):
-        v = u[0]
-        if self.channels:
-            if d.ndim == 1:
-                return self._a @ d + self._b * v
-            return d @ self._a.T + v[..., None] * self._b
-        A, B = self._abcd[0], self._abcd[1]
-        return A @ d + B @ np.atleast_1d(v)
+        return self._state_map(d, u)
 
 
 class DiscreteTransferFunction(_DiscreteLinear):

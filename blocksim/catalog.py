@@ -208,8 +208,10 @@ def _heading(module: str) -> str:
 
 
 def markdown(library: str | None = None) -> str:
-    """The block reference as markdown (docs/blocks.md is library 'blocks')."""
-    entries = catalog(library)
+    """The block reference as markdown: one library, or every library registered through
+    an entry point (docs/blocks.md; blocks registered at run time are left out)."""
+    entries = {name: e for name, e in catalog(library).items()
+               if registry._sources.get(name, "").startswith("library '")}
     title = f"library `{library}`" if library else "all libraries"
     cmd = "python -m blocksim.catalog" + (f" --library {library}" if library else "")
     out = [f"# Block reference ({title})", "",

@@ -24,11 +24,10 @@ from .diagram import Diagram, Subsystem, split_endpoint
 from .errors import BlocksimError, DiagramError, did_you_mean
 from .expressions import CONSTANTS
 from .fileformat.connections import ConnectionSyntaxError, parse_connection
-from .fileformat.objects import get_object_type, object_types, register_object_type
 from .fileformat.values import evaluate, plain
 from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
 from .params import FilePath, Function, Ref
-from .registry import get_block_type
+from .registry import get_block_type, get_object_type, object_types, register_object_type
 from .simulate import SIMULATE_OPTIONS
 
 __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_object_type",

@@ -1,6 +1,5 @@
 """Continuous blocks against closed forms and scipy.signal."""
 
-import math
 from types import SimpleNamespace
 
 import numpy as np

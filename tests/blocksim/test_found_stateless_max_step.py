@@ -9,7 +9,6 @@ Fixed: the NoStates stepper now advances at most max_step (variable-step runs).
 """
 
 import numpy as np
-import pytest
 
 import blocks
 from blocksim import Diagram, simulate

@@ -118,7 +118,7 @@ def test_object_types_are_found_in_entry_point_modules(monkeypatch):
     """A library module lists its object classes in `__objects__`, like blocks in __all__."""
     import types
 
-    from blocksim.fileformat import objects as registry
+    from blocksim import registry
 
     class LoaderTestTable:
         def __init__(self, values):
@@ -133,6 +133,7 @@ def test_object_types_are_found_in_entry_point_modules(monkeypatch):
             return module
 
     monkeypatch.setattr(registry, "_objects", {})
+    monkeypatch.setattr(registry, "_registry", {})
     monkeypatch.setattr(registry, "_loaded", False)
     monkeypatch.setattr(registry, "entry_points", lambda group: [EntryPoint()])
     assert registry.object_types() == {"LoaderTestTable": LoaderTestTable}

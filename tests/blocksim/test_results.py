@@ -1,12 +1,11 @@
 """Result access, output grids, logging choices, and atomic save/load."""
 
-import os
 
 import numpy as np
 import pytest
 
 import blocks
-from blocksim import BlocksimError, Diagram, Result, simulate
+from blocksim import BlocksimError, Result, simulate
 from engine_helpers import first_order_lag_loop
 
 

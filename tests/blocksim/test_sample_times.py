@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import Diagram, SampleTimeError, simulate
+from blocksim import SampleTimeError, simulate
 from engine_helpers import Counter, first_order_lag_loop
 
 

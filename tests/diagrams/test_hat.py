@@ -90,6 +90,6 @@ def test_same_seed_same_file_other_seed_other_sea(tmp_path):
         r = simulate(blocksim.load(HYDRAULIC, {"seed": seed, "sea_ramp_time": 0.5}), t_final=3.0)
         r.save(tmp_path / name)
         return r
-    a, b, c = saved("a.npz", 7), saved("b.npz", 7), saved("c.npz", 8)
+    a, _, c = saved("a.npz", 7), saved("b.npz", 7), saved("c.npz", 8)
     assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
     assert not np.array_equal(a["sea_switch.out"], c["sea_switch.out"])

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from blocks.marine import (SIGNALS, ParametricRAO, ShipMotion, TabulatedRAO, destroyer,
+from blocks.marine import (SIGNALS, ShipMotion, TabulatedRAO, destroyer,
                            encounter_frequency, knots)
 
 U20 = knots(20)

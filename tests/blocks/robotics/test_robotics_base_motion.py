@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from blocks.robotics import hat_arm, ned_to_zup, ship_pose, ship_rotation
+from blocks.robotics import ned_to_zup, ship_pose, ship_rotation
 from blocks.robotics.base_motion import base_frame_motion, body_rates, rot_x
 
 
