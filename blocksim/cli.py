@@ -144,8 +144,7 @@ def cmd_run(args):
 
 def _annotate(result, diagram, model, file, signal_metadata):
     result.meta.update(file=os.fspath(file), description=diagram.description,
-                       log=list(diagram.log), signals=signal_metadata(model),
-                       plot_presets=dict(diagram.plots))
+                       log=list(diagram.log), signals=signal_metadata(model))
 
 
 def _summary(diagram, model, result, wall, args) -> str:

@@ -480,7 +480,14 @@ class _Run:
     def _result(self, wall, stopped):
         return self.recorder.result(self._final_state(), self._stats(wall, stopped),
                                     self.model.diagram.parameters,
-                                    {"model": self.model.name})
+                                    self._meta())
+
+    def _meta(self):
+        meta = {"model": self.model.name}
+        plots = getattr(self.model.diagram, "plots", None)
+        if plots:
+            meta["plot_presets"] = dict(plots)   # so `blocksim plot --preset` finds them
+        return meta
 
     def _with_result(self, err, wall):
         try:

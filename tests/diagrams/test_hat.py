@@ -93,3 +93,17 @@ def test_same_seed_same_file_other_seed_other_sea(tmp_path):
     a, _, c = saved("a.npz", 7), saved("b.npz", 7), saved("c.npz", 8)
     assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
     assert not np.array_equal(a["sea_switch.out"], c["sea_switch.out"])
+
+
+def test_results_carry_the_chapter_figure_presets(tmp_path):
+    # `blocksim plot RESULTS --preset hat_tip` draws Figs. 21.18-21.20 from any saved run
+    from blocksim import Result
+    from blocksim.plotting import plot_result
+    r = run(HYDRAULIC, 1.0)
+    r.save(tmp_path / "hat.npz")
+    back = Result.load(tmp_path / "hat.npz")
+    assert set(back.meta["plot_presets"]) == {"hat_force", "hat_tip"}
+    fig = plot_result(back, preset="hat_tip")
+    ax = fig.axes[2]
+    assert ax.get_title(loc="left") == "Z-direction tip position"
+    assert np.array_equal(ax.lines[0].get_ydata(), back["arm.tip"][:, 2])
