@@ -12,13 +12,20 @@ import numpy as np
 
 from blocksim import Block
 
-from ._util import like_input, shape_error, size_of
+from ._util import check_state_space, like_input, proper_tf, shape_error, size_of, tf_to_ss
 
 
 class LinearBlock(Block):
     """Base of TransferFunction, StateSpace, ZeroPole and their discrete twins."""
 
     channels = False
+
+    def _realise_transfer_function(self):
+        """_abcd and _x0 from the parameters num, den, realization and x0."""
+        num, den = proper_tf(self, self.num, self.den)
+        A, B, C, D = tf_to_ss(num, den, self.realization)
+        self._abcd = (A, B, C, D)
+        self._x0 = check_state_space(self, A, B, C, D, self.x0)[4]
 
     def _declare(self, add_state):
         """Ports and state; `add_state` is add_continuous_state or add_discrete_state."""

@@ -231,10 +231,7 @@ class TransferFunction(_Linear):
     channels = True
 
     def check(self):
-        num, den = proper_tf(self, self.num, self.den)
-        A, B, C, D = tf_to_ss(num, den, self.realization)
-        self._abcd = (A, B, C, D)
-        self._x0 = check_state_space(self, A, B, C, D, self.x0)[4]
+        self._realise_transfer_function()
 
     @classmethod
     def from_control(cls, sys, **params):

@@ -11,11 +11,11 @@ object whose class has no `to_config()`.
 from __future__ import annotations
 
 import os
-import tempfile
 
 import numpy as np
 import yaml
 
+from .atomic import write_atomic
 from .diagram import Diagram, Subsystem
 from .errors import BlocksimError
 from .params import FilePath, Function, Ref
@@ -35,17 +35,7 @@ def dump(diagram: Diagram, path) -> str:
     File-path parameters are written relative to the new file's folder."""
     path = os.fspath(path)
     text = dumps(diagram, base=os.path.dirname(os.path.abspath(path)))
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".blocksim-", suffix=".yaml", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return write_atomic(path, lambda f: f.write(text))
 
 
 def dumps(diagram: Diagram, base=None) -> str:

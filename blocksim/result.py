@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 import zipfile
 
 import numpy as np
 
+from .atomic import write_atomic
 from .errors import BlocksimError, did_you_mean
 from .model import SimState
 
@@ -117,21 +117,9 @@ class Result:
         ext = os.path.splitext(path)[1].lower()
         if ext not in (".npz", ".csv"):
             raise BlocksimError(f"cannot save a result as '{path}': use a .npz or .csv file name")
-        folder = os.path.dirname(os.path.abspath(path))
-        os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".blocksim-", suffix=ext, dir=folder)
-        try:
-            with os.fdopen(fd, "wb") as f:
-                if ext == ".npz":
-                    self._write_npz(f)
-                else:
-                    f.write(self._csv_text().encode())
-            os.replace(tmp, path)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
-        return path
+        if ext == ".npz":
+            return write_atomic(path, self._write_npz, binary=True)
+        return write_atomic(path, lambda f: f.write(self._csv_text()))
 
     def _write_npz(self, f):
         arrays = {"t": self.t, "values": self.values, "states": self.states,
