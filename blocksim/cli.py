@@ -157,7 +157,9 @@ def _summary(diagram, model, result, wall, args) -> str:
     t0, t1 = s.get("t_start", result.t[0] if len(result.t) else 0.0), s.get("t_end", 0.0)
     lines.append(f"solver {solver}{tol}, t = {t0:g} .. {t1:g} s"
                  + (f", stopped by {s['stopped_by']}" if s.get("stopped_by") else ""))
-    lines.append(f"{s.get('steps', 0)} steps ({s.get('rejected_steps', 0)} rejected), "
+    rejected = s.get("rejected_steps")
+    rejected = "" if rejected is None else f" ({rejected} rejected)"
+    lines.append(f"{s.get('steps', 0)} steps{rejected}, "
                  f"{s.get('rhs_evaluations', 0)} RHS evaluations, {s.get('events', 0)} events, "
                  f"wall time {wall:.3f} s")
     names = [n for n in (diagram.log or result.names) if n in result]
