@@ -24,11 +24,12 @@ from .diagram import Diagram, Subsystem, split_endpoint
 from .errors import BlocksimError, DiagramError, did_you_mean
 from .expressions import CONSTANTS
 from .fileformat.connections import ConnectionSyntaxError, parse_connection
+from .fileformat.settings import read_plots, read_simulation
+from .fileformat.values import describe_value as _kind
 from .fileformat.values import evaluate, plain
 from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
 from .params import FilePath, Function, Ref
 from .registry import get_block_type, get_object_type, object_types, register_object_type
-from .simulate import SIMULATE_OPTIONS
 
 __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_object_type",
            "register_object_type", "parse_overrides"]
@@ -38,7 +39,6 @@ TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connectio
 INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
-SIMULATION_KEYS = SIMULATE_OPTIONS
 MAX_DEPTH = 40          # nesting of subsystems
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -127,15 +127,6 @@ def _check_keys(m: Map, allowed, file, what):
         if key not in allowed:
             raise DiagramFileError(f"unknown key {key!r} in {what}."
                                    + did_you_mean(str(key), allowed), file, m.line_of(key))
-
-
-def _kind(value) -> str:
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return "a list"
-    text = repr(value)
-    return text if len(text) <= 50 else text[:47] + "..."
 
 
 def _type_name(item) -> str:
@@ -473,77 +464,10 @@ class _Builder:
 
     # -- run settings
     def simulation(self, section: Map, env, file) -> dict:
-        settings = {}
-        for key, raw in section.items():
-            line = section.line_of(key)
-            if key not in SIMULATION_KEYS:
-                self.fail(f"unknown simulation setting {key!r}."
-                          + did_you_mean(str(key), SIMULATION_KEYS), file, line)
-            if key == "solver":
-                from .solvers import get_solver
-                if not isinstance(raw, str):
-                    self.fail(f"simulation 'solver' must be a solver name, got {_kind(raw)}",
-                              file, line)
-                try:
-                    get_solver(raw)
-                except BlocksimError as exc:
-                    self.fail(str(exc), file, line)
-                settings[key] = raw
-            elif key == "jac_sparsity":
-                settings[key] = plain(raw)
-            elif key == "steady_state":
-                settings[key] = self.steady_state(raw, env, file, line)
-            else:
-                try:
-                    value = evaluate(raw, env)
-                except BlocksimError as exc:
-                    self.fail(f"simulation '{key}': {exc}", file, line)
-                if isinstance(value, bool) or not isinstance(value, float):
-                    self.fail(f"simulation '{key}' must be a number, got {_kind(raw)}", file, line)
-                settings[key] = int(value) if key == "max_consecutive_events" and \
-                    value == int(value) else value
-        return settings
-
-    def steady_state(self, raw, env, file, line) -> dict:
-        """`{hold: [blocks], moving: [blocks], bounds: {name: [low, high]}}` (trim.py)."""
-        if not isinstance(raw, Map) or set(raw) - {"hold", "moving", "bounds"}:
-            self.fail("simulation 'steady_state' must be a mapping of 'hold' and optionally "
-                      "'moving' (lists of block paths) and 'bounds' ({block or state: "
-                      "[low, high]})", file, line)
-        spec = {}
-        for key in ("hold", "moving"):
-            names = raw.get(key, [])
-            if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
-                self.fail(f"steady_state '{key}' must be a list of block paths", file,
-                          raw.line_of(key) if key in raw else line)
-            spec[key] = list(names)
-        bounds = raw.get("bounds", Map())
-        if not isinstance(bounds, Map):
-            self.fail("steady_state 'bounds' must map block paths or state names to "
-                      "[low, high]", file, raw.line_of("bounds"))
-        spec["bounds"] = {}
-        for name, pair in bounds.items():
-            try:
-                value = [float(v) for v in evaluate(pair, env)]
-            except (BlocksimError, TypeError, ValueError) as exc:
-                self.fail(f"steady_state bounds of '{name}': expected [low, high] ({exc})",
-                          file, bounds.line_of(name))
-            if len(value) != 2:
-                self.fail(f"steady_state bounds of '{name}': expected [low, high], got "
-                          f"{len(value)} values", file, bounds.line_of(name))
-            spec["bounds"][str(name)] = value
-        return spec
+        return read_simulation(section, env, file, self.fail)
 
     def plots(self, section: Map, file) -> dict:
-        """Named plot layouts (`blocksim plot --preset NAME`), checked, as plain data."""
-        from .plotting import check_preset
-        presets = {}
-        for name, spec in section.items():
-            try:
-                presets[str(name)] = check_preset(str(name), plain(spec))
-            except BlocksimError as exc:
-                self.fail(str(exc), file, section.line_of(name))
-        return presets
+        return read_plots(section, file, self.fail)
 
     def log(self, diagram, section: Seq, file) -> list:
         names = []

@@ -67,3 +67,13 @@ def plain(raw, _count=None):
 def _short(value) -> str:
     text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
+
+
+def describe_value(value) -> str:
+    """A short description of a value read from a file, for error messages."""
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    text = repr(value)
+    return text if len(text) <= 50 else text[:47] + "..."

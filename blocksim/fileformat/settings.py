@@ -1,0 +1,90 @@
+"""A diagram file's run settings: `simulation:` (simulate()'s defaults) and `plots:`.
+
+Each reader takes the section, the evaluated parameters, the file name and `fail(message,
+file, line)`, the loader's way of raising an error that points into the file.
+"""
+
+from __future__ import annotations
+
+from ..errors import BlocksimError, did_you_mean
+from ..simulate import SIMULATE_OPTIONS
+from .values import describe_value, evaluate, plain
+from .yamlread import Map
+
+
+def read_simulation(section: Map, env, file, fail) -> dict:
+    """The `simulation:` mapping: numbers (expressions allowed), a solver name,
+    `jac_sparsity` as given, `steady_state` as read by read_steady_state."""
+    settings = {}
+    for key, raw in section.items():
+        line = section.line_of(key)
+        if key not in SIMULATE_OPTIONS:
+            fail(f"unknown simulation setting {key!r}." + did_you_mean(str(key), SIMULATE_OPTIONS),
+                 file, line)
+        if key == "solver":
+            from ..solvers import get_solver
+            if not isinstance(raw, str):
+                fail(f"simulation 'solver' must be a solver name, got {describe_value(raw)}",
+                     file, line)
+            try:
+                get_solver(raw)
+            except BlocksimError as exc:
+                fail(str(exc), file, line)
+            settings[key] = raw
+        elif key == "jac_sparsity":
+            settings[key] = plain(raw)
+        elif key == "steady_state":
+            settings[key] = read_steady_state(raw, env, file, line, fail)
+        else:
+            try:
+                value = evaluate(raw, env)
+            except BlocksimError as exc:
+                fail(f"simulation '{key}': {exc}", file, line)
+            if isinstance(value, bool) or not isinstance(value, float):
+                fail(f"simulation '{key}' must be a number, got {describe_value(raw)}", file, line)
+            settings[key] = int(value) if key == "max_consecutive_events" and \
+                value == int(value) else value
+    return settings
+
+
+def read_steady_state(raw, env, file, line, fail) -> dict:
+    """`{hold: [blocks], moving: [blocks], bounds: {name: [low, high]}}` (trim.py)."""
+    if not isinstance(raw, Map) or set(raw) - {"hold", "moving", "bounds"}:
+        fail("simulation 'steady_state' must be a mapping of 'hold' and optionally "
+             "'moving' (lists of block paths) and 'bounds' ({block or state: [low, high]})",
+             file, line)
+    spec = {}
+    for key in ("hold", "moving"):
+        names = raw.get(key, [])
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+            fail(f"steady_state '{key}' must be a list of block paths", file,
+                 raw.line_of(key) if key in raw else line)
+        spec[key] = list(names)
+    bounds = raw.get("bounds", Map())
+    if not isinstance(bounds, Map):
+        fail("steady_state 'bounds' must map block paths or state names to [low, high]",
+             file, raw.line_of("bounds"))
+    spec["bounds"] = {}
+    for name, pair in bounds.items():
+        try:
+            value = [float(v) for v in evaluate(pair, env)]
+        except (BlocksimError, TypeError, ValueError) as exc:
+            fail(f"steady_state bounds of '{name}': expected [low, high] ({exc})",
+                 file, bounds.line_of(name))
+        if len(value) != 2:
+            fail(f"steady_state bounds of '{name}': expected [low, high], got {len(value)} "
+                 f"values", file, bounds.line_of(name))
+        spec["bounds"][str(name)] = value
+    return spec
+
+
+def read_plots(section: Map, file, fail) -> dict:
+    """Named plot layouts (`blocksim plot --preset NAME`), checked, as plain data."""
+    from ..plotting import check_preset
+    presets = {}
+    for name, spec in section.items():
+        try:
+            presets[str(name)] = check_preset(str(name), plain(spec))
+        except BlocksimError as exc:
+            fail(str(exc), file, section.line_of(name))
+    return presets
