@@ -21,7 +21,10 @@ class Mux(Block):
         self.add_output("out", shape=lambda s: (sum(size_of(v) for v in s.values()),))
 
     def outputs(self, t, u, x, d):
-        return np.concatenate([np.ravel(v) for v in u])
+        for v in u:
+            if not isinstance(v, float):
+                return np.concatenate([np.ravel(v) for v in u])
+        return np.array(u)    # all scalars (the common case): one call
 
 
 def _split(value):
@@ -69,6 +72,8 @@ class Demux(Block):
 
     def outputs(self, t, u, x, d):
         v = np.ravel(u[0])
+        if self.split == v.size:      # every part a scalar (the common case)
+            return tuple(v.tolist()) if v.size > 1 else float(v[0])
         sizes = self._sizes(v.size)
         parts, start = [], 0
         for m in sizes:
