@@ -377,13 +377,14 @@ class _Run:
         i = getattr(self, "_ot_next", 0)
         if t_prev is None:
             return
+        dense = None
         while i < len(ot) and ot[i] <= t + 1e-12 * max(1.0, abs(t)):
             if abs(ot[i] - t) <= 1e-12 * max(1.0, abs(t)):
                 self.recorder.record(ot[i], S, x)
             elif ot[i] > t_prev:
-                xi = self.stepper.dense()(ot[i])
-                nohits = [False] * (len(self.model.rates) + 1)
-                self.recorder.record(ot[i], self.model.major(ot[i], xi, nohits), xi)
+                dense = dense or self.stepper.dense()   # one interpolant per step
+                xi = dense(ot[i])
+                self.recorder.record(ot[i], self.model.major(ot[i], xi, self.nohits), xi)
             i += 1
         self._ot_next = i
 
