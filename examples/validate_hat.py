@@ -184,5 +184,5 @@ def main(out="docs/validation"):
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", default=os.path.join(HERE, "..", "docs", "validation"))
+    parser.add_argument("--out", default=os.path.normpath(os.path.join(HERE, "..", "docs", "validation")))
     main(parser.parse_args().out)
