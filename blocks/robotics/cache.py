@@ -33,6 +33,11 @@ def path_for(key: str) -> Path:
     return cache_dir() / f"arm_{key[:24]}.py"
 
 
+def temporary_path(key: str) -> Path:
+    """Where a generated module goes when the cache directory cannot be written."""
+    return Path(tempfile.gettempdir()) / "blocksim-cache" / "robotics" / f"arm_{key[:24]}.py"
+
+
 def write_atomic(path: Path, text: str) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem + ".", suffix=".tmp")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+import warnings
 
 import numpy as np
 
@@ -71,7 +72,14 @@ class GeneratedDynamics:
             from .symbolic import derive
             D = derive(arm)
             source = codegen.generate(D, self.key, repr(arm))
-            cache.write_atomic(self.path, source)
+            try:
+                cache.write_atomic(self.path, source)
+            except OSError as exc:   # an unwritable cache: keep this process going
+                fallback = cache.temporary_path(self.key)
+                warnings.warn(f"SerialArm: cannot write the dynamics cache {self.path} ({exc}); "
+                              f"using {fallback} (set BLOCKSIM_CACHE to a writable folder)")
+                self.path = fallback
+                cache.write_atomic(self.path, source)
             mod = cache.load_module(self.path, self.key)
             if mod is None:
                 raise RuntimeError(f"SerialArm: generated module {self.path} did not load")

@@ -88,3 +88,24 @@ def test_export_source(tmp_path, hat_pair):
     assert (tmp_path / "hat_dynamics.py").read_text() == text
     assert "def forward(q, qd, tau, sea, f):" in text
     compile(text, "hat_dynamics.py", "exec")
+
+
+def test_unwritable_cache_falls_back_to_a_temporary_folder(monkeypatch, tmp_path):
+    # a read-only or missing cache root must not stop a run: the module goes to the temp
+    # folder with a warning that names the folder and the way out
+    import warnings
+
+    from blocks.robotics import hat_arm
+    blocked = tmp_path / "file"
+    blocked.write_text("a file where the cache folder should be")
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(blocked))
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        arm = hat_arm(method="symbolic", payload=12.5)   # a new key: not cached anywhere
+    assert any("cannot write the dynamics cache" in str(w.message) and "BLOCKSIM_CACHE"
+               in str(w.message) for w in caught)
+    reference = hat_arm(method="numeric", payload=12.5)
+    import numpy as np
+    q = np.array([0.1, 1.0, -1.2])
+    assert np.allclose(arm.gravity_load(q), reference.gravity_load(q), rtol=1e-10)
