@@ -231,7 +231,8 @@ class _Run:
             raise self._with_result(err, wall) from err.__cause__
         except StepFailure as exc:
             err = SimulationError(
-                f"solver '{self.solver_name}' failed at t = {self.t:.9g} s: {exc}. If the model is "
+                f"solver '{self.solver_name}' failed at t = {self.t:.9g} s: {str(exc).rstrip('.')}. "
+                f"If the model is "
                 f"stiff (hydraulics, fast poles), try solver='radau' or 'bdf', or a smaller dt",
                 time=self.t, state=self.x)
             raise self._with_result(err, wall) from None

@@ -190,3 +190,22 @@ def test_interrupted_run_returns_what_it_computed():
     assert str(err.value).startswith("interrupted at t = 0.3 s")
     assert err.value.result.t[-1] == pytest.approx(0.3)
     assert err.value.result["y.out"][-1] == pytest.approx(1 - math.exp(-0.3), abs=1e-5)
+
+
+def test_step_size_underflow_is_reported_with_time_and_partial_result():
+    # x' = x², x(0) = 1 blows up at t = 1 (x = 1/(1 - t)): an error-controlled solver shrinks
+    # its step to nothing just before; the failure names the solver and the time
+    d = Diagram("blowup")
+    d.add("b", blocks.SFunction(derivative=lambda t, u, x, _d: x * x,
+                                output=lambda t, u, x, _d: x[0], x0=[1.0], inports=0,
+                                feedthrough=False))
+    with pytest.raises(SimulationError) as err, np.errstate(over="ignore", invalid="ignore"):
+        simulate(d, t_final=2.0, solver="rk45", rtol=1e-8, atol=1e-8, max_step=0.1)
+    msg = str(err.value)
+    assert msg.startswith("solver 'rk45' failed at t = ")
+    assert "Required step size is less than spacing between numbers. If the model is stiff" in msg
+    assert 0.99 < err.value.time <= 1.0
+    partial = err.value.result
+    assert partial is not None and 0.99 < partial.t[-1] < 1.0
+    # what it computed is right: x = 1/(1 - t)
+    assert partial["b.out1"][-1] == pytest.approx(1 / (1 - partial.t[-1]), rel=1e-5)
