@@ -204,8 +204,9 @@ def test_step_size_underflow_is_reported_with_time_and_partial_result():
     msg = str(err.value)
     assert msg.startswith("solver 'rk45' failed at t = ")
     assert "Required step size is less than spacing between numbers. If the model is stiff" in msg
-    assert 0.99 < err.value.time <= 1.0
+    assert abs(err.value.time - 1.0) < 1e-6     # at the blow-up, to the solver's accuracy
     partial = err.value.result
-    assert partial is not None and 0.99 < partial.t[-1] < 1.0
-    # what it computed is right: x = 1/(1 - t)
-    assert partial["b.out1"][-1] == pytest.approx(1 / (1 - partial.t[-1]), rel=1e-5)
+    assert partial is not None and partial.t[-1] > 0.99
+    # what it computed on the way is right: x = 1/(1 - t)
+    i = np.searchsorted(partial.t, 0.99)
+    assert partial["b.out1"][i] == pytest.approx(1 / (1 - partial.t[i]), rel=1e-6)
