@@ -120,6 +120,30 @@ class _Writer:
         names = ", ".join(f"'{b}'" for b in group.blocks)
         self.call(targets, fn, f"t, x, ({ext})", f"algebraic loop [{names}]", solver.outputs, indent)
 
+    def derivatives(self, done):
+        """dx = every continuous block's derivatives, into a new array."""
+        model, checked = self.model, self.checked
+        self.emit(f"dx = empty({model.n_states})")
+        for cb in model.blocks:
+            if not cb.x_size:
+                continue
+            self.state_reads(cb, done, False, 1)
+            fn = self.const("f", cb.block.derivatives)
+            a, b = cb.x_start, cb.x_start + cb.x_size
+            target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
+            value = f"{fn}({self.args(cb, None)})"
+            if len(cb.x_shape) > 1:
+                value = f"ravel({value})"
+            if checked:
+                self.emit("try:")
+                self.emit(f"dx{cb.index} = {value}", 2)
+                self.emit("except Exception as exc:")
+                self.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x)", 2)
+                self.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x)")
+                self.emit(f"{target} = dx{cb.index}")
+            else:
+                self.emit(f"{target} = {value}")
+
     def compile(self, name: str):
         source = "\n".join(self.lines) + "\n"
         filename = f"<blocksim {self.model.name} {name} {next(_counter)}>"
@@ -167,33 +191,15 @@ def generate_minor(model, checked: bool = False):
             w.loop(item, 1)
         else:
             w.task(item, done, False, 1)
-    w.emit(f"dx = empty({model.n_states})")
-    for cb in model.blocks:
-        if not cb.x_size:
-            continue
-        w.state_reads(cb, done, False, 1)
-        fn = w.const("f", cb.block.derivatives)
-        a, b = cb.x_start, cb.x_start + cb.x_size
-        target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
-        value = f"{fn}({w.args(cb, None)})"
-        if len(cb.x_shape) > 1:
-            value = f"ravel({value})"
-        if checked:
-            w.emit("try:")
-            w.emit(f"dx{cb.index} = {value}", 2)
-            w.emit("except Exception as exc:")
-            w.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x)", 2)
-            w.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x)")
-            w.emit(f"{target} = dx{cb.index}")
-        else:
-            w.emit(f"{target} = {value}")
+    w.derivatives(done)
     w.emit("return dx")
     return w.compile("minor")
 
 
-def generate_major(model, checked: bool = False):
+def generate_major(model, checked: bool = False, derivatives: bool = False):
     """major(t, x, hits): all signals as a list; hits[r] for discrete rate r, hits[-1]
-    for constants (True at initialisation)."""
+    for constants (True at initialisation). With `derivatives`, (signals, dx/dt): one
+    pass where a fixed-step run needs both."""
     w = _Writer(model, checked)
     w.emit("def major(t, x, hits):", 0)
     done = set()
@@ -213,7 +219,12 @@ def generate_major(model, checked: bool = False):
         w.emit("else:")
         for sid in item.signals:
             w.emit(f"s{sid} = H[{sid}]", 2)
-    w.emit("return [" + ", ".join(f"s{s.id}" for s in model.signals) + "]")
+    signals = "[" + ", ".join(f"s{s.id}" for s in model.signals) + "]"
+    if derivatives:
+        w.derivatives(done)
+        w.emit(f"return {signals}, dx")
+    else:
+        w.emit(f"return {signals}")
     return w.compile("major")
 
 

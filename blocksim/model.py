@@ -61,6 +61,8 @@ class Model:
                              for (port, name, dec) in cb.block.logs]
         self.minor = generate_minor(self)
         self.major = generate_major(self)
+        # (signals, dx/dt) in one pass, for fixed-step runs (first stage of the next step)
+        self.major_dx = generate_major(self, derivatives=True) if self.n_states else None
         self._checked = None
         held = [s.id for cb in blocks if not cb.rate.is_continuous for s in
                 (signals[i] for i in cb.outputs)]
@@ -118,8 +120,10 @@ class Model:
             self._checked = (generate_minor(self, checked=True), generate_major(self, checked=True))
         return self._checked
 
-    def run_updates(self, t, x, S, hits):
-        """Discrete and work-state updates at a major step (after all outputs)."""
+    def run_updates(self, t, x, S, hits) -> bool:
+        """Discrete and work-state updates at a major step (after all outputs); True if a
+        discrete or work state changed."""
+        changed = False
         for cb in self.update_blocks:
             if cb.rate.is_discrete and not hits[self._rate_index[cb.rate]]:
                 continue
@@ -131,7 +135,8 @@ class Model:
             except Exception as exc:
                 raise self.blame(exc, f"block {cb.label} update", t, x) from exc
             if new is not None and cb.d_size:
-                self._store_discrete(cb, new, t)
+                changed = self._store_discrete(cb, new, t) or changed
+        return changed
 
     def zero_crossings(self, t, x, S) -> np.ndarray:
         g = np.empty(self.n_zero_crossings)
@@ -166,13 +171,18 @@ class Model:
                 self._store_discrete(cb, new_d, t)
         return x
 
-    def _store_discrete(self, cb, value, t):
+    def _store_discrete(self, cb, value, t) -> bool:
+        """Write a block's new discrete state; True if it differs from the old one."""
         flat = np.ravel(np.asarray(value, dtype=float))
         if flat.size != cb.d_size:
             raise SimulationError(f"block {cb.label} returned a discrete state of {flat.size} "
                                   f"values at t = {t:.9g} s; it declares {cb.d_size}",
                                   time=float(t), block=cb.path)
-        self.discrete[cb.d_start:cb.d_start + cb.d_size] = flat
+        view = self.discrete[cb.d_start:cb.d_start + cb.d_size]
+        if np.array_equal(view, flat):
+            return False
+        view[:] = flat
+        return True
 
     # ---- error reporting (used by the checked variants) ------------------------------
     def blame(self, exc, where: str, t, x) -> SimulationError:

@@ -174,9 +174,9 @@ class _Run:
             # put it there must see it leave), except at the start: a Step at t = 0 is no event.
             leave_zero = False
             while t < self.tf:
-                if model.update_blocks:
-                    model.run_updates(t, x, S, hits)
-                    if nz:
+                if model.update_blocks and model.run_updates(t, x, S, hits):
+                    stepper.f_start = None   # a changed work state may change dx/dt
+                    if nz:   # ... and move a zero-crossing signal
                         g = model.zero_crossings(t, x, model.major(t, x, nohits))
                 if self.need_reset:
                     stepper.reset(t, x)
@@ -187,7 +187,7 @@ class _Run:
                 if not math.isfinite(x_new.sum()):
                     self._non_finite_state(t, x, t_new, x_new)
                 if nz:
-                    S_minus = model.major(t_new, x_new, nohits)
+                    S_minus = self._major(t_new, x_new, nohits)
                     g_new = model.zero_crossings(t_new, x_new, S_minus)
                     fired = _crossings(g, g_new, model.zc_directions, leave_zero)
                     if fired.any():
@@ -203,11 +203,11 @@ class _Run:
                 if any(hits):
                     watched = model.held_feeding_continuous
                     before = [model.held_values[i] for i in watched]
-                    S = model.major(t_new, x_new, hits)
+                    S = self._major(t_new, x_new, hits)
                     if watched and _changed(before, [model.held_values[i] for i in watched]):
                         self.need_reset = True
                 else:
-                    S = S_minus if nz else model.major(t_new, x_new, hits)
+                    S = S_minus if nz else self._major(t_new, x_new, hits)
                 t_prev, t, x = t, t_new, x_new
                 self.t, self.x = t, x
                 if nz and any(hits):
@@ -247,6 +247,14 @@ class _Run:
             if bar is not None:
                 bar.close()
         return self._result(wall, stopped)
+
+    def _major(self, t, x, hits):
+        """The major step's outputs; a fixed-step run also keeps dx/dt from the same pass
+        as the first stage of its next step (no solver state changes before it)."""
+        if self.fixed and self.model.major_dx is not None:
+            S, self.stepper.f_start = self.model.major_dx(t, x, hits)
+            return S
+        return self.model.major(t, x, hits)
 
     def _fire(self, t, x, S, fired, t_prev):
         """Run event actions at t, again while the new state crosses further signals;

@@ -55,6 +55,7 @@ class Stepper:
         self.n_rejected = 0
         self.n_rhs = 0
         self.n_jac = 0
+        self.f_start = None   # used by steppers that can take their first stage from the loop
 
     def step(self):
         message = self._step_impl()

@@ -17,10 +17,14 @@ def _stage_expr(row) -> str:
 
 def _make_step(tableau):
     A, b, c, _ = tableau
-    lines = ["def rk_step(fun, t, x, h):"]
+    lines = ["def rk_step(fun, t, x, h, k0):"]
     for i, row in enumerate(A):
         ti = "t" if c[i] == 0 else f"t + {float(c[i])!r} * h"
-        lines.append(f"    k{i} = fun({ti}, {_stage_expr(row)})")
+        if i == 0:
+            lines.append("    if k0 is None:")
+            lines.append(f"        k0 = fun({ti}, {_stage_expr(row)})")
+        else:
+            lines.append(f"    k{i} = fun({ti}, {_stage_expr(row)})")
     lines.append(f"    return {_stage_expr(b)}, k0")
     ns = {}
     exec(compile("\n".join(lines) + "\n", "<blocksim rk step>", "exec"), ns)
@@ -43,11 +47,17 @@ class FixedStepRK(Stepper):
         super().__init__(fun, t0, x0, t_bound, options)
         self._f_old = None
         self._f_new = None
+        self.f_start = None   # dx/dt at (t, x) if the loop has it already (its first stage)
+
+    def reset(self, t, x):
+        super().reset(t, x)
+        self.f_start = None
 
     def _step_impl(self):
         h = self.t_bound - self.t
-        x_new, f_old = self._rk_step(self.fun, self.t, self.x, h)
-        self.n_rhs += self.stages
+        k0, self.f_start = self.f_start, None
+        x_new, f_old = self._rk_step(self.fun, self.t, self.x, h, k0)
+        self.n_rhs += self.stages - (k0 is not None)
         self.t_old, self.x_old, self._f_old = self.t, self.x, f_old
         self.t, self.x, self._f_new = self.t_bound, x_new, None
         return None
