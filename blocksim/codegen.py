@@ -16,7 +16,7 @@ import linecache
 
 import numpy as np
 
-from .errors import DiagramError, SimulationError
+from .errors import DiagramError
 
 _counter = itertools.count()
 
@@ -242,8 +242,3 @@ def generate_pack(model, signals):
         offset += sig.size
     w.emit("return row")
     return w.compile("pack")
-
-
-def blame_message(exc, where: str, t) -> SimulationError:
-    return SimulationError(f"{where} failed at t = {t:.9g} s: {type(exc).__name__}: {exc}",
-                           time=float(t))

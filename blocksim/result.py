@@ -85,7 +85,11 @@ class Result:
 
     def to_dataframe(self):
         """The main table as a pandas DataFrame (pandas must be installed)."""
-        import pandas as pd
+        try:
+            import pandas as pd
+        except ImportError:
+            raise BlocksimError("Result.to_dataframe() needs pandas, which is not installed; "
+                                "result.t and result[name] give the same data as arrays") from None
         columns, data = _columns(self)
         return pd.DataFrame(data, columns=columns, index=pd.Index(self.t, name="t"))
 

@@ -101,3 +101,18 @@ def test_equal_runs_write_equal_files(tmp_path):
     simulate(lag_with_scope(), t_final=2.5, solver="rk45").save(tmp_path / "b.npz")
     assert (tmp_path / "a0.npz").read_bytes() != (tmp_path / "b.npz").read_bytes()
     assert "wall_time" not in Result.load(tmp_path / "a0.npz").stats
+
+
+def test_to_dataframe_has_one_column_per_element():
+    r = simulate(lag_with_scope(), t_final=1.0, solver="rk4", dt=0.5)
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        with pytest.raises(BlocksimError) as err:
+            r.to_dataframe()
+        assert "needs pandas, which is not installed" in str(err.value)
+        return
+    df = r.to_dataframe()
+    assert list(df.index) == list(r.t)
+    assert np.array_equal(df["y.out"].to_numpy(), r["y.out"])
+    assert np.array_equal(df["vec.out[1,0]"].to_numpy(), r["vec.out"][:, 1, 0])
