@@ -87,16 +87,7 @@ def _resolve_source(diagram: Diagram, prefix: str, text: str, where: str | None)
     name, port = split_endpoint(text)
     diagram, prefix, name = _descend(diagram, prefix, name, where, "from")
     item = _lookup(diagram, prefix, name, where, "from")
-    outs = item.output_names()
-    if port is None:
-        if len(outs) != 1:
-            raise DiagramError(f"{where}: block '{prefix}{name}' has "
-                               f"{'no outputs' if not outs else 'outputs ' + ', '.join(outs)}; "
-                               f"name the port as '{name}.<port>'")
-        port = outs[0]
-    elif port not in outs:
-        raise DiagramError(f"{where}: block '{prefix}{name}' ({_type(item)}) has no output '{port}'."
-                           + did_you_mean(port, outs))
+    port = _port(item, port, item.output_names(), "output", f"{prefix}{name}", name, where)
     if isinstance(item, Subsystem):
         return _resolve_source(item, prefix + name + "/", item.exported_outputs[port], None)
     return prefix + name, port
@@ -106,16 +97,7 @@ def _resolve_destinations(diagram: Diagram, prefix: str, name: str, port: str | 
     """The flat (block path, port) inputs that input `name.port` stands for."""
     diagram, prefix, name = _descend(diagram, prefix, name, where, "to")
     item = _lookup(diagram, prefix, name, where, "to")
-    ins = item.input_names()
-    if port is None:
-        if len(ins) != 1:
-            raise DiagramError(f"{where}: block '{prefix}{name}' has "
-                               f"{'no inputs' if not ins else 'inputs ' + ', '.join(ins)}; "
-                               f"name the port as '{name}.<port>'")
-        port = ins[0]
-    elif port not in ins:
-        raise DiagramError(f"{where}: block '{prefix}{name}' ({_type(item)}) has no input '{port}'."
-                           + did_you_mean(port, ins))
+    port = _port(item, port, item.input_names(), "input", f"{prefix}{name}", name, where)
     if not isinstance(item, Subsystem):
         return [(prefix + name, port)]
     inner_prefix = prefix + name + "/"
@@ -125,6 +107,20 @@ def _resolve_destinations(diagram: Diagram, prefix: str, name: str, port: str | 
         result += _resolve_destinations(item, inner_prefix, iname, iport,
                                         _where(item, inner_prefix, None))
     return result
+
+
+def _port(item, port, names, kind, path, name, where) -> str:
+    """The named port of `item`, or its only one when unnamed; else a DiagramError."""
+    if port is None:
+        if len(names) != 1:
+            listed = f"no {kind}s" if not names else f"{kind}s " + ", ".join(names)
+            raise DiagramError(f"{where}: block '{path}' has {listed}; "
+                               f"name the port as '{name}.<port>'")
+        return names[0]
+    if port not in names:
+        raise DiagramError(f"{where}: block '{path}' ({_type(item)}) has no {kind} '{port}'."
+                           + did_you_mean(port, names))
+    return port
 
 
 def _type(item) -> str:
