@@ -275,18 +275,15 @@ class Model:
                 ports = ", ".join(item.block.block.output_ports[p].name for p in item.ports)
                 lines.append(f"  {k:3d}. {item.block.path}.{{{ports}}} ({item.block.type_name}, "
                              f"{item.rate})")
-        if self.n_states:
-            lines.append("continuous states:")
-            for cb in self.blocks:
-                if cb.x_size:
-                    lines.append(f"  x[{cb.x_start}:{cb.x_start + cb.x_size}] {cb.path} "
-                                 f"shape {cb.x_shape}")
-        if self.n_discrete:
-            lines.append("discrete/work states:")
-            for cb in self.blocks:
-                if cb.d_size:
-                    lines.append(f"  d[{cb.d_start}:{cb.d_start + cb.d_size}] {cb.path} "
-                                 f"({cb.rate})")
+        for title, v, start, size, note in (
+                ("continuous states:", "x", "x_start", "x_size", lambda cb: f"shape {cb.x_shape}"),
+                ("discrete/work states:", "d", "d_start", "d_size", lambda cb: f"({cb.rate})")):
+            held = [cb for cb in self.blocks if getattr(cb, size)]
+            if held:
+                lines.append(title)
+            for cb in held:
+                a = getattr(cb, start)
+                lines.append(f"  {v}[{a}:{a + getattr(cb, size)}] {cb.path} {note(cb)}")
         return "\n".join(lines)
 
 

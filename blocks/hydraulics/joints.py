@@ -43,10 +43,7 @@ def cylinder_joint(valve: dict | None = None, cylinder: dict | None = None,
     sub.add("valve", valve_block)
     sub.add("cylinder", cyl_block)
     sub.add("linkage", link_block)
-    sub.connect("valve.Q1", "cylinder.Q1")
-    sub.connect("valve.Q2", "cylinder.Q2")
-    sub.connect("cylinder.p1", "valve.p1")
-    sub.connect("cylinder.p2", "valve.p2")
+    _valve_to_chambers(sub, "cylinder")
     sub.connect("linkage.x", "cylinder.x")
     sub.connect("linkage.v", "cylinder.v")
     sub.connect("cylinder.force", "linkage.force")
@@ -73,13 +70,17 @@ def rotary_joint(valve: dict | None = None, actuator: dict | None = None,
     sub = Subsystem(name, "servo valve and rotary actuator")
     sub.add("valve", valve_block)
     sub.add("actuator", act_block)
-    sub.connect("valve.Q1", "actuator.Q1")
-    sub.connect("valve.Q2", "actuator.Q2")
-    sub.connect("actuator.p1", "valve.p1")
-    sub.connect("actuator.p2", "valve.p2")
+    _valve_to_chambers(sub, "actuator")
     _export(sub, "actuator.theta", "actuator.omega", "actuator.torque", "actuator")
     sub.equilibrium = eq
     return sub
+
+
+def _valve_to_chambers(sub, chambers):
+    """The valve feeds the chambers' flows and reads their pressures."""
+    for k in ("1", "2"):
+        sub.connect(f"valve.Q{k}", f"{chambers}.Q{k}")
+        sub.connect(f"{chambers}.p{k}", f"valve.p{k}")
 
 
 def _export(sub, theta, theta_dot, torque, chambers):
