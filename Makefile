@@ -10,18 +10,21 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(STAMP): $(BIN)/python pyproject.toml
+	@echo "Setting up $(VENV) (once, a few minutes): blocksim and its dependencies numpy, scipy,"
+	@echo "matplotlib, networkx, sympy, pyyaml, tqdm, and pytest and hypothesis for the tests."
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --progress-bar on -e '.[test]'
 	touch $(STAMP)
 
 test: $(STAMP)
+	@echo "Running the fast tests: about 3-5 minutes on 2 cores ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
 
 demo: $(STAMP)
 	$(BIN)/python examples/demo.py
 
 validate: $(STAMP)
-	BLOCKSIM_SLOW=1 $(BIN)/python -m pytest
+	$(BIN)/python -m pytest -m slow
 	$(BIN)/python examples/validate_hat.py
 
 bench: $(STAMP)

@@ -3,7 +3,9 @@
 Valid example files are mutated — keys deleted or renamed, values replaced by other
 types, random text, huge numbers, hostile expressions, deep nesting, broken lines —
 and each result must be a Diagram (and a Model or a BlocksimError from compile) or a
-BlocksimError; never another exception, and never a hang (an alarm stops one).
+BlocksimError; never another exception, and never a hang (a generous alarm turns one into
+a failure; no verdict depends on how fast the machine is). The fast tier tries 30 files,
+`make validate` 250.
 """
 
 import os
@@ -105,20 +107,37 @@ class Hang(Exception):
     pass
 
 
+HANG_SECONDS = 120
+
+
 def _alarm(signum, frame):
-    raise Hang("a load or compile took more than 10 s")
+    raise Hang(f"a load or compile took more than {HANG_SECONDS} s")
 
 
-@settings(max_examples=250, deadline=3000, suppress_health_check=[HealthCheck.too_slow,
-          HealthCheck.function_scoped_fixture, HealthCheck.data_too_large])
+FUZZ = settings(suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture,
+                                       HealthCheck.data_too_large])
+
+
+@settings(FUZZ, max_examples=30)
 @given(case=mutated_file())
 def test_mutated_files_load_or_fail_with_blocksim_errors(folder, case):
+    check_mutated_file(folder, case)
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=250)
+@given(case=mutated_file())
+def test_many_mutated_files_load_or_fail_with_blocksim_errors(folder, case):
+    check_mutated_file(folder, case)
+
+
+def check_mutated_file(folder, case):
     name, text = case
     path = os.path.join(folder, "mutated_" + name)
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
     old = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(10)
+    signal.alarm(HANG_SECONDS)
     try:
         try:
             diagram = blocksim.load(path)

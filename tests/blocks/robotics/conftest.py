@@ -1,24 +1,11 @@
 """Shared set-up for the robotics tests.
 
-* `slow` marker: skipped unless BLOCKSIM_SLOW=1 (`make validate` sets it), so the
-  default `make test` stays fast.
 * Every robotics test runs with BLOCKSIM_CACHE pointing at one temporary directory
   per session: the HAT arm is derived once, and nothing is written to ~/.cache.
 """
 
-import os
-
 import numpy as np
 import pytest
-
-
-def pytest_configure(config):
-    config.addinivalue_line("markers", "slow: long-running test, run with BLOCKSIM_SLOW=1")
-
-
-def pytest_runtest_setup(item):
-    if item.get_closest_marker("slow") and os.environ.get("BLOCKSIM_SLOW") != "1":
-        pytest.skip("slow test; set BLOCKSIM_SLOW=1 to run it")
 
 
 @pytest.fixture(scope="session", autouse=True)

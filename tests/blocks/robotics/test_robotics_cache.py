@@ -2,7 +2,6 @@
 
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -17,15 +16,12 @@ def fresh_cache(tmp_path, monkeypatch):
     return tmp_path
 
 
-def test_second_construction_loads_from_cache_fast(fresh_cache):
+def test_second_construction_loads_from_cache(fresh_cache):
     first = hat_arm("symbolic")
     assert not first._impl.loaded_from_cache and first._impl.derive_seconds > 0
     assert first._impl.path.parent == fresh_cache / "robotics"
-    t0 = time.perf_counter()
     second = hat_arm("symbolic")
-    elapsed = time.perf_counter() - t0
-    assert second._impl.loaded_from_cache
-    assert elapsed < 1.0
+    assert second._impl.loaded_from_cache     # no derivation: no wall time measured here
     q = np.array([0.1, 0.9, -1.3])
     assert second.mass_matrix(q) == pytest.approx(first.mass_matrix(q), rel=1e-15)
     # Atomic writes leave no temporary files behind.
