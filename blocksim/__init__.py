@@ -2,23 +2,35 @@
 
     from blocksim import Diagram, Subsystem, simulate
     import blocks
+
+The names below are imported on first use, so that `import blocksim` (and the
+`blocksim --help` command) does not pay for scipy, networkx or matplotlib.
 """
 
-from .block import Block
-from .diagram import Diagram, Subsystem
-from .dumper import dump
-from .errors import (AlgebraicLoopError, AssertionFailure, BlocksimError, DiagramError,
-                     EventStormError, ExpressionError, ParameterError, SampleTimeError,
-                     ShapeError, SimulationError, StopSimulation)
-from .loader import load
-from .model import Model, SimState
-from .params import (REQUIRED, Array, Data, FilePath, Flag, Function, Number, Param, Rate, Ref,
-                     Text)
-from .result import Result
-from .sample_time import CONSTANT, CONTINUOUS, INHERITED, SampleTime
-from .simulate import simulate
+import sys
+import types
+from importlib import import_module
 
 __version__ = "0.1.0"
+
+_WHERE = {
+    "Block": "block", "Diagram": "diagram", "Subsystem": "diagram", "dump": "dumper",
+    "load": "loader", "Model": "model", "SimState": "model", "Result": "result",
+    "simulate": "simulate",
+    **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",
+                     "EventStormError", "ExpressionError", "ParameterError", "SampleTimeError",
+                     "ShapeError", "SimulationError", "StopSimulation"], "errors"),
+    **dict.fromkeys(["REQUIRED", "Array", "Data", "FilePath", "Flag", "Function", "Number",
+                     "Param", "Rate", "Ref", "Text"], "params"),
+    **dict.fromkeys(["CONSTANT", "CONTINUOUS", "INHERITED", "SampleTime"], "sample_time"),
+}
+
+_SUBMODULES = {
+    "algebraic", "atomic", "block", "catalog", "cli", "codegen", "compile", "diagram", "drawing",
+    "drawing_layout", "dumper", "errors", "expressions", "fileformat", "flatten", "loader",
+    "model", "params", "plotting", "recorder", "registry", "result", "sample_time", "simulate",
+    "solvers", "trim",
+}
 
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
@@ -28,3 +40,31 @@ __all__ = [
     "SampleTimeError", "ExpressionError", "SimulationError", "EventStormError",
     "StopSimulation", "AssertionFailure",
 ]
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        value = getattr(import_module(f".{_WHERE[name]}", __name__), name)
+    elif name in _SUBMODULES:    # `blocksim.loader` after a bare `import blocksim`, as before
+        value = import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module 'blocksim' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
+class _Package(types.ModuleType):
+    """Keeps `blocksim.simulate` the function when the submodule of that name is imported
+    (the import system would bind the module over it, as an eager import never let it)."""
+
+    def __setattr__(self, name, value):
+        if isinstance(value, types.ModuleType) and _WHERE.get(name) == name:
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package

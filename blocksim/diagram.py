@@ -10,8 +10,6 @@ from __future__ import annotations
 import re
 from typing import NamedTuple
 
-import networkx as nx
-
 from .block import Block
 from .errors import DiagramError
 
@@ -49,6 +47,8 @@ class Diagram:
     """A block diagram: `add` blocks, `connect` ports, `compile` to a Model."""
 
     def __init__(self, name: str = "diagram", description: str = ""):
+        import networkx as nx
+
         self.name = name
         self.description = description
         self.graph = nx.MultiDiGraph()

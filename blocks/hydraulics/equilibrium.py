@@ -20,7 +20,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, root
 
 from blocksim import ParameterError
 
@@ -82,6 +81,8 @@ def hydraulic_equilibrium(valve: ServoValve, actuator, load: float, *,
     def pressures(s):           # p1 + p2 = s with the force balance
         p1 = (force + a2 * s) / (a1 + a2)
         return p1, s - p1
+
+    from scipy.optimize import brentq, root
 
     overlap = max(0.0, -valve.underlap)      # spool travel before an edge opens
     leakless = ci == 0.0 and valve.leakage == 0.0 and valve.underlap <= 0.0

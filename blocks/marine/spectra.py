@@ -19,7 +19,6 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import integrate
 
 from . import _checks
 
@@ -44,6 +43,8 @@ def _enhancement(x, gamma):
 
 def _integrate(f, lo, hi, peak):
     """∫ f over [lo, hi] (hi may be inf), splitting at the spectral peak."""
+    from scipy import integrate
+
     cuts = [lo] + [p for p in (0.8 * peak, 1.25 * peak, 2.0 * peak) if lo < p < hi] + [hi]
     return sum(integrate.quad(f, a, b, limit=200)[0] for a, b in zip(cuts, cuts[1:]))
 
@@ -79,6 +80,8 @@ def jonswap(omega, hs, t0, gamma=3.3):
 @functools.lru_cache(maxsize=32)
 def _unit_cdf(kind, gamma):
     """Cumulative energy fraction on a dimensionless grid x = ω·T0."""
+    from scipy import integrate
+
     x = np.geomspace(2.0, 400.0, 40001)   # F_ITTC(2) = e⁻¹²², 1 − F(400) = 8e-8
     s = _ittc_unit(x) * (_enhancement(x, gamma) if kind == "JONSWAP" else 1.0)
     cdf = integrate.cumulative_trapezoid(s, x, initial=0.0)

@@ -14,7 +14,6 @@ import math
 import os
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from . import _checks
 from .signals import DOFS, N_SIGNALS, SIGNALS
@@ -86,6 +85,8 @@ class ShipMotionTable:
     """
 
     def __init__(self, time, values, out_of_range="error", source="table"):
+        from scipy.interpolate import CubicSpline
+
         owner = f"ShipMotionTable({source})"
         self.source = source
         self.time = _checks.array(owner, "time", time, min_len=4, increasing=True)
