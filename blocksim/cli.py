@@ -20,7 +20,9 @@ import time
 
 import numpy as np
 
+from . import __version__
 from .errors import BlocksimError, SimulationError
+from .outputs import RESULT_FORMATS, check_output, image_formats
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
 
@@ -52,6 +54,7 @@ def _parser():
                         help="show tracebacks of errors")
     parser = argparse.ArgumentParser(prog="blocksim", parents=[common],
                                      description="Simulink-like block-diagram simulation.")
+    parser.add_argument("--version", action="version", version=f"blocksim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     def overrides(p):
@@ -110,12 +113,23 @@ def _load(args):
     return load(args.file, parse_overrides(args.overrides))
 
 
+def _check_run_outputs(args):
+    """Refuse --out and --plot names that cannot be written, before the run."""
+    if args.out:
+        check_output(args.out, RESULT_FORMATS, "--out")
+    if args.plot:
+        check_output(args.plot, image_formats(), "--plot")
+
+
 def cmd_run(args):
+    _check_run_outputs(args)
     from .plotting import plot_result, signal_metadata
     from .simulate import simulate
 
     diagram = _load(args)
     model = diagram.compile()
+    if not args.quiet:
+        print(_header(diagram, model, args), flush=True)
     options = {k: getattr(args, k) for k in ("t_final", "solver", "dt", "rtol", "atol")
                if getattr(args, k) is not None}
     progress = not args.quiet and sys.stderr.isatty()
@@ -147,10 +161,15 @@ def _annotate(result, diagram, model, file, signal_metadata):
                        log=list(diagram.log), signals=signal_metadata(model))
 
 
+def _header(diagram, model, args) -> str:
+    return (f"{diagram.name} ({args.file}): {len(model.blocks)} blocks, "
+            f"{model.n_states} continuous states, {model.n_discrete} discrete states")
+
+
 def _summary(diagram, model, result, wall, args) -> str:
+    """What the run did, printed after the header."""
     s = result.stats
-    lines = [f"{diagram.name} ({args.file}): {len(model.blocks)} blocks, "
-             f"{model.n_states} continuous states, {model.n_discrete} discrete states"]
+    lines = []
     solver = str(s.get("solver", "?"))
     tol = (f" (rtol {s['rtol']:g}, atol {s['atol']:g})" if "rtol" in s
            else f" (dt {s['dt']:g} s)" if "dt" in s else "")
@@ -244,9 +263,10 @@ def cmd_plot(args):
 
     from .plotting import plot_result
     from .result import Result
+    out = check_output(args.output or os.path.splitext(args.results)[0] + ".png",
+                       image_formats(), "-o")
     result = Result.load(args.results)
     signals = [s.strip() for s in args.signals.split(",") if s.strip()] if args.signals else None
-    out = args.output or os.path.splitext(args.results)[0] + ".png"
     plt.close(plot_result(result, signals=signals, preset=args.preset, path=out))
     print(f"plotted {out}")
     return EXIT_OK
@@ -256,8 +276,10 @@ def cmd_draw(args):
     import matplotlib.pyplot as plt
 
     from .drawing import draw
+    # by default in the working folder, named after the diagram file
+    out = check_output(args.output or os.path.splitext(os.path.basename(args.file))[0] + ".svg",
+                       image_formats(), "-o")
     diagram = _load(args)
-    out = args.output or os.path.splitext(args.file)[0] + ".svg"
     plt.close(draw(diagram, path=out, depth=args.depth))
     print(f"drew {out}")
     return EXIT_OK

@@ -9,8 +9,7 @@ pill), or one box each from `depth` on.
 
 from __future__ import annotations
 
-import os
-
+from .atomic import save_figure
 from .diagram import Diagram
 from .drawing_layout import FONT, PAD, PORT_FONT, TITLE, TYPE_FONT, _labelled, _Layout, _width
 
@@ -42,7 +41,7 @@ def draw(diagram: Diagram, path=None, depth: int | None = None):
         ax.text(0, 10, "(empty diagram)", fontsize=FONT, style="italic", va="center")
     _render(ax, layout, 0.0, 0.0)
     if path is not None:
-        fig.savefig(os.fspath(path), dpi=150)
+        save_figure(fig, path, dpi=150)
     return fig
 
 

@@ -57,6 +57,11 @@ class EventStormError(SimulationError):
     """Too many zero-crossing events at (almost) the same time: a Zeno run."""
 
 
+class OutputError(BlocksimError, OSError):
+    """A file cannot be written: a bad name or format, a missing or unwritable folder, a
+    full disk. An OSError too, for callers that catch those."""
+
+
 class StopSimulation(Exception):
     """Raised by a block (e.g. Stop) to end a run cleanly at the current major step."""
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .atomic import save_figure
 from .errors import BlocksimError, did_you_mean
 
 MAX_AXES = 12   # a plot of everything shows at most this many groups
@@ -107,7 +108,7 @@ def plot_result(result, signals=None, preset=None, path=None, title=None):
         fig.suptitle(heading)
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=120)
+        save_figure(fig, path, dpi=120)
     return fig
 
 
