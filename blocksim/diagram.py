@@ -54,6 +54,7 @@ class Diagram:
         self.graph = nx.MultiDiGraph()
         self.wires: list[Wire] = []
         self.parameters: dict = {}     # the parameters a diagram file was built from
+        self.expressions: dict = {}    # name -> (text, value): a parameter's text in the file
         self.simulation: dict = {}     # default simulate() options (t_final, solver, ...)
         self.log: list[str] = []       # default signals to log
         self.plots: dict = {}          # named plot layouts (blocksim plot --preset)

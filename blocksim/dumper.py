@@ -3,7 +3,10 @@
 Blocks are written from `block.params()` (only the values that differ from the
 defaults), arrays as lists, sample times as `period` or `[period, offset]`, the wiring
 as 'src.port -> dst.port' lines, subsystems inline (an included file becomes inline).
-Values are written evaluated: the expressions of the original file are not kept.
+A parameter (of the diagram, a subsystem or a block) that a file wrote as an expression
+is written as that expression while it still has the value it was loaded with, so
+`--set` on the dumped file changes what it changed in the original; other values are
+written evaluated.
 A parameter holding a Python callable cannot be written (DumpError), nor a shared
 object whose class has no `to_config()`.
 """
@@ -18,6 +21,7 @@ import yaml
 from .atomic import write_atomic
 from .diagram import Diagram, Subsystem
 from .errors import BlocksimError
+from .loader import same_value
 from .params import FilePath, Function, Ref
 from .registry import block_types
 from .sample_time import SampleTime
@@ -47,7 +51,7 @@ def dumps(diagram: Diagram, base=None) -> str:
     if diagram.description:
         doc["description"] = diagram.description
     if diagram.parameters:
-        doc["parameters"] = {k: _data(v, f"parameter '{k}'") for k, v in diagram.parameters.items()}
+        doc["parameters"] = _parameters(diagram, "")
     body = _body(diagram, "", objects)
     if objects.entries:
         doc["objects"] = objects.entries
@@ -74,8 +78,7 @@ def _body(diagram: Diagram, prefix: str, objects) -> dict:
             if item.description:
                 entry["description"] = item.description
             if item.parameters:
-                entry["parameters"] = {k: _data(v, f"parameter '{k}' of '{path}'")
-                                       for k, v in item.parameters.items()}
+                entry["parameters"] = _parameters(item, f" of '{path}'")
             entry.update(_body(item, path + "/", objects))
             entry.update(_exports(item))
         else:
@@ -86,6 +89,19 @@ def _body(diagram: Diagram, prefix: str, objects) -> dict:
     if wires:
         body["connections"] = _Lines(wires)
     return body
+
+
+def _parameters(diagram: Diagram, where: str) -> dict:
+    texts = getattr(diagram, "expressions", {})
+    return {k: _text_or_data(v, texts.get(k), f"parameter '{k}'{where}")
+            for k, v in diagram.parameters.items()}
+
+
+def _text_or_data(value, loaded, what):
+    """The file's expression text while `value` is still what it gave, else the value."""
+    if loaded is not None and same_value(value, loaded[1]):
+        return loaded[0]
+    return _data(value, what)
 
 
 def _exports(sub: Subsystem) -> dict:
@@ -103,8 +119,12 @@ def _block(path, block, objects) -> dict:
         raise DumpError(f"block '{path}' is a {cls.__module__}.{cls.__name__}, which is not a "
                         f"registered block type: a diagram file cannot name it")
     entry = {"type": cls.__name__}
+    texts = getattr(block, "_expressions", {})
     for name, param in cls._params.items():
         value = getattr(block, name)
+        if name in texts and same_value(value, texts[name][1]):
+            entry[name] = texts[name][0]     # even if it gives the default today
+            continue
         if isinstance(param.kind, Function):
             if value is not None:
                 raise DumpError(f"block '{path}' ({cls.__name__}): parameter '{name}' holds a "

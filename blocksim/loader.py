@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import re
 
+import numpy as np
 import yaml
 
 from .diagram import Diagram, Subsystem, split_endpoint
@@ -162,13 +163,15 @@ class _Builder:
         for key, value in (("name", name), ("description", description)):
             if not isinstance(value, str):
                 self.fail(f"'{key}' must be text, got {_kind(value)}", file, doc.line_of(key))
-        env, own = self.parameters(self.section(doc, "parameters", Map, file), {}, {}, file, ())
+        texts = {}
+        env, own = self.parameters(self.section(doc, "parameters", Map, file), {}, {}, file, (),
+                                   texts)
         objects = self.objects(self.section(doc, "objects", Map, file), env, {}, file)
         scope = _Scope(file, env, objects, (os.path.abspath(file),), ())
         is_sub = "inputs" in doc or "outputs" in doc
         diagram = Subsystem(name, description) if is_sub else Diagram(name, description)
         self.fill(diagram, doc, scope)
-        diagram.parameters = own
+        diagram.parameters, diagram.expressions = own, texts
         diagram.objects = objects
         diagram.simulation = self.simulation(self.section(doc, "simulation", Map, file), env, file)
         diagram.log = self.log(diagram, self.section(doc, "log", Seq, file), file)
@@ -185,9 +188,15 @@ class _Builder:
             self.fail(f"'{key}' must be {want}, got {_kind(value)}", file, doc.line_of(key))
         return value
 
-    def parameters(self, section: Map, base_env, given, file, path):
+    def parameters(self, section: Map, base_env, given, file, path, texts, given_texts=None,
+                   outer_env=None):
         """Evaluate a `parameters:` section in order over `base_env`; `given` (already
-        evaluated, from an include) and --set overrides replace the file's values."""
+        evaluated, from an include) and --set overrides replace the file's values.
+
+        `texts` receives name -> (text, value) for each value written as an expression, for
+        `dump`: evaluated over `outer_env` (the including scope, where an inline copy of an
+        included file is evaluated) and the earlier parameters, the text gives the value.
+        `given_texts`: the include's own texts of `given`."""
         env, own = dict(base_env), {}
         self.seen.setdefault(path, set()).update(k for k in section if isinstance(k, str))
         for name, raw in section.items():
@@ -202,14 +211,19 @@ class _Builder:
                 if key in self.overrides:
                     self.used.add(key)
                     label += f" (--set {self.overrides[key][0]})"
-                    value = evaluate(self.overrides[key][1], env)
+                    text = self.overrides[key][1]
+                    value = evaluate(text, env)
                 elif name in given:
-                    value = given[name]
+                    text, value = (given_texts or {}).get(name), given[name]
                 else:
+                    text = raw
                     value = evaluate(raw, env)
             except BlocksimError as exc:
                 self.fail(f"{label}: {exc}", file, line)
             env[name] = own[name] = value
+            if _has_text(text) and (outer_env is None or
+                                    _gives(text, {**outer_env, **own}, value)):
+                texts[name] = (plain(text), value)
         return env, own
 
     def objects(self, section: Map, env, outer, file):
@@ -365,7 +379,7 @@ class _Builder:
                 hint = hint if hint.startswith(" Did") else ""
                 self.fail(f"block '{name}' ({type_name}): unknown parameter {key!r}.{hint}"
                           + valid, file, entry.line_of(key))
-        kwargs = {}
+        kwargs, texts = {}, {}
         for pname, param in params.items():
             okey = (path, pname)
             if okey in self.overrides:
@@ -380,8 +394,13 @@ class _Builder:
                 continue
             kwargs[pname] = self.value(name, type_name, param, raw, scope,
                                        entry.line_of(pname) if pname in entry else line, where)
+            if param.kind.evaluated and _has_text(raw):
+                texts[pname] = plain(raw)
         try:
-            return cls(**kwargs)
+            block = cls(**kwargs)
+            # for dump: each parameter's text in the file, with the value it gave
+            block._expressions = {k: (text, getattr(block, k)) for k, text in texts.items()}
+            return block
         except BlocksimError as exc:
             self.fail(f"block '{name}': {exc}", file, line)
         except Exception as exc:  # a library block's own complaint about a value
@@ -420,12 +439,13 @@ class _Builder:
         file = scope.file
         _check_keys(entry, INLINE_KEYS, file, f"subsystem '{name}'")
         description = entry.get("description", "")
+        texts = {}
         env, own = self.parameters(self.section(entry, "parameters", Map, file), scope.env, {},
-                                   file, path)
+                                   file, path, texts)
         objects = self.objects(self.section(entry, "objects", Map, file), env, scope.objects, file)
         sub = Subsystem(name, description if isinstance(description, str) else "")
         self.fill(sub, entry, _Scope(file, env, objects, scope.stack, path))
-        sub.parameters, sub.objects = own, objects
+        sub.parameters, sub.objects, sub.expressions = own, objects, texts
         return sub
 
     def include(self, name, entry: Map, scope: _Scope, path, line):
@@ -454,12 +474,14 @@ class _Builder:
                 given[pname] = evaluate(raw, scope.env)
             except BlocksimError as exc:
                 self.fail(f"parameter '{pname}' of '{name}': {exc}", file, pline)
-        env, own = self.parameters(defaults, {}, given, target, path)
+        texts = {}
+        env, own = self.parameters(defaults, {}, given, target, path, texts, plain(passed),
+                                   scope.env)
         objects = self.objects(self.section(doc, "objects", Map, target), env, {}, target)
         description = doc.get("description", "")
         sub = Subsystem(name, description if isinstance(description, str) else "")
         self.fill(sub, doc, _Scope(target, env, objects, scope.stack + (absolute,), path))
-        sub.parameters, sub.objects, sub.source = own, objects, target
+        sub.parameters, sub.objects, sub.source, sub.expressions = own, objects, target, texts
         return sub
 
     # -- run settings
@@ -493,6 +515,31 @@ class _Builder:
             owner = f"block '{'/'.join(path)}'" if path else "the diagram's parameters"
             self.fail(f"--set {text}: {owner} has no parameter '{pname}'."
                       + did_you_mean(pname, self.seen[path]), self.path, None)
+
+
+def _has_text(raw) -> bool:
+    """Whether a raw value holds expression text (which `dump` keeps), not just numbers."""
+    if isinstance(raw, str):
+        return True
+    return isinstance(raw, (list, tuple)) and any(_has_text(v) for v in raw)
+
+
+def _gives(text, env, value) -> bool:
+    """Whether `text` evaluates to `value` over `env` (as in an inline copy of an include)."""
+    try:
+        return same_value(evaluate(text, env), value)
+    except BlocksimError:
+        return False
+
+
+def same_value(a, b) -> bool:
+    """Equal values of a parameter: the same numbers and shape, or equal plain data."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.shape(a) == np.shape(b) and bool(np.array_equal(a, b))
+    try:
+        return bool(a == b) and type(a) is type(b)
+    except (TypeError, ValueError):
+        return False
 
 
 def _split_override(key, file) -> tuple:
