@@ -3,8 +3,9 @@
 Blocks are written from `block.params()` (only the values that differ from the
 defaults), arrays as lists, sample times as `period` or `[period, offset]`, the wiring
 as 'src.port -> dst.port' lines, subsystems inline (an included file becomes inline).
-A parameter (of the diagram, a subsystem or a block) that a file wrote as an expression
-is written as that expression while it still has the value it was loaded with, so
+A parameter (of the diagram, a subsystem or a block) or a top-level object that a file
+wrote with expressions is written as that text while it still has the value it was
+loaded with, so
 `--set` on the dumped file changes what it changed in the original; other values are
 written evaluated.
 A parameter holding a Python callable cannot be written (DumpError), nor a shared
@@ -220,8 +221,11 @@ class _Objects:
         n = 2
         while name in self.entries:
             name, n = f"{base}{n}", n + 1
-        config = obj.to_config()
-        self.entries[name] = {"type": type(obj).__name__,
-                              **{k: _data(v, f"object '{name}'") for k, v in config.items()}}
+        config = {k: _data(v, f"object '{name}'") for k, v in obj.to_config().items()}
+        loaded = getattr(obj, "_file_config", None)     # the file's text, while it still holds
+        if loaded is not None and config == {k: _data(v, f"object '{name}'")
+                                             for k, v in loaded[1].items()}:
+            config = loaded[0]
+        self.entries[name] = {"type": type(obj).__name__, **config}
         self._names[key] = name
         return name

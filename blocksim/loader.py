@@ -15,6 +15,7 @@ changed parameter recomputes everything that depends on it.
 
 from __future__ import annotations
 
+import copy
 import os
 import re
 
@@ -166,7 +167,8 @@ class _Builder:
         texts = {}
         env, own = self.parameters(self.section(doc, "parameters", Map, file), {}, {}, file, (),
                                    texts)
-        objects = self.objects(self.section(doc, "objects", Map, file), env, {}, file)
+        objects = self.objects(self.section(doc, "objects", Map, file), env, {}, file,
+                               keep_text=True)
         scope = _Scope(file, env, objects, (os.path.abspath(file),), ())
         is_sub = "inputs" in doc or "outputs" in doc
         diagram = Subsystem(name, description) if is_sub else Diagram(name, description)
@@ -226,7 +228,9 @@ class _Builder:
                 texts[name] = (plain(text), value)
         return env, own
 
-    def objects(self, section: Map, env, outer, file):
+    def objects(self, section: Map, env, outer, file, keep_text=False):
+        """Build the `objects:` section; with keep_text (the file's top level, where `dump`
+        writes every object) each remembers its entry's text for dump."""
         objects = dict(outer)
         for name, entry in section.items():
             line = section.line_of(name)
@@ -253,6 +257,11 @@ class _Builder:
             except Exception as exc:  # a library class's own complaint about bad data
                 self.fail(f"object '{name}' ({cls.__name__}) could not be built: "
                           f"{type(exc).__name__}: {exc}", file, line)
+            if keep_text and hasattr(obj, "to_config"):
+                try:
+                    obj._file_config = (data, copy.deepcopy(obj.to_config()))
+                except (AttributeError, TypeError):    # a class that takes no attributes
+                    pass
             objects[name] = obj
         return objects
 

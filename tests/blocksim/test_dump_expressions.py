@@ -16,20 +16,33 @@ DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", 
 
 
 def values(d, prefix=""):
-    """Every parameter value of a diagram, its subsystems and its blocks, by path."""
+    """Every parameter value of a diagram, its subsystems and its blocks, by path; a
+    shared object (a SerialArm) by its data."""
     out = {f"{prefix}{k}": v for k, v in d.parameters.items()}
     for name, item in d.blocks.items():
         if isinstance(item, Diagram):
             out.update(values(item, f"{prefix}{name}/"))
         else:
-            out.update({f"{prefix}{name}.{k}": v for k, v in item.params().items()})
+            out.update({f"{prefix}{name}.{k}": data(v) for k, v in item.params().items()})
     return out
+
+
+def data(value):
+    if hasattr(value, "to_config"):
+        value = value.to_config()
+    if isinstance(value, dict):
+        return {k: data(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [data(v) for v in value]
+    return value.tolist() if isinstance(value, np.ndarray) else value
 
 
 def assert_same_values(a, b):
     assert a.keys() == b.keys()
     for key in a:
-        if isinstance(a[key], (np.ndarray, float, int, list)) and not isinstance(a[key], bool):
+        if isinstance(a[key], dict):
+            assert a[key] == b[key], key
+        elif isinstance(a[key], (np.ndarray, float, int, list)) and not isinstance(a[key], bool):
             np.testing.assert_array_equal(np.asarray(a[key]), np.asarray(b[key]), err_msg=key)
         else:
             assert a[key] == b[key], key
@@ -45,6 +58,7 @@ CASES = [
     ("two_lags.yaml", ["tau1=0.25", "t_step=2"]),
     ("sampled_p.yaml", ["Ts=0.1", "Kp=3"]),
     ("dc_motor.yaml", ["J=0.5", "R=2"]),
+    ("one_dof_platform.yaml", ["M=9", "L=1.5"]),      # through the arm object's links
 ]
 
 
