@@ -138,3 +138,42 @@ def test_other_files_are_not_temporaries(tmp_path):
     assert sorted(os.listdir(tmp_path)) == sorted([".blocksim-notes", ".blocksim-host-x-1.npz",
                                                    "blocksim-host-1-a.npz", "r.txt"])
     assert all((tmp_path / n).read_text() == "keep" for n in os.listdir(tmp_path) if n != "r.txt")
+
+
+@pytest.fixture(scope="module")
+def result():
+    return blocksim.simulate(blocksim.load(MSD), t_final=1.0)
+
+
+def test_write_failures_name_the_file_and_keep_the_previous_one(tmp_path, result):
+    """The Python API's errors: OutputError (a BlocksimError and an OSError), one line."""
+    (tmp_path / "a_file").write_text("previous")
+    (tmp_path / "a_folder.npz").mkdir()
+    cases = [(tmp_path / "a_file" / "r.npz", "a part of its folder is a file, not a folder"),
+             (tmp_path / "a_file" / "sub" / "r.npz", "a part of its folder is a file, not a folder"),
+             (tmp_path / "a_folder.npz", "it is a folder")]
+    for path, why in cases:
+        with pytest.raises(blocksim.BlocksimError) as info:
+            result.save(path)
+        assert isinstance(info.value, OSError)
+        assert str(info.value) == f"cannot write {path}: {why}"
+    assert (tmp_path / "a_file").read_text() == "previous"
+    assert sorted(os.listdir(tmp_path)) == ["a_file", "a_folder.npz"]
+    assert os.listdir(tmp_path / "a_folder.npz") == []
+
+
+def test_an_unwritable_folder_is_an_output_error(tmp_path, monkeypatch, result):
+    import errno
+    import tempfile
+    if os.geteuid() == 0:      # root writes anywhere: answer as the OS answers other users
+        def refuse(*args, **kwargs):
+            raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+        monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    else:
+        tmp_path.chmod(0o555)
+    try:
+        with pytest.raises(blocksim.BlocksimError) as info:
+            result.save(tmp_path / "r.npz")
+    finally:
+        tmp_path.chmod(0o755)
+    assert str(info.value) == f"cannot write {tmp_path / 'r.npz'}: Permission denied"
