@@ -6,6 +6,10 @@
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
+    blocksim --version
+
+Output names are checked before any work (blocksim.outputs). `--help`, `--version`,
+`blocks` and usage errors import no heavy library: commands import what they use.
 
 Exit codes: 0 success, 1 a diagram or simulation error (the message on stderr; the
 traceback too with --debug), 2 a usage error. See docs/cli.md.
