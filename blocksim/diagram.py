@@ -56,6 +56,7 @@ class Diagram:
         self.parameters: dict = {}     # the parameters a diagram file was built from
         self.expressions: dict = {}    # name -> (text, value): a parameter's text in the file
         self.simulation: dict = {}     # default simulate() options (t_final, solver, ...)
+        self.simulation_expressions: dict = {}   # option -> (text, value), as `expressions`
         self.log: list[str] = []       # default signals to log
         self.plots: dict = {}          # named plot layouts (blocksim plot --preset)
         self.origin: dict = {}         # name -> "file:line" where it was declared

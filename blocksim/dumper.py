@@ -60,7 +60,9 @@ def dumps(diagram: Diagram, base=None) -> str:
     if isinstance(diagram, Subsystem):    # a subsystem file: its exported ports too
         doc.update(_exports(diagram))
     if diagram.simulation:
-        doc["simulation"] = {k: _data(v, f"simulation '{k}'") for k, v in diagram.simulation.items()}
+        texts = getattr(diagram, "simulation_expressions", {})
+        doc["simulation"] = {k: _text_or_data(v, texts.get(k), f"simulation '{k}'")
+                             for k, v in diagram.simulation.items()}
     if diagram.log:
         doc["log"] = list(diagram.log)
     if getattr(diagram, "plots", None):

@@ -175,7 +175,11 @@ class _Builder:
         self.fill(diagram, doc, scope)
         diagram.parameters, diagram.expressions = own, texts
         diagram.objects = objects
-        diagram.simulation = self.simulation(self.section(doc, "simulation", Map, file), env, file)
+        section = self.section(doc, "simulation", Map, file)
+        diagram.simulation = self.simulation(section, env, file)
+        diagram.simulation_expressions = {
+            k: (plain(raw), diagram.simulation[k]) for k, raw in section.items()
+            if isinstance(diagram.simulation.get(k), (int, float)) and _has_text(raw)}
         diagram.log = self.log(diagram, self.section(doc, "log", Seq, file), file)
         diagram.plots = self.plots(self.section(doc, "plots", Map, file), file)
         self.check_overrides_used()

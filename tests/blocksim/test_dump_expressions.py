@@ -91,6 +91,19 @@ def test_msd_with_set_k_runs_the_same_from_the_dumped_file(tmp_path):
     assert "wn: sqrt(k / m)" in text and "gain: 1 / m" in text and "gain: k" in text
 
 
+def test_simulation_settings_keep_their_expressions(tmp_path):
+    """t_final: 10 * tau follows --set tau=3 on the dumped file as on the original (30 s)."""
+    (tmp_path / "lag.yaml").write_text(
+        "parameters: {tau: 0.5}\n"
+        "blocks: {c: {type: Constant, value: 1.0}, x: {type: Integrator}}\n"
+        "connections: [c -> x]\n"
+        "simulation: {t_final: 10 * tau, solver: rk4, dt: tau / 100}\n")
+    blocksim.dump(blocksim.load(str(tmp_path / "lag.yaml")), tmp_path / "copy.yaml")
+    for path in ("lag.yaml", "copy.yaml"):
+        assert blocksim.load(str(tmp_path / path), {"tau": 3}).simulation == {
+            "t_final": 30.0, "solver": "rk4", "dt": 0.03}
+
+
 def test_a_value_changed_after_loading_is_written_as_the_value():
     d = blocksim.load(os.path.join(DIAGRAMS, "msd.yaml"))
     d.parameters["wn"] = 3.0                        # no longer sqrt(k / m)
