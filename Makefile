@@ -17,7 +17,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	@echo "Running the fast tests: about 3-5 minutes on 2 cores ('make validate' adds the slow ones)."
+	@echo "Running the fast tests: about 4 minutes on 2 idle cores, longer on a busy machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
 
 demo: $(STAMP)
