@@ -14,6 +14,7 @@ import numpy as np
 from blocksim import CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number, Param, \
     ShapeError, Text
 from blocksim.expressions import Expression
+from blocksim.params import DiagramParameters
 
 from ._util import Table1D, broadcast_shape, check_breakpoints, scalar_or_array, shape_error
 
@@ -299,24 +300,41 @@ def _constants(value):
     return out
 
 
+# Inputs the compile-time shape probe tries in turn: an expression singular at one (1/(u-1)
+# at 1) evaluates at another; values unlikely to be a singular point of a user's formula.
+PROBE_VALUES = (1.0, 0.5772156649, -1.6180339887, 2.7182818285)
+
+
 class Fcn(Block):
     """out = an expression of the input `u`, the time `t` (s) and named parameters.
 
     The expression is read by blocksim's restricted evaluator (numbers, arithmetic,
     comparisons, `a if c else b`, u[i], and math functions such as sin, exp, sqrt,
-    atan2, min, max, clip): e.g. "k * sin(u[0]) + u[1] ** 2"."""
+    atan2, min, max, clip): e.g. "k * sin(u[0]) + u[1] ** 2". In a diagram file it may
+    also read the file's `parameters:` by name (so `--set k=...` reaches it); the
+    block's own `parameters` take precedence. The output's shape is found at compile
+    time by evaluating the expression at probe inputs of the input's shape (the first
+    of several values at which it evaluates decides, so a singular point does not)."""
 
     expression = Param(Text(), REQUIRED, "the expression of u, t and the parameters")
     parameters = Param(Data(check=_constants, description="mapping of names to numbers"), {},
                        "named constants the expression reads (their units are the user's)")
+    diagram_parameters = Param(DiagramParameters(), {}, "names the expression may read besides "
+                               "its own parameters; the loader fills it in")
 
     example = {"expression": "k * sin(u)", "parameters": {"k": 2.0}}
 
     def check(self):
+        outer = {k: v for k, v in self.diagram_parameters.items() if k not in ("u", "t")}
         try:
-            self._expr = Expression(self.expression, allowed={"u", "t", *self.parameters})
+            self._expr = Expression(self.expression, allowed={"u", "t", *self.parameters, *outer})
         except ExpressionError as exc:
             self.fail("expression", f"is not valid: {exc}")
+        read = {k: outer[k] for k in self._expr.names if k in outer and k not in self.parameters}
+        try:
+            self._constants = {**_constants(read), **self.parameters}
+        except ValueError as exc:
+            self.fail("expression", f"reads a diagram parameter that is not a number: {exc}")
 
     def setup(self):
         self.add_input("in")
@@ -325,16 +343,21 @@ class Fcn(Block):
             self.set_sample_time(CONTINUOUS)
 
     def _out_shape(self, shapes):
-        probe = 1.0 if shapes["in"] == () else np.ones(shapes["in"])
-        try:
-            value = self._expr({**self.parameters, "u": probe, "t": 0.0})
-        except ExpressionError as exc:
-            raise shape_error(self, f"cannot evaluate {self.expression!r} for an input of shape "
-                                    f"{shapes['in']}: {exc}") from None
-        return np.shape(value)
+        first = None
+        for value in PROBE_VALUES:
+            probe = value if shapes["in"] == () else np.full(shapes["in"], value)
+            try:
+                with np.errstate(all="ignore"):
+                    out = self._expr({**self._constants, "u": probe, "t": 0.0})
+            except ExpressionError as exc:
+                first = first or exc
+                continue
+            return np.shape(out)
+        raise shape_error(self, f"cannot evaluate {self.expression!r} for an input of shape "
+                                f"{shapes['in']}: {first}") from None
 
     def outputs(self, t, u, x, d):
-        value = self._expr({**self.parameters, "u": u[0], "t": t})
+        value = self._expr({**self._constants, "u": u[0], "t": t})
         return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
 
 

@@ -18,7 +18,7 @@ import yaml
 from .atomic import write_atomic
 from .diagram import Diagram, Subsystem
 from .errors import BlocksimError
-from .params import FilePath, Function, Ref
+from .params import DiagramParameters, FilePath, Function, Ref
 from .registry import block_types
 from .sample_time import SampleTime
 
@@ -109,6 +109,8 @@ def _block(path, block, objects) -> dict:
             if value is not None:
                 raise DumpError(f"block '{path}' ({cls.__name__}): parameter '{name}' holds a "
                                 f"Python callable, which a diagram file cannot hold")
+            continue
+        if isinstance(param.kind, DiagramParameters):   # the file's parameters: refilled on load
             continue
         if not param.required and _same(value, param, cls):
             continue

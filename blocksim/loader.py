@@ -28,7 +28,7 @@ from .fileformat.settings import read_plots, read_simulation
 from .fileformat.values import describe_value as _kind
 from .fileformat.values import evaluate, plain
 from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
-from .params import FilePath, Function, Ref
+from .params import DiagramParameters, FilePath, Function, Ref
 from .registry import get_block_type, get_object_type, object_types, register_object_type
 
 __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_object_type",
@@ -357,7 +357,7 @@ class _Builder:
         except BlocksimError as exc:
             self.fail(f"block '{name}': {exc}", file, entry.line_of("type"))
         params = cls._params
-        self.seen[path] = set(params)
+        self.seen[path] = {n for n, p in params.items() if not isinstance(p.kind, DiagramParameters)}
         valid = f" {type_name}'s parameters: {', '.join(params) or '(none)'}."
         for key in entry:
             if key != "type" and key not in params:
@@ -367,6 +367,13 @@ class _Builder:
                           + valid, file, entry.line_of(key))
         kwargs = {}
         for pname, param in params.items():
+            if isinstance(param.kind, DiagramParameters):
+                if pname in entry:
+                    self.fail(f"block '{name}' ({type_name}): parameter '{pname}' is filled in "
+                              f"from the file's 'parameters:'; it cannot be given",
+                              file, entry.line_of(pname))
+                kwargs[pname] = dict(scope.env)
+                continue
             okey = (path, pname)
             if okey in self.overrides:
                 self.used.add(okey)

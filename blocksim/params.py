@@ -222,6 +222,20 @@ class Ref(Kind):
         return f"object ({self.cls.__name__})" if self.cls else "object"
 
 
+class DiagramParameters(Kind):
+    """The parameters of the diagram file a block sits in (names → values), filled in by
+    the loader for a block that reads them by name (Fcn's expression); never written in
+    a file, so `--set NAME=...` reaches the block. Through the Python API: a mapping."""
+
+    def convert(self, value):
+        if not isinstance(value, dict):
+            raise ValueError(f"expected a mapping of names to values, got {value!r}")
+        return dict(value)
+
+    def describe(self):
+        return "mapping (the file's parameters)"
+
+
 class Rate(Kind):
     """A sample time: a period in s, or [period, offset] (0 continuous, -1 inherited)."""
 
