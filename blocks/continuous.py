@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from blocksim import (REQUIRED, Array, Block, Data, Number, Param, ParameterError,
+from blocksim import (REQUIRED, Array, Block, Data, Flag, Number, Param, ParameterError,
                       SimulationError, Text)
 
 from ._linear import LinearBlock
@@ -30,12 +30,23 @@ class Integrator(Block):
     and at the instant itself when it jumps at a sample hit or another block's event
     (compared with its value at the last major step, kept in work state, as Simulink
     does).
+
+    `external_x0` adds an input `x0` that supplies the initial value (read once at the
+    start of a run, after the first outputs) and the value a reset sets (read at the
+    reset's instant); parameter x0 then only gives the state's shape and its value
+    while the start value is computed. `state_port` adds an output `state`, Simulink's
+    state port: the state itself, without feedthrough, and at a reset's instant the
+    state before the reset — so a reset value may be computed from it (the bouncing
+    ball: x0 = −e·state) without an algebraic loop.
     """
 
     x0 = Param(Array(), 0.0, "initial condition (broadcast to the input's shape)", unit="∫in·dt")
     upper = Param(Array(finite=False), np.inf, "upper limit of the state", unit="∫in·dt")
     lower = Param(Array(finite=False), -np.inf, "lower limit of the state", unit="∫in·dt")
     reset = Param(Text(RESETS), "none", "external reset: none, rising, falling or either")
+    external_x0 = Param(Flag(), False, "an input x0 supplies the initial and the reset value")
+    state_port = Param(Flag(), False, "an output state: the state before a reset at the same "
+                                      "instant, without feedthrough (Simulink's state port)")
 
     def check(self):
         if np.any(self.lower > self.upper):
@@ -61,6 +72,14 @@ class Integrator(Block):
         if self.reset != "none":
             self.add_input("reset", doc="trigger: crossing 0 resets the state to x0")
             zc += [("reset", self.reset)]
+        if self.external_x0:
+            self.add_input("x0", doc="the initial value and the value a reset sets",
+                           unit="∫in·dt")
+        if self.state_port:
+            self.add_output("state", shape=shape or like_input(), feedthrough=False,
+                            calc=self._state, doc="the state (before a reset at this instant)",
+                            unit="∫in·dt")
+        if self.reset != "none":
             # work state: [pending instant, which elements reset then (n), reset at the
             # last major step (n)]
             self.add_discrete_state(UNSET, shape=lambda s: (1 + 2 * size(s),))
@@ -76,6 +95,20 @@ class Integrator(Block):
             return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
                 float(min(max(x, self.lower), self.upper))
         return x
+
+    def _state(self, t, u, x, d):
+        return x
+
+    def _start_value(self, u, shape):
+        """The x0 input (external_x0) or parameter, broadcast to the state's shape."""
+        value = u[2 if self.reset != "none" else 1] if self.external_x0 else self.x0
+        return np.clip(np.broadcast_to(value, shape), self.lower, self.upper)
+
+    def has_initial_conditions(self):
+        return self.external_x0
+
+    def initial_conditions(self, t, u, x, d):
+        return self._start_value(u, np.shape(x)), None
 
     def derivatives(self, t, u, x, d):
         v = u[0]
@@ -137,7 +170,7 @@ class Integrator(Block):
             elif name == "lower":
                 new = np.where(hits[j], np.broadcast_to(self.lower, new.shape), new)
             else:
-                new = np.where(hits[j], np.broadcast_to(self.x0, new.shape), new)
+                new = np.where(hits[j], self._start_value(u, new.shape), new)
         return new, new_d
 
 

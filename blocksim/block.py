@@ -27,6 +27,10 @@ Contract for whoever writes a block (the engine relies on each point):
      zero in its declared direction the engine locates the time and calls
      `event(t, u, x, d, fired)` (`fired`: bool array), which returns `(x, d)` with the
      new states (either may be None: unchanged). Every event resets the solver.
+   - `initial_conditions(t, u, x, d)` runs once at the start of a run (not when it
+     continues from a saved state), after the first outputs, and returns `(x, d)` as
+     `event` does: a state whose initial value comes from an input (an Integrator's
+     external x0). The engine then computes the outputs again.
 4. Blocks hold no run-time state: anything that must be remembered between steps (a
    mode, a last input, a history buffer, a random generator's counter) is declared
    discrete/work state and changed only through `update` or `event`.
@@ -198,6 +202,12 @@ class Block:
 
     def event(self, t, u, x, d, fired):
         return None, None
+
+    def initial_conditions(self, t, u, x, d):
+        return None, None
+
+    def has_initial_conditions(self) -> bool:
+        return type(self).initial_conditions is not Block.initial_conditions
 
     # ---- introspection ---------------------------------------------------------------
     @classmethod

@@ -56,6 +56,7 @@ class Model:
             self.signal_index[alias] = self.signal_index[target]
         self.update_blocks = [cb for cb in blocks if cb.block.has_update()]
         self.zc_blocks = [cb for cb in blocks if cb.zc_size]
+        self.start_blocks = [cb for cb in blocks if cb.block.has_initial_conditions()]
         self.zc_directions = _concat([cb.zc_directions for cb in self.zc_blocks]).astype(int)
         self.log_requests = [(cb, name or cb.path, port, dec) for cb in blocks
                              for (port, name, dec) in cb.block.logs]
@@ -165,6 +166,23 @@ class Model:
                 raise
             except Exception as exc:
                 raise self.blame(exc, f"block {cb.label} event", t, x) from exc
+            if new_x is not None and cb.x_size:
+                x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
+            if new_d is not None and cb.d_size:
+                self._store_discrete(cb, new_d, t)
+        return x
+
+    def run_initial_conditions(self, t, x, S) -> np.ndarray:
+        """Each block's initial_conditions at the start of a run; returns the new x."""
+        x = np.array(x, dtype=float)
+        for cb in self.start_blocks:
+            xb, db = self.block_states(cb, x)
+            try:
+                new_x, new_d = cb.block.initial_conditions(t, self.block_inputs(cb, S), xb, db)
+            except BlocksimError:
+                raise
+            except Exception as exc:
+                raise self.blame(exc, f"block {cb.label} initial_conditions", t, x) from exc
             if new_x is not None and cb.x_size:
                 x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
             if new_d is not None and cb.d_size:

@@ -349,6 +349,9 @@ class _Run:
         update_hits = self._hits_at(t)   # updates only at true hits, outputs at all above
         minor_checked, major_checked = model.checked()
         S = major_checked(t, x, hits)
+        if st is None and model.start_blocks:    # states whose start value is an input
+            x = model.run_initial_conditions(t, x, S)
+            S = major_checked(t, x, hits)
         if model.n_states:
             minor_checked(t, x)
         return t, x, S, update_hits
