@@ -4,11 +4,19 @@
 block ('x.out' and 'x.err' share an axis; each exported port of a subsystem,
 'motor.omega', is a quantity of its own), gives a vector signal an axis of its own
 with its components labelled, and puts names and units (from the result's metadata,
-written by `blocksim run`) on the axes. A preset is plain data naming the panels:
+written by `blocksim run` from the ports' declared units) on the axes. Units that only
+relate to another signal ('in/s', '∫in·dt') are left off. A preset is plain data
+naming the panels:
 
     PRESETS["msd"] = {"title": "...", "panels": [
         {"signals": ["x.out"], "title": "position", "ylabel": "x", "unit": "m",
          "labels": ["x"]}, ...]}
+
+The panel rule: traces share a panel only if each one's own range (max − min) is at
+least a tenth of the range they span together (SHARE_RATIO); otherwise a small wiggle
+next to a large offset would be drawn flat, and each component (or signal) gets a
+panel of its own. Constant traces never force a split. Legends sit to the right of
+their panel, outside the data, in as many columns as the panel's height needs.
 
 A result file may carry its own presets in `result.meta["plot_presets"]`; those are
 found by name too. matplotlib is used without a display (the Agg backend).
@@ -16,11 +24,16 @@ found by name too. matplotlib is used without a display (the Agg backend).
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from .errors import BlocksimError, did_you_mean
 
-MAX_AXES = 12   # a plot of everything shows at most this many groups
+MAX_AXES = 12   # a plot of everything shows at most this many panels
+SHARE_RATIO = 10.0   # traces share a panel if each range is >= 1/SHARE_RATIO of their span
+PANEL_HEIGHT = 1.9   # inches per panel
+LEGEND_FONT = 8
 
 PRESETS: dict[str, dict] = {
     "msd": {
@@ -59,10 +72,15 @@ def signal_groups(result, signals=None) -> list[dict]:
     panels, by_block = [], {}
     for name in names:
         shape = np.shape(result[name])[1:]
-        unit = _info(result, name).get("unit", "")
+        unit = _axis_unit(_info(result, name).get("unit", ""))
         if shape != ():
-            panels.append({"signals": [name], "title": name, "unit": unit,
-                           "labels": _component_labels(name, shape)})
+            labels = _component_labels(name, shape)
+            if share_panel(np.asarray(result[name], dtype=float).reshape(len(result.t), -1)):
+                panels.append({"signals": [name], "title": name, "unit": unit,
+                               "labels": labels})
+            else:
+                panels += [{"signals": [c], "title": c, "unit": unit, "labels": [c]}
+                           for c in labels]
             continue
         # one block's outputs share an axis; a subsystem's ports are separate quantities
         block = name if name in result.aliases else (name.rpartition(".")[0] or name)
@@ -72,7 +90,36 @@ def signal_groups(result, signals=None) -> list[dict]:
             panels.append(by_block[key])
         by_block[key]["signals"].append(name)
         by_block[key]["labels"].append(name)
-    return panels
+    out = []
+    for panel in panels:    # one block's scalar outputs of different scales: split too
+        if len(panel["signals"]) > 1 and _is_scalar_group(result, panel) and not share_panel(
+                np.column_stack([np.asarray(result[n], dtype=float) for n in panel["signals"]])):
+            out += [{**panel, "signals": [n], "title": n, "labels": [n]}
+                    for n in panel["signals"]]
+        else:
+            out.append(panel)
+    return out
+
+
+def share_panel(y) -> bool:
+    """The panel rule (module docstring) for traces `y` of shape (n_times, n_traces)."""
+    y = np.asarray(y, dtype=float)
+    if y.ndim != 2 or y.shape[1] < 2 or y.shape[0] == 0:
+        return True
+    finite = np.where(np.isfinite(y), y, np.nan)
+    if np.all(np.isnan(finite)):
+        return True
+    with np.errstate(all="ignore"):
+        lo, hi = np.nanmin(finite, axis=0), np.nanmax(finite, axis=0)
+    ranges = np.nan_to_num(hi - lo)
+    span = np.nanmax(hi) - np.nanmin(lo)
+    scale = max(float(np.nanmax(np.abs(finite))), 1e-300)
+    moving = ranges > 1e-12 * scale        # constant traces (or rounding noise) never split
+    return bool(np.all(ranges[moving] * SHARE_RATIO >= span))
+
+
+def _is_scalar_group(result, panel):
+    return all(np.shape(result[n])[1:] == () for n in panel["signals"])
 
 
 def plot_result(result, signals=None, preset=None, path=None, title=None):
@@ -95,17 +142,16 @@ def plot_result(result, signals=None, preset=None, path=None, title=None):
         raise BlocksimError("nothing to plot: the result holds no signals")
     dropped = len(panels) - MAX_AXES
     panels = panels[:MAX_AXES]
-    fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False,
-                             figsize=(8.0, 1.2 + 1.9 * len(panels)))
+    fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False, layout="constrained",
+                             figsize=(8.0, 1.2 + PANEL_HEIGHT * len(panels)))
     for ax, panel in zip(axes[:, 0], panels):
         _draw_panel(ax, result, panel)
     axes[-1, 0].set_xlabel("time [s]")
     heading = title or (result.meta or {}).get("model") or ""
     if dropped > 0:
-        heading += f" (first {MAX_AXES} groups of {MAX_AXES + dropped}; choose with --signals)"
+        heading += f" (first {MAX_AXES} panels of {MAX_AXES + dropped}; choose with --signals)"
     if heading:
         fig.suptitle(heading)
-    fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=120)
     return fig
@@ -130,7 +176,8 @@ def _draw_panel(ax, result, panel):
             ax.plot(t, y[:, j], label=label, lw=1.4,
                     drawstyle="steps-post" if held else "default")
             k += 1
-    unit = panel.get("unit") or ""
+    unit = panel.get("unit") or _axis_unit(_info(result, _component(panel["signals"][0])[0])
+                                           .get("unit", ""))
     ylabel = panel.get("ylabel") or ""
     if unit:
         ylabel = f"{ylabel} [{unit}]" if ylabel else f"[{unit}]"
@@ -139,7 +186,15 @@ def _draw_panel(ax, result, panel):
         ax.set_title(panel["title"], loc="left", fontsize=10)
     ax.grid(True, alpha=0.3)
     if k > 1:
-        ax.legend(loc="best", fontsize=8, framealpha=0.8)
+        outside_legend(ax, k)
+
+
+def outside_legend(ax, entries, height=PANEL_HEIGHT):
+    """A legend to the right of `ax`, outside the data, in as many columns as a panel
+    `height` inches tall needs for `entries` lines (constrained layout makes room)."""
+    rows = max(1, int(height * 72 / (LEGEND_FONT * 1.7)))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0,
+              fontsize=LEGEND_FONT, ncols=-(-entries // rows), frameon=False)
 
 
 def _component(name):
@@ -151,6 +206,15 @@ def _component(name):
         return base, tuple(int(i) for i in rest[:-1].split(","))
     except ValueError:
         return name, None
+
+
+_RELATIVE_UNIT = re.compile(r"(?<![A-Za-z])(in|out|any)(?![A-Za-z])|∫")
+
+
+def _axis_unit(unit) -> str:
+    """A declared unit fit for an axis: SI text, not one relative to another signal."""
+    unit = unit if isinstance(unit, str) else ""
+    return "" if _RELATIVE_UNIT.search(unit) else unit
 
 
 def _info(result, name) -> dict:

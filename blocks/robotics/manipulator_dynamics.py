@@ -75,11 +75,15 @@ class ManipulatorDynamics(Block):
         self._n = n
         self._memo = None
         self.add_input("tau", shape=(n,), unit="N·m or N")
-        self.add_input("sea", shape=(18,), doc="sea-state signal")
+        self.add_input("sea", shape=(18,), doc="sea-state signal",
+                       unit="rad, m; /s; /s²")
         self.add_input("f_ext", shape=(self.f_ext_size,), unit="N (N·m)")
         self.add_continuous_state(np.concatenate([self._q0, self._qd0]))
-        self.add_output("q", shape=(n,), feedthrough=False)
-        self.add_output("qd", shape=(n,), feedthrough=False)
+        kinds = {link.revolute for link in self.arm.links}
+        q_unit = "rad" if kinds == {True} else "m" if kinds == {False} else "rad or m"
+        self.add_output("q", shape=(n,), feedthrough=False, doc="joint values", unit=q_unit)
+        self.add_output("qd", shape=(n,), feedthrough=False, doc="joint rates",
+                        unit=q_unit.replace("rad", "rad/s").replace("m", "m/s"))
         self.add_output("tip", shape=(3,), feedthrough=False, unit="m")
         self.add_output("tip_velocity", shape=(3,), feedthrough=False, unit="m/s")
         self.add_output("load_force", shape=(3,), feedthrough=["tau", "sea", "f_ext"],

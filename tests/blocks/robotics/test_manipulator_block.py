@@ -142,3 +142,13 @@ def test_bad_parameters_name_block_and_parameter():
     with pytest.raises(ParameterError) as err:
         ManipulatorDynamics(arm="not an arm", q0=[0.0])
     assert "ManipulatorDynamics: parameter 'arm' expected a SerialArm, got str" in str(err.value)
+
+
+@pytest.mark.parametrize("joint, q_unit, qd_unit", [("revolute", "rad", "rad/s"),
+                                                    ("prismatic", "m", "m/s")])
+def test_joint_ports_carry_the_joints_si_unit(joint, q_unit, qd_unit):
+    """q of a revolute joint is an angle (rad), of a prismatic one a length (m); the axes
+    of `blocksim plot` show these units."""
+    arm = SerialArm([Link(a=L, alpha=0.0, d=0.0, mass=1.0, joint=joint)], gravity=(0, 0, -G))
+    units = {p.name: p.unit for p in ManipulatorDynamics(arm=arm, q0=[0.1]).output_ports}
+    assert (units["q"], units["qd"]) == (q_unit, qd_unit)
