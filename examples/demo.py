@@ -39,7 +39,7 @@ def main(out_dir="out"):
         lo, hi = PUBLISHED_TIP[axis]
         print(f"tip {axis}: {tip[:, i].min():+.4f} to {tip[:, i].max():+.4f} m "
               f"(span {1e3 * np.ptp(tip[:, i]):.1f} mm; published {lo:+.4f} to {hi:+.4f} m)")
-    for path in [os.path.join(out_dir, "hat.npz")] + plot_hat(result, out_dir):
+    for path in [os.path.join(out_dir, "hat.npz")] + plot_hat(result, out_dir, source="hat.npz"):
         print(f"wrote {path}")
 
 
