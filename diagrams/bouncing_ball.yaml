@@ -23,7 +23,7 @@ connections:
   - velocity.out -> position.in
   - position.out -> velocity.reset
   - velocity.state -> rebound -> velocity.x0
-simulation: {t_final: 10.0, rtol: 1.0e-8, atol: 1.0e-10}
+simulation: {t_final: 10.0, rtol: 1.0e-8, atol: 1.0e-10, max_step: 0.02}   # smooth traces
 log: [position.out, velocity.out]
 plots:
   bounce:

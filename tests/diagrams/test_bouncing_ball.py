@@ -4,7 +4,7 @@ Dropped from rest at h0 under gravity g, the ball first hits the ground at
 t1 = sqrt(2·h0/g) with speed v1 = g·t1; the k-th rebound leaves at e^k·v1 and lasts
 2·e^k·v1/g, so impact k+1 is at t1 + 2·v1·e·(1 − e^k)/(g·(1 − e)) (elementary
 kinematics; Simulink's sldemo_bounce has the same model). The tolerance, 1e-8 s, is
-some four times the error the diagram's rtol 1e-8 gives (2.6e-9 s on the last impact).
+above the error the diagram's rtol 1e-8 gives (6e-10 s on the last impact).
 """
 
 import os
