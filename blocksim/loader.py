@@ -357,7 +357,8 @@ class _Builder:
         except BlocksimError as exc:
             self.fail(f"block '{name}': {exc}", file, entry.line_of("type"))
         params = cls._params
-        self.seen[path] = {n for n, p in params.items() if not isinstance(p.kind, DiagramParameters)}
+        self.seen[path] = {n for n, p in params.items()
+                           if not isinstance(p.kind, DiagramParameters)}
         valid = f" {type_name}'s parameters: {', '.join(params) or '(none)'}."
         for key in entry:
             if key != "type" and key not in params:
