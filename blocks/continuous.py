@@ -62,7 +62,8 @@ class Integrator(Block):
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_continuous_state(self.x0, shape=shape or "in")
         # a scalar x0 takes the input's shape; in a loop of unknown shapes it is scalar
-        self.add_output("out", shape=shape or like_input(), feedthrough=False)
+        out_shape = self._with_x0_check(shape) if self.external_x0 else shape or like_input()
+        self.add_output("out", shape=out_shape, feedthrough=False)
 
         def size(shapes):
             return size_of(shape or shapes["in"])
@@ -76,7 +77,7 @@ class Integrator(Block):
             self.add_input("x0", doc="the initial value and the value a reset sets",
                            unit="∫in·dt")
         if self.state_port:
-            self.add_output("state", shape=shape or like_input(), feedthrough=False,
+            self.add_output("state", shape=out_shape, feedthrough=False,
                             calc=self._state, doc="the state (before a reset at this instant)",
                             unit="∫in·dt")
         if self.reset != "none":
@@ -95,6 +96,21 @@ class Integrator(Block):
             return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
                 float(min(max(x, self.lower), self.upper))
         return x
+
+    def _with_x0_check(self, shape):
+        """The output-shape spec, refusing an x0 input that does not broadcast to it."""
+        def spec(shapes):
+            out = tuple(shape) if shape else shapes.get("in", ())
+            if "x0" in shapes:
+                try:
+                    fits = broadcast_shape(shapes["x0"], out) == out
+                except ValueError:
+                    fits = False
+                if not fits:
+                    raise shape_error(self, f"input 'x0' of shape {shapes['x0']} does not "
+                                            f"broadcast to the state's shape {out}")
+            return out
+        return spec
 
     def _state(self, t, u, x, d):
         return x

@@ -72,3 +72,12 @@ def test_state_port_has_no_feedthrough():
 def test_ports_appear_only_when_asked(options, inputs, outputs):
     i = blocks.Integrator(**options)
     assert (i.input_names(), i.output_names()) == (inputs, outputs)
+
+
+def test_an_x0_input_of_the_wrong_shape_is_refused_at_compile():
+    from blocksim import ShapeError
+    with pytest.raises(ShapeError, match=r"'i' \(Integrator\).*input 'x0' of shape \(2,\) does "
+                                         r"not broadcast to the state's shape \(3,\)"):
+        run({"rate": blocks.Constant([1.0, 2.0, 3.0]), "start": blocks.Constant([0.0, 1.0]),
+             "i": blocks.Integrator(external_x0=True)},
+            [("rate", "i.in"), ("start", "i.x0")], 1.0)
