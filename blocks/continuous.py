@@ -115,16 +115,17 @@ class Integrator(Block):
     def _state(self, t, u, x, d):
         return x
 
-    def _start_value(self, u, shape):
-        """The x0 input (external_x0) or parameter, broadcast to the state's shape."""
+    def _start_value(self, u, x):
+        """The x0 input (external_x0) or parameter, in the shape of the state x, within
+        the limits."""
         value = u[2 if self.reset != "none" else 1] if self.external_x0 else self.x0
-        return np.clip(np.broadcast_to(value, shape), self.lower, self.upper)
+        return np.clip(np.broadcast_to(value, np.shape(x)), self.lower, self.upper)
 
     def has_initial_conditions(self):
         return self.external_x0
 
     def initial_conditions(self, t, u, x, d):
-        return self._start_value(u, np.shape(x)), None
+        return self._start_value(u, x), None
 
     def derivatives(self, t, u, x, d):
         v = u[0]
@@ -186,7 +187,7 @@ class Integrator(Block):
             elif name == "lower":
                 new = np.where(hits[j], np.broadcast_to(self.lower, new.shape), new)
             else:
-                new = np.where(hits[j], self._start_value(u, new.shape), new)
+                new = np.where(hits[j], np.ravel(self._start_value(u, x)), new)
         return new, new_d
 
 

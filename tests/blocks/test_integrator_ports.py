@@ -81,3 +81,15 @@ def test_an_x0_input_of_the_wrong_shape_is_refused_at_compile():
         run({"rate": blocks.Constant([1.0, 2.0, 3.0]), "start": blocks.Constant([0.0, 1.0]),
              "i": blocks.Integrator(external_x0=True)},
             [("rate", "i.in"), ("start", "i.x0")], 1.0)
+
+
+def test_a_matrix_state_resets_to_its_x0_input():
+    """A 2×2 state integrating ones, reset at t = 1 to the x0 input [[1, 2], [3, 4]]: at
+    t = 1.5 it holds x0 + 0.5 (to the 1e-12-s delay of a reset noticed at a hit)."""
+    x0 = np.array([[1.0, 2.0], [3.0, 4.0]])
+    r = run({"one": blocks.Constant(np.ones((2, 2))), "trigger": blocks.Step(step_time=1.0),
+             "start": blocks.Constant(x0),
+             "i": blocks.Integrator(x0=np.zeros((2, 2)), reset="rising", external_x0=True)},
+            [("one", "i.in"), ("trigger", "i.reset"), ("start", "i.x0")], 1.5, **TIGHT)
+    np.testing.assert_allclose(r["i.out"][0], x0, rtol=0)          # the start value, too
+    np.testing.assert_allclose(r["i.out"][-1], x0 + 0.5, rtol=1e-9)
