@@ -75,7 +75,8 @@ def signal_groups(result, signals=None) -> list[dict]:
         unit = _axis_unit(_info(result, name).get("unit", ""))
         if shape != ():
             labels = _component_labels(name, shape)
-            if share_panel(np.asarray(result[name], dtype=float).reshape(len(result.t), -1)):
+            values = np.asarray(result[name], dtype=float)
+            if share_panel(values.reshape(len(values), -1)):
                 panels.append({"signals": [name], "title": name, "unit": unit,
                                "labels": labels})
             else:
@@ -91,9 +92,11 @@ def signal_groups(result, signals=None) -> list[dict]:
         by_block[key]["signals"].append(name)
         by_block[key]["labels"].append(name)
     out = []
+    groups = {id(panel) for panel in by_block.values() if len(panel["signals"]) > 1}
     for panel in panels:    # one block's scalar outputs of different scales: split too
-        if len(panel["signals"]) > 1 and _is_scalar_group(result, panel) and not share_panel(
-                np.column_stack([np.asarray(result[n], dtype=float) for n in panel["signals"]])):
+        columns = [np.asarray(result[n], dtype=float) for n in panel["signals"]] \
+            if id(panel) in groups else []
+        if len({len(c) for c in columns}) == 1 and not share_panel(np.column_stack(columns)):
             out += [{**panel, "signals": [n], "title": n, "labels": [n]}
                     for n in panel["signals"]]
         else:
@@ -116,10 +119,6 @@ def share_panel(y) -> bool:
     scale = max(float(np.nanmax(np.abs(finite))), 1e-300)
     moving = ranges > 1e-12 * scale        # constant traces (or rounding noise) never split
     return bool(np.all(ranges[moving] * SHARE_RATIO >= span))
-
-
-def _is_scalar_group(result, panel):
-    return all(np.shape(result[n])[1:] == () for n in panel["signals"])
 
 
 def plot_result(result, signals=None, preset=None, path=None, title=None):

@@ -116,3 +116,12 @@ def test_legends_of_several_panels_stay_clear_of_every_axis():
     assert len(fig.axes) == 2
     assert_legends_outside_the_data_inside_the_figure(fig)
     plt.close(fig)
+
+
+def test_one_blocks_scalar_outputs_of_different_scales_get_a_panel_each():
+    """x.a moves by 2 around 100, x.b by 2 around 0: ranges 2 against a span of 102."""
+    values = np.column_stack([100.0 + np.sin(T), np.sin(T)])
+    r = Result(T, values, {"x.a": (0, ()), "x.b": (1, ())})
+    assert [p["signals"] for p in signal_groups(r)] == [["x.a"], ["x.b"]]
+    r = Result(T, np.column_stack([np.sin(T), 0.5 * np.cos(T)]), {"x.a": (0, ()), "x.b": (1, ())})
+    assert [p["signals"] for p in signal_groups(r)] == [["x.a", "x.b"]]
