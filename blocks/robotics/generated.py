@@ -7,6 +7,8 @@ import warnings
 
 import numpy as np
 
+from blocksim import code_cache
+
 from . import cache
 from .base_motion import SEA_SIZE
 
@@ -62,33 +64,37 @@ class GeneratedDynamics:
         self.arm = arm
         self.n = arm.n
         self.key = cache_key(arm)
-        self.path = cache.path_for(self.key)
+        folder = code_cache.usable_folder(cache.SUBDIR)
+        self.path = None if folder is None else folder / cache.file_name(self.key)
         t0 = time.perf_counter()
-        mod = cache.load_module(self.path, self.key)
+        mod = None if self.path is None else cache.load_module(self.path, self.key)
         self.loaded_from_cache = mod is not None
         self.derive_seconds = 0.0
         if mod is None:
             from . import codegen          # sympy only when deriving
             from .symbolic import derive
             D = derive(arm)
-            source = codegen.generate(D, self.key, repr(arm))
-            try:
-                cache.write_atomic(self.path, source)
-            except OSError as exc:   # an unwritable cache: keep this process going
-                fallback = cache.temporary_path(self.key)
-                warnings.warn(f"SerialArm: cannot write the dynamics cache {self.path} ({exc}); "
-                              f"using {fallback} (set BLOCKSIM_CACHE to a writable folder)")
-                self.path = fallback
-                cache.write_atomic(self.path, source)
-            mod = cache.load_module(self.path, self.key)
-            if mod is None:
-                raise RuntimeError(f"SerialArm: generated module {self.path} did not load")
+            self._source = codegen.generate(D, self.key, repr(arm))
+            if self.path is not None:
+                try:
+                    code_cache.write_atomic(self.path, self._source)
+                except OSError as exc:   # a full disk: keep this process going
+                    warnings.warn(f"SerialArm: cannot write the dynamics cache {self.path} ({exc})")
+            mod = code_cache.module_from_source(self._source, cache.module_name(self.key),
+                                                str(self.path or "<generated arm dynamics>"))
             self.derive_seconds = time.perf_counter() - t0
+        else:
+            self._source = None
         self.load_seconds = time.perf_counter() - t0 - self.derive_seconds
         self.module = mod
 
     def source(self) -> str:
-        return self.path.read_text(encoding="utf-8")
+        """The generated Python source (as verified in the cache, or as just generated)."""
+        if self._source is None:
+            self._source = code_cache.read_verified(self.path)
+        if self._source is None:
+            raise RuntimeError(f"SerialArm: the cached dynamics {self.path} changed since it was loaded")
+        return self._source
 
     @staticmethod
     def _sea(sea):

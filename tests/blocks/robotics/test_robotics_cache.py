@@ -1,5 +1,6 @@
 """The cache of generated code: keyed by the arm's parameters, atomic, fast to reload."""
 
+import os
 import subprocess
 import sys
 import time
@@ -69,6 +70,30 @@ def test_corrupt_cache_file_is_regenerated(fresh_cache):
         one_link().forward_dynamics([0.3], [0.0], [0.0]))
 
 
+def test_truncated_file_that_is_still_valid_python_is_regenerated(fresh_cache):
+    # issue 16: such a file was used and failed later with AttributeError ... mass_matrix
+    arm = one_link()
+    path = arm._impl.path
+    text = path.read_bytes()
+    cut = text[:text.index(b"\ndef mass_matrix")]
+    compile(cut.split(b"\n", 1)[1], "cut", "exec")          # still valid Python
+    path.write_bytes(cut)
+    again = one_link()
+    assert not again._impl.loaded_from_cache
+    # 1 link, point mass 2 kg at 0.25 m plus 1 kg payload at 0.5 m: M = 2·0.25² + 1·0.5²
+    assert again.mass_matrix([0.3])[0, 0] == pytest.approx(2 * 0.25**2 + 1.0 * 0.5**2)
+
+
+def test_planted_module_in_the_cache_folder_is_not_executed(fresh_cache):
+    # issue 16: a foreign arm_<key>.py ran before its KEY was checked
+    arm = one_link()
+    path = arm._impl.path
+    marker = fresh_cache / "marker"
+    path.write_text(f"open({str(marker)!r}, 'w').write('ran')\nKEY = {arm._impl.key!r}\n")
+    again = one_link()
+    assert not again._impl.loaded_from_cache and not marker.exists()
+
+
 def test_concurrent_processes_share_the_cache(fresh_cache):
     code = ("from blocks.robotics import Link, SerialArm\n"
             "a = SerialArm([Link(a=0.7, alpha=0.3, d=0.1, mass=3.0, com=(-0.3, 0, 0))],"
@@ -100,11 +125,13 @@ def test_unwritable_cache_falls_back_to_a_temporary_folder(monkeypatch, tmp_path
     blocked.write_text("a file where the cache folder should be")
     monkeypatch.setenv("BLOCKSIM_CACHE", str(blocked))
     monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         arm = hat_arm(method="symbolic", payload=12.5)   # a new key: not cached anywhere
-    assert any("cannot write the dynamics cache" in str(w.message) and "BLOCKSIM_CACHE"
+    assert any("cannot use the code cache" in str(w.message) and "BLOCKSIM_CACHE"
                in str(w.message) for w in caught)
+    assert arm._impl.path.parent == tmp_path / "tmp" / f"blocksim-cache-{os.geteuid()}" / "robotics"
     reference = hat_arm(method="numeric", payload=12.5)
     import numpy as np
     q = np.array([0.1, 1.0, -1.2])
