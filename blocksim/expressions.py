@@ -12,34 +12,183 @@ calling them: nothing is handed to eval or exec.
 from __future__ import annotations
 
 import ast
+import contextlib
+import contextvars
 import math
 import operator
 
 import numpy as np
 
+from . import limits
 from .errors import ExpressionError, did_you_mean
 
-MAX_LENGTH = 20_000     # characters
-MAX_NODES = 5_000
-MAX_DEPTH = 60
-MAX_ELEMENTS = 1_000_000  # elements an array constructor may create
+MAX_LENGTH = limits.MAX_EXPRESSION_LENGTH
+MAX_NODES = limits.MAX_EXPRESSION_NODES
+MAX_DEPTH = limits.MAX_EXPRESSION_DEPTH
+MAX_ELEMENTS = limits.MAX_ELEMENTS      # elements of any array an expression makes
+MAX_WORK = limits.MAX_WORK              # operations of one array operation / one budget
 
 
-def _sized(fn):
-    def wrapper(*args, **kwargs):
-        n = args[0] if args else 0
-        total = int(np.prod(n)) if np.ndim(n) else int(n)
-        if total > MAX_ELEMENTS or total < 0:
-            raise ExpressionError(f"{fn.__name__}() of {total} elements is too large "
-                                  f"(at most {MAX_ELEMENTS})")
-        return fn(*args, **kwargs)
-    wrapper.__name__ = fn.__name__
-    return wrapper
+# ---- bounded work: every array result is sized before it is allocated -----------------
+_budget: contextvars.ContextVar = contextvars.ContextVar("blocksim_expression_budget", default=None)
+
+
+@contextlib.contextmanager
+def work_budget(total: int = MAX_WORK):
+    """Bound the operations of all array expressions evaluated inside (e.g. one load)."""
+    token = _budget.set([total])
+    try:
+        yield
+    finally:
+        _budget.reset(token)
+
+
+def _charge(what: str, elements: int, work: int | None = None) -> None:
+    """Refuse a result of more than MAX_ELEMENTS elements or an operation of more than
+    MAX_WORK operations, and count the work against the current budget."""
+    if elements > MAX_ELEMENTS:
+        raise ExpressionError(f"{what} would make an array of {_big(elements)} elements "
+                              f"(at most {MAX_ELEMENTS})")
+    work = elements if work is None else work
+    if work > MAX_WORK:
+        raise ExpressionError(f"{what} needs about {work:.3g} operations (at most {MAX_WORK:.3g})")
+    left = _budget.get()
+    if left is not None:
+        left[0] -= work
+        if left[0] < 0:
+            raise ExpressionError(f"the expressions need more than {MAX_WORK:.3g} operations "
+                                  "in all; the limit bounds the work a file can ask for")
+
+
+def _big(n: int) -> str:
+    text = str(n)
+    return text if len(text) <= 15 else f"about 10^{len(text) - 1}"
+
+
+def _size(shape) -> int:
+    return math.prod(int(n) for n in shape)
+
+
+def _broadcast(what, *args) -> None:
+    shapes = [np.shape(a) for a in args]
+    if any(shapes):
+        _charge(what, _size(np.broadcast_shapes(*shapes)))
+
+
+def _count(value, name) -> int:
+    """A non-negative whole number of elements (3 and 3.0 both)."""
+    if isinstance(value, bool) or np.ndim(value) != 0:
+        raise ExpressionError(f"{name}() expects whole numbers, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x) or x != int(x) or x < 0:
+        raise ExpressionError(f"{name}() expects whole numbers >= 0, got {value!r}")
+    return int(x)
+
+
+def _shape(value, name) -> tuple:
+    dims = value.tolist() if isinstance(value, np.ndarray) and value.ndim == 1 else value
+    dims = dims if isinstance(dims, (list, tuple)) else [dims]
+    shape = tuple(_count(n, name) for n in dims)
+    if len(shape) > 32:
+        raise ExpressionError(f"{name}() of {len(shape)} dimensions")
+    return shape
+
+
+def _filled(fill, name):
+    def construct(shape):
+        shape = _shape(shape, name)
+        _charge(f"{name}()", _size(shape))
+        return np.full(shape, fill)
+    construct.__name__ = name
+    return construct
+
+
+def _eye(n, m=None):
+    n = _count(n, "eye")
+    m = n if m is None else _count(m, "eye")
+    _charge("eye()", n * m)
+    return np.eye(n, m)
 
 
 def _linspace(a, b, n=50):
-    _sized(lambda n: None)(n)
-    return np.linspace(a, b, int(n))
+    n = _count(n, "linspace")
+    _charge("linspace()", n)
+    return np.linspace(a, b, n)
+
+
+def _diag(v, k=0):
+    k = _int(k)
+    shape = np.shape(v)
+    if len(shape) == 1:
+        _charge("diag()", (shape[0] + abs(k)) ** 2)
+    return np.diag(v, k)
+
+
+def _matrix_product(what, a, b):
+    """Size and work of dot/matmul of arrays of at most 2 dimensions."""
+    sa, sb = np.shape(a), np.shape(b)
+    if not sa or not sb:
+        _broadcast(what, a, b)
+        return
+    if len(sa) > 2 or len(sb) > 2:
+        raise ExpressionError(f"{what} of arrays of more than 2 dimensions is not supported")
+    out = sa[:-1] + sb[1:]
+    _charge(what, _size(out), _size(out) * sa[-1])
+
+
+def _dot(a, b):
+    _matrix_product("dot()", a, b)
+    return np.dot(a, b)
+
+
+def _matmul(a, b):
+    _matrix_product("'@'", a, b)
+    return operator.matmul(a, b)
+
+
+def _square(fn, name):
+    def apply(m, *rest):
+        shape = np.shape(m)
+        if len(shape) == 2 and shape[0] == shape[1]:
+            _charge(f"{name}()", _size(shape), shape[0] ** 3)
+        return fn(m, *rest)
+    apply.__name__ = name
+    return apply
+
+
+def _elementwise(fn):
+    def apply(*args):
+        _broadcast(f"{getattr(fn, '__name__', 'a function')}()", *args)
+        return fn(*args)
+    apply.__name__ = getattr(fn, "__name__", "function")
+    return apply
+
+
+def _joined(fn):
+    def apply(*args):
+        _charge(f"{fn.__name__}()", sum(int(np.size(a)) for a in _items(args)))
+        return fn(*args)
+    apply.__name__ = fn.__name__
+    return apply
+
+
+def _items(args):
+    for a in args:
+        if isinstance(a, (list, tuple)):
+            yield from a
+        else:
+            yield a
+
+
+def _binary(op):
+    if op is operator.matmul:
+        return _matmul
+
+    def apply(a, b):
+        if type(a) is not float or type(b) is not float:
+            _broadcast("the operation", a, b)
+        return op(a, b)
+    return apply
 
 
 def _reduce(fn, name):
@@ -55,7 +204,7 @@ def _reduce(fn, name):
     return wrapper
 
 
-FUNCTIONS = {
+_ELEMENTWISE = {
     "sin": np.sin, "cos": np.cos, "tan": np.tan, "asin": np.arcsin, "acos": np.arccos,
     "atan": np.arctan, "atan2": np.arctan2, "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh,
     "exp": np.exp, "log": np.log, "log10": np.log10, "log2": np.log2, "sqrt": np.sqrt,
@@ -63,11 +212,18 @@ FUNCTIONS = {
     "hypot": np.hypot, "mod": np.mod, "deg2rad": np.deg2rad, "rad2deg": np.rad2deg,
     "radians": np.deg2rad, "degrees": np.rad2deg, "clip": np.clip,
     "min": _reduce(np.minimum, "min"), "max": _reduce(np.maximum, "max"),
-    "sum": np.sum, "prod": np.prod, "mean": np.mean, "norm": np.linalg.norm,
-    "dot": np.dot, "cross": np.cross, "transpose": np.transpose, "inv": np.linalg.inv,
-    "det": np.linalg.det, "diag": np.diag, "array": np.array, "hstack": np.hstack,
-    "vstack": np.vstack, "zeros": _sized(np.zeros), "ones": _sized(np.ones),
-    "eye": _sized(np.eye), "linspace": _linspace, "float": float, "int": int,
+    "cross": np.cross,
+}
+# reductions and views: results no larger than their arguments
+_SMALLER = {"sum": np.sum, "prod": np.prod, "mean": np.mean, "norm": np.linalg.norm,
+            "transpose": np.transpose, "float": float, "int": int}
+
+FUNCTIONS = {
+    **{name: _elementwise(fn) for name, fn in _ELEMENTWISE.items()}, **_SMALLER,
+    "dot": _dot, "inv": _square(np.linalg.inv, "inv"), "det": _square(np.linalg.det, "det"),
+    "diag": _diag, "array": _joined(np.array), "hstack": _joined(np.hstack),
+    "vstack": _joined(np.vstack), "zeros": _filled(0.0, "zeros"), "ones": _filled(1.0, "ones"),
+    "eye": _eye, "linspace": _linspace,
 }
 
 CONSTANTS = {"pi": math.pi, "e": math.e, "inf": math.inf, "true": True, "false": False,
@@ -133,6 +289,7 @@ class Expression:
             left, right = b(node.left), b(node.right)
             if op is operator.pow:
                 return lambda env: _power(left(env), right(env))
+            op = _binary(op)
             return lambda env: op(left(env), right(env))
         if isinstance(node, ast.UnaryOp):
             op = _UNARY.get(type(node.op))
@@ -156,6 +313,7 @@ class Expression:
                 result = True
                 for op, c in zip(ops, rest):
                     bval = c(env)
+                    _broadcast("the comparison", a, bval)
                     result = result & op(a, bval)
                     a = bval
                 return result
@@ -165,7 +323,12 @@ class Expression:
             return lambda env: yes(env) if bool(test(env)) else no(env)
         if isinstance(node, (ast.List, ast.Tuple)):
             parts = [b(e) for e in node.elts]
-            return lambda env: np.array([p(env) for p in parts], dtype=float)
+
+            def array(env):
+                items = [p(env) for p in parts]
+                _charge("the list", sum(int(np.size(v)) for v in items))
+                return np.array(items, dtype=float)
+            return array
         if isinstance(node, ast.Call):
             return self._call(node, b)
         if isinstance(node, ast.Subscript):
@@ -234,12 +397,17 @@ class Expression:
         if kwargs:
             env = {**(env or {}), **kwargs}
         try:
-            return self._fn(env or {})
+            with np.errstate(divide="raise", over="raise", invalid="raise", under="ignore"):
+                return self._fn(env or {})
         except ExpressionError:
             raise
+        except FloatingPointError as exc:   # numpy's overflow/invalid/divide, as an error
+            raise ExpressionError(f"cannot evaluate {self._short()}: {exc}") from None
         except (ArithmeticError, TypeError, ValueError, IndexError) as exc:
             raise ExpressionError(f"cannot evaluate {self._short()}: {type(exc).__name__}: "
                                   f"{exc}") from None
+        except MemoryError:
+            raise ExpressionError(f"cannot evaluate {self._short()}: out of memory") from None
 
     def __repr__(self):
         return f"Expression({self.text!r})"
@@ -248,6 +416,7 @@ class Expression:
 def _power(a, b):
     if np.ndim(a) == 0 and np.ndim(b) == 0 and abs(float(b)) > 1e4 and abs(float(a)) > 1:
         raise ExpressionError(f"{float(a)!r} ** {float(b)!r} is too large")
+    _broadcast("'**'", a, b)
     return np.power(a, b) if (np.ndim(a) or np.ndim(b)) else float(a) ** float(b)
 
 

@@ -11,8 +11,7 @@ import numpy as np
 
 from ..errors import ExpressionError
 from ..expressions import Expression
-
-MAX_ITEMS = 1_000_000  # scalars a literal list may hold
+from ..limits import MAX_ELEMENTS as MAX_ITEMS  # scalars a literal list may hold
 
 
 def evaluate(raw, env: dict):

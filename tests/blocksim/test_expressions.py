@@ -38,7 +38,7 @@ def test_arithmetic_functions_arrays_and_names():
     ("xx + 1", "unknown name 'xx' in expression 'xx + 1'. Did you mean 'x'?"),
     ("y + 1", "unknown name 'y' in expression 'y + 1'. Valid names: 'False', 'True', 'e'"),
     ("9 ** 9 ** 9", "is too large"),
-    ("zeros(1e9)", "zeros() of 1000000000 elements is too large"),
+    ("zeros(1e9)", "zeros() would make an array of 1000000000 elements (at most 1000000)"),
     ("1 +", "invalid expression '1 +'"),
     ("x[0.5]", "an index must be an integer"),
 ])
