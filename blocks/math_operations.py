@@ -14,6 +14,7 @@ import numpy as np
 from blocksim import CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number, Param, \
     ShapeError, Text
 from blocksim.expressions import Expression
+from blocksim.limits import MAX_PORTS
 
 from ._util import Table1D, broadcast_shape, check_breakpoints, scalar_or_array, shape_error
 
@@ -64,10 +65,14 @@ class Sum(Block):
 
     def check(self):
         signs = self.signs.replace("|", "")
+        if len(signs) > MAX_PORTS or (signs.isdigit() and (len(signs.lstrip("0")) > 5
+                                                           or int(signs) > MAX_PORTS)):
+            self.fail("signs", f"more than {MAX_PORTS} inputs (the limit of ports a block may have)")
         if signs.isdigit() and int(signs) > 0:
             signs = "+" * int(signs)
         if not signs or set(signs) - {"+", "-"}:
-            self.fail("signs", f"must be a string of '+' and '-', got {self.signs!r}")
+            shown = self.signs if len(self.signs) <= 40 else self.signs[:37] + "..."
+            self.fail("signs", f"must be a string of '+' and '-', got {shown!r}")
         self._signs = tuple(1.0 if c == "+" else -1.0 for c in signs)
 
     def setup(self):
@@ -260,7 +265,7 @@ class MinMax(Block):
     across several inputs in1..inN."""
 
     function = Param(Text(("min", "max")), "min", "min or max")
-    inputs = Param(Number(min=1, integer=True), 1, "number of inputs", unit="1")
+    inputs = Param(Number(min=1, max=MAX_PORTS, integer=True), 1, "number of inputs", unit="1")
 
     def setup(self):
         self._max = self.function == "max"

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from blocksim import Array, Block, Data, Number, Param, Rate, Text
+from blocksim.limits import MAX_PORTS
 
 from ._util import like_input, require_discrete, shape_error, size_of
 
@@ -13,7 +14,7 @@ from ._util import like_input, require_discrete, shape_error, size_of
 class Mux(Block):
     """out = the inputs in1..inN flattened and joined into one vector."""
 
-    inputs = Param(Number(min=1, integer=True), 2, "number of inputs", unit="1")
+    inputs = Param(Number(min=1, max=MAX_PORTS, integer=True), 2, "number of inputs", unit="1")
 
     def setup(self):
         for i in range(self.inputs):
@@ -115,7 +116,7 @@ class Selector(Block):
 class Concatenate(Block):
     """out = in1..inN joined along `axis` (scalars count as 1-element vectors)."""
 
-    inputs = Param(Number(min=1, integer=True), 2, "number of inputs", unit="1")
+    inputs = Param(Number(min=1, max=MAX_PORTS, integer=True), 2, "number of inputs", unit="1")
     axis = Param(Number(min=0, integer=True), 0, "axis to join along", unit="1")
 
     def setup(self):

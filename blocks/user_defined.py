@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from blocksim import INHERITED, Array, Block, Data, Function, Number, Param, ParameterError, Rate
+from blocksim.limits import MAX_PORTS
 
 
 def _ports(value, what):
@@ -12,6 +13,9 @@ def _ports(value, what):
     if isinstance(value, bool):
         raise ParameterError(f"SFunction: parameter '{what}' expects a count, a list of names "
                              f"or a mapping of names to shapes, got {value!r}")
+    if np.size(value) > MAX_PORTS or (isinstance(value, (int, np.integer)) and value > MAX_PORTS):
+        raise ParameterError(f"SFunction: parameter '{what}': more than {MAX_PORTS} ports "
+                             "(the limit of ports a block may have)")
     if isinstance(value, (int, np.integer)):
         prefix = "in" if what == "inports" else "out"
         return [(f"{prefix}{i + 1}", None) for i in range(int(value))]

@@ -40,6 +40,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import ParameterError, did_you_mean
+from .limits import MAX_PORTS
 from .params import Param
 from .sample_time import CONTINUOUS, INHERITED, SampleTime, as_sample_time
 
@@ -116,6 +117,7 @@ class Block:
             setattr(self, name, value)
         self.input_ports: list[InputPort] = []
         self.output_ports: list[OutputPort] = []
+        self._port_names: set[str] = set()
         self.continuous_state: StateDecl | None = None
         self.discrete_state: StateDecl | None = None
         self.declared_rate: SampleTime = INHERITED
@@ -134,7 +136,7 @@ class Block:
     # ---- declarations ---------------------------------------------------------------
     def add_input(self, name: str, shape=None, doc: str = "", unit: str = ""):
         """Declare an input port (shape None: any, inferred from the source)."""
-        self._check_new_port(name)
+        self._check_new_port(name, self.input_ports, "inputs")
         self.input_ports.append(InputPort(name, shape, doc, unit))
 
     def add_output(self, name: str, shape=None, feedthrough=True, calc=None,
@@ -146,7 +148,7 @@ class Block:
         feedthrough: True (all inputs), False (none) or the names of the inputs read.
         calc: a callable (t, u, x, d) computing this port alone, else `outputs` does.
         """
-        self._check_new_port(name)
+        self._check_new_port(name, self.output_ports, "outputs")
         self.output_ports.append(OutputPort(name, shape, feedthrough, calc, doc, unit))
 
     def add_continuous_state(self, initial, shape=None):
@@ -177,9 +179,13 @@ class Block:
         """Raise a ParameterError naming this block type and `param`."""
         raise ParameterError(f"{type(self).__name__}: parameter '{param}' {message}")
 
-    def _check_new_port(self, name):
-        if any(p.name == name for p in self.input_ports) or any(p.name == name for p in self.output_ports):
+    def _check_new_port(self, name, ports, what):
+        if len(ports) >= MAX_PORTS:
+            raise ParameterError(f"{type(self).__name__}: more than {MAX_PORTS} {what} "
+                                 "(the limit of ports a block may have)")
+        if name in self._port_names:
             raise ParameterError(f"{type(self).__name__}: port '{name}' declared twice")
+        self._port_names.add(name)
 
     # ---- callbacks (override what applies) --------------------------------------
     def outputs(self, t, u, x, d):

@@ -58,6 +58,8 @@ def _parser():
         p.add_argument("--set", dest="overrides", action="append", default=[],
                        metavar="NAME=VALUE", help="change a parameter (k=8) or a block "
                        "parameter (valve.tau=0.003, arm/joint2/valve.tau=...); repeatable")
+        p.add_argument("--allow-outside", action="store_true",
+                       help="let the diagram name files outside its folder (absolute paths, ..)")
 
     run = sub.add_parser("run", parents=[common], help="simulate a diagram file",
                          description="Simulate a diagram file and print a summary.")
@@ -107,7 +109,8 @@ def _parser():
 # ---- commands ------------------------------------------------------------------------
 def _load(args):
     from .loader import load, parse_overrides
-    return load(args.file, parse_overrides(args.overrides))
+    return load(args.file, parse_overrides(args.overrides),
+                allow_outside=getattr(args, "allow_outside", False))
 
 
 def cmd_run(args):

@@ -22,12 +22,14 @@ import yaml
 
 from .diagram import Diagram, Subsystem, split_endpoint
 from .errors import BlocksimError, DiagramError, did_you_mean
-from .expressions import CONSTANTS
+from .expressions import CONSTANTS, work_budget
+from .fileformat.files import FileRefused, read_text, resolve
 from .fileformat.connections import ConnectionSyntaxError, parse_connection
 from .fileformat.settings import read_plots, read_simulation
 from .fileformat.values import describe_value as _kind
 from .fileformat.values import evaluate, plain
-from .fileformat.yamlread import DuplicateKey, Map, Seq, read_yaml
+from .fileformat.yamlread import DuplicateKey, Map, Seq, YamlLimit, read_yaml
+from .limits import MAX_INCLUDES, MAX_SUBSYSTEM_DEPTH
 from .params import FilePath, Function, Ref
 from .registry import get_block_type, get_object_type, object_types, register_object_type
 
@@ -39,7 +41,7 @@ TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connectio
 INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
-MAX_DEPTH = 40          # nesting of subsystems
+MAX_DEPTH = MAX_SUBSYSTEM_DEPTH          # nesting of subsystems
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -52,10 +54,11 @@ class DiagramFileError(BlocksimError):
         super().__init__(where + message)
 
 
-def load(path, overrides: dict | None = None) -> Diagram:
+def load(path, overrides: dict | None = None, *, allow_outside: bool = False) -> Diagram:
     """Read the diagram file `path`; `overrides` {'k': 8, 'valve.tau': '2*tau'} change
-    parameters ('name') or block parameters ('block.param', 'sub/block.param') first."""
-    return DiagramFile(path).build(overrides)
+    parameters ('name') or block parameters ('block.param', 'sub/block.param') first.
+    `allow_outside`: let the file name files outside its folder (absolute, `..`)."""
+    return DiagramFile(path, allow_outside=allow_outside).build(overrides)
 
 
 def parse_overrides(items) -> dict:
@@ -77,49 +80,72 @@ def parse_overrides(items) -> dict:
 class DiagramFile:
     """A parsed diagram file; `build(overrides)` returns a new Diagram each call."""
 
-    def __init__(self, path):
+    def __init__(self, path, *, allow_outside: bool = False):
         self.path = os.fspath(path)
+        self.allow_outside = allow_outside
         self.doc = _read(self.path)
         _check_keys(self.doc, TOP_KEYS, self.path, "the diagram file")
 
     def build(self, overrides: dict | None = None) -> Diagram:
-        return _Builder(self.path, overrides).top(self.doc)
+        with work_budget():
+            return _Builder(self.path, overrides, self.allow_outside).top(self.doc)
 
 
 # ---- reading and small checks -------------------------------------------------------
 def _read(path, include_file=None, include_line=None) -> Map:
-    """Parse one file; a missing included file is reported at its `include:` line."""
+    """Parse one file; a missing included file is reported at its `include:` line.
+
+    A file that is not a diagram (not YAML, not a mapping, none of the sections) is
+    refused without quoting its content: it may be any file the diagram names."""
     try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        text = read_text(path)
     except FileNotFoundError:
         if include_file:
             raise DiagramFileError(f"included file '{path}' not found", include_file,
                                    include_line) from None
         raise DiagramFileError("file not found", path) from None
-    except (OSError, UnicodeDecodeError) as exc:
+    except FileRefused as exc:
         raise DiagramFileError(f"cannot read the file: {exc}", path, None) from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise DiagramFileError(f"cannot read the file: {exc}", path, None) from None
+    diagram_name = path.endswith((".yaml", ".yml"))
     try:
         doc = read_yaml(text)
     except DuplicateKey as dup:
         raise DiagramFileError(f"duplicate key '{dup.key}' (first written at line "
                                f"{dup.first_line}); YAML would silently keep only the last",
                                path, dup.line) from None
+    except YamlLimit as exc:
+        raise DiagramFileError(f"{exc} (see 'Limits' in docs/diagram-format.md)", path,
+                               exc.line) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         what = " ".join(str(p) for p in (exc.context, exc.problem) if p)
+        if not diagram_name:   # YAML's message may quote the file
+            what = "not a diagram file (not YAML)"
         raise DiagramFileError(f"YAML syntax error: {what}", path,
                                mark.line + 1 if mark else None) from None
     except (yaml.YAMLError, ValueError, TypeError, OverflowError) as exc:
-        raise DiagramFileError(f"YAML error: {exc}", path) from None
+        raise DiagramFileError(f"YAML error: {exc}" if diagram_name else
+                               "not a diagram file (not YAML)", path) from None
     except RecursionError:
         raise DiagramFileError("the YAML is nested too deeply", path) from None
     if doc is None:
         raise DiagramFileError("the file is empty", path, None)
-    if not isinstance(doc, Map):
+    if not isinstance(doc, Map) or not any(key in TOP_KEYS for key in doc):
+        got = "a mapping without any of them" if isinstance(doc, Map) else _shape_of(doc)
         raise DiagramFileError(f"a diagram file must be a mapping of sections "
-                               f"({', '.join(TOP_KEYS[:6])}, ...), got {_kind(doc)}", path, 1)
+                               f"({', '.join(TOP_KEYS[:6])}, ...), got {got}", path, 1)
     return doc
+
+
+def _shape_of(value) -> str:
+    """What a value is, without quoting it (it may come from any file)."""
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, str):
+        return "a text"
+    return "a number" if isinstance(value, (int, float)) else "a single value"
 
 
 def _check_keys(m: Map, allowed, file, what):
@@ -142,8 +168,11 @@ class _Scope:
 
 # ---- building -------------------------------------------------------------------------
 class _Builder:
-    def __init__(self, path, overrides):
+    def __init__(self, path, overrides, allow_outside=False):
         self.path = path
+        self.allow_outside = allow_outside
+        self.includes = 0                   # includes so far, counted with repeats
+        self.docs: dict[str, Map] = {}      # included files, each parsed once
         self.overrides = {}
         for key, raw in (overrides or {}).items():
             self.overrides[_split_override(key, path)] = (key, raw)
@@ -409,7 +438,7 @@ class _Builder:
                 return scope.objects[raw]
             if isinstance(kind, FilePath) and isinstance(raw, str) and raw.strip():
                 # relative to the file that names it; absolute, so a dump elsewhere still works
-                return os.path.abspath(os.path.join(os.path.dirname(scope.file), raw))
+                return os.path.abspath(self.resolve(raw, scope.file, line))
             return plain(raw)
         except DiagramFileError:
             raise
@@ -435,13 +464,7 @@ class _Builder:
         if not isinstance(ref, str) or not ref.strip():
             self.fail(f"block '{name}': 'include' must be a file name, got {_kind(ref)}",
                       file, line)
-        target = os.path.normpath(os.path.join(os.path.dirname(file), ref))
-        absolute = os.path.abspath(target)
-        if absolute in scope.stack:
-            chain = " -> ".join(os.path.basename(p) for p in scope.stack + (absolute,))
-            self.fail(f"block '{name}': '{ref}' includes itself ({chain})", file, line)
-        doc = _read(target, file, line)
-        _check_keys(doc, TOP_KEYS, target, "the included file")
+        target, absolute, doc = self.included(name, ref, scope, line)
         passed = self.section(entry, "parameters", Map, file)
         defaults = self.section(doc, "parameters", Map, target)
         given = {}
@@ -461,6 +484,31 @@ class _Builder:
         self.fill(sub, doc, _Scope(target, env, objects, scope.stack + (absolute,), path))
         sub.parameters, sub.objects, sub.source = own, objects, target
         return sub
+
+    # -- files the diagram names (docs/diagram-format.md, "Files")
+    def resolve(self, ref, file, line):
+        try:
+            return resolve(ref, file, os.path.dirname(os.path.abspath(self.path)),
+                           self.allow_outside)
+        except FileRefused as exc:
+            self.fail(str(exc), file, line)
+
+    def included(self, name, ref, scope, line):
+        """(path, absolute path, parsed document) of an include; each file parsed once."""
+        file = scope.file
+        target = self.resolve(ref, file, line)
+        absolute = os.path.abspath(target)
+        if absolute in scope.stack:
+            chain = " -> ".join(os.path.basename(p) for p in scope.stack + (absolute,))
+            self.fail(f"block '{name}': '{ref}' includes itself ({chain})", file, line)
+        self.includes += 1
+        if self.includes > MAX_INCLUDES:
+            self.fail(f"block '{name}': more than {MAX_INCLUDES} includes in one diagram "
+                      "(counted with repeats; see 'Limits' in docs/diagram-format.md)", file, line)
+        if absolute not in self.docs:
+            self.docs[absolute] = _read(target, file, line)
+            _check_keys(self.docs[absolute], TOP_KEYS, target, "the included file")
+        return target, absolute, self.docs[absolute]
 
     # -- run settings
     def simulation(self, section: Map, env, file) -> dict:

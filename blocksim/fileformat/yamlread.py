@@ -4,11 +4,18 @@ Mappings become `Map` (a dict with `.line` and `.lines[key]`), sequences `Seq` (
 with `.line` and `.lines[i]`); lines are 1-based. A key written twice in one mapping
 is an error (plain YAML keeps the last one silently). Only plain data is built: no
 tags beyond YAML's standard scalars, no Python objects.
+
+The work is bounded while composing, before anything is built (blocksim/limits.py):
+nesting deeper than MAX_YAML_DEPTH is refused before PyYAML recurses, and so are more
+than MAX_YAML_NODES nodes, or aliases (and '<<' merges, which are aliases) that would
+add more than MAX_ALIAS_NODES nodes when expanded.
 """
 
 from __future__ import annotations
 
 import yaml
+
+from ..limits import MAX_ALIAS_NODES, MAX_YAML_DEPTH, MAX_YAML_NODES
 
 
 class Map(dict):
@@ -43,8 +50,56 @@ class DuplicateKey(Exception):
         self.key, self.line, self.first_line = key, line, first_line
 
 
+class YamlLimit(ValueError):
+    """A YAML document beyond one of the limits; `line` (1-based) says where."""
+
+    def __init__(self, message, line):
+        super().__init__(message)
+        self.line = line
+
+
 class _LineLoader(yaml.SafeLoader):
-    """SafeLoader that builds Map/Seq and refuses duplicate keys."""
+    """SafeLoader that builds Map/Seq, refuses duplicate keys and bounds the work."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._nodes = 0       # distinct nodes composed
+        self._added = 0       # nodes that expanding the aliases adds
+        self._sizes = {}      # id(node) -> its size with aliases expanded
+
+    def fetch_flow_collection_start(self, TokenClass):
+        # the scanner's work per token grows with the flow depth: stop it first
+        if self.flow_level >= MAX_YAML_DEPTH:
+            raise YamlLimit(f"lists and mappings are nested more than {MAX_YAML_DEPTH} deep",
+                            self.get_mark().line + 1)
+        super().fetch_flow_collection_start(TokenClass)
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            line = self.peek_event().start_mark.line + 1
+            node = super().compose_node(parent, index)
+            self._added += self._sizes.get(id(node), 1)
+            if self._added > MAX_ALIAS_NODES:
+                raise YamlLimit(f"aliases ('*name', '<<') would add more than {MAX_ALIAS_NODES} "
+                                "nodes when expanded", line)
+            return node
+        line = self.peek_event().start_mark.line + 1
+        self._depth += 1
+        if self._depth > MAX_YAML_DEPTH:
+            raise YamlLimit(f"lists and mappings are nested more than {MAX_YAML_DEPTH} deep", line)
+        self._nodes += 1
+        if self._nodes > MAX_YAML_NODES:
+            raise YamlLimit(f"the file has more than {MAX_YAML_NODES} YAML nodes", line)
+        node = super().compose_node(parent, index)
+        self._depth -= 1
+        size = 1
+        if isinstance(node, yaml.SequenceNode):
+            size += sum(self._sizes.get(id(child), 1) for child in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            size += sum(self._sizes.get(id(k), 1) + self._sizes.get(id(v), 1) for k, v in node.value)
+        self._sizes[id(node)] = size
+        return node
 
 
 def _construct_mapping(loader, node, deep=False):
