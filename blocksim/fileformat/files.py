@@ -43,12 +43,16 @@ def read_text(path: str) -> str:
     if "\0" in path:
         raise FileRefused("the file name contains a NUL character")
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))   # a FIFO must not block
-    with os.fdopen(fd, "rb") as f:
-        st = os.fstat(f.fileno())
+    try:
+        st = os.fstat(fd)
         if not stat.S_ISREG(st.st_mode):
             raise FileRefused("not a regular file (a diagram is read only from a regular file)")
         if st.st_size > MAX_FILE_BYTES:
             raise FileRefused(f"the file has {st.st_size} bytes; at most {MAX_FILE_BYTES} are read")
+    except BaseException:
+        os.close(fd)
+        raise
+    with os.fdopen(fd, "rb") as f:
         data = f.read(MAX_FILE_BYTES + 1)
     if len(data) > MAX_FILE_BYTES:
         raise FileRefused(f"the file has more than {MAX_FILE_BYTES} bytes")
