@@ -26,3 +26,8 @@ MAX_EXPRESSION_DEPTH = 60           # syntax-tree nesting
 MAX_ELEMENTS = 1_000_000            # elements of any array a value or an expression makes
 MAX_WORK = 1_000_000_000            # arithmetic operations: one array operation, and all
 #                                     the expressions of one diagram load together
+
+# -- result files (blocksim/npzread.py)
+MAX_RESULT_BYTES = 8 * 1024 ** 3    # arrays of one .npz result, inflated
+MAX_RESULT_RATIO = 200              # ... and at most this many times the file's size
+#                                     (above 64 MiB): a zip bomb is refused unread

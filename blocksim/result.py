@@ -12,12 +12,14 @@ from __future__ import annotations
 import json
 import os
 import zipfile
+import zlib
 
 import numpy as np
 
 from .atomic import write_atomic
 from .errors import BlocksimError, did_you_mean
 from .model import SimState
+from .npzread import read_npz
 
 FORMAT = "blocksim-result-1"
 VOLATILE = ("wall_time",)   # statistics left out of files, so equal runs give equal files
@@ -170,14 +172,21 @@ class Result:
                 return cls._load_npz(path)
             if ext == ".csv":
                 return cls._load_csv(path)
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
-            raise BlocksimError(f"{path}: not a readable blocksim result ({exc})") from None
+        except BlocksimError:
+            raise
+        except (OSError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+            raise BlocksimError(f"{path}: cannot read the result file, it is damaged or "
+                                f"incomplete ({_brief(exc)})") from None
+        except (ValueError, KeyError, TypeError, AttributeError, IndexError, OverflowError,
+                RecursionError, MemoryError) as exc:   # a crafted or foreign header
+            raise BlocksimError(f"{path}: not a readable blocksim result ({_brief(exc)})") from None
         raise BlocksimError(f"cannot load '{path}': use a .npz or .csv file")
 
     @classmethod
     def _from_header(cls, head, t, values, states, logs, final_x, final_d):
         if head.get("format") != FORMAT:
             raise ValueError(f"format {head.get('format')!r}, expected {FORMAT!r}")
+        _check_layout(head, t, values, states)
         layout = {k: (o, tuple(s)) for k, (o, s) in head["layout"].items()}
         fs = None
         if head.get("final_state") is not None and final_x is not None:
@@ -193,12 +202,13 @@ class Result:
 
     @classmethod
     def _load_npz(cls, path):
-        with np.load(path, allow_pickle=False) as z:
-            head = json.loads(str(z["header"]))
-            logs = {name: (z[f"log{i}_t"], z[f"log{i}_v"]) for i, name in enumerate(head["logs"])}
-            fx = z["final_x"] if "final_x" in z else None
-            fd = z["final_d"] if "final_d" in z else None
-            return cls._from_header(head, z["t"], z["values"], z["states"], logs, fx, fd)
+        z = read_npz(path)
+        head = json.loads(str(z["header"]))
+        if not isinstance(head, dict):
+            raise ValueError("the header is not a mapping")
+        logs = {name: (z[f"log{i}_t"], z[f"log{i}_v"]) for i, name in enumerate(head["logs"])}
+        return cls._from_header(head, z["t"], z["values"], z["states"], logs,
+                                z.get("final_x"), z.get("final_d"))
 
     @classmethod
     def _load_csv(cls, path):
@@ -227,6 +237,31 @@ class Result:
             logs[name] = (t[keep], block[keep].reshape((int(keep.sum()),) + tuple(shape)))
             col += size
         return cls._from_header(head, t, values, states, logs, None, None)
+
+
+def _whole(n) -> bool:
+    return isinstance(n, int) and not isinstance(n, bool) and n >= 0
+
+
+def _check_layout(head, t, values, states):
+    """The header's layout fits the arrays it describes (ValueError otherwise)."""
+    width = np.shape(values)[1] if np.ndim(values) == 2 else -1
+    for name, entry in head["layout"].items():
+        offset, shape = entry
+        if not (_whole(offset) and isinstance(shape, list) and all(_whole(n) for n in shape)
+                and offset + int(np.prod(shape, dtype=np.int64)) <= width):
+            raise ValueError(f"the layout of {str(name)[:40]!r} does not fit the values")
+    names = head["state_names"]
+    if not (isinstance(names, list) and np.ndim(states) == 2 and len(names) == np.shape(states)[1]):
+        raise ValueError("the state names do not fit the states")
+    if not np.shape(t)[0] == np.shape(values)[0] == np.shape(states)[0]:
+        raise ValueError("times, values and states differ in length")
+
+
+def _brief(exc) -> str:
+    """The exception in one short line (a crafted file may make a long message)."""
+    text = f"{type(exc).__name__}: {exc}".splitlines()[0] if str(exc) else type(exc).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def _flat_names(name, shape):
