@@ -184,7 +184,33 @@ def check_preset(name, spec) -> dict:
     if not ok:
         raise BlocksimError(f"plot preset '{name}' must be {{'panels': [{{'signals': [...], "
                             f"'title', 'ylabel', 'unit', 'labels'}}, ...]}}")
+    for text in _texts(spec):
+        _check_mathtext(name, text)
     return spec
+
+
+def _texts(spec):
+    yield spec.get("title")
+    for panel in spec["panels"]:
+        yield from (panel.get("title"), panel.get("ylabel"), panel.get("unit"))
+        labels = panel.get("labels")
+        yield from (labels if isinstance(labels, list) else [labels])
+
+
+def _check_mathtext(name, text):
+    """Refuse text that matplotlib would parse as mathtext ($...$) and fail on."""
+    if not isinstance(text, str) or text.count("$") < 2:
+        return
+    from matplotlib import cbook
+    from matplotlib.mathtext import MathTextParser
+    if not cbook.is_math_text(text):
+        return
+    try:
+        MathTextParser("path").parse(text)
+    except ValueError as exc:
+        why = str(exc).strip().splitlines()[-1] if str(exc).strip() else "a syntax error"
+        shown = text if len(text) <= 60 else text[:57] + "..."
+        raise BlocksimError(f"plot preset '{name}': {shown!r} is not valid mathtext: {why}") from None
 
 
 def signal_metadata(model) -> dict:
