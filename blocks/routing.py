@@ -31,8 +31,11 @@ class Mux(Block):
 def _split(value):
     if isinstance(value, bool):
         raise ValueError(f"expected a count or a list of sizes, got {value!r}")
-    if isinstance(value, (int, np.integer)) and value >= 1:
+    if isinstance(value, (int, np.integer)) and 1 <= value <= MAX_PORTS:
         return int(value)
+    if isinstance(value, (int, np.integer)) and value > MAX_PORTS or (
+            isinstance(value, (list, tuple)) and len(value) > MAX_PORTS):
+        raise ValueError(f"more than {MAX_PORTS} parts (the limit of ports a block may have)")
     if isinstance(value, (list, tuple)) and value and all(
             isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1
             for n in value):

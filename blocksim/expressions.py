@@ -403,7 +403,7 @@ class Expression:
             raise
         except FloatingPointError as exc:   # numpy's overflow/invalid/divide, as an error
             raise ExpressionError(f"cannot evaluate {self._short()}: {exc}") from None
-        except (ArithmeticError, TypeError, ValueError, IndexError) as exc:
+        except (ArithmeticError, TypeError, ValueError, IndexError, RuntimeError) as exc:
             raise ExpressionError(f"cannot evaluate {self._short()}: {type(exc).__name__}: "
                                   f"{exc}") from None
         except MemoryError:

@@ -13,6 +13,8 @@ from ..errors import ExpressionError
 from ..expressions import Expression
 from ..limits import MAX_ELEMENTS as MAX_ITEMS  # scalars a literal list may hold
 
+MAX_NDIM = 32   # numpy's own limit on dimensions
+
 
 def evaluate(raw, env: dict):
     """A number, bool, expression text or nested list of them → float/bool/ndarray."""
@@ -41,6 +43,8 @@ def _evaluate(raw, env, count):
         items = [_evaluate(v, env, count) for v in raw]
         if any(isinstance(v, bool) or v is None for v in items):
             raise ExpressionError(f"an array must hold numbers only, got {_short(list(raw))}")
+        if any(np.ndim(v) >= MAX_NDIM for v in items):
+            raise ExpressionError(f"an array of more than {MAX_NDIM} dimensions")
         try:
             return np.array(items, dtype=float)
         except ValueError:

@@ -3,13 +3,19 @@
 Valid example files are mutated — keys deleted or renamed, values replaced by other
 types, random text, huge numbers, hostile expressions, deep nesting, broken lines —
 and each result must be a Diagram (and a Model or a BlocksimError from compile) or a
-BlocksimError; never another exception, and never a hang (an alarm stops one).
+BlocksimError; never another exception, and never a hang (a generous alarm turns one
+into a failure; the work itself is bounded by blocksim/limits.py, not by clocks).
+
+The second fuzz mutates every real file in diagrams/ (the flagship's subsystem files
+among them) in a copy of the whole folder, so that includes still resolve. numpy's
+RuntimeWarnings are errors here: the evaluator must turn them into BlocksimErrors.
 """
 
 import os
 import shutil
 import signal
 import tempfile
+import warnings
 
 import pytest
 import yaml
@@ -21,8 +27,17 @@ from blocksim.loader import DiagramFileError
 
 DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "diagrams"))
 BASES = ["msd.yaml", "two_lags.yaml", "motor_pi.yaml", "sampled_p.yaml", "dc_motor.yaml"]
-DOCS = {name: yaml.safe_load(open(os.path.join(DIAGRAMS, name))) for name in BASES}
-TEXTS = {name: open(os.path.join(DIAGRAMS, name)).read() for name in BASES}
+REAL = sorted(os.path.relpath(os.path.join(d, f), DIAGRAMS) for d, _, fs in os.walk(DIAGRAMS)
+              for f in fs if f.endswith(".yaml"))
+FLAGSHIPS = ("hat.yaml", "hat_ideal_actuators.yaml")     # seconds to compile: slow tier only
+
+
+def _text(name):
+    with open(os.path.join(DIAGRAMS, name), encoding="utf-8") as f:
+        return f.read()
+
+
+TEXTS = {name: _text(name) for name in REAL}
 
 HOSTILE = ["__import__('os').system('true')", "m.__class__", "1/0", "10**10**10",
            "zeros(10**9)", "linspace(0, 1, 1e12)", "(" * 200 + "1" + ")" * 200, "a -> b",
@@ -55,8 +70,8 @@ def nested(value, depth, kind):
 
 
 @st.composite
-def mutated_file(draw):
-    name = draw(st.sampled_from(BASES))
+def mutated_file(draw, bases=tuple(BASES)):
+    name = draw(st.sampled_from(bases))
     if draw(st.integers(0, 9)) == 0:        # text-level damage
         text = TEXTS[name]
         lines = text.splitlines()
@@ -106,32 +121,90 @@ class Hang(Exception):
 
 
 def _alarm(signum, frame):
-    raise Hang("a load or compile took more than 10 s")
+    raise Hang(f"a load or compile took more than {OUTER_TIMEOUT} s")
 
 
-@settings(max_examples=250, deadline=3000, suppress_health_check=[HealthCheck.too_slow,
-          HealthCheck.function_scoped_fixture, HealthCheck.data_too_large])
+OUTER_TIMEOUT = 60     # s; only turns a hang into a failure, asserts nothing about speed
+HEALTH = [HealthCheck.too_slow, HealthCheck.function_scoped_fixture, HealthCheck.data_too_large]
+
+
+only_slow_tier = pytest.mark.skipif(os.environ.get("BLOCKSIM_SLOW") != "1",
+                                    reason="slow; BLOCKSIM_SLOW=1 (make validate) runs it")
+
+
+def _fuzz_examples(folder, case):
+    name, text = case
+    _check_outcome(os.path.join(folder, "mutated_" + name), text)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=HEALTH)
 @given(case=mutated_file())
 def test_mutated_files_load_or_fail_with_blocksim_errors(folder, case):
+    _fuzz_examples(folder, case)
+
+
+@pytest.mark.slow
+@only_slow_tier
+@settings(max_examples=1000, deadline=None, suppress_health_check=HEALTH)
+@given(case=mutated_file())
+def test_many_mutated_files_load_or_fail_with_blocksim_errors(folder, case):
+    _fuzz_examples(folder, case)
+
+
+@pytest.fixture(scope="module")
+def tree():
+    """A copy of diagrams/, where each mutated file is written beside its original."""
+    path = tempfile.mkdtemp(prefix="blocksim-fuzz-real-")
+    shutil.copytree(DIAGRAMS, os.path.join(path, "diagrams"))
+    yield os.path.join(path, "diagrams")
+    shutil.rmtree(path, ignore_errors=True)
+
+
+def _fuzz_real(tree, case):
     name, text = case
-    path = os.path.join(folder, "mutated_" + name)
+    folder, base = os.path.split(os.path.join(tree, name))
+    _check_outcome(os.path.join(folder, "mutated_" + base), text)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=HEALTH)
+@given(case=mutated_file(tuple(n for n in REAL if n not in FLAGSHIPS)))
+def test_mutated_real_files_load_or_fail_with_blocksim_errors(tree, case):
+    _fuzz_real(tree, case)
+
+
+@pytest.mark.slow
+@only_slow_tier
+@settings(max_examples=1500, deadline=None, suppress_health_check=HEALTH)
+@given(case=mutated_file(tuple(REAL)))
+def test_many_mutated_real_files_load_or_fail_with_blocksim_errors(tree, case):
+    _fuzz_real(tree, case)
+
+
+def _check_outcome(path, text):
+    """Load and compile `path` holding `text`: a Diagram/Model or a BlocksimError."""
     with open(path, "w", encoding="utf-8") as f:
         f.write(text)
     old = signal.signal(signal.SIGALRM, _alarm)
-    signal.alarm(10)
+    signal.alarm(OUTER_TIMEOUT)
     try:
-        try:
-            diagram = blocksim.load(path)
-        except DiagramFileError as exc:
-            assert exc.file is not None and exc.line is None or exc.line >= 1
-            return
-        except blocksim.BlocksimError:
-            return
-        assert isinstance(diagram, blocksim.Diagram)
-        try:
-            diagram.compile()
-        except blocksim.BlocksimError:
-            pass
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            _load_and_compile(path)
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, old)
+
+
+def _load_and_compile(path):
+    try:
+        diagram = blocksim.load(path)
+    except DiagramFileError as exc:
+        assert exc.file is not None and exc.line is None or exc.line >= 1
+        return
+    except blocksim.BlocksimError:
+        return
+    assert isinstance(diagram, blocksim.Diagram)
+    try:
+        diagram.compile()
+    except blocksim.BlocksimError:
+        pass
