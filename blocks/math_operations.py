@@ -339,7 +339,7 @@ class Fcn(Block):
         return np.shape(value)
 
     def outputs(self, t, u, x, d):
-        value = self._expr({**self.parameters, "u": u[0], "t": t})
+        value = self._expr.evaluate_raw({**self.parameters, "u": u[0], "t": t})
         return float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
 
 

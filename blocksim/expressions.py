@@ -69,10 +69,23 @@ def _size(shape) -> int:
     return math.prod(int(n) for n in shape)
 
 
+SMALL = 1_000   # arrays up to this size of the same shape go uncounted: hot paths stay fast
+
+
 def _broadcast(what, *args) -> None:
-    shapes = [np.shape(a) for a in args]
-    if any(shapes):
-        _charge(what, _size(np.broadcast_shapes(*shapes)))
+    """Size (and charge) the element-wise result of `args` before it is computed."""
+    shape = None
+    for a in args:
+        if type(a) is np.ndarray:
+            if shape is None:
+                shape = a.shape
+            elif a.shape != shape:       # broadcasting may grow it: an outer product
+                _charge(what, _size(np.broadcast_shapes(*(np.shape(x) for x in args))))
+                return
+    if shape is not None:
+        n = math.prod(shape)
+        if n > SMALL:
+            _charge(what, n)
 
 
 def _count(value, name) -> int:
@@ -156,14 +169,6 @@ def _square(fn, name):
     return apply
 
 
-def _elementwise(fn):
-    def apply(*args):
-        _broadcast(f"{getattr(fn, '__name__', 'a function')}()", *args)
-        return fn(*args)
-    apply.__name__ = getattr(fn, "__name__", "function")
-    return apply
-
-
 def _joined(fn):
     def apply(*args):
         _charge(f"{fn.__name__}()", sum(int(np.size(a)) for a in _items(args)))
@@ -178,17 +183,6 @@ def _items(args):
             yield from a
         else:
             yield a
-
-
-def _binary(op):
-    if op is operator.matmul:
-        return _matmul
-
-    def apply(a, b):
-        if type(a) is not float or type(b) is not float:
-            _broadcast("the operation", a, b)
-        return op(a, b)
-    return apply
 
 
 def _reduce(fn, name):
@@ -219,7 +213,7 @@ _SMALLER = {"sum": np.sum, "prod": np.prod, "mean": np.mean, "norm": np.linalg.n
             "transpose": np.transpose, "float": float, "int": int}
 
 FUNCTIONS = {
-    **{name: _elementwise(fn) for name, fn in _ELEMENTWISE.items()}, **_SMALLER,
+    **_ELEMENTWISE, **_SMALLER,     # element-wise results are sized where they are called
     "dot": _dot, "inv": _square(np.linalg.inv, "inv"), "det": _square(np.linalg.det, "det"),
     "diag": _diag, "array": _joined(np.array), "hstack": _joined(np.hstack),
     "vstack": _joined(np.vstack), "zeros": _filled(0.0, "zeros"), "ones": _filled(1.0, "ones"),
@@ -289,8 +283,15 @@ class Expression:
             left, right = b(node.left), b(node.right)
             if op is operator.pow:
                 return lambda env: _power(left(env), right(env))
-            op = _binary(op)
-            return lambda env: op(left(env), right(env))
+            if op is operator.matmul:
+                return lambda env: _matmul(left(env), right(env))
+
+            def binary(env):
+                a, c = left(env), right(env)
+                if type(a) is np.ndarray or type(c) is np.ndarray:
+                    _broadcast("the operation", a, c)
+                return op(a, c)
+            return binary
         if isinstance(node, ast.UnaryOp):
             op = _UNARY.get(type(node.op))
             if op is None:
@@ -326,7 +327,11 @@ class Expression:
 
             def array(env):
                 items = [p(env) for p in parts]
-                _charge("the list", sum(int(np.size(v)) for v in items))
+                n = 0
+                for v in items:
+                    n += v.size if type(v) is np.ndarray else 1
+                if n > SMALL:
+                    _charge("the list", n)
                 return np.array(items, dtype=float)
             return array
         if isinstance(node, ast.Call):
@@ -372,6 +377,20 @@ class Expression:
         if any(isinstance(a, ast.Starred) for a in node.args):
             self._refuse("'*' arguments")
 
+        if name in _ELEMENTWISE:
+            what = f"{name}()"
+
+            def call(env):
+                values = [a(env) for a in args]
+                try:
+                    _broadcast(what, *values)
+                    return fn(*values)
+                except ExpressionError:
+                    raise
+                except (TypeError, ValueError, np.linalg.LinAlgError) as exc:
+                    raise ExpressionError(f"{name}() in expression {self._short()}: {exc}") from None
+            return call
+
         def call(env):
             try:
                 return fn(*[a(env) for a in args])
@@ -393,12 +412,20 @@ class Expression:
         return lambda env: _int(inner(env))
 
     def __call__(self, env=None, **kwargs):
-        """Evaluate with names from the mapping `env` and/or keyword arguments."""
+        """Evaluate with names from the mapping `env` and/or keyword arguments.
+
+        numpy's floating-point warnings (overflow, invalid value, division by zero) are
+        ExpressionErrors here."""
+        with np.errstate(divide="raise", over="raise", invalid="raise", under="ignore"):
+            return self.evaluate_raw(env, **kwargs)
+
+    def evaluate_raw(self, env=None, **kwargs):
+        """As calling it, but numpy's floating-point handling stays as the caller set it
+        (np.errstate costs microseconds: for hot paths such as a block's outputs)."""
         if kwargs:
             env = {**(env or {}), **kwargs}
         try:
-            with np.errstate(divide="raise", over="raise", invalid="raise", under="ignore"):
-                return self._fn(env or {})
+            return self._fn(env or {})
         except ExpressionError:
             raise
         except FloatingPointError as exc:   # numpy's overflow/invalid/divide, as an error
