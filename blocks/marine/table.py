@@ -16,6 +16,8 @@ import os
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from blocksim.fileformat.files import read_text
+
 from . import _checks
 from .signals import DOFS, N_SIGNALS, SIGNALS
 
@@ -27,41 +29,41 @@ OUT_OF_RANGE = ("error", "hold")
 def _parse(path):
     """Rows of floats from a CSV file, with errors naming file and line."""
     rows, first, header_ok = [], None, True
-    with open(path, encoding="utf-8") as f:
-        for lineno, line in enumerate(f, 1):
-            text = line.strip()
-            if not text or text.startswith("#"):
+    # a regular file of bounded size only (not a FIFO or a device)
+    for lineno, line in enumerate(read_text(path).splitlines(), 1):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        fields = [s.strip() for s in text.split(",")]
+        try:
+            values = [float(s) for s in fields]
+        except ValueError:
+            if header_ok and any(c.isalpha() for c in text):
+                header_ok = False
+                if len(fields) not in _WIDTHS:
+                    raise ValueError(f"{path}, line {lineno}: header has {len(fields)} "
+                                     f"columns, expected {_EXPECTED}") from None
                 continue
-            fields = [s.strip() for s in text.split(",")]
-            try:
-                values = [float(s) for s in fields]
-            except ValueError:
-                if header_ok and any(c.isalpha() for c in text):
-                    header_ok = False
-                    if len(fields) not in _WIDTHS:
-                        raise ValueError(f"{path}, line {lineno}: header has {len(fields)} "
-                                         f"columns, expected {_EXPECTED}") from None
-                    continue
-                bad = next(i for i, s in enumerate(fields) if not _is_float(s))
-                raise ValueError(f"{path}, line {lineno}: column {bad + 1} is "
-                                 f"{fields[bad]!r}, not a number") from None
-            header_ok = False
-            if first is None:
-                if len(values) not in _WIDTHS:
-                    raise ValueError(f"{path}, line {lineno}: expected {_EXPECTED} "
-                                     f"comma-separated values, found {len(values)}")
-                first = (lineno, len(values))
-            elif len(values) != first[1]:
-                raise ValueError(f"{path}, line {lineno}: found {len(values)} values, but "
-                                 f"the first data row (line {first[0]}) has {first[1]}")
-            bad = [i for i, v in enumerate(values) if not math.isfinite(v)]
-            if bad:
-                raise ValueError(f"{path}, line {lineno}: column {bad[0] + 1} is "
-                                 f"{fields[bad[0]]!r}; values must be finite")
-            if rows and values[0] <= rows[-1][1][0]:
-                raise ValueError(f"{path}, line {lineno}: time {values[0]:g} s is not greater "
-                                 f"than {rows[-1][1][0]:g} s on line {rows[-1][0]}")
-            rows.append((lineno, values))
+            bad = next(i for i, s in enumerate(fields) if not _is_float(s))
+            # the field is not quoted: the file may be any file the diagram names
+            raise ValueError(f"{path}, line {lineno}: column {bad + 1} is not a number") from None
+        header_ok = False
+        if first is None:
+            if len(values) not in _WIDTHS:
+                raise ValueError(f"{path}, line {lineno}: expected {_EXPECTED} "
+                                 f"comma-separated values, found {len(values)}")
+            first = (lineno, len(values))
+        elif len(values) != first[1]:
+            raise ValueError(f"{path}, line {lineno}: found {len(values)} values, but "
+                             f"the first data row (line {first[0]}) has {first[1]}")
+        bad = [i for i, v in enumerate(values) if not math.isfinite(v)]
+        if bad:
+            raise ValueError(f"{path}, line {lineno}: column {bad[0] + 1} is "
+                             f"{fields[bad[0]]!r}; values must be finite")
+        if rows and values[0] <= rows[-1][1][0]:
+            raise ValueError(f"{path}, line {lineno}: time {values[0]:g} s is not greater "
+                             f"than {rows[-1][1][0]:g} s on line {rows[-1][0]}")
+        rows.append((lineno, values))
     if not rows:
         raise ValueError(f"{path}: no data rows (expected {_EXPECTED} comma-separated "
                          f"values a line)")

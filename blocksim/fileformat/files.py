@@ -16,7 +16,7 @@ import stat
 from ..limits import MAX_FILE_BYTES
 
 
-class FileRefused(Exception):
+class FileRefused(ValueError):
     """A file a diagram may not name or that is not read; the message says why."""
 
 
@@ -40,6 +40,7 @@ def resolve(ref: str, including_file: str, root: str, allow_outside: bool) -> st
 def read_text(path: str) -> str:
     """The text of the regular file `path` (FileNotFoundError, FileRefused, OSError,
     UnicodeDecodeError). Checked on the open descriptor, so it cannot change between."""
+    path = os.fspath(path)
     if "\0" in path:
         raise FileRefused("the file name contains a NUL character")
     fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))   # a FIFO must not block

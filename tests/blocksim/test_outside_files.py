@@ -89,3 +89,18 @@ def test_a_foreign_file_is_refused_without_quoting_it(tree, content):
         blocksim.load(top(tree, "blocks:\n  p: {include: passwd}\n"))
     assert SECRET not in str(err.value)
     assert err.value.file == str(tree / "d" / "passwd")
+
+
+def test_a_foreign_table_file_is_not_quoted_and_a_fifo_does_not_wait(tree):
+    (tree / "d" / "passwd.csv").write_text(f"root:x:0:0:{SECRET}\n0,1,2,3,4,5,6\n"
+                                           f"{SECRET}:x:1:1\n")
+    with pytest.raises(DiagramFileError) as err:
+        blocksim.load(top(tree, "blocks:\n  s: {type: SeaStateFromTable, file: passwd.csv}\n"))
+    assert SECRET not in str(err.value) and "line 1: header has 1 columns" in str(err.value)
+    (tree / "d" / "passwd.csv").write_text(f"0,1,2,3,4,5,6\n{SECRET}:x:1:1\n")
+    with pytest.raises(DiagramFileError) as err:
+        blocksim.load(top(tree, "blocks:\n  s: {type: SeaStateFromTable, file: passwd.csv}\n"))
+    assert SECRET not in str(err.value) and "line 2: column 1 is not a number" in str(err.value)
+    os.mkfifo(tree / "d" / "pipe.csv")
+    with pytest.raises(DiagramFileError, match="not a regular file"):
+        blocksim.load(top(tree, "blocks:\n  s: {type: SeaStateFromTable, file: pipe.csv}\n"))

@@ -84,7 +84,7 @@ ROW = lambda t: f"{t}," + ",".join(["0.1"] * 6) + "\n"
     ("0,1,2,3\n", r"bad.csv, line 1: expected 7 \(time \+ 6 displacements\) or 19 .* found 4"),
     (ROW(0) + "1,0.1,0.1\n", r"bad.csv, line 2: found 3 values, but the first data row "
                              r"\(line 1\) has 7"),
-    ("# recorded\n" + ROW(0) + "1,0.1,abc,0,0,0,0\n", r"bad.csv, line 3: column 3 is 'abc'"),
+    ("# recorded\n" + ROW(0) + "1,0.1,abc,0,0,0,0\n", r"bad.csv, line 3: column 3 is not a number"),
     (ROW(0) + "1,nan,0,0,0,0,0\n", r"bad.csv, line 2: column 2 is 'nan'; values must be finite"),
     (ROW(0) + ROW(1) + ROW(1), r"bad.csv, line 3: time 1 s is not greater than 1 s on line 2"),
     (ROW(0) + ROW(1) + ROW(2), r"bad.csv: needs at least 4 data rows .* found 3"),
