@@ -27,7 +27,8 @@ def test_broken_mathtext_in_a_file_is_refused_at_its_line(tmp_path):
     assert err.value.reason.startswith(f"plot preset 'bad': {BROKEN!r} is not valid mathtext: ")
 
 
-def test_valid_mathtext_is_kept():
+def test_valid_mathtext_is_kept(monkeypatch):
+    monkeypatch.setattr("blocksim.plotting.PRESETS", {})      # leave the real registry alone
     spec = {"title": "$x_1$ [m]", "panels": [{"signals": ["y.out"], "labels": ["$\\alpha$"]}]}
     assert register_preset("valid_mathtext", spec) is spec
     with pytest.raises(BlocksimError, match="is not valid mathtext"):
