@@ -41,7 +41,7 @@ TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connectio
 INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
-MAX_DEPTH = MAX_SUBSYSTEM_DEPTH          # nesting of subsystems
+MAX_DEPTH = MAX_SUBSYSTEM_DEPTH   # nesting of subsystems
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
@@ -104,9 +104,7 @@ def _read(path, include_file=None, include_line=None) -> Map:
             raise DiagramFileError(f"included file '{path}' not found", include_file,
                                    include_line) from None
         raise DiagramFileError("file not found", path) from None
-    except FileRefused as exc:
-        raise DiagramFileError(f"cannot read the file: {exc}", path, None) from None
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError) as exc:   # ValueError: FileRefused
         raise DiagramFileError(f"cannot read the file: {exc}", path, None) from None
     diagram_name = path.endswith((".yaml", ".yml"))
     try:
