@@ -202,3 +202,23 @@ def test_documented_constructors_work_within_the_limits(tmp_path):
 def test_floating_point_warnings_are_clean_errors(tmp_path, expression, message):
     err = refused(write(tmp_path, "fp.yaml", f"parameters:\n  p: '{expression}'\n" + CONSTANT))
     assert err.reason.endswith(f"cannot evaluate {expression!r}: {message}")
+
+
+@pytest.mark.parametrize("old, new, message", [
+    ("currents: {type: Demux, split: 3}", "currents: {type: Demux, split: " + "9" * 301 + "}",
+     "parameter 'split' more than 10000 parts (the limit of ports a block may have)"),
+    ("torques: {type: Mux, inputs: 3}", "torques: {type: Mux, inputs: " + "9" * 301 + "}",
+     "parameter 'inputs' must be <= 10000"),
+])
+def test_the_fuzz_hangs_of_hydraulics_yaml_are_bounded(tmp_path, old, new, message):
+    # issue 16: four mutations of diagrams/hat/hydraulics.yaml still ran after 10 s. The
+    # fuzz puts huge integers (10^300) into values; here the port counts: before the
+    # port limit, Demux/Mux declared ports one by one, each checked against all before.
+    import shutil
+    hat = os.path.join(os.path.dirname(__file__), "..", "..", "diagrams", "hat")
+    shutil.copytree(hat, tmp_path / "hat")
+    text = (tmp_path / "hat" / "hydraulics.yaml").read_text()
+    assert old in text
+    (tmp_path / "hat" / "mutated.yaml").write_text(text.replace(old, new))
+    err = refused(str(tmp_path / "hat" / "mutated.yaml"))
+    assert message in err.reason
