@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 import zipfile
 import zlib
 
@@ -168,6 +169,8 @@ class Result:
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         try:
+            if ext in (".npz", ".csv") and not stat.S_ISREG(os.stat(path).st_mode):
+                raise BlocksimError(f"{path}: not a regular file")   # a FIFO would block
             if ext == ".npz":
                 return cls._load_npz(path)
             if ext == ".csv":

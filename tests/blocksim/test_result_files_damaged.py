@@ -125,3 +125,11 @@ def test_blocksim_plot_prints_one_line(genuine, tmp_path, capsys):
     assert main(["plot", str(path)]) == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith(f"blocksim plot: error: {path}")
+
+
+def test_a_fifo_or_a_folder_is_refused_without_waiting(tmp_path):
+    import os
+    os.mkfifo(tmp_path / "pipe.csv")
+    (tmp_path / "dir.npz").mkdir()
+    for name in ("pipe.csv", "dir.npz"):
+        assert refused(tmp_path / name) == f"{tmp_path / name}: not a regular file"
