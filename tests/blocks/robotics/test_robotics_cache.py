@@ -136,3 +136,29 @@ def test_unwritable_cache_falls_back_to_a_temporary_folder(monkeypatch, tmp_path
     import numpy as np
     q = np.array([0.1, 1.0, -1.2])
     assert np.allclose(arm.gravity_load(q), reference.gravity_load(q), rtol=1e-10)
+
+
+def test_a_module_planted_in_a_world_writable_cache_is_not_run(tmp_path, monkeypatch):
+    # issue 16: a shared folder anyone can write to; the arm must neither run the plant
+    # nor use the folder (the private per-user temp folder takes over)
+    import warnings
+    shared = tmp_path / "shared"
+    (shared / "robotics").mkdir(parents=True)
+    os.chmod(shared, 0o777)
+    os.chmod(shared / "robotics", 0o777)
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(shared))
+    monkeypatch.setattr("tempfile.tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    marker = tmp_path / "marker"
+    arm = SerialArm([Link(a=0.4, alpha=0.0, d=0.0, mass=1.5, com=(-0.2, 0, 0))], payload=0.5)
+    key = cache_key(arm)
+    (shared / "robotics" / f"arm_{key[:24]}.py").write_text(
+        f"open({str(marker)!r}, 'w').write('ran')\nKEY = {key!r}\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        planted_at = SerialArm(arm.links, payload=0.5, method="symbolic")
+    assert planted_at._impl.key == key          # the plant sat where this arm looks
+    assert not marker.exists() and not planted_at._impl.loaded_from_cache
+    assert planted_at._impl.path.parent == tmp_path / "tmp" / f"blocksim-cache-{os.geteuid()}" / "robotics"
+    # m = 1.5 kg at 0.2 m plus 0.5 kg at 0.4 m: M = 1.5·0.2² + 0.5·0.4²
+    assert planted_at.mass_matrix([0.0])[0, 0] == pytest.approx(1.5 * 0.2**2 + 0.5 * 0.4**2)
