@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from blocksim import Array, Block, Data, Number, Param, Rate, Text
+from blocksim.limits import MAX_PORTS
 
 from ._util import like_input, require_discrete, shape_error, size_of
 
@@ -13,7 +14,7 @@ from ._util import like_input, require_discrete, shape_error, size_of
 class Mux(Block):
     """out = the inputs in1..inN flattened and joined into one vector."""
 
-    inputs = Param(Number(min=1, integer=True), 2, "number of inputs", unit="1")
+    inputs = Param(Number(min=1, max=MAX_PORTS, integer=True), 2, "number of inputs", unit="1")
 
     def setup(self):
         for i in range(self.inputs):
@@ -30,8 +31,11 @@ class Mux(Block):
 def _split(value):
     if isinstance(value, bool):
         raise ValueError(f"expected a count or a list of sizes, got {value!r}")
-    if isinstance(value, (int, np.integer)) and value >= 1:
+    if isinstance(value, (int, np.integer)) and 1 <= value <= MAX_PORTS:
         return int(value)
+    if isinstance(value, (int, np.integer)) and value > MAX_PORTS or (
+            isinstance(value, (list, tuple)) and len(value) > MAX_PORTS):
+        raise ValueError(f"more than {MAX_PORTS} parts (the limit of ports a block may have)")
     if isinstance(value, (list, tuple)) and value and all(
             isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n >= 1
             for n in value):
@@ -115,7 +119,7 @@ class Selector(Block):
 class Concatenate(Block):
     """out = in1..inN joined along `axis` (scalars count as 1-element vectors)."""
 
-    inputs = Param(Number(min=1, integer=True), 2, "number of inputs", unit="1")
+    inputs = Param(Number(min=1, max=MAX_PORTS, integer=True), 2, "number of inputs", unit="1")
     axis = Param(Number(min=0, integer=True), 0, "axis to join along", unit="1")
 
     def setup(self):
