@@ -1,7 +1,9 @@
 """The `blocksim` command: run, check, list blocks, plot results, draw diagrams.
 
     blocksim run FILE [--set NAME=VALUE ...] [--t-final T] [--solver NAME] [--dt H]
-                      [--rtol R] [--atol A] [--out results.npz] [--plot traces.png] [--quiet]
+                      [--rtol R] [--atol A] [--max-step H] [--output-step H]
+                      [--algebraic-loops error|solve]
+                      [--out results.npz] [--plot traces.png] [--quiet]
     blocksim check FILE [--set ...]
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
@@ -14,9 +16,11 @@ traceback too with --debug), 2 a usage error. See docs/cli.md.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import time
+import warnings
 
 import numpy as np
 
@@ -63,11 +67,7 @@ def _parser():
                          description="Simulate a diagram file and print a summary.")
     run.add_argument("file", help="diagram file (.yaml)")
     overrides(run)
-    run.add_argument("--t-final", type=float, metavar="T", help="final time, s")
-    run.add_argument("--solver", metavar="NAME", help="rk45, radau, bdf, rk4, ...")
-    run.add_argument("--dt", type=float, metavar="H", help="fixed step, s")
-    run.add_argument("--rtol", type=float, metavar="R", help="relative tolerance")
-    run.add_argument("--atol", type=float, metavar="A", help="absolute tolerance")
+    _run_options(run)
     run.add_argument("--out", metavar="RESULTS", help="save the result (.npz or .csv)")
     run.add_argument("--plot", metavar="PNG", help="plot the logged signals to this file")
     run.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
@@ -104,6 +104,25 @@ def _parser():
     return parser
 
 
+def _run_options(run):
+    """The simulation options of `blocksim run`, each checked as it is parsed."""
+    from .run_options import cli_type
+    run.add_argument("--t-final", type=cli_type("t_final"), metavar="T", help="final time, s")
+    run.add_argument("--solver", metavar="NAME", help="rk45, radau, bdf, rk4, ...")
+    run.add_argument("--dt", type=cli_type("dt"), metavar="H", help="fixed step, s")
+    run.add_argument("--rtol", type=cli_type("rtol"), metavar="R", help="relative tolerance")
+    run.add_argument("--atol", type=cli_type("atol"), metavar="A", help="absolute tolerance")
+    run.add_argument("--max-step", type=cli_type("max_step"), metavar="H",
+                     help="largest step of a variable-step solver, s")
+    run.add_argument("--output-step", type=cli_type("output_step"), metavar="H",
+                     help="record every H s (and at events) instead of at every step")
+    run.add_argument("--algebraic-loops", choices=("error", "solve"),
+                     help="report algebraic loops (default) or solve them at every step")
+
+
+RUN_OPTIONS = ("t_final", "solver", "dt", "rtol", "atol", "max_step", "output_step")
+
+
 # ---- commands ------------------------------------------------------------------------
 def _load(args):
     from .loader import load, parse_overrides
@@ -114,22 +133,20 @@ def cmd_run(args):
     from .plotting import plot_result, signal_metadata
     from .simulate import simulate
 
-    diagram = _load(args)
-    model = diagram.compile()
-    options = {k: getattr(args, k) for k in ("t_final", "solver", "dt", "rtol", "atol")
-               if getattr(args, k) is not None}
-    progress = not args.quiet and sys.stderr.isatty()
-    start = time.perf_counter()
-    try:
-        result = simulate(model, progress=progress, **options)
-    except SimulationError as exc:
-        if args.out and exc.result is not None:
-            _annotate(exc.result, diagram, model, args.file, signal_metadata)
-            exc.result.save(args.out)
-            upto = f" up to t = {exc.time:g} s" if exc.time is not None else ""
-            raise SimulationError(f"{exc} (the partial result{upto} is saved in {args.out})",
-                                  time=exc.time, block=exc.block, result=exc.result) from exc
-        raise
+    with _concise_warnings(args.command):
+        diagram = _load(args)
+        model = diagram.compile(algebraic_loops=args.algebraic_loops)
+        options = {k: getattr(args, k) for k in RUN_OPTIONS if getattr(args, k) is not None}
+        progress = not args.quiet and sys.stderr.isatty()
+        start = time.perf_counter()
+        try:
+            result = simulate(model, progress=progress, **options)
+        except SimulationError as exc:
+            if args.out and exc.result is not None:
+                _annotate(exc.result, diagram, model, args.file, signal_metadata)
+                raise SimulationError(f"{exc} ({_save_partial(exc.result, args.out)})",
+                                      time=exc.time, block=exc.block, result=exc.result) from exc
+            raise
     wall = time.perf_counter() - start
     _annotate(result, diagram, model, args.file, signal_metadata)
     if args.out:
@@ -140,6 +157,31 @@ def cmd_run(args):
     if not args.quiet:
         print(_summary(diagram, model, result, wall, args))
     return EXIT_OK
+
+
+def _save_partial(result, out) -> str:
+    """Save a failed run's result, never over a complete one; says where it went."""
+    from .result import Result
+    target = out
+    if os.path.exists(out) and not Result.is_partial_file(out):
+        stem, ext = os.path.splitext(out)
+        target = f"{stem}.partial{ext}"
+    result.save(target)
+    upto = f" up to t = {result.t[-1]:g} s" if len(result.t) else ""
+    text = f"the partial result{upto} is saved in {target}, marked partial"
+    if target != out:
+        text += f"; {out} holds a complete result and is left as it was"
+    return text
+
+
+@contextlib.contextmanager
+def _concise_warnings(command):
+    """Show warnings as one line each, 'blocksim run: warning: ...', without source paths."""
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"blocksim {command}: warning: {message}", file=sys.stderr)
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
 
 
 def _annotate(result, diagram, model, file, signal_metadata):

@@ -74,28 +74,36 @@ class _Writer:
         if cb.d_shape is not None:
             self.emit(f"d{cb.index} = {_state_expr('D', cb.d_start, cb.d_shape, copy_d)}", indent)
 
-    def args(self, cb, feedthrough) -> str:
+    def inputs(self, cb, feedthrough) -> str:
+        """For messages: the ports' names and the input tuple, 'N3, (s1, s2)'."""
+        return f"{self.const('N', tuple(cb.block.input_names()))}, {self.u_tuple(cb, feedthrough)}"
+
+    def u_tuple(self, cb, feedthrough) -> str:
         parts = []
         for i, (port, sid) in enumerate(zip(cb.block.input_ports, cb.inputs)):
             if feedthrough is None or i in feedthrough:
                 parts.append(f"s{sid}")
             else:
                 parts.append(self.const("NA", Unavailable(f"input '{cb.path}.{port.name}'")))
-        u = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+        return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+
+    def args(self, cb, feedthrough) -> str:
+        u = self.u_tuple(cb, feedthrough)
         x = f"x{cb.index}" if cb.x_shape is not None else "None"
         d = f"d{cb.index}" if cb.d_shape is not None else "None"
         return f"t, {u}, {x}, {d}"
 
-    def call(self, targets: str, fn: str, args: str, where: str, sids, indent: int):
+    def call(self, targets: str, fn: str, args: str, where: str, sids, indent: int,
+             inputs: str = "(), ()"):
         if not self.checked:
             self.emit(f"{targets} = {fn}({args})", indent)
             return
         self.emit("try:", indent)
         self.emit(f"{targets} = {fn}({args})", indent + 1)
         self.emit("except Exception as exc:", indent)
-        self.emit(f"raise blame(exc, {where!r}, t, x)", indent + 1)
+        self.emit(f"raise blame(exc, {where!r}, t, x, {inputs})", indent + 1)
         for sid in sids:
-            self.emit(f"check(s{sid}, {sid}, t, x)", indent)
+            self.emit(f"check(s{sid}, {sid}, t, x, {inputs})", indent)
 
     def task(self, task, done, copy_d, indent):
         cb = task.block
@@ -107,7 +115,7 @@ class _Writer:
             targets = targets.rstrip(",")
         ports = ", ".join(cb.block.output_ports[p].name for p in task.ports)
         self.call(targets, fn, self.args(cb, task.feedthrough), f"block {cb.label} output {ports}",
-                  sids, indent)
+                  sids, indent, self.inputs(cb, task.feedthrough) if self.checked else "")
 
     def loop(self, group, indent):
         from .algebraic import LoopSolver
@@ -135,11 +143,13 @@ class _Writer:
             if len(cb.x_shape) > 1:
                 value = f"ravel({value})"
             if checked:
+                inputs = self.inputs(cb, None)
                 self.emit("try:")
                 self.emit(f"dx{cb.index} = {value}", 2)
                 self.emit("except Exception as exc:")
-                self.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x)", 2)
-                self.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x)")
+                self.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x, "
+                          f"{inputs})", 2)
+                self.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x, {inputs})")
                 self.emit(f"{target} = dx{cb.index}")
             else:
                 self.emit(f"{target} = {value}")

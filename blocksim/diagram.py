@@ -93,9 +93,13 @@ class Diagram:
             self.graph.add_edge(src_block, dst_block, src_port=src_port, dst_port=dst_port)
         return self
 
-    def compile(self, algebraic_loops: str = "error"):
-        """Flatten, check and schedule the diagram into a `Model` (see compile.py)."""
+    def compile(self, algebraic_loops: str | None = None):
+        """Flatten, check and schedule the diagram into a `Model` (see compile.py).
+        algebraic_loops: 'error' or 'solve'; default the diagram's `simulation` setting,
+        else 'error'."""
         from .compile import compile_diagram
+        if algebraic_loops is None:
+            algebraic_loops = self.simulation.get("algebraic_loops", "error")
         return compile_diagram(self, algebraic_loops=algebraic_loops)
 
     def __repr__(self):

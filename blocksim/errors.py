@@ -57,6 +57,10 @@ class EventStormError(SimulationError):
     """Too many zero-crossing events at (almost) the same time: a Zeno run."""
 
 
+class BlocksimWarning(UserWarning):
+    """A concise warning of blocksim's own, e.g. numpy's warnings during a run, summarised."""
+
+
 class StopSimulation(Exception):
     """Raised by a block (e.g. Stop) to end a run cleanly at the current major step."""
 

@@ -502,7 +502,7 @@ def _split_override(key, file) -> tuple:
     if not dot:
         path, pname = "", text
     parts = tuple(path.split("/")) if path else ()
-    if not _NAME.match(pname) or not all(_NAME.match(p) for p in parts):
+    if (dot and not path) or not _NAME.match(pname) or not all(_NAME.match(p) for p in parts):
         raise DiagramFileError(f"--set {text}: expected NAME, BLOCK.PARAM or "
                                f"SUB/BLOCK.PARAM", file, None)
     return parts, pname

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .codegen import generate_major, generate_minor
+from .codegen import Unavailable, generate_major, generate_minor
 from .errors import (BlocksimError, DiagramError, SimulationError, StopSimulation,
                      did_you_mean)
 
@@ -128,12 +128,14 @@ class Model:
             if cb.rate.is_discrete and not hits[self._rate_index[cb.rate]]:
                 continue
             xb, db = self.block_states(cb, x)
+            u = self.block_inputs(cb, S)
             try:
-                new = cb.block.update(t, self.block_inputs(cb, S), xb, db)
-            except (StopSimulation, BlocksimError):
+                new = cb.block.update(t, u, xb, db)
+            except (StopSimulation, SimulationError):
                 raise
             except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} update", t, x) from exc
+                raise self.blame(exc, f"block {cb.label} update", t, x,
+                                 cb.block.input_names(), u) from exc
             if new is not None and cb.d_size:
                 changed = self._store_discrete(cb, new, t) or changed
         return changed
@@ -142,12 +144,14 @@ class Model:
         g = np.empty(self.n_zero_crossings)
         for cb in self.zc_blocks:
             xb, db = self.block_states(cb, x)
+            u = self.block_inputs(cb, S)
             try:
-                value = cb.block.zero_crossings(t, self.block_inputs(cb, S), xb, db)
-            except BlocksimError:
+                value = cb.block.zero_crossings(t, u, xb, db)
+            except (StopSimulation, SimulationError):
                 raise
             except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} zero_crossings", t, x) from exc
+                raise self.blame(exc, f"block {cb.label} zero_crossings", t, x,
+                                 cb.block.input_names(), u) from exc
             g[cb.zc_start:cb.zc_start + cb.zc_size] = np.ravel(value)
         return g
 
@@ -159,12 +163,14 @@ class Model:
             if not mine.any():
                 continue
             xb, db = self.block_states(cb, x)
+            u = self.block_inputs(cb, S)
             try:
-                new_x, new_d = cb.block.event(t, self.block_inputs(cb, S), xb, db, mine.copy())
-            except BlocksimError:
+                new_x, new_d = cb.block.event(t, u, xb, db, mine.copy())
+            except (StopSimulation, SimulationError):
                 raise
             except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} event", t, x) from exc
+                raise self.blame(exc, f"block {cb.label} event", t, x,
+                                 cb.block.input_names(), u) from exc
             if new_x is not None and cb.x_size:
                 x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
             if new_d is not None and cb.d_size:
@@ -185,37 +191,43 @@ class Model:
         return True
 
     # ---- error reporting (used by the checked variants) ------------------------------
-    def blame(self, exc, where: str, t, x) -> SimulationError:
+    def blame(self, exc, where: str, t, x, names=(), inputs=()) -> SimulationError:
+        """A SimulationError for exception `exc` raised at `where` (a block's callback),
+        naming the time and the inputs it was given."""
         block = where.split("'")[1] if "'" in where else None
         if isinstance(exc, SimulationError) and exc.block:
             return exc
-        err = SimulationError(f"{where} failed at t = {float(t):.9g} s: "
-                              f"{type(exc).__name__}: {exc}", time=float(t), block=block,
+        cause = str(exc) if isinstance(exc, BlocksimError) else f"{type(exc).__name__}: {exc}"
+        err = SimulationError(f"{where} failed at t = {float(t):.9g} s"
+                              f"{_describe_inputs(names, inputs)}: {cause}",
+                              time=float(t), block=block,
                               state=None if x is None else np.array(x, dtype=float))
         err.__cause__ = exc
         return err
 
-    def check_value(self, value, key, t, x):
+    def check_value(self, value, key, t, x, names=(), inputs=()):
         if key >= 0:
             sig = self.signals[key]
-            what, shape = f"output '{sig.name}'", sig.shape
             cb = self.blocks[sig.block]
+            where = f" at {cb.origin}" if cb.origin else ""
+            what, shape = f"output '{sig.name}' ({cb.type_name}{where})", sig.shape
         else:
             cb = self.blocks[-1 - key]
-            what, shape = f"derivative of block '{cb.path}'", cb.x_shape
+            what, shape = f"derivative of block {cb.label}", cb.x_shape
         got = np.shape(value)
         if got != shape and not (key < 0 and int(np.prod(got, dtype=int)) == cb.x_size
                                  and len(shape) > 1):
-            raise SimulationError(f"{what} ({cb.type_name}) has shape {got}, expected {shape}",
+            raise SimulationError(f"{what} has shape {got}, expected {shape}",
                                   time=float(t), block=cb.path)
         try:
             finite = np.all(np.isfinite(np.asarray(value, dtype=float)))
         except (TypeError, ValueError):
-            raise SimulationError(f"{what} ({cb.type_name}) is not numeric: {value!r}",
+            raise SimulationError(f"{what} is not numeric: {value!r}",
                                   time=float(t), block=cb.path) from None
         if not finite:
-            raise SimulationError(f"{what} ({cb.type_name}) is not finite at t = {float(t):.9g} s: "
-                                  f"{value!r}", time=float(t), block=cb.path,
+            raise SimulationError(f"{what} is not finite at t = {float(t):.9g} s"
+                                  f"{_describe_inputs(names, inputs)}: {_short(value)}",
+                                  time=float(t), block=cb.path,
                                   state=np.array(x, dtype=float))
 
     # ---- structure ------------------------------------------------------------------
@@ -285,6 +297,26 @@ class Model:
                 a = getattr(cb, start)
                 lines.append(f"  {v}[{a}:{a + getattr(cb, size)}] {cb.path} {note(cb)}")
         return "\n".join(lines)
+
+
+def _describe_inputs(names, inputs) -> str:
+    """' with input in1 = 0.5, in2 = [1 2]' for the inputs a callback was given."""
+    parts = [f"{name} = {_short(value)}" for name, value in zip(names, inputs)
+             if not isinstance(value, Unavailable)]
+    if not parts:
+        return ""
+    return f" with input{'s' if len(parts) > 1 else ''} " + ", ".join(parts)
+
+
+def _short(value) -> str:
+    """A value in a message: a number as %g, a small array in full, a large one cut."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return repr(value)
+    if array.ndim == 0:
+        return f"{float(array):.9g}"
+    return np.array2string(array, precision=6, threshold=8, max_line_width=80)
 
 
 def _view(array, start, shape):

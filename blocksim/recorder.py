@@ -43,6 +43,10 @@ class Recorder:
         self._rows = np.resize(self._rows, (cap, self.width))
         self._x = np.resize(self._x, (cap, self.model.n_states))
 
+    def pack(self, S):
+        """The row of S that record() would store, without storing it (for checks)."""
+        return self._pack(S, np.empty(self.width))
+
     def record(self, t, S, x):
         """Record one time point; returns the packed row (for finiteness checks)."""
         if self.n == len(self._t):

@@ -79,6 +79,12 @@ class Result:
             raise ResultKeyError(f"no state '{name}'." + did_you_mean(name, self.state_names))
         return self.states[:, self.state_names.index(name)]
 
+    @property
+    def partial(self) -> bool:
+        """True if the run that made this result failed: it ends where the failure was
+        (`meta['error']` says why), not at the run's final time."""
+        return bool(self.meta.get("partial", False))
+
     def final(self, name: str):
         """The last value of a signal."""
         return self[name][-1]
@@ -159,6 +165,23 @@ class Result:
         for row in table:
             lines.append(",".join("" if np.isnan(v) else repr(float(v)) for v in row))
         return "\n".join(lines) + "\n"
+
+    @staticmethod
+    def is_partial_file(path) -> bool:
+        """True if `path` holds a result marked partial (a failed run's); False if it
+        holds a complete one, or anything else. Reads only the header."""
+        path = os.fspath(path)
+        try:
+            if path.lower().endswith(".csv"):
+                with open(path, encoding="utf-8") as f:
+                    first = f.readline(1 << 20)
+                head = json.loads(first[2:]) if first.startswith("# ") else {}
+            else:
+                with zipfile.ZipFile(path) as z, z.open("header.npy") as member:
+                    head = json.loads(str(np.lib.format.read_array(member, allow_pickle=False)))
+            return head.get("format") == FORMAT and bool(head.get("meta", {}).get("partial"))
+        except Exception:   # unreadable: not known to be partial, so worth keeping
+            return False
 
     @classmethod
     def load(cls, path) -> "Result":

@@ -13,24 +13,30 @@ from __future__ import annotations
 
 import math
 import time as _time
+import warnings
 
 import numpy as np
 
 from .diagram import Diagram
-from .errors import (BlocksimError, EventStormError, SimulationError, StopSimulation)
+from .errors import (BlocksimError, BlocksimWarning, EventStormError, SimulationError,
+                     StopSimulation)
 from .model import Model, SimState
+from .output_grid import make_grid
 from .recorder import Recorder
+from .run_options import NUMERIC_SETTINGS, check_setting
 from .sample_time import check_multiple, fundamental_step
 from .solvers import NoStates, SolverOptions, StepFailure, get_solver
 
 SIMULATE_OPTIONS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
-                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state")
+                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state",
+                    "output_step", "output_times", "algebraic_loops")
 
 
 def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None, atol=None,
              max_step=None, output_times=None, initial_state: SimState | None = None,
-             log=None, algebraic_loops="error", progress=False, first_step=None,
-             jac_sparsity="auto", max_consecutive_events=None, steady_state=None):
+             log=None, algebraic_loops=None, progress=False, first_step=None,
+             jac_sparsity="auto", max_consecutive_events=None, steady_state=None,
+             output_step=None):
     """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
 
     solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
@@ -38,7 +44,9 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     fundamental sample time, else (t_final − t_start)/50), or a variable-step one
     ('rk23', 'rk45', 'dop853', 'radau', 'bdf', 'lsoda') with rtol (default 1e-3), atol
     (1e-6) and max_step ((t_final − t_start)/50). Defaults come from the diagram's
-    `simulation` settings where given. output_times: record only at these times.
+    `simulation` settings where given. output_step (s) or output_times: record on this
+    grid (and at events) instead of at every solver step, from the solver's dense output.
+    algebraic_loops: 'error' (default) or 'solve', when `model` is a Diagram.
     initial_state: a `result.final_state` to continue from. steady_state: start from
     rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
     log: signal names to record (default: every signal). progress: show a progress bar
@@ -55,20 +63,30 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
                             f"{', '.join(SIMULATE_OPTIONS)}")
     opts = dict(t_final=t_final, t_start=t_start, solver=solver, dt=dt, rtol=rtol, atol=atol,
                 max_step=max_step, first_step=first_step,
-                max_consecutive_events=max_consecutive_events, steady_state=steady_state)
+                max_consecutive_events=max_consecutive_events, steady_state=steady_state,
+                output_step=output_step, output_times=output_times)
+    if output_step is not None or output_times is not None:   # the call's grid replaces the file's
+        defaults.pop("output_step", None)
+        defaults.pop("output_times", None)
     for key, value in opts.items():
         if value is None and key in defaults:
             opts[key] = defaults[key]
+    for key in NUMERIC_SETTINGS:
+        opts[key] = check_setting(key, opts[key])
     if jac_sparsity == "auto" and "jac_sparsity" in defaults:
         jac_sparsity = defaults["jac_sparsity"]
     if log is None and model.diagram.log:
         log = model.diagram.log
-    run = _Run(model, opts, output_times, initial_state, log, progress, jac_sparsity)
-    return run.run()
+    run = _Run(model, opts, initial_state, log, progress, jac_sparsity)
+    try:
+        return run.run()
+    finally:
+        for text in run.warning_summary():
+            warnings.warn(BlocksimWarning(text), stacklevel=2)
 
 
 class _Run:
-    def __init__(self, model, opts, output_times, initial_state, log, progress, jac_sparsity):
+    def __init__(self, model, opts, initial_state, log, progress, jac_sparsity):
         self.model = model
         if initial_state is not None and not isinstance(initial_state, SimState):
             raise BlocksimError("initial_state must be a SimState, e.g. result.final_state")
@@ -116,13 +134,8 @@ class _Run:
         self.options = o
         self.cls = cls if model.n_states else NoStates
         self.max_events = int(opts["max_consecutive_events"] or 1000)
-        self.output_times = None
-        if output_times is not None:
-            ot = np.asarray(output_times, dtype=float).ravel()
-            if ot.size == 0 or np.any(np.diff(ot) <= 0) or ot[0] < self.t0 or ot[-1] > self.tf:
-                raise BlocksimError("output_times must be increasing and within "
-                                    f"[{self.t0:g}, {self.tf:g}] s")
-            self.output_times = ot
+        self.grid = make_grid(self.t0, self.tf, opts["output_step"], opts["output_times"])
+        self.grid_next = 0   # index of the first grid time not yet recorded
         self.recorder = Recorder(model, log)
         self.n_events = 0
         self.event_times = []
@@ -154,6 +167,14 @@ class _Run:
 
     # ---- the loop ----------------------------------------------------------------------
     def run(self):
+        """The run, with numpy's and scipy's warnings collected for warning_summary()."""
+        self.warnings_seen = {}
+        with warnings.catch_warnings():
+            warnings.simplefilter("always")
+            warnings.showwarning = self._note_warning
+            return self._run()
+
+    def _run(self):
         model = self.model
         wall = _time.perf_counter()
         self.t, self.x = self.t0, None
@@ -161,7 +182,7 @@ class _Run:
         try:
             t, x, S, hits = self._initialise()
             self.t, self.x = t, x
-            self._record(t, S, x, t)
+            self._record(t, S, x)
             stepper = self.cls(model.minor, t, x, self.tf, self.options)
             self.stepper = stepper
             bar = self._progress_bar()
@@ -192,13 +213,15 @@ class _Run:
                     fired = _crossings(g, g_new, model.zc_directions, leave_zero)
                     if fired.any():
                         t_lo, t_e, fired = self._locate(t, t_new, g, fired, leave_zero)
+                        self._record_grid(t_e)
                         x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
                         t, x, S, g = self._fire(t_e, x_e, model.major(t_e, x_e, nohits), fired, t)
                         hits, leave_zero = self._hits_at(t), True
                         if any(hits):   # the event fell on a sample hit: take the hit too
                             S = model.major(t, x, hits)
-                            self._record(t, S, x, None)
+                            self._record(t, S, x, event=True)
                         continue
+                self._record_grid(t_new)
                 hits = self._hits_at(t_new)
                 if any(hits):
                     watched = model.held_feeding_continuous
@@ -219,7 +242,7 @@ class _Run:
                         leave_zero = True
                         continue
                     g_new = g_hit
-                self._record(t, S, x, t_prev, hits)
+                self._record(t, S, x, hits=hits)
                 if nz:
                     g, leave_zero = g_new, True
                 if bar is not None:
@@ -239,8 +262,11 @@ class _Run:
         except KeyboardInterrupt:
             err = SimulationError(f"interrupted at t = {self.t:.9g} s", time=self.t, state=self.x)
             raise self._with_result(err, wall) from None
-        except BlocksimError:
-            raise
+        except BlocksimError as exc:   # from inside a block (an expression, a table): blame it
+            err = self._diagnose(exc, only_blocks=True)
+            if err is None:
+                raise
+            raise self._with_result(err, wall) from exc
         except Exception as exc:
             raise self._with_result(self._diagnose(exc), wall) from exc
         finally:
@@ -260,7 +286,7 @@ class _Run:
         """Run event actions at t, again while the new state crosses further signals;
         record before and after. Returns the state after: (t, x, S, zero-crossing values)."""
         model = self.model
-        self._record(t, S, x, t_prev)
+        self._record(t, S, x, event=True)
         while True:
             g_before = model.zero_crossings(t, x, S)
             x = model.run_events(t, x, S, fired)
@@ -281,7 +307,7 @@ class _Run:
             fired = _crossings(g_before, g, model.zc_directions, False) & ~fired
             if not fired.any():
                 break
-        self._record(t, S, x, None)
+        self._record(t, S, x, event=True)
         self.need_reset = True
         self.t, self.x = t, x
         return t, x, S, g
@@ -376,26 +402,36 @@ class _Run:
             stop = min(stop, r.time_of(n))
         return stop
 
-    def _record(self, t, S, x, t_prev, hits=None):
-        if self.output_times is None:
-            row = self.recorder.record(t, S, x)
-            if not math.isfinite(row.sum()):
-                self._non_finite_output(t, x, hits)
+    def _record(self, t, S, x, event=False, hits=None):
+        """Record the major step at t: always without an output grid; with one, if t is
+        its next time or an event's side (`event`). Unrecorded rows are still checked."""
+        grid = self.grid
+        if grid is not None:
+            i = self.grid_next
+            if i < len(grid) and abs(grid[i] - t) <= 1e-12 * max(1.0, abs(t)):
+                t, self.grid_next = grid[i], i + 1
+            elif not event:
+                if not math.isfinite(self.recorder.pack(S).sum()):
+                    self._non_finite_output(t, x, hits)
+                return
+        row = self.recorder.record(t, S, x)
+        if not math.isfinite(row.sum()):
+            self._non_finite_output(t, x, hits)
+
+    def _record_grid(self, t_end):
+        """Record the output grid's times before t_end from the last step's dense output."""
+        grid, i = self.grid, self.grid_next
+        limit = t_end - 1e-12 * max(1.0, abs(t_end))
+        if grid is None or i >= len(grid) or grid[i] >= limit:
             return
-        ot = self.output_times
-        i = getattr(self, "_ot_next", 0)
-        if t_prev is None:
-            return
-        dense = None
-        while i < len(ot) and ot[i] <= t + 1e-12 * max(1.0, abs(t)):
-            if abs(ot[i] - t) <= 1e-12 * max(1.0, abs(t)):
-                self.recorder.record(ot[i], S, x)
-            elif ot[i] > t_prev:
-                dense = dense or self.stepper.dense()   # one interpolant per step
-                xi = dense(ot[i])
-                self.recorder.record(ot[i], self.model.major(ot[i], xi, self.nohits), xi)
+        dense = self.stepper.dense()   # one interpolant per step
+        while i < len(grid) and grid[i] < limit:
+            xi = np.array(dense(grid[i]), dtype=float)
+            S = self.model.major(grid[i], xi, self.nohits)
+            if not math.isfinite(self.recorder.record(grid[i], S, xi).sum()):
+                self._non_finite_output(grid[i], xi, None)
             i += 1
-        self._ot_next = i
+        self.grid_next = i
 
     def _locate(self, t_a, t_b, g_a, fired, leave_zero):
         """Bisect [t_a, t_b] to the earliest crossing: (t just before it, t just after it,
@@ -437,8 +473,9 @@ class _Run:
         major_checked(t, x, hits or [False] * (len(self.model.rates) + 1))
         raise SimulationError(f"a logged signal is not finite at t = {t:.9g} s", time=t, state=x)
 
-    def _diagnose(self, exc) -> SimulationError:
-        """Re-run the failing evaluation with checks, to name the block that failed."""
+    def _diagnose(self, exc, only_blocks=False) -> SimulationError | None:
+        """Re-run the failing evaluation with checks, to name the block that failed. With
+        only_blocks, None unless the exception came from a block's evaluation."""
         tb, frame = exc.__traceback__, None
         while tb is not None:
             if tb.tb_frame.f_code.co_filename.startswith("<blocksim "):
@@ -454,6 +491,8 @@ class _Run:
                     major_checked(loc["t"], loc["x"], loc["hits"])
             except SimulationError as err:
                 return err
+        if only_blocks:
+            return None
         return SimulationError(f"{type(exc).__name__} at t = {self.t:.9g} s: {exc}",
                                time=self.t, state=self.x)
 
@@ -499,9 +538,27 @@ class _Run:
             meta["plot_presets"] = dict(plots)   # so `blocksim plot --preset` finds them
         return meta
 
+    def _note_warning(self, message, category, filename, lineno, file=None, line=None):
+        """Collect a warning raised during the run (counted, with the first time)."""
+        key = (category.__name__, str(message))
+        if key in self.warnings_seen:
+            self.warnings_seen[key][1] += 1
+        else:
+            self.warnings_seen[key] = [self.t, 1]
+
+    def warning_summary(self) -> list[str]:
+        """One concise line per distinct warning the run raised."""
+        lines = []
+        for (category, text), (t, count) in getattr(self, "warnings_seen", {}).items():
+            times = f", {count} times" if count > 1 else ""
+            lines.append(f"during the run of '{self.model.name}' (first in the step from "
+                         f"t = {t:.9g} s{times}): {category}: {text}")
+        return lines
+
     def _with_result(self, err, wall):
         try:
             err.result = self._result(wall, None)
+            err.result.meta.update(partial=True, error=str(err))
         except Exception:   # the partial result is a courtesy; never hide the real error
             err.result = None
         if err.time is None:

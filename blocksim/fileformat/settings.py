@@ -6,15 +6,19 @@ file, line)`, the loader's way of raising an error that points into the file.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..errors import BlocksimError, did_you_mean
+from ..run_options import check_setting
 from ..simulate import SIMULATE_OPTIONS
 from .values import describe_value, evaluate, plain
 from .yamlread import Map
 
 
 def read_simulation(section: Map, env, file, fail) -> dict:
-    """The `simulation:` mapping: numbers (expressions allowed), a solver name,
-    `jac_sparsity` as given, `steady_state` as read by read_steady_state."""
+    """The `simulation:` mapping: numbers (expressions allowed, each checked by
+    run_options), a solver name, `algebraic_loops` (error or solve), `output_times` (a
+    list of times), `jac_sparsity` as given, `steady_state` as read by read_steady_state."""
     settings = {}
     for key, raw in section.items():
         line = section.line_of(key)
@@ -33,6 +37,13 @@ def read_simulation(section: Map, env, file, fail) -> dict:
             settings[key] = raw
         elif key == "jac_sparsity":
             settings[key] = plain(raw)
+        elif key == "algebraic_loops":
+            if raw not in ("error", "solve"):
+                fail(f"simulation 'algebraic_loops' must be 'error' or 'solve', got "
+                     f"{describe_value(raw)}", file, line)
+            settings[key] = raw
+        elif key == "output_times":
+            settings[key] = _read_times(raw, env, file, line, fail)
         elif key == "steady_state":
             settings[key] = read_steady_state(raw, env, file, line, fail)
         else:
@@ -42,9 +53,23 @@ def read_simulation(section: Map, env, file, fail) -> dict:
                 fail(f"simulation '{key}': {exc}", file, line)
             if isinstance(value, bool) or not isinstance(value, float):
                 fail(f"simulation '{key}' must be a number, got {describe_value(raw)}", file, line)
-            settings[key] = int(value) if key == "max_consecutive_events" and \
-                value == int(value) else value
+            try:
+                settings[key] = check_setting(key, value, shown=describe_value(raw))
+            except BlocksimError as exc:
+                fail(f"simulation {exc}", file, line)
     return settings
+
+
+def _read_times(raw, env, file, line, fail):
+    """`output_times: [0, 0.5, 2]`: increasing times, s (their range is checked by the run)."""
+    try:
+        times = np.asarray(evaluate(raw, env), dtype=float).ravel()
+    except (BlocksimError, TypeError, ValueError) as exc:
+        fail(f"simulation 'output_times' must be a list of times (s): {exc}", file, line)
+    if times.size == 0 or not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+        fail(f"simulation 'output_times' must be a non-empty list of increasing finite times "
+             f"(s), got {describe_value(raw)}", file, line)
+    return times
 
 
 def read_steady_state(raw, env, file, line, fail) -> dict:

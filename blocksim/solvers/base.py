@@ -8,7 +8,10 @@ Contract for whoever writes a solver (the simulation loop relies on each point):
    `t_bound`, setting `t_old`, `x_old`, `t`, `x`; it counts steps and calls
    `_step_impl()`, which returns None on success or a message on failure (then
    `step()` raises `StepFailure`). The loop moves `t_bound` with `set_bound` to land
-   exactly on sample hits and the final time.
+   exactly on sample hits and the final time. A step that leaves `t` where it was, or
+   moves it by an ulp or two (a collapsed step size that the method does not report),
+   is no progress: `MAX_STALLED_STEPS` of them in a row raise `StepFailure`, so no
+   run can hang.
 3. `dense()` returns a callable interpolating x over `[t_old, t]` (for zero-crossing
    location and output times).
 4. `reset(t, x)` restarts after a discontinuity (an event, a discrete change to a
@@ -18,9 +21,13 @@ Contract for whoever writes a solver (the simulation loop relies on each point):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+
+
+MAX_STALLED_STEPS = 100   # successive steps without progress in t before giving up
 
 
 class StepFailure(Exception):
@@ -55,13 +62,23 @@ class Stepper:
         self.n_rejected = 0
         self.n_rhs = 0
         self.n_jac = 0
+        self.n_stalled = 0    # successive steps that left t where it was
         self.f_start = None   # used by steppers that can take their first stage from the loop
 
     def step(self):
+        t_before = self.t
         message = self._step_impl()
         if message is not None:
             raise StepFailure(message)
         self.n_steps += 1
+        if self.t - t_before > 2 * math.ulp(t_before):   # no method steps by a few ulps
+            self.n_stalled = 0
+            return
+        self.n_stalled += 1
+        if self.n_stalled >= MAX_STALLED_STEPS:
+            raise StepFailure(f"t stopped advancing at t = {self.t:.17g} s: "
+                              f"{self.n_stalled} steps in a row made no progress (the step "
+                              f"size collapsed)")
 
     def set_bound(self, t_bound: float):
         self.t_bound = float(t_bound)

@@ -111,7 +111,9 @@ def test_exception_in_a_block_names_block_time_and_carries_partial_result():
     with pytest.raises(SimulationError) as err:
         simulate(d, t_final=1.0, solver="rk4", dt=0.1)
     msg = str(err.value)
-    assert "block 'boom' (Exploder) output out failed at t = 0.6 s: ZeroDivisionError" in msg
+    # the input is y = 1 - exp(-0.6) = 0.4511884 (rk4 at 0.1 s: to 3e-7)
+    assert "block 'boom' (Exploder) output out failed at t = 0.6 s with input in = 0.45118" in msg
+    assert msg.endswith(": ZeroDivisionError: float division by zero")
     assert err.value.block == "boom" and err.value.time == pytest.approx(0.6)
     partial = err.value.result
     assert partial is not None and partial.t[-1] == pytest.approx(0.5)
