@@ -461,7 +461,8 @@ class _Run:
     # ---- failures -----------------------------------------------------------------------
     def _non_finite_state(self, t, x, t_new, x_new):
         minor_checked, _ = self.model.checked()
-        minor_checked(t, x)   # raises, naming the block, if a value is already bad at t
+        with np.errstate(all="ignore"):   # a re-run: its warnings were counted the first time
+            minor_checked(t, x)   # raises, naming the block, if a value is already bad at t
         bad = [n for n, v in zip(self.model.state_names(), x_new) if not math.isfinite(v)]
         raise SimulationError(f"the state became non-finite in the step from t = {t:.9g} s to "
                               f"{t_new:.9g} s (states {', '.join(bad[:8])}); the model is unstable "
@@ -470,7 +471,8 @@ class _Run:
 
     def _non_finite_output(self, t, x, hits):
         _, major_checked = self.model.checked()
-        major_checked(t, x, hits or [False] * (len(self.model.rates) + 1))
+        with np.errstate(all="ignore"):
+            major_checked(t, x, hits or [False] * (len(self.model.rates) + 1))
         raise SimulationError(f"a logged signal is not finite at t = {t:.9g} s", time=t, state=x)
 
     def _diagnose(self, exc, only_blocks=False) -> SimulationError | None:
@@ -485,10 +487,11 @@ class _Run:
             loc = frame.f_locals
             minor_checked, major_checked = self.model.checked()
             try:
-                if frame.f_code.co_name == "minor":
-                    minor_checked(loc["t"], loc["x"])
-                elif frame.f_code.co_name == "major":
-                    major_checked(loc["t"], loc["x"], loc["hits"])
+                with np.errstate(all="ignore"):   # a re-run: its warnings were counted
+                    if frame.f_code.co_name == "minor":
+                        minor_checked(loc["t"], loc["x"])
+                    elif frame.f_code.co_name == "major":
+                        major_checked(loc["t"], loc["x"], loc["hits"])
             except SimulationError as err:
                 return err
         if only_blocks:
