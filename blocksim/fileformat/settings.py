@@ -67,8 +67,9 @@ def _read_times(raw, env, file, line, fail):
     except (BlocksimError, TypeError, ValueError) as exc:
         fail(f"simulation 'output_times' must be a list of times (s): {exc}", file, line)
     if times.size == 0 or not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+        shown = times.tolist() if times.size <= 10 else f"{times.size} times"
         fail(f"simulation 'output_times' must be a non-empty list of increasing finite times "
-             f"(s), got {describe_value(raw)}", file, line)
+             f"(s), got {shown}", file, line)
     return times
 
 
