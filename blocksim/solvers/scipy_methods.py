@@ -11,6 +11,7 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .base import Stepper
+from .plain_lu import use_plain_solves
 
 
 class ScipyStepper(Stepper):
@@ -35,7 +36,8 @@ class ScipyStepper(Stepper):
         if self.stiff and o.jac_sparsity is not None:
             kwargs["jac_sparsity"] = o.jac_sparsity
         self._overhead += 1 if "first_step" in kwargs else 2   # f(t0), initial-step probe
-        return self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
+        solver = self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
+        return use_plain_solves(solver) if self.stiff and self.method is not LSODA else solver
 
     def _step_impl(self):
         if self.solver is None:
