@@ -44,8 +44,9 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     fundamental sample time, else (t_final − t_start)/50), or a variable-step one
     ('rk23', 'rk45', 'dop853', 'radau', 'bdf', 'lsoda') with rtol (default 1e-3), atol
     (1e-6) and max_step ((t_final − t_start)/50). Defaults come from the diagram's
-    `simulation` settings where given. output_step (s) or output_times: record on this
-    grid (and at events) instead of at every solver step, from the solver's dense output.
+    `simulation` settings where given. output_step (s): record at t0 + n·output_step
+    (and both sides of events) instead of at every solver step, from the solver's dense
+    output; output_times: record at these times only.
     algebraic_loops: 'error' (default) or 'solve', when `model` is a Diagram.
     initial_state: a `result.final_state` to continue from. steady_state: start from
     rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
@@ -136,6 +137,7 @@ class _Run:
         self.max_events = int(opts["max_consecutive_events"] or 1000)
         self.grid = make_grid(self.t0, self.tf, opts["output_step"], opts["output_times"])
         self.grid_next = 0   # index of the first grid time not yet recorded
+        self.grid_events = opts["output_times"] is None   # output_times: those rows only
         self.recorder = Recorder(model, log)
         self.n_events = 0
         self.event_times = []
@@ -404,13 +406,14 @@ class _Run:
 
     def _record(self, t, S, x, event=False, hits=None):
         """Record the major step at t: always without an output grid; with one, if t is
-        its next time or an event's side (`event`). Unrecorded rows are still checked."""
+        its next time, or an event's side (`event`) on an output_step grid. Unrecorded
+        rows are still checked."""
         grid = self.grid
         if grid is not None:
             i = self.grid_next
             if i < len(grid) and abs(grid[i] - t) <= 1e-12 * max(1.0, abs(t)):
                 t, self.grid_next = grid[i], i + 1
-            elif not event:
+            elif not (event and self.grid_events):
                 if not math.isfinite(self.recorder.pack(S).sum()):
                     self._non_finite_output(t, x, hits)
                 return

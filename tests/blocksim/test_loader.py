@@ -132,11 +132,9 @@ def test_included_motor_file_matches_scipy_with_passed_and_overridden_parameters
     assert float(motor.blocks["inv_J"].gain) == pytest.approx(1 / J)
     times = np.linspace(0.6, 3.0, 25)
     r = simulate(d, output_times=times)
-    # the rows at the output times, and the step's event at 0.5 s on both sides
-    assert r.t[2:].tolist() == times.tolist() and r.t[:2] == pytest.approx([0.5, 0.5], abs=1e-9)
     ref = motor_pi_reference(J=J)(times)
-    np.testing.assert_allclose(r["motor.omega"][2:], ref[2], atol=1e-6)
-    np.testing.assert_allclose(r["motor.current"][2:], ref[1], atol=1e-5)
+    np.testing.assert_allclose(r["motor.omega"], ref[2], atol=1e-6)
+    np.testing.assert_allclose(r["motor.current"], ref[1], atol=1e-5)
 
 
 def test_sampled_p_controller_follows_the_exact_discretisation():

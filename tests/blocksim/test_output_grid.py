@@ -113,6 +113,15 @@ def test_output_times_are_recorded_exactly():
     assert np.allclose(r["x.out"], np.exp(-np.array(times)), rtol=1e-9, atol=0)
 
 
+def test_output_times_give_those_rows_only_even_across_events():
+    # as Simulink's "produce specified output only": a table at the asked times, here
+    # before and after the first impact (0.4515 s) and after the second (1.1740 s)
+    times = [0.2, 0.6, 1.5]
+    r = simulate(_ball(), t_final=2.0, solver="rk45", output_times=times)
+    assert r.stats["events"] == 3 and r.t.tolist() == times
+    assert np.allclose(r["ball.h"], [ball_height(t) for t in times], atol=1e-9)
+
+
 def test_bad_grids_are_refused():
     with pytest.raises(BlocksimError, match="give output_step or output_times, not both"):
         simulate(decay(), t_final=1.0, output_step=0.1, output_times=[0.5])
