@@ -54,7 +54,12 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     on long runs.
     """
     if isinstance(model, Diagram):
-        model = model.compile(algebraic_loops=algebraic_loops)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            model = model.compile(algebraic_loops=algebraic_loops)
+        for text in dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught):
+            warnings.warn(BlocksimWarning(f"while compiling '{model.name}': {text}"),
+                          stacklevel=2)
     if not isinstance(model, Model):
         raise BlocksimError(f"simulate() needs a Diagram or a Model, got {type(model).__name__}")
     defaults = dict(model.diagram.simulation)

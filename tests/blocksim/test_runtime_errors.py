@@ -153,3 +153,32 @@ def test_lsoda_stuck_before_a_blow_up_stops_with_a_clear_error():
     assert msg.startswith("solver 'lsoda' failed at t = 0.99")
     assert "t stopped advancing at t = 0.99" in msg and "100 steps in a row" in msg
     assert err.value.result.partial
+
+
+def test_numpy_warnings_while_compiling_a_diagram_are_summarised():
+    from blocksim import Block
+
+    class Probing(Block):
+        """out = in; its shape rule meets numpy's sqrt(-1) (a NaN and a RuntimeWarning)."""
+
+        def setup(self):
+            self.add_input("in")
+            self.add_output("out", shape=self._shape)
+
+        def _shape(self, shapes):
+            np.sqrt(np.float64(-1.0))
+            return shapes["in"]
+
+        def outputs(self, t, u, x, d):
+            return u[0]
+
+    d = Diagram("probing")
+    d.add("c", blocks.Constant(1.0))
+    d.add("p", Probing())
+    d.connect("c", "p")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        simulate(d, t_final=1.0)
+    assert [str(w.message) for w in caught] == [
+        "while compiling 'probing': RuntimeWarning: invalid value encountered in sqrt"]
+    assert caught[0].category is BlocksimWarning and caught[0].filename == __file__
