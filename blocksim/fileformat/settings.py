@@ -57,6 +57,9 @@ def read_simulation(section: Map, env, file, fail) -> dict:
                 settings[key] = check_setting(key, value, shown=describe_value(raw))
             except BlocksimError as exc:
                 fail(f"simulation {exc}", file, line)
+    if "output_step" in settings and "output_times" in settings:
+        fail("simulation: give output_step or output_times, not both", file,
+             section.line_of("output_times"))
     return settings
 
 

@@ -172,3 +172,11 @@ def test_max_step_from_the_command_and_a_file(tmp_path, capsys):
     r = simulate(load(path))
     assert r.stats["max_step"] == 0.02 and r.stats["steps"] >= 50
     assert np.max(np.diff(r.t)) <= 0.02 + 1e-15
+
+
+def test_a_file_with_both_output_step_and_output_times_is_refused(tmp_path):
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", "output_step: 0.1\n  output_times: [0.5]"))
+    with pytest.raises(BlocksimError) as err:
+        load(path)
+    assert str(err.value) == f"{path}:5: simulation: give output_step or output_times, not both"
