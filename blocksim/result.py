@@ -4,7 +4,8 @@
 subsystem port aliases, and the names Scope/ToWorkspace blocks log under (those may be
 decimated: `result.time_of(name)` gives their times). `save` writes .npz (lossless,
 self-describing: a JSON header travels with the arrays) or .csv (one table; a comment
-line carries the header) through a temporary file and an atomic rename.
+line carries the header) through a temporary file and an atomic rename. A failed run's
+result is marked partial (`result.partial`, `meta['error']`), in memory and in its files.
 """
 
 from __future__ import annotations
