@@ -117,7 +117,8 @@ def _run_options(run):
     run.add_argument("--output-step", type=cli_type("output_step"), metavar="H",
                      help="record every H s (and at events) instead of at every step")
     run.add_argument("--algebraic-loops", choices=("error", "solve"),
-                     help="report algebraic loops (default) or solve them at every step")
+                     help="report algebraic loops or solve them at every evaluation "
+                     "(default: the file's simulation setting, else error)")
 
 
 RUN_OPTIONS = ("t_final", "solver", "dt", "rtol", "atol", "max_step", "output_step")
