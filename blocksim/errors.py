@@ -62,6 +62,10 @@ class OutputError(BlocksimError, OSError):
     full disk. An OSError too, for callers that catch those."""
 
 
+class BlocksimWarning(UserWarning):
+    """A concise warning of blocksim's own, e.g. numpy's warnings during a run, summarised."""
+
+
 class StopSimulation(Exception):
     """Raised by a block (e.g. Stop) to end a run cleanly at the current major step."""
 
