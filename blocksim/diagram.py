@@ -8,6 +8,7 @@ ports, in a networkx multigraph. It checks only what it must to store the wiring
 from __future__ import annotations
 
 import re
+from types import MappingProxyType
 from typing import NamedTuple
 
 import networkx as nx
@@ -15,7 +16,8 @@ import networkx as nx
 from .block import Block
 from .errors import DiagramError
 
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# \Z, not $: '$' also matches before a final line break, which let 'c\n' through
+NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 class Wire(NamedTuple):
@@ -28,7 +30,7 @@ class Wire(NamedTuple):
 
 
 def check_name(name: str, what: str = "block") -> str:
-    if not isinstance(name, str) or not _NAME.match(name):
+    if not isinstance(name, str) or not NAME_PATTERN.match(name):
         raise DiagramError(f"invalid {what} name {name!r}: use letters, digits and '_', "
                            f"starting with a letter or '_'")
     return name
@@ -58,11 +60,12 @@ class Diagram:
         self.log: list[str] = []       # default signals to log
         self.plots: dict = {}          # named plot layouts (blocksim plot --preset)
         self.origin: dict = {}         # name -> "file:line" where it was declared
+        self._blocks: dict = {}        # kept beside the graph: a lookup per wire stays O(1)
 
     @property
-    def blocks(self) -> dict:
-        """Blocks and subsystems by name, in the order they were added."""
-        return {n: data["block"] for n, data in self.graph.nodes(data=True) if "block" in data}
+    def blocks(self):
+        """Blocks and subsystems by name, in the order they were added (read-only)."""
+        return MappingProxyType(self._blocks)
 
     def add(self, name: str, block, origin: str | None = None):
         """Add a Block or Subsystem under `name`; returns it."""
@@ -73,9 +76,10 @@ class Diagram:
         if isinstance(block, Diagram) and not isinstance(block, Subsystem):
             raise DiagramError(f"{self.name}: '{name}' is a Diagram; wrap it as a Subsystem "
                                f"with exported inputs and outputs to use it as a block")
-        if name in self.graph and "block" in self.graph.nodes[name]:
+        if name in self._blocks:
             raise DiagramError(f"{self.name}: duplicate block name '{name}'")
         self.graph.add_node(name, block=block)
+        self._blocks[name] = block
         if origin:
             self.origin[name] = origin
         return block

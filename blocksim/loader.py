@@ -16,11 +16,11 @@ changed parameter recomputes everything that depends on it.
 from __future__ import annotations
 
 import os
-import re
 
 import yaml
 
 from .diagram import Diagram, Subsystem, split_endpoint
+from .diagram import NAME_PATTERN
 from .errors import BlocksimError, DiagramError, did_you_mean
 from .expressions import CONSTANTS
 from .fileformat.connections import ConnectionSyntaxError, parse_connection
@@ -40,7 +40,7 @@ INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connec
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
 MAX_DEPTH = 40          # nesting of subsystems
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_NAME = NAME_PATTERN    # the same rule as Diagram.add's
 
 
 class DiagramFileError(BlocksimError):
