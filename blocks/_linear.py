@@ -32,24 +32,24 @@ class LinearBlock(Block):
         A, B, C, D = self._abcd
         self._n = n = A.shape[0]
         self._feed = feed = bool(np.any(D != 0))
-        self.add_input("in")
         if self.channels:
+            self.add_input("in")
             self._a, self._b, self._c, self._d = A, B[:, 0].copy(), C[0].copy(), float(D[0, 0])
             self.add_output("out", shape=like_input(), feedthrough=feed)
             if n:
                 add_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
         else:
             self._m, self._p = D.shape[1], D.shape[0]
-            self.add_output("out", shape=self._out_shape, feedthrough=feed)
+            self.add_input("in", shape=self._check_input)
+            # C and D fix the output's shape, so it is known before the input's (in a loop)
+            self.add_output("out", shape=() if self._p == 1 else (self._p,), feedthrough=feed)
             if n:
                 add_state(self._x0)
 
-    def _out_shape(self, shapes):
-        got = shapes["in"]
+    def _check_input(self, got):
         if size_of(got) != self._m or len(got) > 1:
             raise shape_error(self, f"input must be a vector of {self._m} values (the columns "
                                     f"of B and D), got shape {got}")
-        return () if self._p == 1 else (self._p,)
 
     def _output(self, s, u):
         """C·s + D·u (without feedthrough, D = 0, the input is not available here)."""

@@ -8,8 +8,11 @@ Contract for whoever writes a block (the engine relies on each point):
    `ParameterError` via `self.fail`) and `setup()` (declarations). Never override
    `__init__`.
 2. `setup()` declares ports, states, sample time and zero crossings with the `add_*`
-   and `set_sample_time` methods. Shapes may be fixed tuples, the name of an input
-   whose shape they copy, or a callable of the dict of input shapes.
+   and `set_sample_time` methods. Output shapes may be fixed tuples, the name of an
+   input whose shape they copy, or a callable of the mapping of input shapes (reading
+   an input not known yet defers it; `get(name, default)` offers a default for loops,
+   see shapes.py). An input's shape is None (any), a tuple, or a callable that raises
+   ShapeError for a shape it refuses.
 3. Callbacks are pure functions of their arguments and the parameters. They receive
    `t` (s), `u` (a tuple of the input values in port order), `x` (the continuous
    state, `None` if there is none) and `d` (the discrete/work state, `None` if none).

@@ -100,7 +100,8 @@ def entry(name: str, cls) -> dict:
         return out
     ins = block.input_names()
     out["inputs"] = [{"name": p.name, "doc": p.doc, "unit": p.unit,
-                      "shape": "any" if p.shape is None else _shape_text(p.shape, ins)}
+                      "shape": "any" if p.shape is None else "checked by the block"
+                      if callable(p.shape) else _shape_text(p.shape, ins)}
                      for p in block.input_ports]
     out["outputs"] = [{"name": p.name, "shape": _shape_text(p.shape, ins),
                        "feedthrough": _feedthrough(p, ins), "doc": p.doc, "unit": p.unit}

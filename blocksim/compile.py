@@ -8,16 +8,18 @@ lay out the continuous state, the discrete state and the zero-crossing signals.
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
 
 from .block import DIRECTIONS, Block
-from .errors import (AlgebraicLoopError, DiagramError, ParameterError, SampleTimeError,
-                     ShapeError)
+from .errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError
 from .flatten import flatten
 from .sample_time import CONSTANT, CONTINUOUS, SampleTime
+from .shapes import infer_shapes
 
 
 @dataclass
@@ -32,7 +34,7 @@ class Signal:
 
     @property
     def size(self) -> int:
-        return int(np.prod(self.shape, dtype=int))
+        return math.prod(self.shape)
 
 
 @dataclass
@@ -66,11 +68,11 @@ class CompiledBlock:
 
     @property
     def x_size(self) -> int:
-        return 0 if self.x_shape is None else int(np.prod(self.x_shape, dtype=int))
+        return 0 if self.x_shape is None else math.prod(self.x_shape)
 
     @property
     def d_size(self) -> int:
-        return 0 if self.d_shape is None else int(np.prod(self.d_shape, dtype=int))
+        return 0 if self.d_shape is None else math.prod(self.d_shape)
 
     @property
     def zc_size(self) -> int:
@@ -124,7 +126,7 @@ def compile_diagram(diagram, algebraic_loops: str = "error"):
     by_path = {cb.path: cb for cb in blocks}
     signals = _make_signals(blocks)
     _bind_inputs(blocks, by_path, flat.wires, signals)
-    _infer_shapes(blocks, signals)
+    infer_shapes(blocks, signals)
     _layout_states(blocks)
     _resolve_rates(blocks, signals)
     tasks = _make_tasks(blocks)
@@ -176,93 +178,6 @@ def _bind_inputs(blocks, by_path, wires, signals):
         raise DiagramError("unconnected input" + ("s" if len(missing) > 1 else "") + ": "
                            + ", ".join(missing) + "; connect each input to an output "
                            "(a Constant or Terminator-style source if it is unused)")
-
-
-def _shape_of(spec, in_shapes: dict, first, lenient=0):
-    """An output's shape from its spec, or None while inputs it needs are unknown.
-
-    Lenient (1: some inputs known, 2: none needed): a callable sees only the inputs
-    known so far — how a loop of shape-copying blocks gets its shape from the input
-    that enters it from outside, or from a block's own default (an Integrator's x0)."""
-    if spec is None:
-        return first
-    if isinstance(spec, str):
-        return in_shapes.get(spec)
-    if callable(spec):
-        known = {k: v for k, v in in_shapes.items() if v is not None}
-        if len(known) < len(in_shapes) and not (lenient == 2 or (lenient and known)):
-            return None
-        try:
-            return tuple(spec(known))
-        except (KeyError, IndexError, TypeError):
-            if lenient:
-                return None
-            raise
-    return tuple(spec)
-
-
-def _in_shapes(cb, signals) -> dict:
-    return {port.name: signals[sid].shape
-            for port, sid in zip(cb.block.input_ports, cb.inputs)}
-
-
-def _propagate(blocks, signals, lenient):
-    changed = False
-    for cb in blocks:
-        in_shapes = _in_shapes(cb, signals)
-        known = [v for v in in_shapes.values() if v is not None]
-        first = next(iter(in_shapes.values())) if in_shapes else ()
-        if lenient and first is None and known:
-            first = known[0]
-        for p, port in enumerate(cb.block.output_ports):
-            sig = signals[cb.outputs[p]]
-            if sig.shape is not None:
-                continue
-            try:
-                shape = _shape_of(port.shape, in_shapes, first, lenient)
-            except (ParameterError, ShapeError) as exc:
-                raise ShapeError(f"block {cb.label}: {exc}") from None
-            if shape is not None:
-                sig.shape = tuple(int(n) for n in shape)
-                changed = True
-                if lenient:
-                    return True   # one guess at a time, then strict propagation again
-    return changed
-
-
-def _infer_shapes(blocks, signals):
-    while True:
-        while _propagate(blocks, signals, lenient=False):
-            pass
-        if all(s.shape is not None for s in signals):
-            break
-        if not (_propagate(blocks, signals, 1) or _propagate(blocks, signals, 2)):
-            break
-    unknown = [s.name for s in signals if s.shape is None]
-    if unknown:
-        raise ShapeError("cannot infer the shape of " + ", ".join(f"'{n}'" for n in unknown)
-                         + ": each sits in a loop of blocks that copy their input's shape; "
-                         "give one of them an explicit shape (e.g. an initial condition)")
-    for cb in blocks:
-        cb.input_shapes = [signals[sid].shape for sid in cb.inputs]
-        in_shapes = _in_shapes(cb, signals)
-        first = cb.input_shapes[0] if cb.input_shapes else ()
-        for p, port in enumerate(cb.block.output_ports):
-            sig = signals[cb.outputs[p]]
-            try:
-                want = _shape_of(port.shape, in_shapes, first)
-            except (ParameterError, ShapeError) as exc:
-                raise ShapeError(f"block {cb.label}: {exc}") from None
-            if tuple(want) != sig.shape:
-                raise ShapeError(f"block {cb.label}: output '{port.name}' would have shape "
-                                 f"{tuple(want)} from its inputs {in_shapes}, but the loop it sits "
-                                 f"in gave it {sig.shape}")
-        for port, sid in zip(cb.block.input_ports, cb.inputs):
-            want, got = port.shape, signals[sid].shape
-            if want is not None and not callable(want) and tuple(want) != got:
-                raise ShapeError(f"shape mismatch: '{signals[sid].name}' has shape {got} but "
-                                 f"input '{cb.path}.{port.name}' ({cb.type_name}) expects "
-                                 f"{tuple(want)}")
 
 
 def _state_shape(decl, cb, in_shapes, what):
@@ -321,6 +236,8 @@ def _layout_states(blocks):
 
 
 def _resolve_rates(blocks, signals):
+    """Each block's sample time; inherited ones from their sources (work list: a block is
+    revisited when a source resolves, so the work is linear in the wiring)."""
     resolved = {}
     for cb in blocks:
         st = cb.block.declared_rate
@@ -330,27 +247,30 @@ def _resolve_rates(blocks, signals):
             resolved[cb.index] = st
         elif not cb.inputs:
             resolved[cb.index] = CONTINUOUS
-    for _ in range(len(blocks) + 1):
-        changed = False
-        for cb in blocks:
-            if cb.index in resolved:
-                continue
-            sources = [resolved.get(signals[sid].block) for sid in cb.inputs]
-            if any(s is not None and s.is_continuous for s in sources):
-                resolved[cb.index] = CONTINUOUS
-            elif all(s is not None for s in sources):
-                discrete = {s for s in sources if s.is_discrete}
-                if not discrete:
-                    resolved[cb.index] = CONSTANT
-                elif len(discrete) == 1:
-                    resolved[cb.index] = discrete.pop()
-                else:
-                    resolved[cb.index] = CONTINUOUS   # mixed rates: re-evaluate every step
+    readers = [[] for _ in blocks]
+    for cb in blocks:
+        for sid in cb.inputs:
+            readers[signals[sid].block].append(cb.index)
+    work = deque(r for b in resolved for r in readers[b])
+    while work:
+        cb = blocks[work.popleft()]
+        if cb.index in resolved:
+            continue
+        sources = [resolved.get(signals[sid].block) for sid in cb.inputs]
+        if any(s is not None and s.is_continuous for s in sources):
+            rate = CONTINUOUS
+        elif all(s is not None for s in sources):
+            discrete = {s for s in sources if s.is_discrete}
+            if not discrete:
+                rate = CONSTANT
+            elif len(discrete) == 1:
+                rate = discrete.pop()
             else:
-                continue
-            changed = True
-        if not changed:
-            break
+                rate = CONTINUOUS   # mixed rates: re-evaluate every step
+        else:
+            continue
+        resolved[cb.index] = rate
+        work.extend(readers[cb.index])
     for cb in blocks:
         cb.rate = resolved.get(cb.index, CONTINUOUS)
         if cb.block.has_update() and cb.rate.is_constant:
@@ -412,8 +332,9 @@ def _schedule(tasks, signals, algebraic_loops):
             f"algebraic loop{'s' if len(described) > 1 else ''} through direct-feedthrough "
             f"ports: {text}. Break each loop with a block that has state (Integrator, "
             f"UnitDelay, Memory) or compile with algebraic_loops='solve'", described)
+    in_loop = {i for c in loops for i in c}
     cond = nx.condensation(graph, scc=[set(c) for c in loops]
-                           + [{i} for i in range(len(tasks)) if not any(i in c for c in loops)])
+                           + [{i} for i in range(len(tasks)) if i not in in_loop])
     members = cond.graph["mapping"]
     groups = {}
     for task_index, node in members.items():
