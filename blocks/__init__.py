@@ -15,7 +15,7 @@ from .discrete import (DiscreteFilter, DiscreteIntegrator, DiscretePID, Discrete
                        DiscreteTransferFunction, Memory, UnitDelay, ZeroOrderHold)
 from .math_operations import (Abs, DotProduct, Fcn, Gain, Lookup1D, LookupND, MathFunction,
                               MatrixMultiply, MinMax, Product, Sum, Trig)
-from .routing import Concatenate, Demux, Mux, RateTransition, Selector
+from .routing import Concatenate, Demux, From, Goto, Mux, RateTransition, Selector
 from .sinks import Assertion, Scope, Stop, Terminator, ToWorkspace
 from .sources import (Chirp, Clock, Constant, FromTable, PulseGenerator, Ramp,
                       SignalGenerator, Sine, Step, WhiteNoise)
@@ -38,7 +38,7 @@ __all__ = [
     "Saturation", "DeadZone", "RateLimiter", "Switch", "Relay", "Backlash", "Quantizer",
     "CoulombViscousFriction", "HitCrossing",
     # signal routing
-    "Mux", "Demux", "Selector", "Concatenate", "RateTransition",
+    "Mux", "Demux", "Selector", "Concatenate", "RateTransition", "Goto", "From",
     # sinks
     "Scope", "ToWorkspace", "Terminator", "Stop", "Assertion",
     # user-defined

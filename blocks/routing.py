@@ -1,11 +1,13 @@
 """Signal routing (Simulink's Signal Routing library): Mux, Demux, Selector,
-Concatenate, and RateTransition between sample rates."""
+Concatenate, RateTransition between sample rates, and Goto/From tags (wireless wires)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from blocksim import Array, Block, Data, Number, Param, Rate, Text
+from blocksim import REQUIRED, Array, Block, Data, Number, Param, Rate, Text
+from blocksim.diagram import NAME_PATTERN
+from blocksim.tags import VISIBILITIES
 
 from ._util import like_input, require_discrete, shape_error, size_of
 
@@ -168,3 +170,60 @@ class RateTransition(Block):
 
     def update(self, t, u, x, d):
         return u[0]
+
+
+def _check_tag(block):
+    if not NAME_PATTERN.match(block.tag):
+        block.fail("tag", f"must be a name (letters, digits and '_', starting with a letter "
+                          f"or '_'), got {block.tag!r}")
+
+
+class Goto(Block):
+    """Sends its input, without a wire, to the From blocks of the same `tag`.
+
+    visibility, as Simulink's tag visibility: 'local' (the default) — Froms in the same
+    subsystem; 'scoped' — also in every subsystem inside it; 'global' — anywhere in the
+    diagram. At compile each From/Goto pair becomes an ordinary wire, so tags cost
+    nothing at run time (see blocksim/tags.py)."""
+
+    tag = Param(Text(), REQUIRED, "the tag the From blocks name")
+    visibility = Param(Text(VISIBILITIES), "local", "where Froms see the tag: local, scoped "
+                       "or global")
+
+    example = {"tag": "speed"}
+
+    def check(self):
+        _check_tag(self)
+
+    def setup(self):
+        self.add_input("in", doc="the signal sent under the tag")
+
+    @property
+    def goto_tag(self) -> str:
+        return self.tag
+
+    @property
+    def tag_visibility(self) -> str:
+        return self.visibility
+
+
+class From(Block):
+    """Gives the signal of the Goto with the same `tag`, as if wired to it.
+
+    Its output has the shape and the rate of the Goto's input; its name ('f.out') stays
+    a name of that signal in results. A From sees the Goto of its tag in its own
+    subsystem, else the nearest 'scoped' one around it, else a 'global' one."""
+
+    tag = Param(Text(), REQUIRED, "the tag of the Goto to read")
+
+    example = {"tag": "speed"}
+
+    def check(self):
+        _check_tag(self)
+
+    def setup(self):
+        self.add_output("out", doc="the Goto's input signal (its shape)")
+
+    @property
+    def from_tag(self) -> str:
+        return self.tag

@@ -3,6 +3,7 @@
 Blocks get path names ('arm/joint2/valve'); a wire to or from a subsystem port is
 replaced by the wires to or from the inner ports it stands for. Exported outputs
 become aliases ('arm/joint2.torque' → 'arm/joint2/linkage.tau') that results accept.
+From/Goto pairs become ordinary wires (tags.py).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from dataclasses import dataclass, field
 from .block import Block
 from .diagram import Diagram, Subsystem, split_endpoint
 from .errors import DiagramError, did_you_mean
+from .tags import resolve_tags
 
 
 @dataclass
@@ -34,6 +36,7 @@ class FlatDiagram:
 def flatten(diagram: Diagram) -> FlatDiagram:
     flat = FlatDiagram()
     _flatten_into(diagram, "", flat)
+    resolve_tags(flat)
     return flat
 
 
