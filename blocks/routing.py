@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from blocksim import REQUIRED, Array, Block, Data, Number, Param, Rate, Text
+from blocksim import REQUIRED, Array, Block, Data, Number, Param, Rate, ShapeError, Text
 from blocksim.diagram import NAME_PATTERN
 from blocksim.tags import VISIBILITIES
 
@@ -178,6 +178,12 @@ def _check_tag(block):
                           f"or '_'), got {block.tag!r}")
 
 
+def _resolved_at_flatten(shapes):
+    """A From's shape is its Goto's input's: flattening replaces the pair by a wire, so
+    this rule is never evaluated."""
+    raise ShapeError("a From block is replaced by a wire when the diagram is flattened")
+
+
 class Goto(Block):
     """Sends its input, without a wire, to the From blocks of the same `tag`.
 
@@ -222,7 +228,8 @@ class From(Block):
         _check_tag(self)
 
     def setup(self):
-        self.add_output("out", doc="the Goto's input signal (its shape)")
+        self.add_output("out", shape=_resolved_at_flatten, doc="the Goto's input signal "
+                        "(its shape and rate)")
 
     @property
     def from_tag(self) -> str:

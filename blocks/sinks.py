@@ -13,6 +13,11 @@ class Scope(Block):
     name = Param(Text(), "", "name in the Result (empty: the block's path)")
     decimation = Param(Number(min=1, integer=True), 1, "record every n-th point", unit="1")
 
+    def check(self):
+        if not self.name.isprintable():
+            self.fail("name", f"must be printable text without line breaks or other control "
+                              f"characters, got {self.name!r}")
+
     def setup(self):
         self.add_input("in")
         self.add_log("in", self.name or None, self.decimation)

@@ -124,6 +124,7 @@ def compile_diagram(diagram, algebraic_loops: str = "error"):
     blocks = [CompiledBlock(i, path, blk, flat.origins.get(path))
               for i, (path, blk) in enumerate(flat.blocks.items())]
     by_path = {cb.path: cb for cb in blocks}
+    _check_log_names(blocks)
     signals = _make_signals(blocks)
     _bind_inputs(blocks, by_path, flat.wires, signals)
     infer_shapes(blocks, signals)
@@ -136,6 +137,18 @@ def compile_diagram(diagram, algebraic_loops: str = "error"):
         s.offset = offset
         offset += s.size
     return Model(diagram, blocks, signals, tasks, order, flat.aliases)
+
+
+def _check_log_names(blocks):
+    """Refuse two logs (Scopes) under one name in the Result: one would be lost."""
+    first = {}
+    for cb in blocks:
+        for _, name, _ in cb.block.logs:
+            name = name or cb.path
+            if name in first:
+                raise DiagramError(f"two blocks log under the name '{name}': {first[name].label} "
+                                   f"and {cb.label}; give each its own name")
+            first[name] = cb
 
 
 def _make_signals(blocks):
