@@ -32,16 +32,21 @@ class Gain(Block):
 
     def setup(self):
         self._k = scalar_or_array(self.gain)
-        self.add_input("in")
-        self.add_output("out", shape=self._out_shape)
+        if self.multiplication == "matrix":
+            # the gain's rows fix the output's shape, known before the input's (in a loop)
+            self.add_input("in", shape=self._check_matrix_input)
+            self.add_output("out", shape=(self.gain.shape[0],))
+        else:
+            self.add_input("in")
+            self.add_output("out", shape=self._out_shape)
+
+    def _check_matrix_input(self, u):
+        if len(u) != 1 or u[0] != self.gain.shape[1]:
+            raise ShapeError(f"matrix gain of shape {self.gain.shape} cannot multiply an "
+                             f"input of shape {u}")
 
     def _out_shape(self, shapes):
         u = shapes["in"]
-        if self.multiplication == "matrix":
-            if len(u) != 1 or u[0] != self.gain.shape[1]:
-                raise ShapeError(f"matrix gain of shape {self.gain.shape} cannot multiply an "
-                                 f"input of shape {u}")
-            return (self.gain.shape[0],)
         try:
             return broadcast_shape(self.gain.shape, u)
         except ValueError:

@@ -172,3 +172,15 @@ def test_loop_of_shape_copying_blocks_defaults_to_scalars():
     r = simulate(d, t_final=1.0, **TIGHT)
     assert r["x.out"].shape == (len(r.t),)
     assert r["x.out"][-1] == pytest.approx(2.0 * np.exp(-1.0), abs=1e-9)
+
+
+def test_matrix_gain_fixes_the_shape_of_an_integrator_loop():
+    """x' = M x with a scalar x0 (broadcast): the matrix gain's rows fix (2,), no guess."""
+    M = np.array([[-1.0, 2.0], [-2.0, -1.0]])
+    d = Diagram("matrix_loop")
+    d.add("x", blocks.Integrator(1.0))
+    d.add("M", blocks.Gain(M, multiplication="matrix"))
+    d.connect("x", "M")
+    d.connect("M", "x")
+    r = simulate(d, t_final=T, **TIGHT)
+    np.testing.assert_allclose(r["x.out"][-1], expm_solution(M, np.ones(2)), atol=1e-8)
