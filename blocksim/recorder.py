@@ -30,6 +30,8 @@ class Recorder:
             offset += s.size
         self._pack = generate_pack(model, chosen)
         self.n = 0
+        # rows double as they fill; start small for wide models (100k signals: 8 MB, not 800)
+        capacity = max(8, min(capacity, 2 ** 20 // max(1, self.width, model.n_states)))
         self._t = np.empty(capacity)
         self._rows = np.empty((capacity, self.width))
         self._x = np.empty((capacity, model.n_states))
