@@ -228,3 +228,11 @@ def test_a_from_without_goto_in_a_file_names_its_line(tmp_path):
     with pytest.raises(DiagramError) as err:
         load(path).compile()
     assert str(err.value).startswith(f"{path}:3: From 'f' (tag 'speed'): no Goto with this tag")
+
+
+def test_tags_survive_a_dump_and_reload(tmp_path):
+    """Written back by dump, the file gives bit-identical results."""
+    from blocksim.dumper import dump
+    d = with_top_goto("scoped")
+    again = load(dump(d, str(tmp_path / "again.yaml")))
+    np.testing.assert_array_equal(simulate(again, **RUN)["k.out"], simulate(d, **RUN)["k.out"])
