@@ -11,7 +11,8 @@ of a short run (rk4, dt = 1 ms, 10 steps), and each divided by the number of blo
 µs: when that per-block cost stays flat from 1k to 100k blocks, the work is linear.
 Ratios only, no asserts (wall times depend on the machine).
 
-    python benchmarks/scale.py [--sizes 1000,10000,100000] [--quick]
+    python benchmarks/scale.py [--sizes 1000,10000,100000] [--quick] [--diagrams chain,tree]
+                               [--via api,yaml]
 """
 
 from __future__ import annotations
@@ -122,6 +123,8 @@ def main(argv=None):
     parser.add_argument("--sizes", default="1000,10000,100000",
                         help="comma-separated block counts (default 1000,10000,100000)")
     parser.add_argument("--quick", action="store_true", help="sizes 1000 and 10000 only")
+    parser.add_argument("--diagrams", default="chain,tree", help="chain, tree or both")
+    parser.add_argument("--via", default="api,yaml", help="api, yaml or both")
     args = parser.parse_args(argv)
     sizes = [1000, 10000] if args.quick else [int(s) for s in args.sizes.split(",")]
     head = (f"{'diagram':8s} {'via':5s} {'blocks':>7s} {'load s':>8s} {'compile s':>9s} "
@@ -129,8 +132,8 @@ def main(argv=None):
     print(head)
     print("-" * len(head))
     with tempfile.TemporaryDirectory() as folder:
-        for kind in ("chain", "tree"):
-            for via in ("api", "yaml"):
+        for kind in args.diagrams.split(","):
+            for via in args.via.split(","):
                 for n in sizes:
                     nb, tl, tc, ts = measure(kind, via, n, folder)
                     print(f"{kind:8s} {via:5s} {nb:7d} {tl:8.2f} {tc:9.2f} {ts:7.2f} "
