@@ -184,3 +184,18 @@ def test_matrix_gain_fixes_the_shape_of_an_integrator_loop():
     d.connect("M", "x")
     r = simulate(d, t_final=T, **TIGHT)
     np.testing.assert_allclose(r["x.out"][-1], expm_solution(M, np.ones(2)), atol=1e-8)
+
+
+def test_a_loop_takes_the_shape_an_input_it_feeds_declares():
+    """x' = −x with a scalar x0 feeding a TransportDelay whose input is declared (3,):
+    the declared shape is the first guess, so x is a 3-vector, each e^−t."""
+    d = Diagram("demanded")
+    d.add("x", blocks.Integrator(1.0))
+    d.add("g", blocks.Gain(-1.0))
+    d.add("delay", blocks.TransportDelay(delay=0.1, initial_output=[0.0, 0.0, 0.0]))
+    d.add("t", blocks.Terminator())
+    d.connect("x", "g", "delay")
+    d.connect("g", "x")
+    d.connect("delay", "t")
+    r = simulate(d, t_final=1.0, **TIGHT)
+    np.testing.assert_allclose(r["x.out"][-1], np.full(3, np.exp(-1.0)), atol=1e-9)
