@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import copy
 import os
-import re
 
 import numpy as np
 import yaml
 
-from .diagram import Diagram, Subsystem, split_endpoint
+from .diagram import NAME_PATTERN, Diagram, Subsystem, split_endpoint
 from .errors import BlocksimError, DiagramError, did_you_mean
 from .expressions import CONSTANTS, work_budget
 from .fileformat.files import FileRefused, read_text, resolve
@@ -44,7 +43,7 @@ INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connec
                "inputs", "outputs")
 INCLUDE_KEYS = ("include", "parameters")
 MAX_DEPTH = MAX_SUBSYSTEM_DEPTH   # nesting of subsystems
-_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_NAME = NAME_PATTERN    # the same rule as Diagram.add's
 
 
 class DiagramFileError(BlocksimError):
