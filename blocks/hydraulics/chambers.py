@@ -1,25 +1,36 @@
 """Two fluid chambers with bounded pressures, shared by the cylinder and the rotary actuator.
 
-Each chamber's pressure obeys ṗ = β/V·(net inflow). Pressures are held inside
-[min_pressure, max_pressure] the way Simulink's limited Integrator holds its state:
+Each chamber is in one of three modes, a work state changed only by `event`:
 
-* at min_pressure (cavitation floor: 0 Pa, or the vapour pressure) a chamber that
-  is still being emptied stays at the floor (ṗ = 0) — the cavity's volume is not
-  tracked, so refilling raises the pressure at once;
-* at max_pressure (an ideal relief valve to tank) a chamber that is still being
-  filled stays at the setting (ṗ = 0): the excess flow is relieved.
+* FREE: ṗ = β/V·n, n the chamber's net inflow (valve flow − volume growth − leak);
+* FLOOR (cavitating, at min_pressure: 0 Pa or the vapour pressure): p = min_pressure
+  and a cavity of volume Vc opens and closes with the flow, dVc/dt = −n, so the oil
+  balance holds across an episode. The state then holds min_pressure − β·Vc/V0 (V0
+  the chamber's dead volume): a pressure-like number, continuous at both switches;
+* RELIEF (an ideal relief valve to tank at max_pressure): p = max_pressure, ṗ = 0,
+  the excess inflow n > 0 is relieved.
 
-A zero crossing locates each hit and the event clamps the state onto the bound, so
-the bounds hold in any operating condition and with any solver; between hits the
-equations are exactly the smooth ones (no events at all in normal operation).
+Zero crossings switch the modes, each signal live only in the mode it leaves:
+FREE → FLOOR when p falls to the floor, FLOOR → FREE when the cavity has closed
+(the state rises back to the floor), FREE → RELIEF when p rises to the setting,
+RELIEF → FREE when n turns negative. In the other modes a signal holds ±1, on the
+side from which no switch pushes it across zero in its direction (no spurious events).
+Between switches the equations are exactly the smooth ones; in normal operation no
+event fires at all. This is a mode in the hybrid-automaton sense, kept in this one
+file so that it can move onto an engine modes API unchanged.
 """
 
 from __future__ import annotations
 
+FREE, FLOOR, RELIEF = 0.0, 1.0, 2.0
+_DIRECTIONS = ["falling"] * 2 + ["rising"] * 2 + ["rising"] * 2 + ["falling"] * 2
+
 
 class PressureBounds:
-    """Mixin: `_check_bounds()` in check, `_setup_bounds()` in setup, `_bounded(p, rate)`
-    in derivatives. The block declares min_pressure, max_pressure, p1_0 and p2_0."""
+    """Mixin: `_check_bounds()` in check, `_setup_bounds(v01, v02)` in setup; the block
+    implements `net_inflows(u, x) -> (n1, n2, V1, V2)` (m³/s, m³) and calls
+    `_pressure_rates(u, x, d)` in derivatives and `pressures(x, d)` for its outputs.
+    The block declares min_pressure, max_pressure, p1_0 and p2_0."""
 
     def _check_bounds(self):
         if self.max_pressure <= self.min_pressure:
@@ -31,28 +42,84 @@ class PressureBounds:
                 self.fail(name, f"must lie within [min_pressure, max_pressure] = "
                                 f"[{self.min_pressure:g}, {self.max_pressure:g}] Pa, got {value:g} Pa")
 
-    def _setup_bounds(self):
+    def _setup_bounds(self, v01: float, v02: float):
         self._pmin, self._pmax = self.min_pressure, self.max_pressure
-        self.add_zero_crossings(4, ["rising", "rising", "falling", "falling"])
+        self._v0 = (v01, v02)
+        self.add_discrete_state([FREE, FREE], shape=(2,))
+        self.add_zero_crossings(8, _DIRECTIONS)
+        self.add_output("cavity", (2,), feedthrough=False, calc=self._cavity_output,
+                        doc="cavity volume of each chamber (nonzero only at the floor)",
+                        unit="m³")
 
-    def _bounded(self, p, rate):
-        if rate > 0.0:
-            return 0.0 if p >= self._pmax else rate
-        return 0.0 if p <= self._pmin else rate
+    # ---- what the block reads ---------------------------------------------------------
+    def pressures(self, x, d) -> tuple[float, float]:
+        """(p1, p2) in Pa from the state and the modes."""
+        return self._pressure(0, x, d), self._pressure(1, x, d)
 
+    def cavity_volumes(self, x, d) -> tuple[float, float]:
+        """(Vc1, Vc2) in m³: the cavities of chambers at the floor, else 0."""
+        return tuple(self._beta_inv_v0(k) * (self._pmin - float(x[k])) if d[k] == FLOOR
+                     else 0.0 for k in (0, 1))
+
+    def _pressure(self, k, x, d):
+        mode = d[k]
+        if mode == FLOOR:
+            return self._pmin
+        if mode == RELIEF:
+            return self._pmax
+        return float(x[k])
+
+    def _beta_inv_v0(self, k):
+        return self._v0[k] / self.bulk_modulus
+
+    def _cavity_output(self, t, u, x, d):
+        return self.cavity_volumes(x, d)
+
+    def _pressure_rates(self, u, x, d):
+        n1, n2, v1, v2 = self.net_inflows(u, x, d)
+        return self._rate(0, n1, v1, d), self._rate(1, n2, v2, d)
+
+    def _rate(self, k, net, volume, d):
+        mode = d[k]
+        if mode == FREE:
+            return self.bulk_modulus / volume * net
+        if mode == FLOOR:          # the state tracks −β·Vc/V0: dVc/dt = −net
+            return self.bulk_modulus / self._v0[k] * net
+        return 0.0                 # RELIEF: the excess is relieved
+
+    # ---- the mode switches ------------------------------------------------------------
     def zero_crossings(self, t, u, x, d):
-        p1, p2 = float(x[0]), float(x[1])
-        return (p1 - self._pmax, p2 - self._pmax, p1 - self._pmin, p2 - self._pmin)
+        n1, n2, _, _ = self.net_inflows(u, x, d)
+        nets = (n1, n2)
+        g = [0.0] * 8
+        for k in (0, 1):
+            xk, mode = float(x[k]), d[k]
+            side = -1.0 if mode == FLOOR else 1.0      # where a switched-off signal waits
+            g[k] = xk - self._pmin if mode == FREE else side        # enter FLOOR (falling)
+            g[2 + k] = xk - self._pmin if mode == FLOOR else 1.0    # leave FLOOR (rising)
+            g[4 + k] = xk - self._pmax if mode == FREE else side    # enter RELIEF (rising)
+            g[6 + k] = nets[k] if mode == RELIEF else -1.0          # leave RELIEF (falling)
+        return g
 
     def event(self, t, u, x, d, fired):
-        """Clamp the chamber that hit a bound; a chamber within a hair of a bound at the
-        same instant is clamped too (else a stiff solver restarts a femtosecond before
-        its crossing and cannot step over it)."""
+        """Switch the modes whose signals fired. A free chamber within a hair of a bound
+        and heading for it switches at the same instant (else a stiff solver restarts a
+        femtosecond before its crossing and cannot step over it); that moves at most
+        1e-7 of the pressure range, far below the solver's tolerance."""
         hair = 1e-7 * (self._pmax - self._pmin)
-        p = [float(x[0]), float(x[1])]
+        n1, n2, _, _ = self.net_inflows(u, x, d)
+        nets = (n1, n2)
+        x_new, d_new = [float(x[0]), float(x[1])], [d[0], d[1]]
         for k in (0, 1):
-            if fired[k] or p[k] > self._pmax - hair:
-                p[k] = self._pmax
-            elif fired[k + 2] or p[k] < self._pmin + hair:
-                p[k] = self._pmin
-        return p, None
+            xk, mode = x_new[k], d[k]
+            if mode == FREE:
+                if fired[k] or (xk < self._pmin + hair and nets[k] < 0.0):
+                    # an overshoot below the floor is already cavity: keep it
+                    d_new[k], x_new[k] = FLOOR, min(xk, self._pmin)
+                elif fired[4 + k] or (xk > self._pmax - hair and nets[k] > 0.0):
+                    d_new[k], x_new[k] = RELIEF, self._pmax
+            elif mode == FLOOR and fired[2 + k]:
+                d_new[k] = FREE
+            elif mode == RELIEF and fired[6 + k]:
+                d_new[k], x_new[k] = FREE, self._pmax
+        return x_new, d_new

@@ -73,10 +73,10 @@ class HydraulicCylinder(PressureBounds, Block):
         self.add_input("v", (), doc="piston velocity (positive extending)", unit="m/s")
         self.add_output("force", (), feedthrough=["v"], doc="force on the rod, positive extending",
                         unit="N")
-        self.add_output("p1", (), feedthrough=False, calc=_p1, doc="cap-side pressure", unit="Pa")
-        self.add_output("p2", (), feedthrough=False, calc=_p2, doc="rod-side pressure", unit="Pa")
+        self.add_output("p1", (), feedthrough=False, calc=self._p1_output, doc="cap-side pressure", unit="Pa")
+        self.add_output("p2", (), feedthrough=False, calc=self._p2_output, doc="rod-side pressure", unit="Pa")
         self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
-        self._setup_bounds()
+        self._setup_bounds(self._v01, self._v02)
 
     def friction(self, v: float) -> float:
         """Friction force in N at velocity v in m/s (opposes v)."""
@@ -91,21 +91,22 @@ class HydraulicCylinder(PressureBounds, Block):
         return self._v01 + self._a1 * x, self._v02 + self._a2 * (self._s - x)
 
     def outputs(self, t, u, x, d):
-        return float(x[0]) * self._a1 - float(x[1]) * self._a2 - self.friction(u[3])
+        p1, p2 = self.pressures(x, d)
+        return p1 * self._a1 - p2 * self._a2 - self.friction(u[3])
 
-    def derivatives(self, t, u, x, d):
+    def _p1_output(self, t, u, x, d):
+        return self.pressures(x, d)[0]
+
+    def _p2_output(self, t, u, x, d):
+        return self.pressures(x, d)[1]
+
+    def net_inflows(self, u, x, d):
+        """(n1, n2, V1, V2): net inflows in m³/s (what raises each pressure) and volumes in m³."""
         q1, q2, pos, vel = u
-        p1, p2 = float(x[0]), float(x[1])
+        p1, p2 = self.pressures(x, d)
         v1, v2 = self.volumes(pos)
         leak = self._ci * (p1 - p2)
-        r1 = self._beta / v1 * (q1 - self._a1 * vel - leak)
-        r2 = self._beta / v2 * (q2 + self._a2 * vel + leak)
-        return self._bounded(p1, r1), self._bounded(p2, r2)
+        return q1 - self._a1 * vel - leak, q2 + self._a2 * vel + leak, v1, v2
 
-
-def _p1(t, u, x, d):
-    return float(x[0])
-
-
-def _p2(t, u, x, d):
-    return float(x[1])
+    def derivatives(self, t, u, x, d):
+        return self._pressure_rates(u, x, d)

@@ -69,10 +69,10 @@ class RotaryActuator(PressureBounds, Block):
         self.add_input("theta", (), doc="shaft angle", unit="rad")
         self.add_input("omega", (), doc="shaft speed", unit="rad/s")
         self.add_output("torque", (), feedthrough=["omega"], doc="torque on the shaft", unit="N·m")
-        self.add_output("p1", (), feedthrough=False, calc=_p1, doc="chamber-1 pressure", unit="Pa")
-        self.add_output("p2", (), feedthrough=False, calc=_p2, doc="chamber-2 pressure", unit="Pa")
+        self.add_output("p1", (), feedthrough=False, calc=self._p1_output, doc="chamber-1 pressure", unit="Pa")
+        self.add_output("p2", (), feedthrough=False, calc=self._p2_output, doc="chamber-2 pressure", unit="Pa")
         self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
-        self._setup_bounds()
+        self._setup_bounds(self._v01, self._v02)
 
     def friction(self, w: float) -> float:
         """Friction torque in N·m at speed w in rad/s (opposes w)."""
@@ -89,21 +89,22 @@ class RotaryActuator(PressureBounds, Block):
         return self._v01 + self._d * (th - self._lo), self._v02 + self._d * (self._hi - th)
 
     def outputs(self, t, u, x, d):
-        return self._d * (float(x[0]) - float(x[1])) - self.friction(u[3])
+        p1, p2 = self.pressures(x, d)
+        return self._d * (p1 - p2) - self.friction(u[3])
 
-    def derivatives(self, t, u, x, d):
+    def _p1_output(self, t, u, x, d):
+        return self.pressures(x, d)[0]
+
+    def _p2_output(self, t, u, x, d):
+        return self.pressures(x, d)[1]
+
+    def net_inflows(self, u, x, d):
+        """(n1, n2, V1, V2): net inflows in m³/s (what raises each pressure) and volumes in m³."""
         q1, q2, theta, w = u
-        p1, p2 = float(x[0]), float(x[1])
+        p1, p2 = self.pressures(x, d)
         v1, v2 = self.volumes(theta)
         leak = self._ci * (p1 - p2)
-        r1 = self._beta / v1 * (q1 - self._d * w - leak)
-        r2 = self._beta / v2 * (q2 + self._d * w + leak)
-        return self._bounded(p1, r1), self._bounded(p2, r2)
+        return q1 - self._d * w - leak, q2 + self._d * w + leak, v1, v2
 
-
-def _p1(t, u, x, d):
-    return float(x[0])
-
-
-def _p2(t, u, x, d):
-    return float(x[1])
+    def derivatives(self, t, u, x, d):
+        return self._pressure_rates(u, x, d)
