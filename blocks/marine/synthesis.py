@@ -40,7 +40,12 @@ class ShipMotion:
     :mod:`.rao`), missing DOF stay at zero (``raos=None``: only the wave);
     n_components N; seed for the random frequencies and phases;
     omega_range (ω_lo, ω_hi) in rad/s, by default the 0.01 % and 99 % energy
-    quantiles of the spectrum (0.39–2.16 rad/s in sea state 5).
+    quantiles of the spectrum (0.39–2.16 rad/s in sea state 5), with the
+    amplitudes rescaled by √(m0/m0_band) so that the elevation's variance is the
+    whole spectrum's m0 = Hs²/16 (the 1 % above the band are waves shorter than
+    13 m in sea state 5, which move a ship by nothing, but whose encounter
+    frequencies would be up to 26 rad/s); an omega_range given is used as it is,
+    without rescaling. ``energy_scale`` is the factor m0/m0_band applied (1 then).
 
     ``evaluate(t)`` gives an (18,) array for a scalar t (s) or (n_t, 18) for
     an array of times. Thread-safe; everything is precomputed. Attributes:
@@ -64,7 +69,8 @@ class ShipMotion:
             raise ValueError(f"{owner}: seed must be a non-negative integer or None, "
                              f"got {seed!r}")
         self.seed = seed
-        if omega_range is None:
+        rescale = omega_range is None
+        if rescale:
             omega_range = (self.spectrum.quantile(1e-4), self.spectrum.quantile(0.99))
         try:
             lo, hi = (float(w) for w in omega_range)
@@ -75,12 +81,15 @@ class ShipMotion:
             raise ValueError(f"{owner}: omega_range must satisfy 0 < low < high < inf "
                              f"rad/s, got ({lo:g}, {hi:g})")
         self.omega_range = (lo, hi)
+        self.energy_scale = (self.spectrum.moment(0) / self.spectrum.moment(0, (lo, hi))
+                             if rescale and self.spectrum.hs > 0 else 1.0)
 
         rng = np.random.default_rng(seed)
         self.delta_omega = (hi - lo) / n
         self.omega = lo + (np.arange(n) + rng.random(n)) * self.delta_omega
         self.phase = rng.uniform(0.0, 2.0 * math.pi, n)
-        self.amplitude = np.sqrt(2.0 * self.spectrum(self.omega) * self.delta_omega)
+        self.amplitude = np.sqrt(2.0 * self.spectrum(self.omega) * self.delta_omega
+                                 * self.energy_scale)
         self.omega_e = encounter_frequency(self.omega, self.speed, self.heading, signed=True)
         self.rao = self._rao_matrix(raos)
 

@@ -34,8 +34,24 @@ def test_components_and_encounter_frequencies():
     lo, hi = m.omega_range
     edges = np.linspace(lo, hi, 61)
     assert np.all((m.omega >= edges[:-1]) & (m.omega < edges[1:]))   # one per bin
-    np.testing.assert_allclose(m.amplitude, np.sqrt(2 * m.spectrum(m.omega) * m.delta_omega))
+    np.testing.assert_allclose(m.amplitude, np.sqrt(2 * m.spectrum(m.omega) * m.delta_omega
+                                                    * m.energy_scale))
     np.testing.assert_allclose(np.abs(m.omega_e), encounter_frequency(m.omega, U20, math.pi))
+
+
+@pytest.mark.parametrize("spectrum", ["ITTC", "JONSWAP"])
+def test_the_default_band_keeps_the_whole_variance(spectrum):
+    # The default band (0.01 %–99 % energy quantiles) is rescaled to the whole m0, so
+    # the realised variance Σ A_k²/2 is Hs²/16 (definition of Hs) within 0.1 %: ITTC's
+    # own m0 is Hs²/16.01 (−0.06 %), and 2000 components make the random in-bin
+    # frequencies' quadrature error < 0.03 %. The plain cut lost 1 %.
+    for seed in range(3):
+        m = ShipMotion(3.25, 9.7, spectrum=spectrum, n_components=2000, seed=seed)
+        assert (m.amplitude**2).sum() / 2 == pytest.approx(3.25**2 / 16, rel=1e-3)
+    # an explicit band is taken as it is: its own energy, no rescaling
+    m = ShipMotion(3.25, 9.7, spectrum=spectrum, omega_range=m.omega_range)
+    assert m.energy_scale == 1.0
+    np.testing.assert_allclose(m.amplitude, np.sqrt(2 * m.spectrum(m.omega) * m.delta_omega))
 
 
 def test_rates_and_accelerations_are_derivatives():
