@@ -47,18 +47,20 @@ REFERENCE = {"hs": 3.25, "t0": 9.7, "spectrum": "ITTC", "speed": knots(20.0)}
 # Target 2σ per heading (m for heave/surge/sway, degrees for angles).
 # HAT_MODEL.md gives heave, pitch, roll at 45°, 135°, 90°, 180° (blank where
 # it gives none); the rest are our choices (docs/marine.md): following seas
-# (0°) like quartering for heave and pitch; head-sea roll and beam-sea pitch
-# small (short-crestedness of a real sea); yaw largest in oblique seas; sway
-# largest in beam seas; surge largest in head and following seas.
+# (0°) like quartering for heave and pitch; beam-sea pitch small (a hull is not
+# symmetric fore and aft); yaw largest in oblique seas; sway largest in beam
+# seas; surge largest in head and following seas. Roll, sway and yaw are 0 in
+# exact head and following seas: a long-crested sea along a hull that is
+# symmetric port to starboard exerts no lateral force or moment on it.
 TARGET_HEADINGS_DEG = (0.0, 45.0, 90.0, 135.0, 180.0)
 DESTROYER_TARGETS = {
     #         following quartering beam  bow   head
     "heave": (0.50, 0.50, 2.00, 0.80, 0.40),   # HAT_MODEL.md except 0°
     "pitch": (1.00, 1.00, 0.40, 1.50, 1.20),   # HAT_MODEL.md except 0°, 90°
-    "roll":  (0.20, 2.80, 4.50, 1.20, 0.20),   # HAT_MODEL.md except 0°, 180°
-    "yaw":   (0.10, 0.80, 0.30, 0.60, 0.10),
+    "roll":  (0.00, 2.80, 4.50, 1.20, 0.00),   # HAT_MODEL.md except 0°, 180°
+    "yaw":   (0.00, 0.80, 0.30, 0.60, 0.00),
     "surge": (0.35, 0.30, 0.05, 0.25, 0.30),
-    "sway":  (0.05, 0.50, 1.00, 0.40, 0.05),
+    "sway":  (0.00, 0.50, 1.00, 0.40, 0.00),
 }
 
 

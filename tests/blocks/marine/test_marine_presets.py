@@ -68,3 +68,27 @@ def test_calmer_sea_and_lower_speed_respond_physically():
     s5 = destroyer_motion(beta).significant_amplitudes()[:6]
     s4 = destroyer_motion(beta, sea_state=4).significant_amplitudes()[:6]
     assert np.all(s4 < s5)
+
+
+@pytest.mark.parametrize("heading_deg", [180.0, 0.0, 360.0])
+@pytest.mark.parametrize("knots_", [0.0, 20.0])
+def test_no_roll_sway_or_yaw_in_exact_head_and_following_seas(heading_deg, knots_):
+    # A long-crested sea travelling along a hull that is symmetric port to starboard
+    # exerts no lateral force or moment on it: roll, sway and yaw (and their rates and
+    # accelerations) are identically zero, at any speed. Pitch and heave are not.
+    m = destroyer_motion(math.radians(heading_deg), speed=knots(knots_))
+    lateral = [i + 6 * n for n in range(3) for i in (DOFS.index("roll"), DOFS.index("sway"),
+                                                      DOFS.index("yaw"))]
+    assert np.all(m.std()[lateral] == 0.0)
+    y = m.evaluate(np.arange(0.0, 600.0, 0.5))
+    assert np.all(y[:, lateral] == 0.0)
+    assert 2 * math.degrees(m.std()[DOFS.index("pitch")]) > 0.5
+
+
+def test_roll_fades_towards_head_seas():
+    # between bow (135°) and head seas the roll gain falls linearly to zero, as the
+    # lateral wave component k·sin β does to first order in (180° − β)
+    raos, S, U = destroyer(), WaveSpectrum(3.25, 9.7), knots(20)
+    roll = [significant_amplitude(raos["roll"], S, U, math.radians(b))
+            for b in (135.0, 160.0, 170.0, 175.0)]
+    assert roll[0] > roll[1] > roll[2] > roll[3] > 0.0
