@@ -15,8 +15,10 @@ class ServoValve(Block):
     """Four-way servo valve: coil current and port pressures in, port flows out.
 
     Spool: u = x_v/x_max follows the saturated command c = clip(i/i_rated, −1, 1) with
-    first-order (τ·u̇ = c − u) or second-order (ü = ωn²(c − u) − 2ζωn·u̇) dynamics; the
-    opening uses clip(u, −1, 1). Four metering edges P→A, A→T, P→B, B→T with normalised
+    first-order (τ·u̇ = c − u, which never leaves [−1, 1]) or second-order
+    (ü = ωn²(c − u) − 2ζωn·u̇) dynamics; a second-order spool that overshoots onto
+    its end stop u = ±1 stops there (a zero crossing, an inelastic impact: u̇ = 0)
+    and leaves it when the command pulls it back. Four metering edges P→A, A→T, P→B, B→T with normalised
     openings max(0, ±u + underlap) pass q = K_v·a·sg(Δp) + C_leak·Δp each, sg the
     regularised √ (orifice.py). Q1 = q_PA − q_AT and Q2 = q_PB − q_BT flow into
     actuator ports A and B; Qs = q_PA + q_PB is drawn from supply, Qr = q_AT + q_BT
@@ -113,6 +115,7 @@ class ServoValve(Block):
                         doc="normalised spool position, saturated at ±1", unit="1")
         if self._second:
             self.add_continuous_state([self.spool_0, 0.0], shape=(2,))
+            self.add_zero_crossings(2, ["rising", "falling"])   # the end stops u = ±1
         else:
             self.add_continuous_state(self.spool_0)
 
@@ -151,6 +154,16 @@ class ServoValve(Block):
         if self.pressure_inputs:
             return self.port_flows(self._position(x), u[1], u[2], u[3], u[4])
         return self.port_flows(self._position(x), u[1], u[2])
+
+    def zero_crossings(self, t, u, x, d):
+        pos = float(x[0])
+        return pos - 1.0, pos + 1.0
+
+    def event(self, t, u, x, d, fired):
+        """The spool hit an end stop: it stops there. It stays while the command is
+        saturated that way (then ü = ωn²(c − u) = 0 at rest on the stop, exactly) and
+        leaves as soon as |c| < 1 pulls it back, with no further event."""
+        return (1.0 if fired[0] else -1.0, 0.0), None
 
     def derivatives(self, t, u, x, d):
         c = u[0] * self._inv_ir

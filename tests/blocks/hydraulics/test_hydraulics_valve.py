@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.optimize import brentq
 from hyd_parts import KV, LPM, PR, PS, hat_cylinder, hat_valve, wire_actuator
 
 import blocks
@@ -134,6 +135,34 @@ def test_second_order_spool_step_response():
                                                   * np.sin(wd * r.t)))
     # the overshoot (1 + e^(−πζ/√(1−ζ²)))·c stays below 1, so the clip never acts
     assert r["valve.spool"] == pytest.approx(expected, abs=1e-7)
+
+
+@pytest.mark.parametrize("c", [1.0, 0.9])
+def test_second_order_spool_stops_at_its_end_stop(c):
+    # The free step response above reaches u = 1 first at ωd·t1 = π − acos ζ when the
+    # command is saturated (c = 1; with c = 0.9 at the root of u(t) = 1). There the spool
+    # stops (inelastic: u̇ = 0). With c = 1 it then stays at exactly 1 (ü = ωn²(c − u) = 0);
+    # with c = 0.9 the command pulls it back inside. The state never passes the stop.
+    wn, z = 2 * math.pi * 120, 0.3
+    wd = wn * math.sqrt(1 - z * z)
+    valve = hat_valve(spool_dynamics="second_order", natural_frequency=wn, damping=z)
+    r = _spool_run(valve, c * 0.015, t_final=0.01)
+    pos, vel = r.state("valve[0]"), r.state("valve[1]")
+    assert pos.max() <= 1.0
+    free = lambda t: c * (1 - np.exp(-z * wn * t) * (np.cos(wd * t) + z / math.sqrt(1 - z * z)
+                                                      * np.sin(wd * t)))
+    if c == 1.0:
+        t1 = (math.pi - math.acos(z)) / wd
+    else:
+        t1 = brentq(lambda t: free(t) - 1.0, 1e-4, math.pi / wd)   # before the peak
+    assert r.stats["events"] == 1
+    assert r.stats["event_times"][0] == pytest.approx(t1, rel=1e-9)
+    before, after = r.t < t1, r.t > t1
+    assert pos[before] == pytest.approx(free(r.t[before]), abs=1e-7)
+    if c == 1.0:
+        assert np.all(pos[after] == 1.0) and np.all(vel[after] == 0.0)
+    else:
+        assert pos[-1] < 1.0 and vel[after][0] < 0.0
 
 
 def test_feedthrough_flags_make_no_false_algebraic_loop():
