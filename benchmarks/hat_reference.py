@@ -48,7 +48,12 @@ A2 = math.pi / 4 * (0.0635 ** 2 - 0.035 ** 2)
 STROKE, L_RETRACTED, V0_CYL = 0.32, 0.455, 1.0e-4
 C_CYL, FC_CYL = 2000.0, 300.0
 PIN_A, PIN_B = 0.20, 0.60
-PHI0 = [None, 28.36 * math.pi / 180, 173.97 * math.pi / 180]
+# the linkages' pin radii are at 90° in the home pose: φ0 = π/2 − q, q from the closed-form
+# (elbow-up) inverse kinematics of TIP_HOME
+_REACH, _HEIGHT = math.hypot(TIP_HOME[0], TIP_HOME[1]) - 0.2, TIP_HOME[2] - 0.6
+_Q3 = -math.acos((_REACH ** 2 + _HEIGHT ** 2 - 2 * 1.2 ** 2) / (2 * 1.2 * 1.2))
+_Q2 = math.atan2(_HEIGHT, _REACH) - math.atan2(1.2 * math.sin(_Q3), 1.2 + 1.2 * math.cos(_Q3))
+PHI0 = [None, math.pi / 2 - _Q2, math.pi / 2 - _Q3]
 SEA_RAMP = 10.0
 
 

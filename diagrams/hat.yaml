@@ -31,6 +31,12 @@ parameters:
   tip_home: [1.88, 0.0, 1.20]   # the point the human holds the tip at, arm base frame, m
   tip_offset: [0.0, 0.0, 0.0]   # start the tip this far from it, m (the hand stays)
   q_guess: [0.0, 1.0, -1.5]     # picks the elbow-up inverse-kinematics branch, rad
+  # the home pose in closed form (elbow up), for the linkages: their pin radii are at
+  # 90 deg there (phi_offset = pi/2 - q), exactly, not rounded
+  home_reach: sqrt(tip_home[0]**2 + tip_home[1]**2) - a1   # m, in the arm's plane
+  home_height: tip_home[2] - d1                            # m
+  q3_home: -acos((home_reach**2 + home_height**2 - a2**2 - a3**2) / (2 * a2 * a3))  # rad
+  q2_home: atan2(home_height, home_reach) - atan2(a3 * sin(q3_home), a2 + a3 * cos(q3_home))
   amplification: 100.0          # force amplification alpha
   admittance: 3.0e-5            # accommodation gain K_a, m/(N s)
   human_stiffness: 500.0        # K_h, N/m
@@ -105,7 +111,8 @@ blocks:
   currents: {type: Mux, inputs: 3}
   hydraulics:
     include: hat/hydraulics.yaml
-    parameters: {supply_pressure: supply_pressure, return_pressure: return_pressure}
+    parameters: {supply_pressure: supply_pressure, return_pressure: return_pressure,
+                 phi_offset_2: pi / 2 - q2_home, phi_offset_3: pi / 2 - q3_home}
   arm:                          # the chapter's S-function: Lagrange dynamics on the moving deck
     type: ManipulatorDynamics
     arm: hat_arm

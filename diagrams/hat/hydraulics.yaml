@@ -8,7 +8,7 @@ parameters:
   return_pressure: 0.2e6         # Pr, Pa
   bulk_modulus: 1.0e9            # effective, Pa
   phi_offset_2: 28.36 * pi / 180   # joint 2 linkage: pin radii at 90 deg in the home pose, rad
-  phi_offset_3: 173.97 * pi / 180  # joint 3 linkage, rad
+  phi_offset_3: 173.97 * pi / 180  # joint 3 linkage, rad (hat.yaml passes both unrounded)
 inputs:
   current: [currents.in]         # valve coil currents, A (3)
   theta: [angles.in]             # joint angles, rad (3)
