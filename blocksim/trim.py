@@ -9,6 +9,12 @@ Where a model has several rest states (a closed valve traps any pressures that b
 the load), `bounds` keeps the search where the physics is: `{"j2/cylinder": [Pr, Ps]}`
 bounds all of a block's states, `{"j2/cylinder[0]": [...]}` one of them. The initial
 state is the starting guess.
+
+A block whose equations alone leave its rest state undetermined may say which one is
+physical: an optional method `rest_conditions(t, u, x, d)` returns extra residuals
+(dimensionless, a sequence, empty when none are needed) that vanish there, e.g. a
+leak-free valve at null, whose physical rest state is the limit of a vanishing leak.
+They join the derivatives in the least-squares problem.
 """
 
 from __future__ import annotations
@@ -69,11 +75,13 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
     # a derivative counts as zero when small against its size at x0 and against its
     # state's own size per second (pressures of 1e7 Pa settle to a few mPa/s)
     scale = np.maximum(np.maximum(np.abs(f0[rows]), np.abs(x0[rows])), 1.0)
+    conditions = _rest_conditions(model, t)
 
     def residual(z):
         x = x0.copy()
         x[free] = z
-        return model.minor(t, x)[rows] / scale
+        r = model.minor(t, x)[rows] / scale
+        return np.concatenate([r, conditions(x)]) if conditions else r
 
     lo, hi = _bounds(model, bounds, free)
     guess = x0[free]
@@ -93,9 +101,51 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
     x[free] = sol.x
     r = model.minor(t, x)[rows]
     bad = np.abs(r) > tol * scale
-    if bad.any():
+    unmet = [] if not conditions else [
+        f"{name} ({value:.3g})" for name, value in zip(conditions.names, conditions(x))
+        if abs(value) > tol]
+    if bad.any() or unmet:
         names = model.state_names()
         worst = [f"{names[rows[i]]} ({r[i]:.3g})" for i in np.argsort(-np.abs(r))[:4] if bad[i]]
-        raise SimulationError(f"no steady state found holding {list(hold)}: derivatives of "
-                              f"{', '.join(worst)} stay nonzero ({sol.message})", time=t, state=x)
+        what = (f"derivatives of {', '.join(worst)} stay nonzero" if worst else
+                f"the rest conditions of {', '.join(unmet)} are not met")
+        raise SimulationError(f"no steady state found holding {list(hold)}: {what} "
+                              f"({sol.message})", time=t, state=x)
     return x
+
+
+class _Conditions:
+    """The blocks' `rest_conditions` as one residual function of the whole state."""
+
+    def __init__(self, model, t, blocks):
+        self.model, self.t, self.blocks = model, t, blocks
+        self.nohits = [False] * (len(model.rates) + 1)
+        self.names = [cb.path for cb, n in blocks for _ in range(n)]
+
+    def __len__(self):
+        return len(self.names)
+
+    def __call__(self, x):
+        model = self.model
+        S = model.major(self.t, x, self.nohits)
+        out = []
+        for cb, _ in self.blocks:
+            xb, db = model.block_states(cb, x)
+            out.extend(cb.block.rest_conditions(self.t, model.block_inputs(cb, S), xb, db))
+        return np.array(out, dtype=float)
+
+
+def _rest_conditions(model, t):
+    """The blocks that add rest conditions (and how many), evaluated at the initial
+    state; None if there are none."""
+    S = model.major(t, model.x0, [False] * (len(model.rates) + 1))
+    found = []
+    for cb in model.blocks:
+        hook = getattr(cb.block, "rest_conditions", None)
+        if hook is None:
+            continue
+        xb, db = model.block_states(cb, model.x0)
+        n = len(hook(t, model.block_inputs(cb, S), xb, db))
+        if n:
+            found.append((cb, n))
+    return _Conditions(model, t, found) if found else None

@@ -155,6 +155,23 @@ class ServoValve(Block):
             return self.port_flows(self._position(x), u[1], u[2], u[3], u[4])
         return self.port_flows(self._position(x), u[1], u[2])
 
+    def rest_conditions(self, t, u, x, d):
+        """For the steady-state solve (blocksim/trim.py): which rest state is physical.
+
+        Without edge leakage and underlap a valve at null passes nothing at any port
+        pressures, so its rest states are not determined by the flows alone: with a
+        cross-port bleed the pair p1 = p2 that balances the load at exact null is one
+        (joint 3 of the HAT: 14.58 MPa), the spool slightly open feeding the bleed is
+        another. The physical one is the limit of a vanishing edge leak C: at rest the
+        leak's net flow 2C·(Ps + Pr − p1 − p2) must vanish with the valve's, so
+        p1 + p2 = Ps + Pr (as the orifice flows give whenever the spool is open). A
+        valve with leakage or underlap needs no condition: its flows fix it already.
+        """
+        if self._cl > 0.0 or self._lap > 0.0:
+            return ()
+        ps, pr = (u[3], u[4]) if self.pressure_inputs else (self._ps, self._pr)
+        return ((ps + pr - u[1] - u[2]) / (ps - pr),)
+
     def zero_crossings(self, t, u, x, d):
         pos = float(x[0])
         return pos - 1.0, pos + 1.0
