@@ -26,9 +26,11 @@ class HydraulicCylinder(PressureBounds, Block):
         ṗ2 = β/V2·(Q2 + A2·v + Ci·(p1 − p2))
         force = p1·A1 − p2·A2 − c·v − Fc·tanh(v/vs)
 
-    Pressures stay in [min_pressure, max_pressure] (cavitation floor and ideal relief,
-    see chambers.py). x is clipped to [0, S] inside the volumes (end stops belong to
-    the mechanics). `force` reads `v` at the same instant; p1 and p2 are states.
+    Pressures stay in [min_pressure, max_pressure]: a chamber drained to the floor
+    opens a cavity (output `cavity`, m³) that the oil refills before the pressure
+    rises again, one filled to the relief setting relieves the excess (chambers.py).
+    x is clipped to [0, S] inside the volumes (end stops belong to the mechanics).
+    `force` reads `v` at the same instant; p1, p2 and cavity come from the states.
     """
 
     # bore 63.5 mm, rod 35 mm, stroke 0.32 m (HAT_MODEL.md), for the block reference

@@ -20,8 +20,10 @@ class RotaryActuator(PressureBounds, Block):
         ṗ2 = β/V2·(Q2 + D·ω + Ci·(p1 − p2))
         torque = D·(p1 − p2) − c·ω − Tc·tanh(ω/ωs)
 
-    Pressures stay in [min_pressure, max_pressure] (chambers.py). `torque` reads
-    `omega` at the same instant; `theta` enters the volumes only.
+    Pressures stay in [min_pressure, max_pressure]: at the floor a cavity opens
+    (output `cavity`, m³), at the relief setting the excess is relieved
+    (chambers.py). `torque` reads `omega` at the same instant; `theta` enters the
+    volumes only.
     """
 
     example = {"displacement": 2.5e-4}   # HAT joint 1 (HAT_MODEL.md), for the block reference
