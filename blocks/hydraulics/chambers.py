@@ -13,7 +13,8 @@ Each chamber is in one of three modes, a work state changed only by `event`:
 Zero crossings switch the modes, each signal live only in the mode it leaves:
 FREE → FLOOR when p falls to the floor, FLOOR → FREE when the cavity has closed
 (the state rises back to the floor), FREE → RELIEF when p rises to the setting,
-RELIEF → FREE when n turns negative. In the other modes a signal holds ±1, on the
+RELIEF → FREE when n turns negative (the first three ε = 1e-9 of the pressure
+range beyond the bound: a hysteresis that also catches a chamber starting on it). In the other modes a signal holds ±1, on the
 side from which no switch pushes it across zero in its direction (no spurious events).
 Between switches the equations are exactly the smooth ones; in normal operation no
 event fires at all. This is a mode in the hybrid-automaton sense, kept in this one
@@ -21,6 +22,8 @@ file so that it can move onto an engine modes API unchanged.
 """
 
 from __future__ import annotations
+
+import math
 
 FREE, FLOOR, RELIEF = 0.0, 1.0, 2.0
 _DIRECTIONS = ["falling"] * 2 + ["rising"] * 2 + ["rising"] * 2 + ["falling"] * 2
@@ -44,6 +47,10 @@ class PressureBounds:
 
     def _setup_bounds(self, v01: float, v02: float):
         self._pmin, self._pmax = self.min_pressure, self.max_pressure
+        # the switches sit this far beyond the bounds, so that a chamber starting on a
+        # bound switches too (the engine ignores a signal leaving 0 in the first step);
+        # the cavity (or relieved oil) this implies is ε·V/β, 2.5e-14 m³ at the defaults
+        self._eps = 1e-9 * (self._pmax - self._pmin)
         self._v0 = (v01, v02)
         self.add_discrete_state([FREE, FREE], shape=(2,))
         self.add_zero_crossings(8, _DIRECTIONS)
@@ -95,31 +102,47 @@ class PressureBounds:
         for k in (0, 1):
             xk, mode = float(x[k]), d[k]
             side = -1.0 if mode == FLOOR else 1.0      # where a switched-off signal waits
-            g[k] = xk - self._pmin if mode == FREE else side        # enter FLOOR (falling)
-            g[2 + k] = xk - self._pmin if mode == FLOOR else 1.0    # leave FLOOR (rising)
-            g[4 + k] = xk - self._pmax if mode == FREE else side    # enter RELIEF (rising)
+            lo, hi = self._pmin - self._eps, self._pmax + self._eps
+            g[k] = xk - lo if mode == FREE else side                # enter FLOOR (falling)
+            g[2 + k] = xk - (self._pmin + self._eps) if mode == FLOOR else 1.0   # leave FLOOR
+            g[4 + k] = xk - hi if mode == FREE else side            # enter RELIEF (rising)
             g[6 + k] = nets[k] if mode == RELIEF else -1.0          # leave RELIEF (falling)
         return g
 
     def event(self, t, u, x, d, fired):
-        """Switch the modes whose signals fired. A free chamber within a hair of a bound
-        and heading for it switches at the same instant (else a stiff solver restarts a
-        femtosecond before its crossing and cannot step over it); that moves at most
-        1e-7 of the pressure range, far below the solver's tolerance."""
+        """Switch the modes whose signals fired, carrying the oil across: the state is
+        re-expressed so that (V − Vc)·exp(p/β) is the same on both sides. A free chamber
+        within a hair of a bound and heading for it switches at the same instant (else a
+        stiff solver restarts a femtosecond before its crossing and cannot step over
+        it); that moves at most 1e-7 of the pressure range, far below the solver's
+        tolerance."""
         hair = 1e-7 * (self._pmax - self._pmin)
-        n1, n2, _, _ = self.net_inflows(u, x, d)
-        nets = (n1, n2)
+        n1, n2, v1, v2 = self.net_inflows(u, x, d)
+        nets, volumes = (n1, n2), (v1, v2)
         x_new, d_new = [float(x[0]), float(x[1])], [d[0], d[1]]
         for k in (0, 1):
             xk, mode = x_new[k], d[k]
             if mode == FREE:
                 if fired[k] or (xk < self._pmin + hair and nets[k] < 0.0):
-                    # an overshoot below the floor is already cavity: keep it
-                    d_new[k], x_new[k] = FLOOR, min(xk, self._pmin)
+                    d_new[k] = FLOOR
+                    x_new[k] = self._pmin if xk > self._pmin else self._to_cavity(k, xk, volumes[k])
                 elif fired[4 + k] or (xk > self._pmax - hair and nets[k] > 0.0):
                     d_new[k], x_new[k] = RELIEF, self._pmax
             elif mode == FLOOR and fired[2 + k]:
-                d_new[k] = FREE
+                d_new[k], x_new[k] = FREE, self._to_pressure(k, xk, volumes[k])
             elif mode == RELIEF and fired[6 + k]:
                 d_new[k], x_new[k] = FREE, self._pmax
         return x_new, d_new
+
+    def _to_cavity(self, k, p, volume):
+        """The floor state holding the oil of a free chamber at p (just below the floor):
+        (V − Vc)·exp(p_min/β) = V·exp(p/β)."""
+        beta = self.bulk_modulus
+        cavity = -volume * math.expm1((p - self._pmin) / beta)
+        return self._pmin - beta * cavity / self._v0[k]
+
+    def _to_pressure(self, k, state, volume):
+        """The free pressure holding the oil of a floor state (a cavity just closed)."""
+        beta = self.bulk_modulus
+        cavity = self._v0[k] * (self._pmin - state) / beta
+        return self._pmin + beta * math.log1p(-cavity / volume)

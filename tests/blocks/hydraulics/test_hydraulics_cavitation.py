@@ -95,3 +95,25 @@ def test_the_oil_balance_holds_across_cavitation_episodes():
     assert np.max(np.abs(m2 - m2[0])) < 1e-10 * scale
     # after a whole period the blocked chamber is back at its initial pressure
     assert r["cyl.p2"][-1] == pytest.approx(P0, rel=1e-8)
+
+
+@pytest.mark.parametrize("q", [-1e-4, 1e-4])
+def test_a_chamber_starting_on_a_bound_switches_too(q):
+    # p1_0 on the floor and drained: the pressure stays at 0 and the cavity is the oil
+    # drawn, Vc = −q·t (to the switch's ε·V0/β = 2.5e-14 m³). p1_0 at the relief setting
+    # and fed: it stays there. The chamber at fixed x has V1 = V01 + A1·x.
+    p0, pmax = (0.0, 25e6) if q < 0 else (25e6, 25e6)
+    d = Diagram("on_a_bound")
+    d.add("cyl", hat_cylinder(p1_0=p0, p2_0=1e6, max_pressure=pmax))
+    d.add("q", blocks.Constant(q))
+    d.add("zero", blocks.Constant(0.0))
+    d.add("x", blocks.Constant(X0))
+    d.connect("q", "cyl.Q1")
+    d.connect("zero", "cyl.Q2", "cyl.v")
+    d.connect("x", "cyl.x")
+    r = simulate(d, t_final=0.01, solver="radau", rtol=1e-9, atol=1e-6,
+                 output_times=np.linspace(0, 0.01, 11))
+    assert r["cyl.p1"] == pytest.approx(np.full(11, p0), abs=0.1)
+    expected_cavity = -q * r.t if q < 0 else 0.0 * r.t
+    assert r["cyl.cavity"][:, 0] == pytest.approx(expected_cavity, abs=1e-13)
+    assert r.stats["events"] == 1
