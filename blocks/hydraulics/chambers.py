@@ -6,16 +6,18 @@ Each chamber is in one of three modes, a work state changed only by `event`:
 * FLOOR (cavitating, at min_pressure: 0 Pa or the vapour pressure): p = min_pressure
   and a cavity of volume Vc opens and closes with the flow, dVc/dt = −n, so the oil
   balance holds across an episode. The state then holds min_pressure − β·Vc/V0 (V0
-  the chamber's dead volume): a pressure-like number, continuous at both switches;
+  the chamber's dead volume), a pressure-like number;
 * RELIEF (an ideal relief valve to tank at max_pressure): p = max_pressure, ṗ = 0,
   the excess inflow n > 0 is relieved.
 
 Zero crossings switch the modes, each signal live only in the mode it leaves:
 FREE → FLOOR when p falls to the floor, FLOOR → FREE when the cavity has closed
 (the state rises back to the floor), FREE → RELIEF when p rises to the setting,
-RELIEF → FREE when n turns negative (the first three ε = 1e-9 of the pressure
-range beyond the bound: a hysteresis that also catches a chamber starting on it). In the other modes a signal holds ±1, on the
-side from which no switch pushes it across zero in its direction (no spurious events).
+RELIEF → FREE when n turns negative. The first three sit ε = 1e-9 of the pressure
+range beyond their bound: a hysteresis that also catches a chamber starting on it.
+At each switch the state is re-expressed so that the oil, (V − Vc)·exp(p/β), is
+carried across exactly. In the other modes a signal holds ±1, on the side from
+which no switch pushes it across zero in its direction (no spurious events).
 Between switches the equations are exactly the smooth ones; in normal operation no
 event fires at all. This is a mode in the hybrid-automaton sense, kept in this one
 file so that it can move onto an engine modes API unchanged.
@@ -31,7 +33,7 @@ _DIRECTIONS = ["falling"] * 2 + ["rising"] * 2 + ["rising"] * 2 + ["falling"] * 
 
 class PressureBounds:
     """Mixin: `_check_bounds()` in check, `_setup_bounds(v01, v02)` in setup; the block
-    implements `net_inflows(u, x) -> (n1, n2, V1, V2)` (m³/s, m³) and calls
+    implements `net_inflows(u, x, d) -> (n1, n2, V1, V2)` (m³/s, m³) and calls
     `_pressure_rates(u, x, d)` in derivatives and `pressures(x, d)` for its outputs.
     The block declares min_pressure, max_pressure, p1_0 and p2_0."""
 
