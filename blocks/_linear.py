@@ -51,6 +51,14 @@ class LinearBlock(Block):
                                     f"of B and D), got shape {got}")
         return () if self._p == 1 else (self._p,)
 
+    def jacobian(self, t, u, x, d):
+        """The exact (A, B, C, D); a `channels` system repeats its SISO one per element."""
+        if not self.channels:
+            return self._abcd
+        eye = np.eye(int(np.size(u[0])))
+        return (np.kron(eye, self._a), np.kron(eye, self._b[:, None]),
+                np.kron(eye, self._c[None, :]), self._d * eye)
+
     def _output(self, s, u):
         """C·s + D·u (without feedthrough, D = 0, the input is not available here)."""
         if self.channels:

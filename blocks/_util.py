@@ -34,6 +34,15 @@ def size_of(shape) -> int:
     return int(np.prod(shape, dtype=int))
 
 
+def broadcast_jacobian(out_shape, in_shape, coef=1.0) -> np.ndarray:
+    """d(out)/d(in), flattened row-major, of out = coef · in broadcast to out_shape."""
+    n_out, n_in = size_of(out_shape), size_of(in_shape)
+    cols = np.broadcast_to(np.arange(n_in).reshape(in_shape), out_shape).ravel()
+    J = np.zeros((n_out, n_in))
+    J[np.arange(n_out), cols] = np.broadcast_to(coef, out_shape).ravel()
+    return J
+
+
 def require_discrete(block, name: str = "sample_time"):
     """Fail unless the block's parameter `name` is a discrete sample time (period > 0)."""
     st = getattr(block, name)

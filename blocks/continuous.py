@@ -88,6 +88,14 @@ class Integrator(Block):
         v = np.where((x <= self.lower) & (v < 0), 0.0, v)
         return v if np.ndim(x) else float(v)
 
+    def jacobian(self, t, u, x, d):
+        if self._limited:
+            return None   # at a limit the derivative depends on the input's sign
+        n = int(np.size(x))
+        B = np.zeros((n, sum(int(np.size(v)) for v in u)))
+        B[:, :n] = np.eye(n)
+        return np.zeros((n, n)), B, np.eye(n), np.zeros((n, B.shape[1]))
+
     def _reset_signal(self, u, x):
         return np.ravel(u[1]) * np.ones(np.size(x))
 
@@ -374,6 +382,9 @@ class TransportDelay(Block):
         new[3 + N:3 + N + n * m] = vals.ravel()
         new[3 + N + n * m:3 + N + (n + 1) * m] = np.ravel(u[0])
         return new
+
+    def linear_delay(self):
+        return self.delay
 
     def zero_crossings(self, t, u, x, d):
         if d[1] or d[0] == 0:

@@ -15,7 +15,7 @@ from blocksim import CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, 
     ShapeError, Text
 from blocksim.expressions import Expression
 
-from ._util import Table1D, broadcast_shape, check_breakpoints, scalar_or_array, shape_error
+from ._util import Table1D, broadcast_jacobian, broadcast_shape, check_breakpoints, scalar_or_array, shape_error
 
 
 class Gain(Block):
@@ -52,6 +52,13 @@ class Gain(Block):
         if self.multiplication == "matrix":
             return self._k @ u[0]
         return self._k * u[0]
+
+    def jacobian(self, t, u, x, d):
+        if self.multiplication == "matrix":
+            return None, None, None, self.gain.copy()
+        shape = np.shape(u[0])
+        return None, None, None, broadcast_jacobian(broadcast_shape(self.gain.shape, shape),
+                                                    shape, self.gain)
 
 
 class Sum(Block):
@@ -92,6 +99,15 @@ class Sum(Block):
         for sign, v in zip(s[1:], u[1:]):
             y = y + v if sign > 0 else y - v
         return y
+
+    def jacobian(self, t, u, x, d):
+        shapes = [np.shape(v) for v in u]
+        if len(self._signs) == 1:
+            return None, None, None, np.full((1, int(np.prod(shapes[0], dtype=int))),
+                                             self._signs[0])
+        out = broadcast_shape(*shapes)
+        return None, None, None, np.hstack([broadcast_jacobian(out, shape, sign)
+                                            for sign, shape in zip(self._signs, shapes)])
 
 
 class Product(Block):

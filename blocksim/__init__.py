@@ -8,8 +8,9 @@ from .block import Block
 from .diagram import Diagram, Subsystem
 from .dumper import dump
 from .errors import (AlgebraicLoopError, AssertionFailure, BlocksimError, DiagramError,
-                     EventStormError, ExpressionError, ParameterError, SampleTimeError,
-                     ShapeError, SimulationError, StopSimulation)
+                     EventStormError, ExpressionError, LinearizationError, ParameterError,
+                     SampleTimeError, ShapeError, SimulationError, StopSimulation)
+from .linear import LinearModel, linearize
 from .loader import load
 from .model import Model, SimState
 from .params import (REQUIRED, Array, Data, FilePath, Flag, Function, Number, Param, Rate, Ref,
@@ -22,9 +23,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
+    "linearize", "LinearModel",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",
     "SampleTimeError", "ExpressionError", "SimulationError", "EventStormError",
+    "LinearizationError",
     "StopSimulation", "AssertionFailure",
 ]

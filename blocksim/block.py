@@ -30,7 +30,19 @@ Contract for whoever writes a block (the engine relies on each point):
 4. Blocks hold no run-time state: anything that must be remembered between steps (a
    mode, a last input, a history buffer, a random generator's counter) is declared
    discrete/work state and changed only through `update` or `event`.
-5. Declare direct feedthrough per output honestly: an output that reads an input at
+5. Optional hooks for linearisation (`blocksim.linearize`):
+   - `jacobian(t, u, x, d)` returns the block's exact Jacobian at a point as
+     `(A, B, C, D)`: A = d(state map)/d(state), B = d(state map)/d(inputs),
+     C = d(outputs)/d(state), D = d(outputs)/d(inputs). The state is the continuous
+     state (the map its derivatives) or, for a discrete block, the discrete state (the
+     map its update); inputs and outputs are every port's values flattened (row-major)
+     and concatenated in declaration order; a part may be None when the block has no
+     state. Return None (the default) to let the engine differentiate the callbacks
+     numerically; return it also where the block is not smooth at the point.
+   - `linear_delay()` returns τ (s) if the block is a pure delay out(t) = in(t − τ);
+     linearisation then refuses it, or replaces it by a Padé approximation on request.
+     Default None.
+6. Declare direct feedthrough per output honestly: an output that reads an input at
    the same instant must list it, an output that does not must not, or the engine
    reports false algebraic loops or computes with stale values.
 """
@@ -198,6 +210,14 @@ class Block:
 
     def event(self, t, u, x, d, fired):
         return None, None
+
+    def jacobian(self, t, u, x, d):
+        """The exact (A, B, C, D) at a point (see the contract), or None: differentiate."""
+        return None
+
+    def linear_delay(self):
+        """τ (s) if out(t) = in(t − τ) (a pure delay), else None."""
+        return None
 
     # ---- introspection ---------------------------------------------------------------
     @classmethod

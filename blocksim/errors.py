@@ -57,6 +57,10 @@ class EventStormError(SimulationError):
     """Too many zero-crossing events at (almost) the same time: a Zeno run."""
 
 
+class LinearizationError(BlocksimError):
+    """A diagram cannot be linearised at the point asked: names the block or signal."""
+
+
 class StopSimulation(Exception):
     """Raised by a block (e.g. Stop) to end a run cleanly at the current major step."""
 

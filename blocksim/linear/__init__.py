@@ -1,0 +1,10 @@
+"""Linearisation: a diagram's (A, B, C, D) at an operating point, and what to do with it.
+
+`operating_point` finds the point, `block_jacobian` differentiates each block,
+`interconnect` joins them through the wiring, `linear_model` holds the result.
+"""
+
+from .linear_model import LinearModel
+from .linearize import linearize
+
+__all__ = ["linearize", "LinearModel"]

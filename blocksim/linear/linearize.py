@@ -1,0 +1,172 @@
+"""linearize(): a diagram's linear model at an operating point (Simulink's linmod)."""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+
+from ..errors import DiagramError, LinearizationError
+from .block_jacobian import BlockFunction, block_jacobian
+from .interconnect import Wiring, continuous, discrete
+from .linear_model import LinearModel
+from .operating_point import operating_point, run_state_kept, signals_at
+from .pade import pade_state_space
+
+_ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
+
+
+def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None) -> LinearModel:
+    """The linear model from `inputs` to `outputs` of a Model (or Diagram) at a point.
+
+    inputs: signal names ('block.port', an element 'arm.q[1]'); a perturbation is added
+    to each, as every block that reads it sees it. outputs: the signals measured, as
+    their readers see them. at: None (the initial state, after the file's steady_state
+    solve if it has one), "steady", a SimState (e.g. result.final_state) or a time t
+    (s) to run to. pade: order N of the Padé approximation replacing each pure delay
+    (refused without). sample_time: Ts (s) for a discrete-time model of a diagram whose
+    discrete blocks all run at Ts; without it discrete blocks are held at their values.
+    The Model is left as it was.
+    """
+    model = _as_model(model)
+    inputs, outputs = _names(inputs, "inputs"), _names(outputs, "outputs")
+    if pade is not None and (not isinstance(pade, int) or isinstance(pade, bool) or pade < 0):
+        raise LinearizationError(f"linearize: pade must be an order N >= 0, got {pade!r}")
+    Ts = _sample_time(sample_time)
+    with run_state_kept(model):
+        point = operating_point(model, at)
+        S = signals_at(model, point)
+        in_elems = [e for name in inputs for e in _elements(model, name)]
+        out_elems = [e for name in outputs for e in _elements(model, name)]
+        return _linearize(model, point, S, in_elems, out_elems, pade, Ts)
+
+
+def _linearize(model, point, S, in_elems, out_elems, pade, Ts):
+    t, x = point.t, point.x
+    report, held_discrete, plans = {}, [], []
+    n_x, n_d, extra_names, d_names = model.n_states, 0, [], []
+    for cb in model.blocks:
+        tau = cb.block.linear_delay()
+        if tau is not None:
+            if pade is None:
+                raise LinearizationError(
+                    f"linearize: block {cb.label} is a pure delay of {tau:g} s, which has no "
+                    f"finite linear model: pass pade=N to replace it by an order-N Padé "
+                    f"approximation")
+            channels = model.signals[cb.outputs[0]].size
+            parts = pade_state_space(float(tau), pade, channels)
+            k = parts[0].shape[0]
+            states = list(range(n_x, n_x + k))
+            extra_names += [f"{cb.path}.pade[{i}]" for i in range(k)]
+            n_x += k
+            plans.append((cb, np.block([[parts[0], parts[1]], [parts[2], parts[3]]]), states,
+                          False))
+            report[cb.path] = f"Padé order {pade}"
+        elif cb.rate.is_constant:
+            report[cb.path] = "held (constant)"
+        elif cb.rate.is_discrete:
+            if Ts is None:
+                held_discrete.append(cb.path)
+                report[cb.path] = "held (discrete)"
+                continue
+            if not np.isclose(cb.rate.period, Ts, rtol=1e-9) or cb.rate.offset:
+                raise LinearizationError(
+                    f"linearize: block {cb.label} runs at {cb.rate}, not at sample_time = "
+                    f"{Ts:g} s: a discrete-time model needs one rate (multirate is not supported)")
+            states = list(range(n_d, n_d + cb.d_size)) if cb.block.has_update() else []
+            n_d += len(states)
+            d_names += _element_names(cb.path, len(states))
+            plans.append((cb, "d" if states else None, states, True))
+        else:
+            plans.append((cb, "x" if cb.x_size else None,
+                          list(range(cb.x_start, cb.x_start + cb.x_size)), False))
+    if held_discrete:
+        warnings.warn("linearize: discrete blocks held at their values (pass sample_time=Ts "
+                      "for a discrete-time model): " + ", ".join(held_discrete), stacklevel=3)
+    wiring = Wiring(model, n_x, n_d)
+    model.discrete[:] = point.d
+    for cb, kind, states, is_discrete in plans:
+        if isinstance(kind, np.ndarray):
+            wiring.add(cb, kind, states, False)
+            continue
+        if kind is None and not cb.inputs:
+            report[cb.path] = "held (source)"
+            continue
+        xb, db = model.block_states(cb, x)
+        u = tuple(S[sid] for sid in cb.inputs)
+        fn = BlockFunction(model, cb, t, u, xb, db, kind)
+        J, method = block_jacobian(fn)
+        report[cb.path] = method
+        wiring.add(cb, J, states, is_discrete)
+    E = np.zeros((wiring.n_s, len(in_elems)))
+    for j, (sid, k, _) in enumerate(in_elems):
+        E[wiring.offsets[sid] + k, j] = 1.0
+    M = np.zeros((len(out_elems), wiring.n_s))
+    for i, (sid, k, _) in enumerate(out_elems):
+        M[i, wiring.offsets[sid] + k] = 1.0
+    if Ts is None:
+        A, B, C, D = continuous(wiring, E, M)
+    else:
+        A, B, C, D = discrete(wiring, E, M, Ts)
+    for name, value in zip("ABCD", (A, B, C, D)):
+        if not np.all(np.isfinite(value)):
+            raise LinearizationError(f"linearize: {name} is not finite")
+    return LinearModel(A, B, C, D, states=model.state_names() + extra_names + d_names,
+                       inputs=[e[2] for e in in_elems], outputs=[e[2] for e in out_elems],
+                       dt=Ts, report=report, point=point)
+
+
+def _as_model(model):
+    from ..diagram import Diagram
+    from ..model import Model
+    if isinstance(model, Diagram):
+        return model.compile()
+    if not isinstance(model, Model):
+        raise LinearizationError(f"linearize() needs a Diagram or a Model, got "
+                                 f"{type(model).__name__}")
+    return model
+
+
+def _names(value, what):
+    names = [value] if isinstance(value, str) else list(value)
+    if not names or not all(isinstance(n, str) for n in names):
+        raise LinearizationError(f"linearize: {what} must be signal names ('block.port'), "
+                                 f"got {value!r}")
+    return names
+
+
+def _sample_time(value):
+    if value is None:
+        return None
+    try:
+        Ts = float(value)
+    except (TypeError, ValueError):
+        Ts = float("nan")
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise LinearizationError(f"linearize: sample_time must be a period > 0 in s, got {value!r}")
+    return Ts
+
+
+def _elements(model, name):
+    """[(signal id, flat element, display name)] of 'block.port[i]', or of every
+    element of 'block.port' ('arm.q[0]', 'arm.q[1]', ... for a vector)."""
+    match = _ELEMENT.match(name)
+    base, index = (match.group(1), int(match.group(2))) if match else (name, None)
+    try:
+        sig = model.signal(base)
+    except DiagramError as exc:
+        raise LinearizationError(f"linearize: {exc}") from None
+    if index is None:
+        if sig.shape == ():
+            return [(sig.id, 0, base)]
+        return [(sig.id, k, f"{base}[{k}]") for k in range(sig.size)]
+    if index >= sig.size:
+        raise LinearizationError(f"linearize: signal '{base}' has {sig.size} elements, "
+                                 f"so no element [{index}]")
+    return [(sig.id, index, name)]
+
+
+def _element_names(path, n):
+    return [path] if n == 1 else [f"{path}[{i}]" for i in range(n)]
+

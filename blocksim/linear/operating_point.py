@@ -1,0 +1,74 @@
+"""The point a diagram is linearised at, and the Model's run state kept intact meanwhile."""
+
+from __future__ import annotations
+
+import numbers
+from contextlib import contextmanager
+
+import numpy as np
+
+from ..errors import BlocksimError, LinearizationError
+from ..model import SimState
+
+
+@contextmanager
+def run_state_kept(model):
+    """Restore the Model's discrete state, held outputs and loop guesses on leaving."""
+    discrete = model.discrete.copy()
+    held = list(model.held_values)
+    guesses = {key: solver.guess.copy() for key, solver in model.loop_solvers.items()}
+    try:
+        yield
+    finally:
+        model.discrete[:] = discrete
+        model.held_values[:] = held
+        for key, solver in model.loop_solvers.items():
+            if key in guesses:
+                solver.guess = guesses[key]
+
+
+def operating_point(model, at) -> SimState:
+    """at: None (the initial state, after the file's steady_state solve if it has one),
+    "steady" (solve the steady state), a SimState, or a time t (s) of a run."""
+    settings = model.diagram.simulation
+    steady = settings.get("steady_state")
+    t0 = float(settings.get("t_start") or 0.0)
+    if isinstance(at, SimState):
+        return at.copy()
+    if isinstance(at, numbers.Real) and not isinstance(at, bool):
+        t = float(at)
+        if not np.isfinite(t) or t < t0:
+            raise LinearizationError(f"linearize: at = {at!r} must be a time at or after the "
+                                     f"start ({t0:g} s)")
+        if t > t0:
+            from ..simulate import simulate
+            return simulate(model, t_final=t).final_state.copy()
+        at = None
+    if at is None or at == "steady":
+        x = model.x0.copy()
+        if steady is not None or at == "steady":
+            from ..trim import steady_state
+            steady = steady or {}
+            x = steady_state(model, steady.get("hold", ()), steady.get("moving", ()),
+                             steady.get("bounds"), t=t0)
+        return SimState(t0, x, model.d0.copy(), [])
+    raise LinearizationError(f"linearize: 'at' must be None, \"steady\", a SimState or a time "
+                             f"in s, got {at!r}")
+
+
+def signals_at(model, point: SimState) -> list:
+    """Every signal's value at the point (held outputs from the point, else computed)."""
+    model.discrete[:] = point.d
+    held = point.held
+    if held and len(held) == len(model.signals) and all(
+            held[i] is not None for i in model.held_signals):
+        model.held_values[:] = [None if v is None else np.array(v, dtype=float) for v in held]
+        hits = [False] * (len(model.rates) + 1)
+    else:
+        model.held_values[:] = [None] * len(model.signals)
+        hits = model.hits_at(point.t, init=True)
+    try:
+        return model.checked()[1](point.t, point.x, hits)
+    except BlocksimError as exc:
+        raise LinearizationError(f"linearize: the diagram cannot be evaluated at the operating "
+                                 f"point (t = {point.t:g} s): {exc}") from exc
