@@ -92,11 +92,12 @@ class BlockFunction:
 
     def central(self, v0, steps):
         J = np.empty((self.ns + self.ny, v0.size))
-        for j, h in enumerate(steps):
-            up, down = v0.copy(), v0.copy()
-            up[j] += h
-            down[j] -= h
-            J[:, j] = (self(up) - self(down)) / (up[j] - down[j])
+        with np.errstate(all="ignore"):     # a non-finite result is reported below
+            for j, h in enumerate(steps):
+                up, down = v0.copy(), v0.copy()
+                up[j] += h
+                down[j] -= h
+                J[:, j] = (self(up) - self(down)) / (up[j] - down[j])
         return J
 
     def complex_step(self, v0, steps):

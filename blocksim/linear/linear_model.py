@@ -98,14 +98,18 @@ class LinearModel:
 
     # ---- other forms ---------------------------------------------------------------
     def to_control(self):
-        """A python-control StateSpace with the names (needs `pip install blocksim[control]`)."""
+        """A python-control StateSpace with the names, '.' written ':' ('arm:q[1]': python-
+        control forbids dots in names). Needs `pip install 'blocksim[control]'`."""
         try:
             import control
         except ImportError:
             raise BlocksimError("to_control() needs python-control: pip install "
                                 "'blocksim[control]'") from None
-        return control.ss(self.A, self.B, self.C, self.D, self.dt or 0, inputs=self.inputs,
-                          outputs=self.outputs, states=self.states)
+        def names(items):
+            return [name.replace(".", ":") for name in items]
+        return control.ss(self.A, self.B, self.C, self.D, self.dt or 0,
+                          inputs=names(self.inputs), outputs=names(self.outputs),
+                          states=names(self.states))
 
     def to_dict(self) -> dict:
         """A JSON-ready dict: A, B, C, D, states, inputs, outputs, poles ([re, im])."""

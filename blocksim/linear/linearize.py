@@ -63,8 +63,6 @@ def _linearize(model, point, S, in_elems, out_elems, pade, Ts):
             plans.append((cb, np.block([[parts[0], parts[1]], [parts[2], parts[3]]]), states,
                           False))
             report[cb.path] = f"Padé order {pade}"
-        elif cb.rate.is_constant:
-            report[cb.path] = "held (constant)"
         elif cb.rate.is_discrete:
             if Ts is None:
                 held_discrete.append(cb.path)
@@ -78,7 +76,7 @@ def _linearize(model, point, S, in_elems, out_elems, pade, Ts):
             n_d += len(states)
             d_names += _element_names(cb.path, len(states))
             plans.append((cb, "d" if states else None, states, True))
-        else:
+        else:   # continuous, or constant: a perturbed input reaches constant blocks too
             plans.append((cb, "x" if cb.x_size else None,
                           list(range(cb.x_start, cb.x_start + cb.x_size)), False))
     if held_discrete:
