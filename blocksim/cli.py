@@ -6,6 +6,8 @@
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
+    blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
+                      [--bode PNG] [--margins] [--pade N] [--sample-time TS]
 
 Exit codes: 0 success, 1 a diagram or simulation error (the message on stderr; the
 traceback too with --debug), 2 a usage error. See docs/cli.md.
@@ -101,6 +103,7 @@ def _parser():
                       help="open subsystems N levels deep (default: all; 0: one box each)")
     overrides(draw)
     draw.set_defaults(func=cmd_draw)
+    _add_linearize(sub, common, overrides)
     return parser
 
 
@@ -261,6 +264,85 @@ def cmd_draw(args):
     plt.close(draw(diagram, path=out, depth=args.depth))
     print(f"drew {out}")
     return EXIT_OK
+
+
+
+# ---- linearize -------------------------------------------------------------------------
+def _add_linearize(sub, common, overrides):
+    lin = sub.add_parser("linearize", parents=[common], help="linear model at an operating point",
+                         description="Linearise a diagram file: poles, DC gain, transfer "
+                                     "function and margins (see docs/linearize.md).")
+    lin.add_argument("file", help="diagram file (.yaml)")
+    lin.add_argument("--input", dest="inputs", action="append", required=True, metavar="SIG",
+                     help="a signal where a perturbation is added (block.port, block.port[i]); "
+                          "repeatable")
+    lin.add_argument("--output", dest="outputs", action="append", required=True, metavar="SIG",
+                     help="a signal measured; repeatable")
+    lin.add_argument("--at", metavar="steady|T", help="operating point: 'steady' (solve the "
+                     "steady state) or a time T in s of a run (default: the initial state)")
+    lin.add_argument("--pade", type=int, metavar="N", help="replace transport delays by an "
+                     "order-N Padé approximation")
+    lin.add_argument("--sample-time", type=float, metavar="TS",
+                     help="a discrete-time model at sample time TS, s")
+    lin.add_argument("--json", action="store_true", help="print A, B, C, D, names and poles "
+                     "as JSON")
+    lin.add_argument("--bode", metavar="PNG", help="save a Bode plot to this file")
+    lin.add_argument("--margins", action="store_true", help="gain and phase margins (SISO)")
+    overrides(lin)
+    lin.set_defaults(func=cmd_linearize)
+
+
+def _operating_point(text):
+    if text is None or text == "steady":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise BlocksimError(f"--at must be 'steady' or a time in s, got {text!r}") from None
+
+
+def cmd_linearize(args):
+    import json
+    import warnings
+
+    from .linear import linearize
+    from .linear.text import describe
+
+    from .errors import LinearizationError
+
+    model = _load(args).compile()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            lin = linearize(model, args.inputs, args.outputs, at=_operating_point(args.at),
+                            pade=args.pade, sample_time=args.sample_time)
+        except LinearizationError as exc:
+            raise LinearizationError(str(exc).removeprefix("linearize: ")) from exc
+    for w in caught:
+        message = str(w.message).removeprefix("linearize: ")
+        print(f"blocksim linearize: warning: {message}", file=sys.stderr)
+    if args.margins and not lin.is_siso:
+        raise BlocksimError("--margins needs one --input and one --output")
+    if args.json:
+        data = {k: v for k, v in lin.to_dict().items()
+                if k in ("A", "B", "C", "D", "states", "inputs", "outputs", "poles")}
+        if args.margins:
+            gm, pm, w_gm, w_pm = lin.margins()
+            data["margins"] = {"gain_margin": _finite(gm), "phase_margin_deg": _finite(pm),
+                               "phase_crossover_rad_s": _finite(w_gm),
+                               "gain_crossover_rad_s": _finite(w_pm)}
+        print(json.dumps(data))
+    else:
+        print(describe(lin, margins=args.margins))
+    if args.bode:
+        import matplotlib.pyplot as plt
+        plt.close(lin.bode(path=args.bode))
+    return EXIT_OK
+
+
+def _finite(value):
+    """JSON has no inf or nan: None stands for 'no crossover'."""
+    return float(value) if np.isfinite(value) else None
 
 
 if __name__ == "__main__":
