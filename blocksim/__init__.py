@@ -10,7 +10,7 @@ from .dumper import dump
 from .errors import (AlgebraicLoopError, AssertionFailure, BlocksimError, DiagramError,
                      EventStormError, ExpressionError, LinearizationError, ParameterError,
                      SampleTimeError, ShapeError, SimulationError, StopSimulation)
-from .linear import LinearModel, linearize
+from .linear import LinearModel, linearize, loop_transfer
 from .loader import load
 from .model import Model, SimState
 from .params import (REQUIRED, Array, Data, FilePath, Flag, Function, Number, Param, Rate, Ref,
@@ -23,7 +23,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
-    "linearize", "LinearModel",
+    "linearize", "loop_transfer", "LinearModel",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",

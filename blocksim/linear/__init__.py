@@ -5,6 +5,6 @@
 """
 
 from .linear_model import LinearModel
-from .linearize import linearize
+from .linearize import linearize, loop_transfer
 
-__all__ = ["linearize", "LinearModel"]
+__all__ = ["linearize", "loop_transfer", "LinearModel"]

@@ -1,12 +1,12 @@
 """Joining the blocks' Jacobians through the wiring into one (A, B, C, D).
 
 Every signal's value, flattened, is one entry of s; the value its readers see is
-s_read = s + E·u (u: the input perturbations). Each linearised block adds its rows:
+s_read = Q·s + E·u (u: the input perturbations; Q is the identity but at loop openings,
+where readers see the perturbation alone). Each linearised block adds its rows:
 state map = A_b·state + B_b·s_read, its outputs s = C_b·state + D_b·s_read. Signals of
 held blocks (constants, discrete blocks in continuous time, sources) have no rows: they
-stay at their values. Solving (I − D_s)·s = C_s·x + D_s·E·u gives
-s_read = (I − D_s)⁻¹ (C_s·x + E·u); a singular I − D_s is an algebraic loop with no
-unique solution at the point.
+stay at their values. Solving (I − D_s·Q)·s = C_s·x + D_s·E·u gives s and s_read;
+a singular I − D_s·Q is an algebraic loop with no unique solution at the point.
 """
 
 from __future__ import annotations
@@ -89,33 +89,56 @@ class Wiring:
               f"singular value {sv[-1]:.3g}): its loop gain is 1 there")
 
 
-def continuous(w: Wiring, E, M):
-    """(A, B, C, D) of the continuous-time model."""
-    n_x = w.Ax.shape[0]
-    K = w.solve(w.Ds, np.hstack([w.Cx, E]))
-    KC, KE = K[:, :n_x], K[:, n_x:]
-    return w.Ax + w.Bx @ KC, w.Bx @ KE, M @ KC, M @ KE
+class Points:
+    """Where the model is probed: E adds the input perturbations to what readers see;
+    `cut` (1 or 0 per signal element) opens loops: an opened element's readers see the
+    perturbation alone; outputs measure s_read (M_read) or, at an opening, the value from
+    the source (M_source)."""
+
+    def __init__(self, E, cut, M_read, M_source):
+        self.E, self.cut, self.M_read, self.M_source = E, cut, M_read, M_source
+
+    def read(self, X):
+        """Q·X: what readers see of signal values X (zero at openings)."""
+        return self.cut[:, None] * X
+
+    def measure(self, s_read, s):
+        return self.M_read @ s_read + self.M_source @ s
 
 
-def discrete(w: Wiring, E, M, Ts: float):
+def continuous(w: Wiring, pts: Points):
+    """(A, B, C, D) of the continuous-time model: s = Cx x + Ds s_read, s_read = Q s + E u."""
+    n_x, E = w.Ax.shape[0], pts.E
+    K = w.solve(w.Ds * pts.cut[None, :], np.hstack([w.Cx, w.Ds @ E]))
+    Sx, Su = K[:, :n_x], K[:, n_x:]
+    Rx, Ru = pts.read(Sx), pts.read(Su) + E
+    return w.Ax + w.Bx @ Rx, w.Bx @ Ru, pts.measure(Rx, Sx), pts.measure(Ru, Su)
+
+
+def discrete(w: Wiring, pts: Points, Ts: float):
     """(A, B, C, D) at sample time Ts: states [x; d], the continuous part between hits
-    with the discrete outputs and u held (zero-order hold), the discrete blocks at the hits."""
-    n_x, n_d, n_u = w.Ax.shape[0], w.Ud.shape[0], E.shape[1]
+    with the discrete outputs h and u held (zero-order hold), the discrete blocks at the hits."""
+    n_x, n_d, E = w.Ax.shape[0], w.Ud.shape[0], pts.E
+    n_u = E.shape[1]
     P = np.zeros((w.n_s, len(w.held_rows)))
     P[w.held_rows, np.arange(len(w.held_rows))] = 1.0
     n_h = P.shape[1]
     # between hits: s = Cx x + Ds s_read + P h
-    K = w.solve(w.Ds, np.hstack([w.Cx, P, E]))
-    Ac = w.Ax + w.Bx @ K[:, :n_x]
-    G = w.Bx @ K[:, n_x:]
+    K = w.solve(w.Ds * pts.cut[None, :], np.hstack([w.Cx, P, w.Ds @ E]))
+    QK = pts.read(K)
+    Ac = w.Ax + w.Bx @ QK[:, :n_x]
+    G = np.hstack([w.Bx @ QK[:, n_x:n_x + n_h], w.Bx @ (QK[:, n_x + n_h:] + E)])
     aug = np.zeros((n_x + n_h + n_u, n_x + n_h + n_u))
     aug[:n_x, :n_x], aug[:n_x, n_x:] = Ac, G
     F = la.expm(aug * Ts)
     Phi, Gh, Gu = F[:n_x, :n_x], F[:n_x, n_x:n_x + n_h], F[:n_x, n_x + n_h:]
-    # at a hit: every block, the discrete ones too
-    S = w.solve(w.Ds + w.Dd, np.hstack([w.Cx, w.Cd, E]))
+    # at a hit: every block, the discrete ones too; the held h are their outputs then
+    Dh = w.Ds + w.Dd
+    S = w.solve(Dh * pts.cut[None, :], np.hstack([w.Cx, w.Cd, Dh @ E]))
     Sx, Sd, Su = S[:, :n_x], S[:, n_x:n_x + n_d], S[:, n_x + n_d:]
+    Rx, Rd, Ru = pts.read(Sx), pts.read(Sd), pts.read(Su) + E
     A = np.block([[Phi + Gh @ P.T @ Sx, Gh @ P.T @ Sd],
-                  [w.Us @ Sx, w.Ud + w.Us @ Sd]])
-    B = np.vstack([Gh @ P.T @ (Su - E) + Gu, w.Us @ Su])
-    return A, B, np.hstack([M @ Sx, M @ Sd]), M @ Su
+                  [w.Us @ Rx, w.Ud + w.Us @ Rd]])
+    B = np.vstack([Gh @ P.T @ Su + Gu, w.Us @ Ru])
+    C = np.hstack([pts.measure(Rx, Sx), pts.measure(Rd, Sd)])
+    return A, B, C, pts.measure(Ru, Su)

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import DiagramError, LinearizationError
 from .block_jacobian import BlockFunction, block_jacobian
-from .interconnect import Wiring, continuous, discrete
+from .interconnect import Points, Wiring, continuous, discrete
 from .linear_model import LinearModel
 from .operating_point import operating_point, run_state_kept, signals_at
 from .pade import pade_state_space
@@ -17,7 +17,8 @@ from .pade import pade_state_space
 _ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
 
 
-def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None) -> LinearModel:
+def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
+              open_loops=()) -> LinearModel:
     """The linear model from `inputs` to `outputs` of a Model (or Diagram) at a point.
 
     inputs: signal names ('block.port', an element 'arm.q[1]'); a perturbation is added
@@ -27,7 +28,10 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None) -> L
     (s) to run to. pade: order N of the Padé approximation replacing each pure delay
     (refused without). sample_time: Ts (s) for a discrete-time model of a diagram whose
     discrete blocks all run at Ts; without it discrete blocks are held at their values.
-    The Model is left as it was.
+    open_loops: signals cut open (Simulink's loop opening): their readers see only the
+    perturbation, an output there measures the value from the source, so
+    inputs = outputs = open_loops = [s] gives −L, the loop transfer at s (see
+    `loop_transfer`). The Model is left as it was.
     """
     model = _as_model(model)
     inputs, outputs = _names(inputs, "inputs"), _names(outputs, "outputs")
@@ -39,10 +43,12 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None) -> L
         S = signals_at(model, point)
         in_elems = [e for name in inputs for e in _elements(model, name)]
         out_elems = [e for name in outputs for e in _elements(model, name)]
-        return _linearize(model, point, S, in_elems, out_elems, pade, Ts)
+        cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
+                     for e in _elements(model, name)]
+        return _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 
-def _linearize(model, point, S, in_elems, out_elems, pade, Ts):
+def _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts):
     t, x = point.t, point.x
     report, held_discrete, plans = {}, [], []
     n_x, n_d, extra_names, d_names = model.n_states, 0, [], []
@@ -100,13 +106,18 @@ def _linearize(model, point, S, in_elems, out_elems, pade, Ts):
     E = np.zeros((wiring.n_s, len(in_elems)))
     for j, (sid, k, _) in enumerate(in_elems):
         E[wiring.offsets[sid] + k, j] = 1.0
-    M = np.zeros((len(out_elems), wiring.n_s))
+    cut = np.ones(wiring.n_s)
+    for sid, k, _ in cut_elems:
+        cut[wiring.offsets[sid] + k] = 0.0
+    M_read, M_source = np.zeros((len(out_elems), wiring.n_s)), np.zeros((len(out_elems), wiring.n_s))
     for i, (sid, k, _) in enumerate(out_elems):
-        M[i, wiring.offsets[sid] + k] = 1.0
+        row = wiring.offsets[sid] + k
+        (M_read if cut[row] else M_source)[i, row] = 1.0
+    points = Points(E, cut, M_read, M_source)
     if Ts is None:
-        A, B, C, D = continuous(wiring, E, M)
+        A, B, C, D = continuous(wiring, points)
     else:
-        A, B, C, D = discrete(wiring, E, M, Ts)
+        A, B, C, D = discrete(wiring, points, Ts)
     for name, value in zip("ABCD", (A, B, C, D)):
         if not np.all(np.isfinite(value)):
             raise LinearizationError(f"linearize: {name} is not finite")
@@ -126,9 +137,9 @@ def _as_model(model):
     return model
 
 
-def _names(value, what):
+def _names(value, what, empty=False):
     names = [value] if isinstance(value, str) else list(value)
-    if not names or not all(isinstance(n, str) for n in names):
+    if (not names and not empty) or not all(isinstance(n, str) for n in names):
         raise LinearizationError(f"linearize: {what} must be signal names ('block.port'), "
                                  f"got {value!r}")
     return names
@@ -168,3 +179,16 @@ def _elements(model, name):
 def _element_names(path, n):
     return [path] if n == 1 else [f"{path}[{i}]" for i in range(n)]
 
+
+
+def loop_transfer(model, signal, at=None, pade=None, sample_time=None) -> LinearModel:
+    """L at `signal` (one element) for the negative-feedback convention: the loop cut
+    open there, L = −(value back at the cut)/(perturbation), so 1 + L = 0 at instability
+    and `margins()` are the loop's gain and phase margins."""
+    lin = linearize(model, [signal], [signal], at=at, pade=pade, sample_time=sample_time,
+                    open_loops=[signal])
+    if not lin.is_siso:
+        raise LinearizationError(f"loop_transfer: '{signal}' has {len(lin.inputs)} elements: "
+                                 f"name one, e.g. '{signal}[0]'")
+    return LinearModel(lin.A, lin.B, -lin.C, -lin.D, lin.states, lin.inputs, lin.outputs,
+                       dt=lin.dt, report=lin.report, point=lin.point)

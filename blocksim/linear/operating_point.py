@@ -34,6 +34,11 @@ def operating_point(model, at) -> SimState:
     steady = settings.get("steady_state")
     t0 = float(settings.get("t_start") or 0.0)
     if isinstance(at, SimState):
+        if np.size(at.x) != model.n_states or np.size(at.d) != model.n_discrete:
+            raise LinearizationError(
+                f"linearize: the SimState has {np.size(at.x)} continuous and {np.size(at.d)} "
+                f"discrete states; model '{model.name}' has {model.n_states} and "
+                f"{model.n_discrete} (a state of another model?)")
         return at.copy()
     if isinstance(at, numbers.Real) and not isinstance(at, bool):
         t = float(at)

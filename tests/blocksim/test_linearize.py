@@ -308,3 +308,38 @@ def test_vector_signals_expand_to_elements_and_json():
     np.testing.assert_allclose(lin.C, [[0.0, 1.0]])
     data = lin.to_dict()
     assert data["B"] == [[1.0, 2.0], [3.0, 4.0]] and data["poles"] == [[0.0, 0.0], [0.0, 0.0]]
+
+
+def test_loop_transfer_cuts_the_loop_open():
+    # the loop of _feedback_loop at the gain's output: L = K G = K(2s + 1)/(s² + 3s + 2)
+    # (negative-feedback convention); the closed loop there is 1/(1 + L) from a perturbation
+    from blocksim.linear import loop_transfer
+    K = 3.0
+    L = loop_transfer(_feedback_loop(K), "k.out")
+    num, den = L.transfer_function()
+    np.testing.assert_allclose(den, [1.0, 3.0, 2.0], rtol=1e-12)
+    np.testing.assert_allclose(num, [0.0, 2 * K, K], atol=1e-12)
+    w = np.array([0.3, 3.0])
+    s = 1j * w
+    G = (2 * s + 1) / (s * s + 3 * s + 2)
+    S = linearize(_feedback_loop(K), ["k.out"], ["k.out"])      # not opened: 1/(1 + L)
+    np.testing.assert_allclose(S.frequency_response(w)[0, 0], 1 / (1 + K * G), rtol=1e-12)
+
+
+def test_loop_transfer_in_discrete_time():
+    # sampled_p.yaml opened at the controller output kp.out: the plant seen from the
+    # controller, ZOH-sampled: L(z) = Kp·K_plant·(1 − a)/(z − a), a = exp(−Ts/tau)
+    from blocksim.linear import loop_transfer
+    tau, K_plant, Kp, Ts = 1.0, 2.0, 1.5, 0.25
+    a = math.exp(-Ts / tau)
+    L = loop_transfer(load(os.path.join(DIAGRAMS, "sampled_p.yaml")), "kp.out", sample_time=Ts)
+    num, den = L.transfer_function()
+    np.testing.assert_allclose(den, [1.0, -a], rtol=1e-12)
+    np.testing.assert_allclose(num, [0.0, Kp * K_plant * (1 - a)], rtol=1e-12, atol=1e-15)
+
+
+def test_a_simstate_of_another_model_is_refused():
+    state = simulate(build_msd(), t_final=0.1).final_state
+    with pytest.raises(LinearizationError, match=r"the SimState has 2 continuous and 0 discrete "
+                                                 r"states; model 'nl' has 1 and 0"):
+        linearize(_lag_into(blocks.Trig("sin")), ["one.out"], ["f.out"], at=state)
