@@ -61,12 +61,12 @@ class LinearModel:
         s = np.exp(1j * w * self.dt) if self.dt else 1j * w
         n = self.A.shape[0]
         H = np.empty((len(self.outputs), len(self.inputs), w.size), dtype=complex)
-        if n:   # one Hessenberg form, then a cheap solve per frequency
-            T, Z = la.hessenberg(self.A, calc_q=True)
-            B, C = Z.T @ self.B, self.C @ Z
+        eye = np.eye(n)
+        # a plain LU solve per frequency: an orthogonal (Hessenberg) reduction first would
+        # mix the scales of badly scaled models (pressures next to angles) and lose digits
         for k, sk in enumerate(s):
             H[:, :, k] = self.D if not n else \
-                C @ np.linalg.solve(sk * np.eye(n) - T, B) + self.D
+                self.C @ np.linalg.solve(sk * eye - self.A, self.B) + self.D
         return H
 
     def dcgain(self) -> np.ndarray:
