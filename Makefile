@@ -23,6 +23,7 @@ demo: $(STAMP)
 validate: $(STAMP)
 	BLOCKSIM_SLOW=1 $(BIN)/python -m pytest
 	$(BIN)/python examples/validate_hat.py
+	$(BIN)/python examples/linearize_hat.py
 
 bench: $(STAMP)
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done
