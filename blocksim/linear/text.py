@@ -37,9 +37,13 @@ def describe(lin, margins=False) -> str:
     lines.append(f"poles ({len(lin.states)}):")
     lines += pole_table(lin)
     gain = lin.dcgain()
-    lines.append("DC gain:" if gain.size > 1 else f"DC gain: {gain[0, 0]:.6g}")
-    if gain.size > 1:
-        lines += ["  " + "  ".join(f"{v:12.6g}" for v in row) for row in gain]
+    if gain.size == 1:
+        lines.append(f"DC gain: {gain[0, 0]:.6g}")
+    else:
+        width = max(len(name) for name in lin.outputs)
+        lines.append("DC gain (a row per output, a column per input):")
+        lines += [f"  {name:<{width}} " + " ".join(f"{v:12.6g}" for v in row)
+                  for name, row in zip(lin.outputs, gain)]
     if lin.is_siso:
         var = "z" if lin.dt else "s"
         num, den = lin.transfer_function()
