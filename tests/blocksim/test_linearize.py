@@ -343,3 +343,22 @@ def test_a_simstate_of_another_model_is_refused():
     with pytest.raises(LinearizationError, match=r"the SimState has 2 continuous and 0 discrete "
                                                  r"states; model 'nl' has 1 and 0"):
         linearize(_lag_into(blocks.Trig("sin")), ["one.out"], ["f.out"], at=state)
+
+
+def test_bode_plots_magnitude_in_db_and_phase_in_degrees(tmp_path):
+    # the mass-spring-damper's 1/(k − m w² + j c w), drawn and saved
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    m, c, k = 1.0, 0.5, 4.0
+    lin = linearize(build_msd(m, c, k), ["u.out"], ["x.out"])
+    w = np.logspace(-1, 1, 30)
+    path = tmp_path / "bode.png"
+    fig = lin.bode(path=path, w=w)
+    H = 1 / (k - m * w ** 2 + 1j * c * w)
+    mag, phase = (ax.get_lines()[0] for ax in fig.axes[:2])
+    np.testing.assert_allclose(mag.get_xdata(), w)
+    np.testing.assert_allclose(mag.get_ydata(), 20 * np.log10(np.abs(H)), rtol=1e-12)
+    np.testing.assert_allclose(phase.get_ydata(), np.degrees(np.unwrap(np.angle(H))), atol=1e-9)
+    assert path.read_bytes()[:4] == b"\x89PNG"
+    plt.close(fig)
