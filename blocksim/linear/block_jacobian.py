@@ -74,8 +74,7 @@ class BlockFunction:
     # ---- the three methods ---------------------------------------------------------
     def exact(self):
         """The block's own (A, B, C, D), completed and checked, or None."""
-        sx = self._state_value() if self.ns else (self.x if self.state is None else None)
-        jac = self.cb.block.jacobian(self.t, self.u, sx, self.d)
+        jac = self.cb.block.jacobian(self.t, self.u, self.x, self.d)
         if jac is None:
             return None
         shapes = [(self.ns, self.ns), (self.ns, self.nu), (self.ny, self.ns), (self.ny, self.nu)]

@@ -20,7 +20,7 @@ from ..errors import LinearizationError
 
 
 class Wiring:
-    """Sparse-free dense assembly of the blocks' parts over the signal vector s."""
+    """The blocks' parts placed over the signal vector s (dense matrices)."""
 
     def __init__(self, model, n_x: int, n_d: int):
         self.model = model

@@ -48,10 +48,46 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
         return _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 
+class _Plan:
+    """How one block enters the linear model: its Jacobian J (given, or found from `kind`:
+    'x' its continuous state, 'd' its discrete state, None stateless) and the indices of
+    its state in the linear model's x (continuous) or d (discrete) part."""
+
+    def __init__(self, cb, kind=None, states=(), discrete=False, J=None):
+        self.cb, self.kind, self.states, self.discrete, self.J = \
+            cb, kind, list(states), discrete, J
+
+
 def _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts):
-    t, x = point.t, point.x
-    report, held_discrete, plans = {}, [], []
-    n_x, n_d, extra_names, d_names = model.n_states, 0, [], []
+    plans, report, extra_names, d_names = _plan(model, pade, Ts)
+    n_x = model.n_states + len(extra_names)
+    wiring = Wiring(model, n_x, len(d_names))
+    model.discrete[:] = point.d
+    for plan in plans:
+        cb = plan.cb
+        if plan.J is None and plan.kind is None and not cb.inputs:
+            report[cb.path] = "held (source)"
+            continue
+        if plan.J is None:
+            xb, db = model.block_states(cb, point.x)
+            u = tuple(S[sid] for sid in cb.inputs)
+            plan.J, report[cb.path] = block_jacobian(
+                BlockFunction(model, cb, point.t, u, xb, db, plan.kind))
+        wiring.add(cb, plan.J, plan.states, plan.discrete)
+    points = _points(wiring, in_elems, out_elems, cut_elems)
+    A, B, C, D = continuous(wiring, points) if Ts is None else discrete(wiring, points, Ts)
+    for name, value in zip("ABCD", (A, B, C, D)):
+        if not np.all(np.isfinite(value)):
+            raise LinearizationError(f"linearize: {name} is not finite")
+    return LinearModel(A, B, C, D, states=model.state_names() + extra_names + d_names,
+                       inputs=[e[2] for e in in_elems], outputs=[e[2] for e in out_elems],
+                       dt=Ts, report=report, point=point)
+
+
+def _plan(model, pade, Ts):
+    """Each block's _Plan; the report of the blocks decided already; the names of the
+    Padé states and of the discrete states."""
+    plans, report, held, extra_names, d_names = [], {}, [], [], []
     for cb in model.blocks:
         tau = cb.block.linear_delay()
         if tau is not None:
@@ -60,70 +96,47 @@ def _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts):
                     f"linearize: block {cb.label} is a pure delay of {tau:g} s, which has no "
                     f"finite linear model: pass pade=N to replace it by an order-N Padé "
                     f"approximation")
-            channels = model.signals[cb.outputs[0]].size
-            parts = pade_state_space(float(tau), pade, channels)
-            k = parts[0].shape[0]
-            states = list(range(n_x, n_x + k))
-            extra_names += [f"{cb.path}.pade[{i}]" for i in range(k)]
-            n_x += k
-            plans.append((cb, np.block([[parts[0], parts[1]], [parts[2], parts[3]]]), states,
-                          False))
+            A, B, C, D = pade_state_space(float(tau), pade, model.signals[cb.outputs[0]].size)
+            first = model.n_states + len(extra_names)
+            extra_names += [f"{cb.path}.pade[{i}]" for i in range(A.shape[0])]
+            plans.append(_Plan(cb, states=range(first, first + A.shape[0]),
+                               J=np.block([[A, B], [C, D]])))
             report[cb.path] = f"Padé order {pade}"
         elif cb.rate.is_discrete:
             if Ts is None:
-                held_discrete.append(cb.path)
+                held.append(cb.path)
                 report[cb.path] = "held (discrete)"
                 continue
             if not np.isclose(cb.rate.period, Ts, rtol=1e-9) or cb.rate.offset:
                 raise LinearizationError(
                     f"linearize: block {cb.label} runs at {cb.rate}, not at sample_time = "
                     f"{Ts:g} s: a discrete-time model needs one rate (multirate is not supported)")
-            states = list(range(n_d, n_d + cb.d_size)) if cb.block.has_update() else []
-            n_d += len(states)
-            d_names += _element_names(cb.path, len(states))
-            plans.append((cb, "d" if states else None, states, True))
+            n = cb.d_size if cb.block.has_update() else 0
+            plans.append(_Plan(cb, "d" if n else None, range(len(d_names), len(d_names) + n),
+                               discrete=True))
+            d_names += _element_names(cb.path, n)
         else:   # continuous, or constant: a perturbed input reaches constant blocks too
-            plans.append((cb, "x" if cb.x_size else None,
-                          list(range(cb.x_start, cb.x_start + cb.x_size)), False))
-    if held_discrete:
+            plans.append(_Plan(cb, "x" if cb.x_size else None,
+                               range(cb.x_start, cb.x_start + cb.x_size)))
+    if held:
         warnings.warn("linearize: discrete blocks held at their values (pass sample_time=Ts "
-                      "for a discrete-time model): " + ", ".join(held_discrete), stacklevel=3)
-    wiring = Wiring(model, n_x, n_d)
-    model.discrete[:] = point.d
-    for cb, kind, states, is_discrete in plans:
-        if isinstance(kind, np.ndarray):
-            wiring.add(cb, kind, states, False)
-            continue
-        if kind is None and not cb.inputs:
-            report[cb.path] = "held (source)"
-            continue
-        xb, db = model.block_states(cb, x)
-        u = tuple(S[sid] for sid in cb.inputs)
-        fn = BlockFunction(model, cb, t, u, xb, db, kind)
-        J, method = block_jacobian(fn)
-        report[cb.path] = method
-        wiring.add(cb, J, states, is_discrete)
-    E = np.zeros((wiring.n_s, len(in_elems)))
+                      "for a discrete-time model): " + ", ".join(held), stacklevel=4)
+    return plans, report, extra_names, d_names
+
+
+def _points(wiring, in_elems, out_elems, cut_elems) -> Points:
+    n_s = wiring.n_s
+    E = np.zeros((n_s, len(in_elems)))
     for j, (sid, k, _) in enumerate(in_elems):
         E[wiring.offsets[sid] + k, j] = 1.0
-    cut = np.ones(wiring.n_s)
+    cut = np.ones(n_s)
     for sid, k, _ in cut_elems:
         cut[wiring.offsets[sid] + k] = 0.0
-    M_read, M_source = np.zeros((len(out_elems), wiring.n_s)), np.zeros((len(out_elems), wiring.n_s))
+    M_read, M_source = np.zeros((len(out_elems), n_s)), np.zeros((len(out_elems), n_s))
     for i, (sid, k, _) in enumerate(out_elems):
         row = wiring.offsets[sid] + k
         (M_read if cut[row] else M_source)[i, row] = 1.0
-    points = Points(E, cut, M_read, M_source)
-    if Ts is None:
-        A, B, C, D = continuous(wiring, points)
-    else:
-        A, B, C, D = discrete(wiring, points, Ts)
-    for name, value in zip("ABCD", (A, B, C, D)):
-        if not np.all(np.isfinite(value)):
-            raise LinearizationError(f"linearize: {name} is not finite")
-    return LinearModel(A, B, C, D, states=model.state_names() + extra_names + d_names,
-                       inputs=[e[2] for e in in_elems], outputs=[e[2] for e in out_elems],
-                       dt=Ts, report=report, point=point)
+    return Points(E, cut, M_read, M_source)
 
 
 def _as_model(model):
