@@ -362,3 +362,18 @@ def test_bode_plots_magnitude_in_db_and_phase_in_degrees(tmp_path):
     np.testing.assert_allclose(phase.get_ydata(), np.degrees(np.unwrap(np.angle(H))), atol=1e-9)
     assert path.read_bytes()[:4] == b"\x89PNG"
     plt.close(fig)
+
+
+def test_a_loop_without_solution_at_the_point_is_named():
+    # y = 1 + y has no solution: the operating point cannot be evaluated
+    d = Diagram("noloop")
+    d.add("u", blocks.Constant(1.0))
+    d.add("s", blocks.Sum(signs="++"))
+    d.add("g", blocks.Gain(1.0))
+    d.connect("u", "s.in1")
+    d.connect("s", "g")
+    d.connect("g", "s.in2")
+    model = d.compile(algebraic_loops="solve")
+    with pytest.raises(LinearizationError, match=r"cannot be evaluated at the operating point "
+                                                 r".*algebraic loop \['g', 's'\] did not converge"):
+        linearize(model, ["u.out"], ["s.out"])
