@@ -115,9 +115,10 @@ def joint_loops(model):
     """Per joint: the loop transfer at its valve current, its margins, and the closed
     joint loop's −3 dB bandwidth with the accommodation loop cut (planner.q held)."""
     loops = []
+    rest = blocksim.linearize(model, ["id_command.out"], ["arm.q"]).point   # solved once
     for j in range(3):
-        L = blocksim.loop_transfer(model, f"currents.out[{j}]")
-        T = blocksim.linearize(model, [f"id_command.out[{j}]"], [f"arm.q[{j}]"],
+        L = blocksim.loop_transfer(model, f"currents.out[{j}]", at=rest)
+        T = blocksim.linearize(model, [f"id_command.out[{j}]"], [f"arm.q[{j}]"], at=rest,
                                open_loops=["planner.q"])
         loops.append((L, L.margins(), bandwidth(T), T))
     return loops

@@ -61,12 +61,18 @@ class LinearModel:
         s = np.exp(1j * w * self.dt) if self.dt else 1j * w
         n = self.A.shape[0]
         H = np.empty((len(self.outputs), len(self.inputs), w.size), dtype=complex)
+        if not n:
+            H[:] = self.D[:, :, None]
+            return H
         eye = np.eye(n)
-        # a plain LU solve per frequency: an orthogonal (Hessenberg) reduction first would
-        # mix the scales of badly scaled models (pressures next to angles) and lose digits
-        for k, sk in enumerate(s):
-            H[:, :, k] = self.D if not n else \
-                self.C @ np.linalg.solve(sk * eye - self.A, self.B) + self.D
+        # plain LU solves, a batch of frequencies at a time: an orthogonal (Hessenberg)
+        # reduction first would mix the scales of badly scaled models (pressures next to
+        # angles) and lose digits
+        for lo in range(0, s.size, 256):
+            sk = s[lo:lo + 256, None, None]
+            X = np.linalg.solve(sk * eye - self.A, np.broadcast_to(self.B, (sk.shape[0],) +
+                                                                   self.B.shape))
+            H[:, :, lo:lo + 256] = np.moveaxis(self.C @ X + self.D, 0, -1)
         return H
 
     def dcgain(self) -> np.ndarray:
