@@ -26,6 +26,7 @@ demo: $(STAMP)
 validate: $(STAMP)
 	$(BIN)/python -m pytest -m slow
 	$(BIN)/python examples/validate_hat.py
+	$(BIN)/python examples/linearize_hat.py
 
 bench: $(STAMP)
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done

@@ -16,28 +16,25 @@ __version__ = "0.1.0"
 _WHERE = {
     "Block": "block", "Diagram": "diagram", "Subsystem": "diagram", "dump": "dumper",
     "load": "loader", "Model": "model", "SimState": "model", "Result": "result",
-    "simulate": "simulate",
+    "simulate": "simulate", "linearize": "linear", "loop_transfer": "linear",
+    "LinearModel": "linear",
     **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",
-                     "EventStormError", "ExpressionError", "ParameterError", "SampleTimeError",
-                     "ShapeError", "SimulationError", "StopSimulation"], "errors"),
+                     "EventStormError", "ExpressionError", "LinearizationError", "ParameterError",
+                     "SampleTimeError", "ShapeError", "SimulationError", "StopSimulation",
+                     "BlocksimWarning", "OutputError"], "errors"),
     **dict.fromkeys(["REQUIRED", "Array", "Data", "FilePath", "Flag", "Function", "Number",
                      "Param", "Rate", "Ref", "Text"], "params"),
     **dict.fromkeys(["CONSTANT", "CONTINUOUS", "INHERITED", "SampleTime"], "sample_time"),
 }
 
-_SUBMODULES = {
-    "algebraic", "atomic", "block", "catalog", "cli", "codegen", "compile", "diagram", "drawing",
-    "drawing_layout", "dumper", "errors", "expressions", "fileformat", "flatten", "loader",
-    "model", "params", "plotting", "recorder", "registry", "result", "sample_time", "simulate",
-    "solvers", "trim",
-}
-
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
+    "linearize", "loop_transfer", "LinearModel",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",
     "SampleTimeError", "ExpressionError", "SimulationError", "EventStormError",
+    "LinearizationError",
     "StopSimulation", "AssertionFailure",
 ]
 
@@ -45,8 +42,13 @@ __all__ = [
 def __getattr__(name):
     if name in _WHERE:
         value = getattr(import_module(f".{_WHERE[name]}", __name__), name)
-    elif name in _SUBMODULES:    # `blocksim.loader` after a bare `import blocksim`, as before
-        value = import_module(f".{name}", __name__)
+    elif not name.startswith("_"):   # `blocksim.loader` after a bare `import blocksim`, as before
+        try:
+            value = import_module(f".{name}", __name__)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+            raise AttributeError(f"module 'blocksim' has no attribute {name!r}") from None
     else:
         raise AttributeError(f"module 'blocksim' has no attribute {name!r}")
     globals()[name] = value

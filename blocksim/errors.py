@@ -66,6 +66,10 @@ class BlocksimWarning(UserWarning):
     """A concise warning of blocksim's own, e.g. numpy's warnings during a run, summarised."""
 
 
+class LinearizationError(BlocksimError):
+    """A diagram cannot be linearised at the point asked: names the block or signal."""
+
+
 class StopSimulation(Exception):
     """Raised by a block (e.g. Stop) to end a run cleanly at the current major step."""
 
