@@ -27,6 +27,7 @@ from .encounter import encounter_frequency
 from .signals import DOFS, N_SIGNALS
 from .spectra import SPECTRA, WaveSpectrum, sea_state
 
+BAND = (1e-4, 0.99)   # the default band: from the 0.01 % to the 99 % point of m0 (quantiles)
 _CHUNK = 4096   # times per block when evaluating arrays (bounds memory)
 
 
@@ -71,7 +72,7 @@ class ShipMotion:
         self.seed = seed
         rescale = omega_range is None
         if rescale:
-            omega_range = (self.spectrum.quantile(1e-4), self.spectrum.quantile(0.99))
+            omega_range = (self.spectrum.quantile(BAND[0]), self.spectrum.quantile(BAND[1]))
         try:
             lo, hi = (float(w) for w in omega_range)
         except (TypeError, ValueError):
@@ -81,8 +82,8 @@ class ShipMotion:
             raise ValueError(f"{owner}: omega_range must satisfy 0 < low < high < inf "
                              f"rad/s, got ({lo:g}, {hi:g})")
         self.omega_range = (lo, hi)
-        self.energy_scale = (self.spectrum.moment(0) / self.spectrum.moment(0, (lo, hi))
-                             if rescale and self.spectrum.hs > 0 else 1.0)
+        # the default band holds the fraction BAND[1] − BAND[0] of m0 by its definition
+        self.energy_scale = 1.0 / (BAND[1] - BAND[0]) if rescale and self.spectrum.hs > 0 else 1.0
 
         rng = np.random.default_rng(seed)
         self.delta_omega = (hi - lo) / n
