@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test validate bench clean
+.PHONY: demo test validate study bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,9 @@ demo: $(STAMP)
 validate: $(STAMP)
 	BLOCKSIM_SLOW=1 $(BIN)/python -m pytest
 	$(BIN)/python examples/validate_hat.py
+
+study: $(STAMP)
+	$(BIN)/python examples/study_hat.py
 
 bench: $(STAMP)
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done

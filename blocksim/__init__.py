@@ -17,11 +17,13 @@ from .params import (REQUIRED, Array, Data, FilePath, Flag, Function, Number, Pa
 from .result import Result
 from .sample_time import CONSTANT, CONTINUOUS, INHERITED, SampleTime
 from .simulate import simulate
+from .study import Study, StudyError, sweep
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
+    "sweep", "Study", "StudyError",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",

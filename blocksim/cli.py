@@ -6,6 +6,8 @@
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
+    blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
+                   [--metric NAME=EXPR] [--workers N | --scheduler ADDRESS] [--out DIR]
 
 Exit codes: 0 success, 1 a diagram or simulation error (the message on stderr; the
 traceback too with --debug), 2 a usage error. See docs/cli.md.
@@ -86,7 +88,8 @@ def _parser():
 
     plot = sub.add_parser("plot", parents=[common], help="plot a saved result",
                           description="Plot the traces of a saved result against time.")
-    plot.add_argument("results", help="a result file written by 'run --out' (.npz or .csv)")
+    plot.add_argument("results", help="a result file written by 'run --out' (.npz or .csv), "
+                      "or a study folder written by 'sweep --out'")
     plot.add_argument("--signals", metavar="A,B", help="comma-separated signal names")
     plot.add_argument("--preset", metavar="NAME", help="a named plot layout")
     plot.add_argument("-o", "--output", metavar="PNG", help="image file (default: RESULTS.png)")
@@ -101,6 +104,9 @@ def _parser():
                       help="open subsystems N levels deep (default: all; 0: one box each)")
     overrides(draw)
     draw.set_defaults(func=cmd_draw)
+
+    from .study.command import add_parser as add_sweep
+    add_sweep(sub, common, overrides)
     return parser
 
 
@@ -244,6 +250,10 @@ def cmd_plot(args):
 
     from .plotting import plot_result
     from .result import Result
+    if os.path.isdir(args.results):         # a study's folder (blocksim sweep --out DIR)
+        from .study.command import plot_study
+        print(f"plotted {plot_study(args.results, args.output)}")
+        return EXIT_OK
     result = Result.load(args.results)
     signals = [s.strip() for s in args.signals.split(",") if s.strip()] if args.signals else None
     out = args.output or os.path.splitext(args.results)[0] + ".png"

@@ -86,9 +86,10 @@ class Expression:
 
     `Expression("k / m")(k=4.0, m=2.0)` → 2.0. `allowed` (optional) restricts the
     names it may read, so an unknown name is reported when the expression is made.
+    `functions` (optional) adds named functions to FUNCTIONS for this expression.
     """
 
-    def __init__(self, text, allowed=None):
+    def __init__(self, text, allowed=None, functions=None):
         if isinstance(text, bool) or not isinstance(text, (str, int, float)):
             raise ExpressionError(f"an expression must be text or a number, got {text!r}")
         self.text = str(text)
@@ -106,6 +107,7 @@ class Expression:
             raise ExpressionError(f"expression {self._short()} has {count} parts (at most {MAX_NODES})")
         self.names: set[str] = set()
         self._allowed = allowed
+        self._functions = {**FUNCTIONS, **(functions or {})}
         self._fn = self._build(tree.body, 0)
 
     def _short(self):
@@ -200,12 +202,12 @@ class Expression:
         name = node.func.id
         if name.startswith("__"):
             self._refuse(f"the name '{name}'")
-        if name not in FUNCTIONS:
+        if name not in self._functions:
             raise ExpressionError(f"unknown function '{name}' in expression {self._short()}."
-                                  + did_you_mean(name, FUNCTIONS))
+                                  + did_you_mean(name, self._functions))
         if node.keywords:
             self._refuse("keyword arguments")
-        fn, args = FUNCTIONS[name], [b(a) for a in node.args]
+        fn, args = self._functions[name], [b(a) for a in node.args]
         if any(isinstance(a, ast.Starred) for a in node.args):
             self._refuse("'*' arguments")
 

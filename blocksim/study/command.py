@@ -1,0 +1,127 @@
+"""`blocksim sweep`: a study from the command line, and `blocksim plot DIR` of one."""
+
+from __future__ import annotations
+
+import os
+import sys
+
+from ..errors import BlocksimError
+
+
+def add_parser(sub, common, overrides):
+    """Register `blocksim sweep` on the CLI's subparsers."""
+    p = sub.add_parser("sweep", parents=[common], help="run a study: a grid or Monte Carlo",
+                       description="Run a diagram once per member of a parameter grid "
+                       "and/or Monte Carlo samples on Dask; print and save a table of metrics.")
+    p.add_argument("file", help="a study file (studies/*.yaml) or a diagram file")
+    p.add_argument("--grid", action="append", default=[], metavar="NAME=a,b,c",
+                   help="grid values, or NAME=start:stop:count; repeatable")
+    p.add_argument("--sample", action="append", default=[], metavar="NAME=LAW",
+                   help="Monte Carlo: NAME=uniform(a,b), normal(m,s), lognormal(m,s), "
+                   "loguniform(a,b) or choice([..]); repeatable")
+    p.add_argument("--n", type=int, help="number of Monte Carlo draws")
+    p.add_argument("--seed", type=int, help="seed of the draws")
+    p.add_argument("--metric", action="append", default=[], metavar="NAME=EXPR",
+                   help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
+    p.add_argument("--t-final", type=float, metavar="T", help="final time of each member, s")
+    p.add_argument("--workers", type=int, metavar="N", help="local worker processes "
+                   "(default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
+                   "(tcp://host:8786), or 'synchronous' (in-process)")
+    p.add_argument("--out", metavar="DIR", help="folder for table.parquet; rerun to resume")
+    p.add_argument("--keep-traces", action="store_true", help="save each member's result in DIR")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
+
+
+def _pairs(items, flag):
+    out = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq or not name.strip() or not value.strip():
+            raise BlocksimError(f"{flag} expects NAME=VALUE, got {item!r}")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _grid_value(text):
+    from ..loader import parse_overrides
+    if text.count(":") == 2:
+        return text
+    return [parse_overrides([f"v={v}"])["v"] for v in text.split(",")]
+
+
+def settings(args) -> dict:
+    """sweep() keyword arguments from a study or diagram file and the options."""
+    from .study_file import is_study_file, read_study
+    if is_study_file(args.file):
+        spec = read_study(args.file)
+    else:
+        spec = {"source": args.file, "grid": {}, "samples": {}, "metrics": {}, "options": {}}
+    spec["grid"].update({k: _grid_value(v) for k, v in _pairs(args.grid, "--grid").items()})
+    spec["samples"].update(_pairs(args.sample, "--sample"))
+    spec["metrics"].update(_pairs(args.metric, "--metric"))
+    for key in ("n", "seed"):
+        if getattr(args, key) is not None:
+            spec[key] = getattr(args, key)
+    if args.t_final is not None:
+        spec["options"]["t_final"] = args.t_final
+    if not spec["metrics"]:
+        raise BlocksimError("a study needs at least one metric (--metric NAME=EXPR, or "
+                            "metrics: in a study file)")
+    return spec
+
+
+def cmd_sweep(args):
+    import pandas as pd
+
+    from .sweep import sweep
+    spec = settings(args)
+    options = spec.pop("options")
+    study = sweep(spec.pop("source"), **spec, workers=args.workers, scheduler=args.scheduler,
+                  out=args.out, keep_traces=args.keep_traces, progress=not args.quiet,
+                  **options)
+    table = study.table
+    ok = int((table["status"] == "ok").sum())
+    print(f"{len(table)} members: {ok} ok, {len(table) - ok} failed"
+          + (f"; {study.skipped} already finished in {args.out} were skipped"
+             if study.skipped else ""))
+    if ok:
+        with pd.option_context("display.width", 120, "display.max_columns", 30):
+            print(study.summary().to_string(float_format=lambda v: f"{v:.6g}"))
+    for _, row in study.failed.head(5).iterrows():
+        print(f"failed {row['member']}: {row['error']}", file=sys.stderr)
+    if args.out:
+        print(f"wrote {os.path.join(args.out, 'table.parquet')}")
+    return 0 if ok == len(table) else 1
+
+
+def plot_study(folder, output=None):
+    """Each metric's distribution against the first parameter (box plots) as a PNG."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .study import Study
+    study = Study.load(folder)
+    table = study.table[study.table["status"] == "ok"]
+    names = list(study.metrics)
+    if table.empty or not names:
+        raise BlocksimError(f"{folder}: no finished member to plot")
+    first = study.parameters[0] if study.parameters else None
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), squeeze=False,
+                             layout="constrained")
+    for ax, name in zip(axes[:, 0], names):
+        groups = sorted(table[first].unique()) if first else ["all"]
+        ax.boxplot([table.loc[table[first] == g, name] if first else table[name] for g in groups])
+        ax.set_xticks(range(1, len(groups) + 1),
+                      [f"{g:g}" if isinstance(g, float) else str(g) for g in groups])
+        if first:
+            ax.set_xlabel(first)
+        ax.set_ylabel(name)
+        ax.set_title(study.metrics[name], fontsize=9)
+        ax.grid(True, alpha=0.3)
+    out = output or os.path.join(folder, "study.png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out

@@ -1,0 +1,98 @@
+"""One member of a study, run where Dask puts it: load, simulate, measure.
+
+`run_member` never raises for the member's own failure (a bad value, a solver failure,
+an error in a block): it returns a row with `status: failed` and the message, so one
+member cannot take a study down.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import json
+import os
+import time
+from dataclasses import dataclass, field
+
+from ..errors import BlocksimError
+
+
+@dataclass(frozen=True)
+class MemberTask:
+    """What a worker needs for one member; pickled to it."""
+    member: str                 # the member's stable id
+    source: object              # a diagram file path, or a Diagram
+    overrides: dict             # parameter name → value, as `--set` takes them
+    metrics: dict               # metric name → expression
+    options: dict = field(default_factory=dict)   # simulate() keyword arguments
+    trace_path: str | None = None                 # where to save the Result, if kept
+
+
+def member_id(overrides: dict, source_digest: str) -> str:
+    """A stable id from the member's parameters and the diagram's content."""
+    text = json.dumps({"overrides": overrides, "diagram": source_digest}, sort_keys=True,
+                      default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed(path, mtime_ns, size):
+    from ..loader import DiagramFile
+    return DiagramFile(path)
+
+
+def build(source, overrides):
+    """The member's Diagram: a file built with overrides, or a Diagram with blocks rebuilt."""
+    if isinstance(source, (str, os.PathLike)):
+        stat = os.stat(source)
+        return _parsed(os.fspath(source), stat.st_mtime_ns, stat.st_size).build(overrides)
+    return with_block_parameters(source, overrides)
+
+
+def with_block_parameters(diagram, overrides):
+    """A copy of a Diagram whose named blocks are rebuilt with new parameter values."""
+    if not overrides:
+        return diagram
+    diagram = copy.deepcopy(diagram)
+    for key, value in overrides.items():
+        path, dot, pname = key.rpartition(".")
+        if not dot:
+            raise BlocksimError(f"'{key}': a Diagram object has no diagram parameters; give "
+                                f"a block parameter (block.param) or run a diagram file")
+        *subs, name = path.split("/")
+        container = diagram
+        for sub in subs:
+            container = container.blocks.get(sub)
+            if container is None or not hasattr(container, "graph"):
+                raise BlocksimError(f"'{key}': no subsystem '{sub}'")
+        block = container.blocks.get(name)
+        if block is None or hasattr(block, "graph"):
+            raise BlocksimError(f"'{key}': no block '{path}'")
+        if pname not in block._params:
+            raise BlocksimError(f"'{key}': block '{path}' has no parameter '{pname}'")
+        values = {p: getattr(block, p) for p in block._params}
+        values[pname] = value
+        container.graph.nodes[name]["block"] = type(block)(**values)
+    return diagram
+
+
+def run_member(task: MemberTask) -> dict:
+    """Run one member; a row of the study's table (never raises for the member's failure)."""
+    from ..simulate import simulate
+    from .metrics import metrics as make_metrics
+    start = time.perf_counter()
+    row = {"member": task.member, "status": "ok", "error": ""}
+    try:
+        diagram = build(task.source, task.overrides)
+        result = simulate(diagram, **task.options)
+        for metric in make_metrics(task.metrics):
+            row[metric.name] = metric(result)
+        if task.trace_path:
+            result.save(task.trace_path)
+    except BlocksimError as exc:
+        row.update(status="failed", error=str(exc))
+    except Exception as exc:  # noqa: BLE001 - one member's bug must not end the study
+        row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    row["wall_time"] = time.perf_counter() - start
+    return row

@@ -1,0 +1,80 @@
+"""Study files (`studies/*.yaml`): a diagram, its grid and samples, metrics, run settings.
+
+    diagram: ../diagrams/hat.yaml        # relative to this file
+    grid: {heading: [0, 1.571, 3.142], seed: "1:50:50"}
+    samples: {human_stiffness: "uniform(100, 2000)"}
+    n: 20
+    seed: 7                              # of the Monte Carlo draws
+    metrics: {z_span: "ptp(arm.tip[:, 2])"}
+    simulation: {t_final: 120}           # simulate() options for every member
+"""
+
+from __future__ import annotations
+
+import os
+
+from ..fileformat.yamlread import Map, read_yaml
+from ..loader import DiagramFileError, _read
+from .members import StudyError, distribution, grid_values
+from .metrics import metrics as make_metrics
+
+KEYS = ("description", "diagram", "grid", "samples", "n", "seed", "metrics", "simulation")
+
+
+def is_study_file(path) -> bool:
+    """True when `path` is a study file (it names a `diagram:`), not a diagram file."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = read_yaml(f.read())
+    except Exception:  # noqa: BLE001 - the real reader reports it properly
+        return False
+    return isinstance(doc, Map) and "diagram" in doc
+
+
+def read_study(path) -> dict:
+    """The keyword arguments of `sweep()` a study file gives; errors name file and line."""
+    path = os.fspath(path)
+    doc = _read(path)
+
+    def fail(message, key=None):
+        raise DiagramFileError(message, path, doc.line_of(key) if key else doc.line)
+    unknown = [k for k in doc if k not in KEYS]
+    if unknown:
+        fail(f"unknown key '{unknown[0]}' in the study file; valid: {', '.join(KEYS)}", unknown[0])
+    if not isinstance(doc.get("diagram"), str):
+        fail("a study file names its diagram file: 'diagram: path/to/diagram.yaml'", "diagram")
+    source = os.path.normpath(os.path.join(os.path.dirname(path), doc["diagram"]))
+    if not os.path.isfile(source):
+        fail(f"diagram file '{doc['diagram']}' not found (relative to the study file)", "diagram")
+    raw = {}
+    for key in ("grid", "samples", "metrics", "simulation"):
+        raw[key] = doc.get(key, Map())
+        if not isinstance(raw[key], dict):
+            fail(f"'{key}' must be a mapping of name to value", key)
+    out = {"source": source}
+    try:
+        out["grid"] = {k: grid_values(k, list(v) if isinstance(v, list) else v)
+                       for k, v in raw["grid"].items()}
+        for name, text in raw["samples"].items():
+            distribution(name, text)
+        make_metrics(dict(raw["metrics"]))
+    except StudyError as exc:
+        raise DiagramFileError(str(exc), path, _line_in(raw, str(exc)) or doc.line) from None
+    for key in ("n", "seed"):
+        if key in doc:
+            if isinstance(doc[key], bool) or not isinstance(doc[key], int):
+                fail(f"'{key}' must be a whole number, got {doc[key]!r}", key)
+            out[key] = doc[key]
+    out["samples"], out["metrics"] = dict(raw["samples"]), dict(raw["metrics"])
+    out["options"] = dict(raw["simulation"])
+    return out
+
+
+def _line_in(sections, message):
+    """The line of the entry a study error names ('sample 'x': ...')."""
+    for key, what in (("grid", "grid"), ("samples", "sample"), ("metrics", "metric")):
+        section = sections[key]
+        for name in section:
+            if message.startswith(f"{what} '{name}'"):
+                return section.line_of(name)
+    return None
