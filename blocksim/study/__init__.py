@@ -7,6 +7,6 @@
 
 from .members import StudyError
 from .study import Study
-from .sweep import sweep
+from .runner import sweep
 
 __all__ = ["sweep", "Study", "StudyError"]

@@ -75,7 +75,7 @@ def settings(args) -> dict:
 def cmd_sweep(args):
     import pandas as pd
 
-    from .sweep import sweep
+    from .runner import sweep
     spec = settings(args)
     options = spec.pop("options")
     study = sweep(spec.pop("source"), **spec, workers=args.workers, scheduler=args.scheduler,
