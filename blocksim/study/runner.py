@@ -168,9 +168,15 @@ def _on_dask(tasks, scheduler, workers, bar):
     cluster = client = None
     try:
         if scheduler is None:
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                   processes=True, host="127.0.0.1", dashboard_address=None,
-                                   silence_logs=logging.ERROR)
+            try:
+                cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                       threads_per_worker=1, processes=True, host="127.0.0.1",
+                                       dashboard_address=None, silence_logs=logging.CRITICAL)
+            except RuntimeError as exc:
+                raise StudyError(
+                    f"the local Dask workers did not start ({exc}). Worker processes import "
+                    f"the main script again: in a script, call sweep() under "
+                    f"`if __name__ == \"__main__\":`") from None
             client = Client(cluster)
         elif isinstance(scheduler, str):
             try:
