@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test validate bench clean
+.PHONY: demo test validate study bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,9 @@ validate: $(STAMP)
 	$(BIN)/python -m pytest -m slow
 	$(BIN)/python examples/validate_hat.py
 	$(BIN)/python examples/linearize_hat.py
+
+study: $(STAMP)
+	$(BIN)/python examples/study_hat.py
 
 bench: $(STAMP)
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done

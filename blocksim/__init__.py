@@ -17,7 +17,7 @@ _WHERE = {
     "Block": "block", "Diagram": "diagram", "Subsystem": "diagram", "dump": "dumper",
     "load": "loader", "Model": "model", "SimState": "model", "Result": "result",
     "simulate": "simulate", "linearize": "linear", "loop_transfer": "linear",
-    "LinearModel": "linear",
+    "LinearModel": "linear", "sweep": "study", "Study": "study", "StudyError": "study",
     **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",
                      "EventStormError", "ExpressionError", "LinearizationError", "ParameterError",
                      "SampleTimeError", "ShapeError", "SimulationError", "StopSimulation",
@@ -29,7 +29,7 @@ _WHERE = {
 
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
-    "linearize", "loop_transfer", "LinearModel",
+    "linearize", "loop_transfer", "LinearModel", "sweep", "Study", "StudyError",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",

@@ -10,6 +10,8 @@
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
     blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
                       [--bode PNG] [--margins] [--pade N] [--sample-time TS]
+    blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
+                   [--metric NAME=EXPR] [--workers N | --scheduler ADDRESS] [--out DIR]
     blocksim --version
 
 Output names are checked before any work (blocksim.outputs). `--help`, `--version`,
@@ -97,7 +99,8 @@ def _parser():
 
     plot = sub.add_parser("plot", parents=[common], help="plot a saved result",
                           description="Plot the traces of a saved result against time.")
-    plot.add_argument("results", help="a result file written by 'run --out' (.npz or .csv)")
+    plot.add_argument("results", help="a result file written by 'run --out' (.npz or .csv), "
+                      "or a study folder written by 'sweep --out'")
     plot.add_argument("--signals", metavar="A,B", help="comma-separated signal names")
     plot.add_argument("--preset", metavar="NAME", help="a named plot layout")
     plot.add_argument("-o", "--output", metavar="PNG", help="image file (default: RESULTS.png)")
@@ -113,6 +116,8 @@ def _parser():
     overrides(draw)
     draw.set_defaults(func=cmd_draw)
     _add_linearize(sub, common, overrides)
+    from .study.command import add_parser as add_sweep
+    add_sweep(sub, common, overrides)
     return parser
 
 
