@@ -321,6 +321,12 @@ def cmd_plot(args):
 
     from .plotting import plot_result
     from .result import Result
+    if os.path.isdir(args.results):         # a study's folder (blocksim sweep --out DIR)
+        from .study.command import plot_study
+        out = check_output(args.output or os.path.join(args.results, "study.png"),
+                           image_formats(), "-o")
+        print(f"plotted {plot_study(args.results, out)}")
+        return EXIT_OK
     out = check_output(args.output or os.path.splitext(args.results)[0] + ".png",
                        image_formats(), "-o")
     result = Result.load(args.results)

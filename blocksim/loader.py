@@ -93,10 +93,11 @@ class DiagramFile:
 
 
 # ---- reading and small checks -------------------------------------------------------
-def _read(path, include_file=None, include_line=None) -> Map:
+def _read(path, include_file=None, include_line=None, sections=TOP_KEYS,
+          kind="a diagram file") -> Map:
     """Parse one file; a missing included file is reported at its `include:` line.
 
-    A file that is not a diagram (not YAML, not a mapping, none of the sections) is
+    A file that is not `kind` (not YAML, not a mapping, none of the `sections`) is
     refused without quoting its content: it may be any file the diagram names."""
     try:
         text = read_text(path)
@@ -131,10 +132,10 @@ def _read(path, include_file=None, include_line=None) -> Map:
         raise DiagramFileError("the YAML is nested too deeply", path) from None
     if doc is None:
         raise DiagramFileError("the file is empty", path, None)
-    if not isinstance(doc, Map) or not any(key in TOP_KEYS for key in doc):
+    if not isinstance(doc, Map) or not any(key in sections for key in doc):
         got = "a mapping without any of them" if isinstance(doc, Map) else _shape_of(doc)
-        raise DiagramFileError(f"a diagram file must be a mapping of sections "
-                               f"({', '.join(TOP_KEYS[:6])}, ...), got {got}", path, 1)
+        raise DiagramFileError(f"{kind} must be a mapping of sections "
+                               f"({', '.join(sections[:6])}, ...), got {got}", path, 1)
     return doc
 
 

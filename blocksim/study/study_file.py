@@ -34,7 +34,7 @@ def is_study_file(path) -> bool:
 def read_study(path) -> dict:
     """The keyword arguments of `sweep()` a study file gives; errors name file and line."""
     path = os.fspath(path)
-    doc = _read(path)
+    doc = _read(path, sections=KEYS, kind="a study file")
 
     def fail(message, key=None):
         raise DiagramFileError(message, path, doc.line_of(key) if key else doc.line)
