@@ -33,8 +33,7 @@ class LoopSolver:
         cb = task.block
         u = tuple(values[sid] if i in task.feedthrough else Unavailable(f"input of '{cb.path}'")
                   for i, sid in enumerate(cb.inputs))
-        xb, db = self.model.block_states(cb, x)
-        result = task.calc(t, u, xb, db)
+        result = task.calc(t, u, *self.model.block_states(cb, x))
         sids = task.signals
         if len(sids) == 1:
             values[sids[0]] = result

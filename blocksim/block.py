@@ -28,11 +28,38 @@ Contract for whoever writes a block (the engine relies on each point):
      `event(t, u, x, d, fired)` (`fired`: bool array), which returns `(x, d)` with the
      new states (either may be None: unchanged). Every event resets the solver.
 4. Blocks hold no run-time state: anything that must be remembered between steps (a
-   mode, a last input, a history buffer, a random generator's counter) is declared
-   discrete/work state and changed only through `update` or `event`.
+   last input, a history buffer, a random generator's counter) is declared
+   discrete/work state and changed only through `update` or `event`; a discrete
+   choice that decides the block's equations is a mode (point 6).
 5. Declare direct feedthrough per output honestly: an output that reads an input at
    the same instant must list it, an output that does not must not, or the engine
    reports false algebraic loops or computes with stale values.
+6. Modes (`add_modes(initial, shape)`): discrete state that selects which equations a
+   block obeys — a relay on or off, a limit reached, a segment of a source. They live
+   in the run's arrays like discrete state, and a block declaring them receives them
+   as a fifth argument `m` in every callback: `outputs(t, u, x, d, m)`,
+   `derivatives(t, u, x, d, m)`, `update(t, u, x, d, m)`, `zero_crossings(t, u, x, d,
+   m)`, `event(t, u, x, d, m, fired)`, and an output's `calc(t, u, x, d, m)`.
+   `modes(t, u, x, d, m)` returns the modes decided at the instant from the held ones
+   `m`. The engine calls it only at major steps — before the block's outputs, at the
+   start, at every major step and on the right side of every event — and holds the
+   result through every stage of a solver step, so within a step the block's
+   equations are smooth and its zero crossings locate each switch. `modes` may read
+   the inputs its outputs feed through from (all inputs if no output feeds through,
+   then it runs after every output of the pass). Zero-crossing signals may depend on
+   the mode (a relay that is off watches u − on_point, one that is on watches
+   off_point − u); after an event the engine reads them afresh with the new modes,
+   and a jump the mode change itself causes is not a crossing.
+   With zero crossings off for the block (`Diagram.add(..., zero_crossings=False)`,
+   `zero_crossings: off` in a file) or the whole diagram, `modes` runs at every
+   evaluation instead (the mode is the instantaneous one, as without Simulink's
+   zero-crossing detection) and its crossings fire events only at major steps,
+   unlocated.
+7. Time events (`add_time_events()`): a block whose switching instants are known in
+   advance implements `next_time_event(t)`, the first such instant strictly after t
+   (inf if none). The loop lands on it exactly, like a sample hit; there the left
+   value is recorded with the held modes, then modes are updated, so a sample hit at
+   the same instant sees the new value.
 """
 
 from __future__ import annotations
@@ -120,6 +147,9 @@ class Block:
         self.discrete_state: StateDecl | None = None
         self.declared_rate: SampleTime = INHERITED
         self.zero_crossing: ZeroCrossingDecl | None = None
+        self.mode_state: StateDecl | None = None
+        self.time_events = False
+        self.zero_crossings_enabled = True   # an engine setting, set by Diagram.add
         self.logs: list[tuple[str, str, int]] = []
         self.check()
         self.setup()
@@ -159,6 +189,15 @@ class Block:
         """Declare the discrete/work state (updated only by `update` and `event`)."""
         self.discrete_state = StateDecl(initial, shape)
 
+    def add_modes(self, initial, shape=None):
+        """Declare modes (held through solver steps, decided by `modes()` at major steps;
+        see point 6 of the contract). Callbacks then receive them as a fifth argument."""
+        self.mode_state = StateDecl(initial, shape)
+
+    def add_time_events(self):
+        """Declare switching instants known in advance (`next_time_event`)."""
+        self.time_events = True
+
     def set_sample_time(self, sample_time, name: str = "sample_time"):
         """Set the block's rate from a SampleTime, a period or `[period, offset]`."""
         self.declared_rate = as_sample_time(sample_time, type(self).__name__, name)
@@ -189,15 +228,24 @@ class Block:
         raise NotImplementedError(f"{type(self).__name__} declares a continuous state "
                                   f"but no derivatives()")
 
-    def update(self, t, u, x, d):
+    def update(self, t, u, x, d, *m):
         return None
 
     def zero_crossings(self, t, u, x, d):
         raise NotImplementedError(f"{type(self).__name__} declares zero crossings "
                                   f"but no zero_crossings()")
 
-    def event(self, t, u, x, d, fired):
+    def event(self, t, u, x, d, *m_fired):
+        """(new x, new d) after the signals `fired` crossed (modes, if any, before it)."""
         return None, None
+
+    def modes(self, t, u, x, d, m):
+        """The modes decided at the instant, from the held modes m (blocks with modes)."""
+        return m
+
+    def next_time_event(self, t) -> float:
+        """The first known switching instant strictly after t (s); inf if none."""
+        return float("inf")
 
     # ---- introspection ---------------------------------------------------------------
     @classmethod
@@ -218,6 +266,9 @@ class Block:
 
     def has_update(self) -> bool:
         return type(self).update is not Block.update
+
+    def has_modes(self) -> bool:
+        return self.mode_state is not None
 
     def input_names(self) -> list[str]:
         return [p.name for p in self.input_ports]

@@ -2,7 +2,11 @@
 
 `minor(t, x) -> dx/dt` evaluates only the output tasks the derivatives depend on, in
 sorted order, with every signal a local variable; `major(t, x, hits) -> signals`
-evaluates all of them (discrete ones only at their hits) and keeps held outputs. The
+evaluates all of them (discrete ones only at their hits) and keeps held outputs. Both
+read the blocks' modes from M, held; the variant `major(..., modes=True)` decides each
+block's modes (`Block.modes`) just before its outputs, stores them in M and sets
+MC[0] when one changed. Blocks with zero crossings off decide their modes at every
+evaluation instead, without storing them outside a mode-deciding pass. The
 source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
 is ever compiled. The `checked` variant wraps every call to name the block that fails
 and checks each value's shape and finiteness: it runs at initialisation and to
@@ -54,8 +58,11 @@ class _Writer:
     def __init__(self, model, checked: bool):
         self.model, self.checked = model, checked
         self.ns = {"np": np, "H": model.held_values, "D": model.discrete, "array": np.array,
-                   "ravel": np.ravel, "empty": np.empty}
+                   "ravel": np.ravel, "empty": np.empty, "M": model.modes,
+                   "MC": model.mode_changed, "store": _store}
         self.lines: list[str] = []
+        self.store_modes = False   # a pass that decides and stores modes
+        self.modes_done: set = set()
 
     def emit(self, text: str, indent: int = 1):
         self.lines.append("    " * indent + text)
@@ -73,6 +80,43 @@ class _Writer:
             self.emit(f"x{cb.index} = {_state_expr('x', cb.x_start, cb.x_shape, False)}", indent)
         if cb.d_shape is not None:
             self.emit(f"d{cb.index} = {_state_expr('D', cb.d_start, cb.d_shape, copy_d)}", indent)
+        if cb.m_shape is not None:
+            self.emit(f"m{cb.index} = {_state_expr('M', cb.m_start, cb.m_shape, True)}", indent)
+
+    def mode_update(self, cb, feedthrough, indent):
+        """Decide the block's modes here (before its outputs), storing them in a
+        mode-deciding pass; blocks without zero crossings decide them in every pass."""
+        if cb.index in self.modes_done or not cb.m_size:
+            return
+        if not (self.store_modes or cb.modes_at_instant):
+            return
+        self.modes_done.add(cb.index)
+        fn = self.const("mu", cb.block.modes)
+        i = cb.index
+        self.call(f"m{i}", fn, self.args(cb, feedthrough), f"block {cb.label} modes", (), indent)
+        if not self.store_modes:
+            return
+        a = cb.m_start
+        if cb.m_shape == ():
+            self.emit(f"if m{i} != M[{a}]:", indent)
+            self.emit(f"M[{a}] = m{i}", indent + 1)
+            self.emit("MC[0] = True", indent + 1)
+            self.emit(f"m{i} = M[{a}]", indent)
+        else:
+            self.emit(f"if store(M, {a}, {a + cb.m_size}, m{i}):", indent)
+            self.emit("MC[0] = True", indent + 1)
+            self.emit(f"m{i} = {_state_expr('M', a, cb.m_shape, True)}", indent)
+
+    def remaining_modes(self, items, indent=1):
+        """Modes of continuous blocks none of whose outputs feed through: after every
+        output of the pass, with all inputs."""
+        for cb in self.model.mode_blocks:
+            if cb.index in self.modes_done or not cb.rate.is_continuous:
+                continue
+            if not all(s in items for s in cb.inputs):
+                continue
+            self.state_reads(cb, self.reads, True, indent)
+            self.mode_update(cb, None, indent)
 
     def args(self, cb, feedthrough) -> str:
         parts = []
@@ -84,6 +128,8 @@ class _Writer:
         u = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
         x = f"x{cb.index}" if cb.x_shape is not None else "None"
         d = f"d{cb.index}" if cb.d_shape is not None else "None"
+        if cb.m_shape is not None:
+            return f"t, {u}, {x}, {d}, m{cb.index}"
         return f"t, {u}, {x}, {d}"
 
     def call(self, targets: str, fn: str, args: str, where: str, sids, indent: int):
@@ -100,6 +146,8 @@ class _Writer:
     def task(self, task, done, copy_d, indent):
         cb = task.block
         self.state_reads(cb, done, copy_d, indent)
+        if task.feedthrough or not cb.inputs:
+            self.mode_update(cb, task.feedthrough, indent)
         fn = self.const("c", task.calc)
         sids = task.signals
         targets = ", ".join(f"s{s}" for s in sids) + ("," if len(sids) > 1 else "")
@@ -185,24 +233,28 @@ def generate_minor(model, checked: bool = False):
                 for s in t.signals}
     for sid in sorted(needed - computed):
         w.emit(f"s{sid} = H[{sid}]")
-    done = set()
+    done = w.reads = set()
     for item in cone:
         if hasattr(item, "torn"):
             w.loop(item, 1)
         else:
             w.task(item, done, False, 1)
+    w.remaining_modes(needed)
     w.derivatives(done)
     w.emit("return dx")
     return w.compile("minor")
 
 
-def generate_major(model, checked: bool = False, derivatives: bool = False):
+def generate_major(model, checked: bool = False, derivatives: bool = False,
+                   modes: bool = False):
     """major(t, x, hits): all signals as a list; hits[r] for discrete rate r, hits[-1]
     for constants (True at initialisation). With `derivatives`, (signals, dx/dt): one
-    pass where a fixed-step run needs both."""
+    pass where a fixed-step run needs both. With `modes`, each block's modes are decided
+    before its outputs and stored (a major step's pass); else they are held."""
     w = _Writer(model, checked)
+    w.store_modes = modes
     w.emit("def major(t, x, hits):", 0)
-    done = set()
+    done = w.reads = set()
     for item in model.order:
         if hasattr(item, "torn"):
             w.loop(item, 1)
@@ -219,6 +271,7 @@ def generate_major(model, checked: bool = False, derivatives: bool = False):
         w.emit("else:")
         for sid in item.signals:
             w.emit(f"s{sid} = H[{sid}]", 2)
+    w.remaining_modes({s.id for s in model.signals})
     signals = "[" + ", ".join(f"s{s.id}" for s in model.signals) + "]"
     if derivatives:
         w.derivatives(done)
@@ -226,6 +279,43 @@ def generate_major(model, checked: bool = False, derivatives: bool = False):
     else:
         w.emit(f"return {signals}")
     return w.compile("major")
+
+
+def generate_crossings(model):
+    """crossings(t, x, S): the zero-crossing signals of every block, as one array, from
+    the signals S of a pass at (t, x) and the held modes."""
+    w = _Writer(model, False)
+    w.emit("def crossings(t, x, S):", 0)
+    w.emit(f"g = empty({model.n_zero_crossings})")
+    done = set()
+    for cb in model.zc_blocks:
+        w.state_reads(cb, done, True, 1)
+        if cb.modes_at_instant:
+            w.emit(f"m{cb.index} = {w.const('mu', cb.block.modes)}("
+                   f"{_args_from_list(cb)})")
+        fn = w.const("z", cb.block.zero_crossings)
+        a, b = cb.zc_start, cb.zc_start + cb.zc_size
+        w.emit(f"g[{a}:{b}] = {fn}({_args_from_list(cb)})")
+    w.emit("return g")
+    return w.compile("crossings")
+
+
+def _args_from_list(cb) -> str:
+    parts = [f"S[{sid}]" for sid in cb.inputs]
+    u = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+    x = f"x{cb.index}" if cb.x_shape is not None else "None"
+    d = f"d{cb.index}" if cb.d_shape is not None else "None"
+    m = f", m{cb.index}" if cb.m_shape is not None else ""
+    return f"t, {u}, {x}, {d}{m}"
+
+
+def _store(M, a, b, value) -> bool:
+    """Write modes M[a:b] = value; True if they changed."""
+    flat = np.ravel(value)
+    if np.array_equal(M[a:b], flat):
+        return False
+    M[a:b] = flat
+    return True
 
 
 def generate_pack(model, signals):

@@ -54,6 +54,10 @@ class CompiledBlock:
     d0: np.ndarray | None = None
     zc_start: int = 0
     zc_directions: np.ndarray | None = None
+    m_start: int = 0
+    m_shape: tuple | None = None
+    m0: np.ndarray | None = None
+    zc_located: bool = True      # False: modes at the instant, crossings unlocated
 
     @property
     def type_name(self) -> str:
@@ -71,6 +75,15 @@ class CompiledBlock:
     @property
     def d_size(self) -> int:
         return 0 if self.d_shape is None else int(np.prod(self.d_shape, dtype=int))
+
+    @property
+    def m_size(self) -> int:
+        return 0 if self.m_shape is None else int(np.prod(self.m_shape, dtype=int))
+
+    @property
+    def modes_at_instant(self) -> bool:
+        """Modes decided at every evaluation (zero crossings off), not held."""
+        return self.m_size > 0 and not self.zc_located
 
     @property
     def zc_size(self) -> int:
@@ -114,10 +127,15 @@ class LoopGroup:
         return seen
 
 
-def compile_diagram(diagram, algebraic_loops: str = "error"):
+def compile_diagram(diagram, algebraic_loops: str = "error", zero_crossings=None):
     from .model import Model
     if algebraic_loops not in ("error", "solve"):
         raise DiagramError(f"algebraic_loops must be 'error' or 'solve', got {algebraic_loops!r}")
+    if zero_crossings is None:
+        zero_crossings = diagram.simulation.get("zero_crossings", True)
+    if zero_crossings not in (True, False):
+        raise DiagramError(f"zero_crossings must be on (true) or off (false), got "
+                           f"{zero_crossings!r}")
     flat = flatten(diagram)
     blocks = [CompiledBlock(i, path, blk, flat.origins.get(path))
               for i, (path, blk) in enumerate(flat.blocks.items())]
@@ -126,6 +144,8 @@ def compile_diagram(diagram, algebraic_loops: str = "error"):
     _bind_inputs(blocks, by_path, flat.wires, signals)
     _infer_shapes(blocks, signals)
     _layout_states(blocks)
+    for cb in blocks:
+        cb.zc_located = bool(zero_crossings and cb.block.zero_crossings_enabled)
     _resolve_rates(blocks, signals)
     tasks = _make_tasks(blocks)
     order = _schedule(tasks, signals, algebraic_loops)
@@ -133,7 +153,8 @@ def compile_diagram(diagram, algebraic_loops: str = "error"):
     for s in signals:
         s.offset = offset
         offset += s.size
-    return Model(diagram, blocks, signals, tasks, order, flat.aliases)
+    return Model(diagram, blocks, signals, tasks, order, flat.aliases,
+                 zero_crossings=bool(zero_crossings))
 
 
 def _make_signals(blocks):
@@ -283,7 +304,7 @@ def _state_shape(decl, cb, in_shapes, what):
 
 
 def _layout_states(blocks):
-    nx_, nd, nz = 0, 0, 0
+    nx_, nd, nz, nm = 0, 0, 0, 0
     for cb in blocks:
         blk = cb.block
         in_shapes = {p.name: s for p, s in zip(blk.input_ports, cb.input_shapes)}
@@ -297,6 +318,11 @@ def _layout_states(blocks):
             cb.d_start, nd = nd, nd + cb.d_size
             if cb.d_size == 0:
                 cb.d_shape = None
+        if blk.mode_state is not None:
+            cb.m_shape, cb.m0 = _state_shape(blk.mode_state, cb, in_shapes, "mode")
+            cb.m_start, nm = nm, nm + cb.m_size
+            if cb.m_size == 0:
+                cb.m_shape = None
         if blk.zero_crossing is not None:
             decl = blk.zero_crossing
             count = decl.count

@@ -64,8 +64,11 @@ class Diagram:
         """Blocks and subsystems by name, in the order they were added."""
         return {n: data["block"] for n, data in self.graph.nodes(data=True) if "block" in data}
 
-    def add(self, name: str, block, origin: str | None = None):
-        """Add a Block or Subsystem under `name`; returns it."""
+    def add(self, name: str, block, origin: str | None = None, zero_crossings: bool = True):
+        """Add a Block or Subsystem under `name`; returns it.
+
+        zero_crossings=False: the block's modes are decided at every evaluation and its
+        crossings are seen at major steps only, unlocated (Simulink's per-block switch)."""
         check_name(name)
         if not isinstance(block, (Block, Diagram)):
             raise DiagramError(f"{self.name}: '{name}' must be a Block or a Subsystem, "
@@ -76,6 +79,11 @@ class Diagram:
         if name in self.graph and "block" in self.graph.nodes[name]:
             raise DiagramError(f"{self.name}: duplicate block name '{name}'")
         self.graph.add_node(name, block=block)
+        if not zero_crossings:
+            if not isinstance(block, Block):
+                raise DiagramError(f"{self.name}: zero_crossings=False is a block setting; "
+                                   f"'{name}' is a subsystem")
+            block.zero_crossings_enabled = False
         if origin:
             self.origin[name] = origin
         return block
@@ -93,10 +101,14 @@ class Diagram:
             self.graph.add_edge(src_block, dst_block, src_port=src_port, dst_port=dst_port)
         return self
 
-    def compile(self, algebraic_loops: str = "error"):
-        """Flatten, check and schedule the diagram into a `Model` (see compile.py)."""
+    def compile(self, algebraic_loops: str = "error", zero_crossings: bool | None = None):
+        """Flatten, check and schedule the diagram into a `Model` (see compile.py).
+
+        zero_crossings=False turns zero-crossing location off for every block (default:
+        the diagram's `simulation` setting `zero_crossings`, else on)."""
         from .compile import compile_diagram
-        return compile_diagram(self, algebraic_loops=algebraic_loops)
+        return compile_diagram(self, algebraic_loops=algebraic_loops,
+                               zero_crossings=zero_crossings)
 
     def __repr__(self):
         return f"{type(self).__name__}({self.name!r}, {len(self.blocks)} blocks, {len(self.wires)} wires)"

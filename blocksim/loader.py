@@ -359,8 +359,13 @@ class _Builder:
         params = cls._params
         self.seen[path] = set(params)
         valid = f" {type_name}'s parameters: {', '.join(params) or '(none)'}."
+        zc = entry.get("zero_crossings", True)
+        if "zero_crossings" in entry and "zero_crossings" not in params \
+                and not isinstance(zc, bool):
+            self.fail(f"block '{name}' ({type_name}): 'zero_crossings' must be on or off, got "
+                      f"{_kind(zc)}", file, entry.line_of("zero_crossings"))
         for key in entry:
-            if key != "type" and key not in params:
+            if key not in ("type", "zero_crossings") and key not in params:
                 hint = did_you_mean(str(key), params)
                 hint = hint if hint.startswith(" Did") else ""
                 self.fail(f"block '{name}' ({type_name}): unknown parameter {key!r}.{hint}"
@@ -381,12 +386,14 @@ class _Builder:
             kwargs[pname] = self.value(name, type_name, param, raw, scope,
                                        entry.line_of(pname) if pname in entry else line, where)
         try:
-            return cls(**kwargs)
+            block = cls(**kwargs)
         except BlocksimError as exc:
             self.fail(f"block '{name}': {exc}", file, line)
         except Exception as exc:  # a library block's own complaint about a value
             self.fail(f"block '{name}' ({type_name}) could not be built: "
                       f"{type(exc).__name__}: {exc}", file, line)
+        block.zero_crossings_enabled = zc is not False   # Simulink's per-block switch
+        return block
 
     def value(self, name, type_name, param, raw, scope, line, where):
         """A block parameter's value as its kind reads it."""

@@ -1,8 +1,8 @@
 """Model: a compiled diagram — sorted tasks, state layout and its generated hot path.
 
-A Model holds the run's discrete/work state `discrete` (D) and the held outputs of
-discrete and constant tasks `held_values` (H) between major steps; a continuous state
-vector is passed in by the solver. One run at a time per Model: compile another one
+A Model holds the run's discrete/work state `discrete` (D), its modes `modes` (M) and
+the held outputs of discrete and constant tasks `held_values` (H) between major steps;
+a continuous state vector is passed in by the solver. One run at a time per Model: compile another one
 (cheap) for parallel runs.
 """
 
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .codegen import generate_major, generate_minor
+from .codegen import generate_crossings, generate_major, generate_minor
 from .errors import (BlocksimError, DiagramError, SimulationError, StopSimulation,
                      did_you_mean)
 
@@ -21,21 +21,23 @@ from .errors import (BlocksimError, DiagramError, SimulationError, StopSimulatio
 @dataclass
 class SimState:
     """Everything needed to continue a run: time (s), continuous state, discrete/work
-    state and the held outputs of discrete and constant blocks."""
+    state, the held outputs of discrete and constant blocks and the modes."""
     t: float
     x: np.ndarray
     d: np.ndarray
     held: list = field(default_factory=list)
+    modes: np.ndarray | None = None
 
     def copy(self) -> "SimState":
         return SimState(self.t, self.x.copy(), self.d.copy(),
-                        [None if v is None else np.array(v, dtype=float) for v in self.held])
+                        [None if v is None else np.array(v, dtype=float) for v in self.held],
+                        None if self.modes is None else self.modes.copy())
 
 
 class Model:
     """The frozen, flat form of a diagram that `simulate` steps."""
 
-    def __init__(self, diagram, blocks, signals, tasks, order, aliases):
+    def __init__(self, diagram, blocks, signals, tasks, order, aliases, zero_crossings=True):
         self.diagram = diagram
         self.name = diagram.name
         self.blocks, self.signals, self.tasks, self.order = blocks, signals, tasks, order
@@ -46,6 +48,13 @@ class Model:
         self.x0 = _concat([cb.x0 for cb in blocks if cb.x_size])
         self.d0 = _concat([cb.d0 for cb in blocks if cb.d_size])
         self.discrete = self.d0.copy()
+        self.zero_crossings_enabled = zero_crossings
+        self.n_modes = sum(cb.m_size for cb in blocks)
+        self.m0 = _concat([cb.m0 for cb in blocks if cb.m_size])
+        self.modes = self.m0.copy()
+        self.mode_changed = [False]   # set by a pass that updates modes when one changed
+        self.mode_blocks = [cb for cb in blocks if cb.m_size]
+        self.time_event_blocks = [cb for cb in blocks if cb.block.time_events]
         self.held_values: list = [None] * len(signals)
         self.rates = sorted({cb.rate for cb in blocks if cb.rate.is_discrete},
                             key=lambda r: (r.period, r.offset))
@@ -57,12 +66,20 @@ class Model:
         self.update_blocks = [cb for cb in blocks if cb.block.has_update()]
         self.zc_blocks = [cb for cb in blocks if cb.zc_size]
         self.zc_directions = _concat([cb.zc_directions for cb in self.zc_blocks]).astype(int)
+        # which signals are located by bisection (the others fire at major steps only)
+        self.zc_located = np.concatenate(
+            [np.full(cb.zc_size, cb.zc_located) for cb in self.zc_blocks]
+            or [np.zeros(0, dtype=bool)])
+        self.zc_all_located = bool(np.all(self.zc_located))
         self.log_requests = [(cb, name or cb.path, port, dec) for cb in blocks
                              for (port, name, dec) in cb.block.logs]
         self.minor = generate_minor(self)
-        self.major = generate_major(self)
+        self.major = generate_major(self)              # modes held
+        self.major_modes = generate_major(self, modes=True)   # modes decided first
         # (signals, dx/dt) in one pass, for fixed-step runs (first stage of the next step)
-        self.major_dx = generate_major(self, derivatives=True) if self.n_states else None
+        self.major_dx = (generate_major(self, derivatives=True, modes=True)
+                         if self.n_states else None)
+        self.crossings = generate_crossings(self) if self.n_zero_crossings else None
         self._checked = None
         held = [s.id for cb in blocks if not cb.rate.is_continuous for s in
                 (signals[i] for i in cb.outputs)]
@@ -100,12 +117,16 @@ class Model:
 
     # ---- generic (major-step) evaluation ---------------------------------------
     def block_states(self, cb, x):
+        """(x, d) of a block, and its modes after them if it declares any."""
         xb = db = None
         if cb.x_shape is not None:
             xb = _view(x, cb.x_start, cb.x_shape)
         if cb.d_shape is not None:
             db = _view(self.discrete, cb.d_start, cb.d_shape)
             db = db if cb.d_shape == () else db.copy()
+        if cb.m_shape is not None:
+            mb = _view(self.modes, cb.m_start, cb.m_shape)
+            return xb, db, (mb if cb.m_shape == () else mb.copy())
         return xb, db
 
     def block_inputs(self, cb, S) -> tuple:
@@ -117,8 +138,14 @@ class Model:
     def checked(self):
         """(minor, major) generated with per-call checks, for init and diagnosis."""
         if self._checked is None:
-            self._checked = (generate_minor(self, checked=True), generate_major(self, checked=True))
-        return self._checked
+            self._checked = (generate_minor(self, checked=True), generate_major(self, checked=True),
+                             generate_major(self, checked=True, modes=True))
+        return self._checked[:2]
+
+    def checked_major_modes(self):
+        """The checked major pass that decides modes first (initialisation)."""
+        self.checked()
+        return self._checked[2]
 
     def run_updates(self, t, x, S, hits) -> bool:
         """Discrete and work-state updates at a major step (after all outputs); True if a
@@ -127,9 +154,9 @@ class Model:
         for cb in self.update_blocks:
             if cb.rate.is_discrete and not hits[self._rate_index[cb.rate]]:
                 continue
-            xb, db = self.block_states(cb, x)
+            states = self.block_states(cb, x)
             try:
-                new = cb.block.update(t, self.block_inputs(cb, S), xb, db)
+                new = cb.block.update(t, self.block_inputs(cb, S), *states)
             except (StopSimulation, BlocksimError):
                 raise
             except Exception as exc:
@@ -141,9 +168,9 @@ class Model:
     def zero_crossings(self, t, x, S) -> np.ndarray:
         g = np.empty(self.n_zero_crossings)
         for cb in self.zc_blocks:
-            xb, db = self.block_states(cb, x)
+            states = self.block_states(cb, x)
             try:
-                value = cb.block.zero_crossings(t, self.block_inputs(cb, S), xb, db)
+                value = cb.block.zero_crossings(t, self.block_inputs(cb, S), *states)
             except BlocksimError:
                 raise
             except Exception as exc:
@@ -158,9 +185,9 @@ class Model:
             mine = fired[cb.zc_start:cb.zc_start + cb.zc_size]
             if not mine.any():
                 continue
-            xb, db = self.block_states(cb, x)
+            states = self.block_states(cb, x)
             try:
-                new_x, new_d = cb.block.event(t, self.block_inputs(cb, S), xb, db, mine.copy())
+                new_x, new_d = cb.block.event(t, self.block_inputs(cb, S), *states, mine.copy())
             except BlocksimError:
                 raise
             except Exception as exc:

@@ -1,6 +1,10 @@
 """Result: the time vector, named signal arrays, states, statistics — saved atomically.
 
-`result["x.out"]` is an array of shape (n_times, *shape). Names are 'path.port',
+`result["x.out"]` is an array of shape (n_times, *shape). At an event instant (a located
+zero crossing, a scheduled time event) the result holds two rows at the same t: the
+left value (before the event, modes held) and then the right value (after the event
+actions and the new modes); `left_rows` marks the first, `interpolate(..., side=)`
+respects them and `events` lists what happened there. Names are 'path.port',
 subsystem port aliases, and the names Scope/ToWorkspace blocks log under (those may be
 decimated: `result.time_of(name)` gives their times). `save` writes .npz (lossless,
 self-describing: a JSON header travels with the arrays) or .csv (one table; a comment
@@ -82,6 +86,48 @@ class Result:
     def final(self, name: str):
         """The last value of a signal."""
         return self[name][-1]
+
+    @property
+    def left_rows(self) -> np.ndarray:
+        """Bool per row: True for the left side of an event instant (the next row has
+        the same t and holds the right side)."""
+        left = np.zeros(len(self.t), dtype=bool)
+        left[:-1] = self.t[:-1] == self.t[1:]
+        return left
+
+    def interpolate(self, name: str, times, side: str = "right") -> np.ndarray:
+        """Signal `name` linearly interpolated at `times` (s), shape (len(times), *shape).
+
+        Between recorded rows the interpolation is linear; at an event instant (two rows
+        at one t) side='right' gives the value after the event, side='left' the value
+        before it, and neither ever mixes the two sides. Outside the recorded times the
+        end values are held."""
+        if side not in ("left", "right"):
+            raise BlocksimError(f"interpolate: side must be 'left' or 'right', got {side!r}")
+        t, y = self.time_of(name), self[name]
+        tau = np.atleast_1d(np.asarray(times, dtype=float))
+        n = len(t)
+        if n == 0:
+            raise BlocksimError(f"interpolate: '{name}' has no recorded values")
+        if side == "right":   # the segment [a, a+1] with t[a] <= tau < t[a+1], a the last such row
+            a = np.clip(np.searchsorted(t, tau, side="right") - 1, 0, n - 1)
+            b = np.minimum(a + 1, n - 1)
+        else:                 # the segment [b-1, b] with t[b-1] < tau <= t[b], b the first such row
+            b = np.clip(np.searchsorted(t, tau, side="left"), 0, n - 1)
+            a = np.maximum(b - 1, 0)
+        ta, tb = t[a], t[b]
+        span = tb - ta
+        with np.errstate(invalid="ignore", divide="ignore"):
+            w = np.where(span > 0, (tau - ta) / np.where(span > 0, span, 1.0), 0.0 if side == "right" else 1.0)
+        w = np.clip(w, 0.0, 1.0).reshape((-1,) + (1,) * (y.ndim - 1))
+        return y[a] + w * (y[b] - y[a])
+
+    @property
+    def events(self) -> "EventTable":
+        """What happened at each event: time (s), block, crossing (the index of the block's
+        zero-crossing signal, −1 for a scheduled time event), direction (+1 rising, −1
+        falling, 0 for a time event); one row per signal that fired."""
+        return EventTable(self.stats.get("event_log", []))
 
     def to_dataframe(self):
         """The main table as a pandas DataFrame (pandas must be installed)."""
@@ -227,6 +273,49 @@ class Result:
             logs[name] = (t[keep], block[keep].reshape((int(keep.sum()),) + tuple(shape)))
             col += size
         return cls._from_header(head, t, values, states, logs, None, None)
+
+
+class EventTable:
+    """The events of a run as columns: `time`, `block`, `crossing`, `direction`
+    (`table["time"]` or `table.time`); `len(table)` rows, iterating gives row tuples."""
+
+    columns = ("time", "block", "crossing", "direction")
+
+    def __init__(self, rows):
+        rows = [tuple(r) for r in rows]
+        self.time = np.array([float(r[0]) for r in rows], dtype=float)
+        self.block = [str(r[1]) for r in rows]
+        self.crossing = np.array([int(r[2]) for r in rows], dtype=int)
+        self.direction = np.array([int(r[3]) for r in rows], dtype=int)
+
+    def __len__(self):
+        return len(self.time)
+
+    def __getitem__(self, column: str):
+        if column not in self.columns:
+            raise ResultKeyError(f"no column '{column}' in the events table; columns: "
+                                 f"{', '.join(self.columns)}")
+        return getattr(self, column)
+
+    def __iter__(self):
+        return iter(zip(self.time.tolist(), self.block, self.crossing.tolist(),
+                        self.direction.tolist()))
+
+    def of(self, block: str) -> "EventTable":
+        """The rows of one block."""
+        return EventTable([r for r in self if r[1] == block])
+
+    def to_dataframe(self):
+        """The table as a pandas DataFrame (pandas must be installed)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise BlocksimError("EventTable.to_dataframe() needs pandas, which is not "
+                                "installed") from None
+        return pd.DataFrame({c: self[c] for c in self.columns})
+
+    def __repr__(self):
+        return f"EventTable({len(self)} events)"
 
 
 def _flat_names(name, shape):

@@ -24,13 +24,15 @@ from .sample_time import check_multiple, fundamental_step
 from .solvers import NoStates, SolverOptions, StepFailure, get_solver
 
 SIMULATE_OPTIONS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
-                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state")
+                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state",
+                    "zero_crossings")
 
 
 def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None, atol=None,
              max_step=None, output_times=None, initial_state: SimState | None = None,
              log=None, algebraic_loops="error", progress=False, first_step=None,
-             jac_sparsity="auto", max_consecutive_events=None, steady_state=None):
+             jac_sparsity="auto", max_consecutive_events=None, steady_state=None,
+             zero_crossings=None):
     """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
 
     solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
@@ -42,10 +44,16 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     initial_state: a `result.final_state` to continue from. steady_state: start from
     rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
     log: signal names to record (default: every signal). progress: show a progress bar
-    on long runs.
+    on long runs. zero_crossings=False: no block's crossings are located; modes are
+    decided at every evaluation (default: the diagram's setting, else on).
     """
     if isinstance(model, Diagram):
-        model = model.compile(algebraic_loops=algebraic_loops)
+        model = model.compile(algebraic_loops=algebraic_loops, zero_crossings=zero_crossings)
+    elif zero_crossings is not None and isinstance(model, Model) and \
+            bool(zero_crossings) != model.zero_crossings_enabled:
+        raise BlocksimError(f"this model was compiled with zero crossings "
+                            f"{'on' if model.zero_crossings_enabled else 'off'}; compile it with "
+                            f"zero_crossings={bool(zero_crossings)} instead")
     if not isinstance(model, Model):
         raise BlocksimError(f"simulate() needs a Diagram or a Model, got {type(model).__name__}")
     defaults = dict(model.diagram.simulation)
@@ -126,6 +134,7 @@ class _Run:
         self.recorder = Recorder(model, log)
         self.n_events = 0
         self.event_times = []
+        self.event_log = []     # (t, block, crossing index or -1 for a time event, direction)
 
     # ---- set-up helpers -------------------------------------------------------------
     def _fixed_step(self, dt, span):
@@ -167,55 +176,85 @@ class _Run:
             bar = self._progress_bar()
             nz = model.n_zero_crossings
             self.nohits = nohits = [False] * (len(model.rates) + 1)
-            g = model.zero_crossings(t, x, S) if nz else None
+            g = model.crossings(t, x, S) if nz else None
             self.need_reset = False
             self.last_event, self.storm = -math.inf, 0
+            self.next_time_events = [cb.block.next_time_event(t) for cb in model.time_event_blocks]
             # A signal at exactly 0 that leaves it counts as crossing (an event action that
             # put it there must see it leave), except at the start: a Step at t = 0 is no event.
             leave_zero = False
+            changed = model.mode_changed
+            saved = model.modes.copy()
             while t < self.tf:
                 if model.update_blocks and model.run_updates(t, x, S, hits):
                     stepper.f_start = None   # a changed work state may change dx/dt
                     if nz:   # ... and move a zero-crossing signal
-                        g = model.zero_crossings(t, x, model.major(t, x, nohits))
+                        g = model.crossings(t, x, model.major(t, x, nohits))
                 if self.need_reset:
                     stepper.reset(t, x)
                     self.need_reset = False
-                stepper.set_bound(self._next_stop(t))
+                stop, at_hit, at_time = self._next_stop(t)
+                stepper.set_bound(stop)
                 stepper.step()
                 t_new, x_new = stepper.t, stepper.x
                 if not math.isfinite(x_new.sum()):
                     self._non_finite_state(t, x, t_new, x_new)
+                at_hit, at_time = at_hit and t_new == stop, at_time and t_new == stop
+                # the step's end with the modes held through it (for zero crossings and
+                # the left side of an event); a plain step decides its modes in the same pass
+                S = None
+                if not (at_hit or at_time):
+                    saved[:] = model.modes
+                    changed[0] = False
+                    S = self._major(t_new, x_new, nohits)
+                    if changed[0]:     # a mode moved: the held values are another pass
+                        model.modes[:] = saved
+                        S_minus = model.major(t_new, x_new, nohits)
+                    else:
+                        S_minus = S
+                else:
+                    S_minus = model.major(t_new, x_new, nohits)
                 if nz:
-                    S_minus = self._major(t_new, x_new, nohits)
-                    g_new = model.zero_crossings(t_new, x_new, S_minus)
+                    g_new = model.crossings(t_new, x_new, S_minus)
                     fired = _crossings(g, g_new, model.zc_directions, leave_zero)
                     if fired.any():
-                        t_lo, t_e, fired = self._locate(t, t_new, g, fired, leave_zero)
-                        x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
-                        t, x, S, g = self._fire(t_e, x_e, model.major(t_e, x_e, nohits), fired, t)
-                        hits, leave_zero = self._hits_at(t), True
-                        if any(hits):   # the event fell on a sample hit: take the hit too
-                            S = model.major(t, x, hits)
-                            self._record(t, S, x, None)
+                        located = fired if model.zc_all_located else fired & model.zc_located
+                        if located.any():
+                            t_lo, t_e, fired = self._locate(t, t_new, g, located, leave_zero)
+                            x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
+                            S_left = model.major(t_e, x_e, nohits)
+                            g_left = model.crossings(t_e, x_e, S_left)
+                            t_prev, t = t, t_e
+                        else:           # crossings of blocks with zero crossings off
+                            x_e, S_left, g_left, t_prev, t = x_new, S_minus, g_new, t, t_new
+                        t, x, S, g, hits = self._event(t, x_e, S_left, g, g_left, fired, t_prev)
+                        leave_zero = True
                         continue
                 hits = self._hits_at(t_new)
-                if any(hits):
+                if S is None or changed[0]:
+                    if at_time:   # the left side is a major step too
+                        self._record(t_new, S_minus, x_new, t)
+                        if model.update_blocks:
+                            model.run_updates(t_new, x_new, S_minus, nohits)
+                        self._time_events(t_new)
                     watched = model.held_feeding_continuous
                     before = [model.held_values[i] for i in watched]
+                    changed[0] = False
                     S = self._major(t_new, x_new, hits)
-                    if watched and _changed(before, [model.held_values[i] for i in watched]):
+                    if at_time or changed[0] or (watched and _changed(
+                            before, [model.held_values[i] for i in watched])):
                         self.need_reset = True
-                else:
-                    S = S_minus if nz else self._major(t_new, x_new, hits)
                 t_prev, t, x = t, t_new, x_new
                 self.t, self.x = t, x
-                if nz and any(hits):
+                if nz and (at_hit or at_time or self.need_reset):
                     # signals that jumped at the hit (a trigger fed by a held output) fire now
-                    g_hit = model.zero_crossings(t, x, S)
+                    g_hit = model.crossings(t, x, S)
                     fired = _crossings(g_new, g_hit, model.zc_directions, True)
                     if fired.any():
-                        t, x, S, g = self._fire(t, x, S, fired, t_prev)
+                        if not at_time:
+                            self._record(t, S_minus, x, t_prev)   # the left side
+                        t, x, S, g, hits = self._event(t, x, S, g_new, g_hit, fired, None,
+                                                       hits=hits, hits_taken=True)
                         leave_zero = True
                         continue
                     g_new = g_hit
@@ -249,22 +288,34 @@ class _Run:
         return self._result(wall, stopped)
 
     def _major(self, t, x, hits):
-        """The major step's outputs; a fixed-step run also keeps dx/dt from the same pass
-        as the first stage of its next step (no solver state changes before it)."""
+        """A major step's outputs, modes decided first; a fixed-step run also keeps dx/dt
+        from the same pass as the first stage of its next step."""
         if self.fixed and self.model.major_dx is not None:
             S, self.stepper.f_start = self.model.major_dx(t, x, hits)
             return S
-        return self.model.major(t, x, hits)
+        return self.model.major_modes(t, x, hits)
 
-    def _fire(self, t, x, S, fired, t_prev):
-        """Run event actions at t, again while the new state crosses further signals;
-        record before and after. Returns the state after: (t, x, S, zero-crossing values)."""
+    def _event(self, t, x, S_left, g_before, g_left, fired, t_prev, hits=None,
+               hits_taken=False):
+        """An event at t: the left side (modes held) is a major step — recorded (unless
+        t_prev is None: the caller did), work states updated —, then the event actions,
+        again while they push further signals across, then the modes decided and the
+        sample hits due at t taken, and the right side recorded. Returns
+        (t, x, S, zero-crossing values, hits) after it."""
         model = self.model
-        self._record(t, S, x, t_prev)
+        if t_prev is not None:
+            self._record(t, S_left, x, t_prev)
+            if model.update_blocks:
+                model.run_updates(t, x, S_left, self.nohits)
+        if hits is None:
+            hits = self._hits_at(t)
+        if self.next_time_events and min(self.next_time_events) <= t:
+            self._time_events(t)   # a scheduled instant that an event fell on
+        S, g_now = S_left, g_left
         while True:
-            g_before = model.zero_crossings(t, x, S)
+            self._log_crossings(t, fired, g_before, g_now)
             x = model.run_events(t, x, S, fired)
-            S = model.major(t, x, self.nohits)
+            S = model.major_modes(t, x, self.nohits)
             self.n_events += 1
             self.event_times.append(t)
             self.storm = self.storm + 1 if t - self.last_event <= self._storm_tol(t) else 0
@@ -276,15 +327,35 @@ class _Run:
                     f"(blocks {self._fired_blocks(fired)}): the model chatters or "
                     f"is Zeno; raise max_consecutive_events or change the model",
                     time=t, state=x)
-            g = model.zero_crossings(t, x, S)
+            g = model.crossings(t, x, S)
             # other signals the action pushed across fire too (those just fired do not)
-            fired = _crossings(g_before, g, model.zc_directions, False) & ~fired
-            if not fired.any():
+            again = _crossings(g_now, g, model.zc_directions, False) & ~fired
+            if not again.any():
                 break
+            g_before, g_now, fired = g_now, g, again
+        if any(hits) and not hits_taken:   # the event fell on a sample hit: take it too
+            S = model.major_modes(t, x, hits)
+            g = model.crossings(t, x, S)
         self._record(t, S, x, None)
         self.need_reset = True
         self.t, self.x = t, x
-        return t, x, S, g
+        return t, x, S, g, hits
+
+    def _time_events(self, t):
+        """Log the scheduled instants that fall on t and find each block's next one."""
+        for k, cb in enumerate(self.model.time_event_blocks):
+            if self.next_time_events[k] <= t:
+                self.event_log.append((t, cb.path, -1, 0))
+                self.next_time_events[k] = cb.block.next_time_event(t)
+        self.n_events += 1
+        self.event_times.append(t)
+
+    def _log_crossings(self, t, fired, g_before, g_after):
+        for cb in self.model.zc_blocks:
+            for i in range(cb.zc_start, cb.zc_start + cb.zc_size):
+                if fired[i]:
+                    rising = g_after[i] > g_before[i]
+                    self.event_log.append((t, cb.path, i - cb.zc_start, 1 if rising else -1))
 
     def _state_after(self, t, x, t_lo, t_hi, g_a, fired, leave_zero):
         """The state just after a located crossing at t_hi.
@@ -311,7 +382,7 @@ class _Run:
             x_lo = np.array(dense(t_lo), dtype=float)
         x_hi = x_lo + (t_hi - t_lo) * self.model.minor(t_lo, x_lo)
         model = self.model
-        g_hi = model.zero_crossings(t_hi, x_hi, model.major(t_hi, x_hi, self.nohits))
+        g_hi = model.crossings(t_hi, x_hi, model.major(t_hi, x_hi, self.nohits))
         crossed = _crossings(g_a, g_hi, model.zc_directions, leave_zero)
         if np.all(crossed[fired]):
             return x_hi
@@ -328,6 +399,7 @@ class _Run:
                 x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
                                  self.steady.get("bounds"), t=t)
             model.discrete[:] = model.d0
+            model.modes[:] = model.m0
             model.held_values[:] = [None] * len(model.signals)
             hits = model.hits_at(t, init=True)
         else:
@@ -337,6 +409,8 @@ class _Run:
                                     f"{model.n_discrete}")
             x = st.x.astype(float).copy()
             model.discrete[:] = st.d
+            model.modes[:] = st.modes if st.modes is not None and \
+                st.modes.shape == model.m0.shape else model.m0
             held = list(st.held) + [None] * (len(model.signals) - len(st.held))
             model.held_values[:] = [None if v is None else np.array(v, dtype=float) for v in held]
             hits = model.hits_at(t)
@@ -347,8 +421,8 @@ class _Run:
                     break
         self.next_hit = [r.next_index(t) for r in model.rates]
         update_hits = self._hits_at(t)   # updates only at true hits, outputs at all above
-        minor_checked, major_checked = model.checked()
-        S = major_checked(t, x, hits)
+        minor_checked, _ = model.checked()
+        S = model.checked_major_modes()(t, x, hits)   # the modes at the start, then outputs
         if model.n_states:
             minor_checked(t, x)
         return t, x, S, update_hits
@@ -368,13 +442,22 @@ class _Run:
         return self._advance_hits(t) + [False]
 
     def _next_stop(self, t):
+        """(the step's end, whether a sample hit is due there, whether a scheduled time
+        event is)."""
+        te = min(self.next_time_events) if self.next_time_events else math.inf
         if self.fixed:
             k = math.floor((t - self.t0) / self.dt * (1 + 1e-12) + 1e-9) + 1
-            return min(self.t0 + k * self.dt, self.tf)
-        stop = self.tf
+            grid = min(self.t0 + k * self.dt, self.tf)
+            if te < grid:
+                return te, False, True
+            hit = any(abs(r.time_of(n) - grid) <= 1e-9 * r.period
+                      for r, n in zip(self.model.rates, self.next_hit))
+            return grid, hit, te == grid
+        hit = math.inf
         for r, n in zip(self.model.rates, self.next_hit):
-            stop = min(stop, r.time_of(n))
-        return stop
+            hit = min(hit, r.time_of(n))
+        stop = min(self.tf, hit, te)
+        return stop, hit == stop, te == stop
 
     def _record(self, t, S, x, t_prev, hits=None):
         if self.output_times is None:
@@ -401,13 +484,16 @@ class _Run:
         """Bisect [t_a, t_b] to the earliest crossing: (t just before it, t just after it,
         the signals crossed by then)."""
         model, dense = self.model, self.stepper.dense()
+        mask = None if model.zc_all_located else model.zc_located
         tol = 1e-12 * max(1.0, abs(t_b))
         lo, hi = t_a, t_b
         while hi - lo > tol:
             mid = lo + 0.5 * (hi - lo)
             x_mid = dense(mid)
-            g_mid = model.zero_crossings(mid, x_mid, model.major(mid, x_mid, self.nohits))
+            g_mid = model.crossings(mid, x_mid, model.major(mid, x_mid, self.nohits))
             now = _crossings(g_a, g_mid, model.zc_directions, leave_zero)
+            if mask is not None:
+                now &= mask
             if now.any():
                 hi, fired = mid, now
             else:
@@ -452,6 +538,8 @@ class _Run:
                     minor_checked(loc["t"], loc["x"])
                 elif frame.f_code.co_name == "major":
                     major_checked(loc["t"], loc["x"], loc["hits"])
+                elif frame.f_code.co_name == "crossings":
+                    self.model.zero_crossings(loc["t"], loc["x"], loc["S"])
             except SimulationError as err:
                 return err
         return SimulationError(f"{type(exc).__name__} at t = {self.t:.9g} s: {exc}",
@@ -470,6 +558,7 @@ class _Run:
         stats = stepper.stats() if stepper is not None else {
             "steps": 0, "rejected_steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0}
         stats.update({"events": self.n_events, "event_times": list(self.event_times),
+                      "event_log": [list(e) for e in self.event_log],
                       "solver": self.solver_name,
                       "wall_time": _time.perf_counter() - wall, "t_start": self.t0,
                       "t_end": self.t, "t_final": self.tf, "stopped_by": stopped})
@@ -485,7 +574,7 @@ class _Run:
             return None
         return SimState(self.t, np.array(self.x, dtype=float), self.model.discrete.copy(),
                         [None if v is None else np.array(v, dtype=float)
-                         for v in self.model.held_values])
+                         for v in self.model.held_values], self.model.modes.copy())
 
     def _result(self, wall, stopped):
         return self.recorder.result(self._final_state(), self._stats(wall, stopped),

@@ -14,7 +14,8 @@ from .yamlread import Map
 
 def read_simulation(section: Map, env, file, fail) -> dict:
     """The `simulation:` mapping: numbers (expressions allowed), a solver name,
-    `jac_sparsity` as given, `steady_state` as read by read_steady_state."""
+    `jac_sparsity` as given, `zero_crossings` on/off, `steady_state` as read by
+    read_steady_state."""
     settings = {}
     for key, raw in section.items():
         line = section.line_of(key)
@@ -33,6 +34,11 @@ def read_simulation(section: Map, env, file, fail) -> dict:
             settings[key] = raw
         elif key == "jac_sparsity":
             settings[key] = plain(raw)
+        elif key == "zero_crossings":
+            if not isinstance(raw, bool):
+                fail(f"simulation 'zero_crossings' must be on or off, got {describe_value(raw)}",
+                     file, line)
+            settings[key] = raw
         elif key == "steady_state":
             settings[key] = read_steady_state(raw, env, file, line, fail)
         else:
