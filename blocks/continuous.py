@@ -23,8 +23,10 @@ RESETS = ("none", "rising", "falling", "either")
 class Integrator(Block):
     """out = x0 + ∫ in dt, optionally limited to [lower, upper] and reset by a trigger.
 
-    Limits: hitting a limit is located by a zero crossing and the state clamped; while
-    at a limit an input pushing outward integrates nothing. Reset: when the input
+    Limits: whether the state rests at a limit is a mode (+1 upper, −1 lower, 0 free),
+    held through solver steps: the arrival is located by a zero crossing of the state
+    and the state set to the limit; at the limit the state stays put until the input
+    turns inward, which is located too (Simulink's limited integrator). Reset: when the input
     `reset` (a scalar, or one per state element) crosses 0 in the chosen direction the
     state goes back to x0 — located by a zero crossing when it crosses within a step,
     and at the instant itself when it jumps at a sample hit or another block's event
@@ -57,7 +59,8 @@ class Integrator(Block):
             return size_of(shape or shapes["in"])
         zc = []
         if self._limited:
-            zc += [("upper", "rising"), ("lower", "falling")]
+            self.add_modes(0.0, shape=shape or "in")
+            zc += [("upper", "rising"), ("lower", "falling"), ("leave", "rising")]
         if self.reset != "none":
             self.add_input("reset", doc="trigger: crossing 0 resets the state to x0")
             zc += [("reset", self.reset)]
@@ -71,22 +74,29 @@ class Integrator(Block):
                 lambda s: len(zc) * size(s) + extra,
                 lambda s: [dirn for _, dirn in zc for _ in range(size(s))] + ["rising"] * extra)
 
-    def outputs(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m=None):
         if self._limited:
             return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
                 float(min(max(x, self.lower), self.upper))
         return x
 
-    def derivatives(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
+        """At a limit while the input pushes outward, else free."""
+        v = u[0]
+        if isinstance(x, float) and isinstance(v, float) and self.upper.ndim == 0 \
+                and self.lower.ndim == 0:
+            return 1.0 if x >= self._hi and v > 0 else -1.0 if x <= self._lo and v < 0 else 0.0
+        v = np.broadcast_to(v, np.shape(x))
+        return np.where((x >= self.upper) & (v > 0), 1.0,
+                        np.where((x <= self.lower) & (v < 0), -1.0, 0.0))
+
+    def derivatives(self, t, u, x, d, m=None):
         v = u[0]
         if not self._limited:
             return v
-        if isinstance(x, float) and isinstance(v, float) and self.upper.ndim == 0 \
-                and self.lower.ndim == 0:
-            return 0.0 if (x >= self._hi and v > 0) or (x <= self._lo and v < 0) else v
-        v = np.where((x >= self.upper) & (v > 0), 0.0, v)
-        v = np.where((x <= self.lower) & (v < 0), 0.0, v)
-        return v if np.ndim(x) else float(v)
+        if isinstance(m, float):
+            return v if m == 0 else 0.0 * v
+        return np.where(m == 0, v, 0.0)
 
     def _reset_signal(self, u, x):
         return np.ravel(u[1]) * np.ones(np.size(x))
@@ -94,7 +104,7 @@ class Integrator(Block):
     def has_update(self):
         return self.reset != "none"
 
-    def update(self, t, u, x, d):
+    def update(self, t, u, x, d, m=None):
         n = np.size(x)
         now = self._reset_signal(u, x)
         last = d[1 + n:]
@@ -106,20 +116,25 @@ class Integrator(Block):
                 new[0], new[1:1 + n] = t, jumped
         return new
 
-    def zero_crossings(self, t, u, x, d):
+    def zero_crossings(self, t, u, x, d, m=None):
         parts = []
         for name in self._zc:
             if name == "upper":
                 parts.append(np.ravel(x - self.upper))
             elif name == "lower":
                 parts.append(np.ravel(x - self.lower))
+            elif name == "leave":   # at a limit: the input turning inward rises through 0
+                v = np.ravel(np.broadcast_to(u[0], np.shape(x)))
+                k = np.ravel(m)
+                parts.append(np.where(k > 0, -v, np.where(k < 0, v, -1.0)))
             else:
                 parts.append(self._reset_signal(u, x))
         if self.reset != "none":
             parts.append([pending_signal(t, d[0])])
         return np.concatenate(parts)
 
-    def event(self, t, u, x, d, fired):
+    def event(self, t, u, x, d, *m_fired):
+        fired = m_fired[-1]
         n = np.size(x)
         new = np.array(x, dtype=float).reshape(n)
         k = len(self._zc)
@@ -136,7 +151,7 @@ class Integrator(Block):
                 new = np.where(hits[j], np.broadcast_to(self.upper, new.shape), new)
             elif name == "lower":
                 new = np.where(hits[j], np.broadcast_to(self.lower, new.shape), new)
-            else:
+            elif name == "reset":
                 new = np.where(hits[j], np.broadcast_to(self.x0, new.shape), new)
         return new, new_d
 

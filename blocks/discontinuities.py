@@ -1,11 +1,14 @@
 """Discontinuities (Simulink's Discontinuities library).
 
-Each block computes its output from its inputs (and, for Relay, Backlash and
-RateLimiter, the memory kept in its work state) at every evaluation, so it is right at
-every major step and in discrete use. Where the output jumps or kinks, zero crossings
-end the solver step at the switching instant (turn them off with
-detect_crossings=False); the step that crossed is then cut there, and the solver
-restarts from it.
+The switching blocks (Saturation, DeadZone, Switch, Relay, Quantizer, Coulomb
+friction) keep the region their input is in as a mode (`Block.add_modes`): the engine
+decides it at major steps and on the right side of events and holds it through every
+stage of a solver step, so within a step each block is one smooth function, and its
+zero crossings locate the switching instant, as Simulink's modes do. With zero
+crossings off (detect_crossings=False, or `zero_crossings: off` for the block or the
+diagram) the mode is decided at every evaluation instead. Backlash and RateLimiter
+keep their memory in work state, updated at major steps (the left side of an event is
+one).
 """
 
 from __future__ import annotations
@@ -56,17 +59,26 @@ class Saturation(Block):
         self.add_input("in")
         shape = _shape_with(self, ["upper", "lower"])
         self.add_output("out", shape=shape)
+        self.add_modes(UNSET, shape=shape)    # +1 at the upper limit, −1 at the lower, 0 within
         if self.detect_crossings:
             self.add_zero_crossings(lambda s: 2 * size_of(shape(s)), "either")
 
-    def outputs(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         v = u[0]
-        if isinstance(v, float) and not isinstance(self._hi, np.ndarray) \
-                and not isinstance(self._lo, np.ndarray):
-            return min(max(v, self._lo), self._hi)
-        return np.clip(v, self._lo, self._hi)
+        if isinstance(m, float):
+            return 1.0 if v > self._hi else -1.0 if v < self._lo else 0.0
+        return _region(v, self._lo, self._hi, m)
 
-    def zero_crossings(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m):
+        v = u[0]
+        if isinstance(m, float):
+            if m == UNSET:
+                m = self.modes(t, u, x, d, m)
+            return self._hi if m > 0 else self._lo if m < 0 else v
+        m = np.where(m == UNSET, _region(v, self._lo, self._hi, m), m)
+        return np.where(m > 0, self._hi, np.where(m < 0, self._lo, v))
+
+    def zero_crossings(self, t, u, x, d, m):
         v = u[0]
         if isinstance(v, float) and isinstance(self._hi, float) and isinstance(self._lo, float):
             return (v - self._hi, v - self._lo)
@@ -91,16 +103,26 @@ class DeadZone(Block):
         self.add_input("in")
         shape = _shape_with(self, ["start", "end"])
         self.add_output("out", shape=shape)
+        self.add_modes(UNSET, shape=shape)    # +1 above the zone, −1 below, 0 inside
         if self.detect_crossings:
             self.add_zero_crossings(lambda s: 2 * size_of(shape(s)), "either")
 
-    def outputs(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         v = u[0]
-        if isinstance(v, float) and np.ndim(self._s) == 0 and np.ndim(self._e) == 0:
-            return v - self._e if v > self._e else v - self._s if v < self._s else 0.0
-        return np.where(v > self._e, v - self._e, np.where(v < self._s, v - self._s, 0.0))
+        if isinstance(m, float):
+            return 1.0 if v > self._e else -1.0 if v < self._s else 0.0
+        return _region(v, self._s, self._e, m)
 
-    def zero_crossings(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m):
+        v = u[0]
+        if isinstance(m, float):
+            if m == UNSET:
+                m = self.modes(t, u, x, d, m)
+            return v - self._e if m > 0 else v - self._s if m < 0 else 0.0 * v
+        m = np.where(m == UNSET, _region(v, self._s, self._e, m), m)
+        return np.where(m > 0, v - self._e, np.where(m < 0, v - self._s, 0.0))
+
+    def zero_crossings(self, t, u, x, d, m):
         v = u[0]
         if isinstance(v, float) and isinstance(self._s, float) and isinstance(self._e, float):
             return (v - self._s, v - self._e)
@@ -147,6 +169,12 @@ class RateLimiter(Block):
         return np.concatenate(([1.0, t], np.ravel(y)))
 
 
+def _region(v, lo, hi, m):
+    """+1 above hi, −1 below lo, 0 between (element-wise, in the modes' shape)."""
+    v = np.broadcast_to(v, np.shape(m))
+    return np.where(v > hi, 1.0, np.where(v < lo, -1.0, 0.0))
+
+
 CRITERIA = ("u2 >= threshold", "u2 > threshold", "u2 ~= 0")
 
 
@@ -167,6 +195,7 @@ class Switch(Block):
         self.add_input("in2", doc="the control")
         self.add_input("in3")
         self.add_output("out", shape=self._out_shape)
+        self.add_modes(UNSET, shape="in2")   # 1 while the control passes, else 0
         if self.detect_crossings:
             self.add_zero_crossings("in2", "either")
 
@@ -184,21 +213,28 @@ class Switch(Block):
             return c > self._thr
         return c != 0
 
-    def outputs(self, t, u, x, d):
-        a, c, b = u
+    def modes(self, t, u, x, d, m):
+        c = u[1]
         if isinstance(c, float):
-            return a if self._passes(c) else b
-        return np.where(self._passes(c), a, b)
+            return 1.0 if self._passes(c) else 0.0
+        return self._passes(np.asarray(c)).astype(float)
 
-    def zero_crossings(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m):
+        a, c, b = u
+        if isinstance(m, float):
+            passes = self._passes(c) if m == UNSET else m > 0
+            return a if passes else b
+        return np.where(np.where(m == UNSET, self._passes(c), m > 0), a, b)
+
+    def zero_crossings(self, t, u, x, d, m):
         return np.ravel(u[1]) - self._thr
 
 
 class Relay(Block):
     """on_value once in >= on_point, off_value once in <= off_point, else as before.
 
-    The on/off mode (per element) is work state; at the start it is on iff
-    in >= on_point. Switching instants are located by zero crossings."""
+    The on/off mode (per element) is a mode, held through solver steps; at the start it
+    is on iff in >= on_point. Switching instants are located by zero crossings."""
 
     on_point = Param(Array(), 0.5, "input level that switches on", unit="in")
     off_point = Param(Array(), -0.5, "input level that switches off (<= on_point)", unit="in")
@@ -216,7 +252,7 @@ class Relay(Block):
         self.add_input("in")
         shape = _shape_with(self, ["on_point", "off_point", "on_value", "off_value"])
         self.add_output("out", shape=shape)
-        self.add_discrete_state(UNSET, shape=shape)
+        self.add_modes(UNSET, shape=shape)
         self.add_zero_crossings(lambda s: size_of(shape(s)), "rising")
 
     def _mode(self, v, d):
@@ -231,28 +267,23 @@ class Relay(Block):
         return np.where(d == UNSET, on_now,
                         np.where(d > 0, ~(v <= self._off), on_now)).astype(float)
 
-    def outputs(self, t, u, x, d):
-        m = self._mode(u[0], d)
+    def modes(self, t, u, x, d, m):
+        return self._mode(u[0], m)
+
+    def outputs(self, t, u, x, d, m):
         if isinstance(m, float):
+            if m == UNSET:
+                m = self._mode(u[0], m)
             return self._von if m else self._voff
-        return np.where(m > 0, self._von, self._voff)
+        return np.where(self._mode(u[0], m) if np.any(m == UNSET) else m > 0,
+                        self._von, self._voff)
 
-    def update(self, t, u, x, d):
-        return self._mode(u[0], d)
-
-    def zero_crossings(self, t, u, x, d):
+    def zero_crossings(self, t, u, x, d, m):
         # off: u − on_point rises through 0 to switch on; on: off_point − u does to switch off
-        if isinstance(d, float) and isinstance(self._on, float) and isinstance(self._off, float):
-            return (self._off - u[0] if d > 0 else u[0] - self._on,)
-        v = np.broadcast_to(u[0], np.shape(d))
-        return np.ravel(np.where(d > 0, self._off - v, v - self._on))
-
-    def event(self, t, u, x, d, fired):
-        # the signal that fired is the one that switches the stored mode: toggle it
-        if isinstance(d, float):
-            return None, (1.0 - d if d != UNSET else self._mode(u[0], d)) if fired[0] else d
-        flip = fired.reshape(np.shape(d)) & (d != UNSET)
-        return None, np.where(flip, 1.0 - d, d)
+        if isinstance(m, float) and isinstance(self._on, float) and isinstance(self._off, float):
+            return (self._off - u[0] if m > 0 else u[0] - self._on,)
+        v = np.broadcast_to(u[0], np.shape(m))
+        return np.ravel(np.where(m > 0, self._off - v, v - self._on))
 
 
 class Backlash(Block):
@@ -286,20 +317,39 @@ class Backlash(Block):
 
 
 class Quantizer(Block):
-    """out = interval·round(in/interval), rounding half away from zero."""
+    """out = interval·round(in/interval), rounding half away from zero.
+
+    The level (per element) is a mode: the jumps between levels are located by zero
+    crossings of the input through the half-way points."""
 
     interval = Param(Number(min=0, min_exclusive=True), 0.5, "quantization interval",
                      unit="in")
+    detect_crossings = Param(Flag(), True, "locate the jumps between levels by zero crossings")
 
     def setup(self):
         self.add_input("in")
         self.add_output("out", shape="in")
+        self.add_modes(UNSET, shape="in")    # the level index k: out = k·interval
+        if self.detect_crossings:
+            self.add_zero_crossings(lambda s: 2 * size_of(s["in"]),
+                                    lambda s: ["rising"] * size_of(s["in"])
+                                    + ["falling"] * size_of(s["in"]))
 
-    def outputs(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         q, v = self.interval, u[0]
         if isinstance(v, float):
-            return q * math.copysign(math.floor(abs(v) / q + 0.5), v)
-        return q * np.sign(v) * np.floor(np.abs(v) / q + 0.5)
+            return math.copysign(math.floor(abs(v) / q + 0.5), v)
+        return np.sign(v) * np.floor(np.abs(v) / q + 0.5)
+
+    def outputs(self, t, u, x, d, m):
+        if isinstance(m, float):
+            return self.interval * (self.modes(t, u, x, d, m) if m == UNSET else m)
+        return self.interval * np.where(m == UNSET, self.modes(t, u, x, d, m), m)
+
+    def zero_crossings(self, t, u, x, d, m):
+        # the input reaching the half-way point above the level, or the one below it
+        q, v, k = self.interval, np.ravel(u[0]), np.ravel(m)
+        return np.concatenate((v - (k + 0.5) * q, v - (k - 0.5) * q))
 
 
 class CoulombViscousFriction(Block):
@@ -316,16 +366,26 @@ class CoulombViscousFriction(Block):
         self.add_input("in")
         shape = _shape_with(self, ["offset", "gain"])
         self.add_output("out", shape=shape)
+        self.add_modes(UNSET, shape="in")    # sign(in)
         if self.detect_crossings:
             self.add_zero_crossings("in", "either")
 
-    def outputs(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         v = u[0]
-        if isinstance(v, float) and np.ndim(self._c) == 0 and np.ndim(self._k) == 0:
-            return (self._c if v > 0 else -self._c if v < 0 else 0.0) + self._k * v
-        return np.sign(v) * self._c + self._k * v
+        if isinstance(v, float):
+            return 1.0 if v > 0 else -1.0 if v < 0 else 0.0
+        return np.sign(v)
 
-    def zero_crossings(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m):
+        v = u[0]
+        if isinstance(m, float) and np.ndim(self._c) == 0 and np.ndim(self._k) == 0:
+            if m == UNSET:
+                m = self.modes(t, u, x, d, m)
+            return m * self._c + self._k * v
+        m = np.where(m == UNSET, np.sign(v), m)
+        return m * self._c + self._k * v
+
+    def zero_crossings(self, t, u, x, d, m):
         return np.ravel(u[0])
 
 
@@ -379,7 +439,9 @@ class HitCrossing(Block):
         shape = np.shape(d)[:-1]
         new = np.array(d, dtype=float)
         by_pending = fired[n:].reshape(shape) & (d[..., 2] != UNSET)
-        new[..., 0] = np.where(fired[:n].reshape(shape) | by_pending, 1.0, d[..., 0])
-        new[..., 2] = np.where(by_pending, UNSET, d[..., 2])
+        by_level = fired[:n].reshape(shape)
+        new[..., 0] = np.where(by_level | by_pending, 1.0, d[..., 0])
+        # a located crossing is reported once: not again as a jump the update noticed
+        new[..., 2] = np.where(by_pending | by_level, UNSET, d[..., 2])
         new[..., 1] = np.asarray(u[0], dtype=float) - self.offset
         return None, new

@@ -2,10 +2,11 @@
 
 Sources whose output jumps or kinks at known instants (Step, Ramp, PulseGenerator,
 SignalGenerator square/sawtooth, FromTable) keep the current piece ("segment") as a
-mode in their work state: a zero crossing t − t_edge ends the solver step exactly at
-each edge and the event moves to the next segment, so within a step the output keeps
-the form it started with, as Simulink's modes do — integrals of these signals are
-exact, not smeared over the step that contains the edge.
+mode and schedule each edge as a time event: the loop lands on it exactly, like a
+sample hit, and the new segment starts there, so within a step the output keeps the
+form it started with, as Simulink's modes do — integrals of these signals are exact,
+not smeared over the step that contains the edge — and a sample hit at an edge sees
+the new value.
 """
 
 from __future__ import annotations
@@ -54,31 +55,24 @@ class _Segmented(Block):
     call `_declare_segments()` in setup."""
 
     def _declare_segments(self):
-        self.add_discrete_state(UNSET)
-        self.add_zero_crossings(1, "rising")
+        self.add_modes(UNSET)
+        self.add_time_events()
 
-    def _mode(self, t, d):
-        return self.segment(t) if d is None or d == UNSET else int(d)
+    def _mode(self, t, m):
+        return self.segment(t) if m is None or m == UNSET else int(m)
 
-    def outputs(self, t, u, x, d):
-        return self.value(t, self._mode(t, d))
+    def outputs(self, t, u, x, d, m=None):
+        return self.value(t, self._mode(t, m))
 
-    def has_update(self):
-        return self.discrete_state is not None
-
-    def update(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         return float(self.segment(t))
 
-    def zero_crossings(self, t, u, x, d):
-        e = self.edge(self._mode(t, d))
-        return (-1.0 if e == NO_EDGE else t - e,)
-
-    def event(self, t, u, x, d, fired):
-        return None, float(self.segment(t))
+    def next_time_event(self, t):
+        return self.edge(self.segment(t))
 
 
 class Step(_Segmented):
-    """A step from `initial` to `final` at `step_time`, located by a zero crossing."""
+    """A step from `initial` to `final` at `step_time`, scheduled as a time event."""
 
     step_time = Param(Number(), 1.0, "time of the step", unit="s")
     initial = Param(Array(), 0.0, "output before the step", unit="any")
@@ -154,7 +148,7 @@ class Sine(Block):
 class PulseGenerator(_Segmented):
     """A rectangular pulse train: `amplitude` for pulse_width % of each period, else 0.
 
-    The first pulse starts at phase_delay; each edge is located by a zero crossing."""
+    The first pulse starts at phase_delay; each edge is scheduled as a time event."""
 
     amplitude = Param(Array(), 1.0, "pulse height", unit="any")
     period = Param(Number(min=0, min_exclusive=True), 1.0, "pulse period", unit="s")
@@ -197,7 +191,7 @@ class SignalGenerator(_Segmented):
 
     square: +amplitude for the first half of each period 2π/frequency, −amplitude for
     the second; sawtooth: rises from −amplitude to +amplitude over each period. Their
-    jumps are located by zero crossings."""
+    jumps are scheduled as time events."""
 
     waveform = Param(Text(("sine", "square", "sawtooth")), "sine", "the wave form")
     amplitude = Param(Array(), 1.0, "amplitude", unit="any")
@@ -229,11 +223,11 @@ class SignalGenerator(_Segmented):
             return self._a if k % 2 == 0 else -self._a
         return self._a * (2.0 * (t - k * self._piece) / self._piece - 1.0)
 
-    def outputs(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m=None):
         if self.waveform == "sine":
             return self._a * (math.sin(self.frequency * t) if np.ndim(self._a) == 0
                               else np.sin(self.frequency * t))
-        return self.value(t, self._mode(t, d))
+        return self.value(t, self._mode(t, m))
 
 
 class Chirp(Block):
@@ -309,7 +303,7 @@ class FromTable(_Segmented):
     has the time (s) in its first column and the signal in the others; a header line
     and '#' comments are skipped. Before time[0] the first value is held; after the
     last time the last value is held or (linear) the last segment extrapolated. With
-    locate_breakpoints each sample time is a zero crossing (the solver steps to it and
+    locate_breakpoints each sample time is a scheduled time event (the solver steps to it and
     the zero-order jumps are exact); turn it off for long, dense tables."""
 
     time = Param(Array(ndim=1), [], "sample times, strictly increasing", unit="s")
@@ -319,7 +313,7 @@ class FromTable(_Segmented):
                           "between samples: linear, or hold the last sample")
     after_end = Param(Text(("hold", "extrapolate")), "hold",
                       "after the last time: hold the last value or extrapolate")
-    locate_breakpoints = Param(Flag(), True, "locate each sample time by a zero crossing")
+    locate_breakpoints = Param(Flag(), True, "schedule each sample time as a time event")
 
     example = {"time": [0.0, 1.0, 2.0], "values": [0.0, 1.0, 0.5]}
 
