@@ -283,16 +283,14 @@ def generate_major(model, checked: bool = False, derivatives: bool = False,
 
 def generate_crossings(model):
     """crossings(t, x, S): the zero-crossing signals of every block, as one array, from
-    the signals S of a pass at (t, x) and the held modes."""
+    the signals S of a pass at (t, x) and the held modes (so a block deciding its modes
+    at every evaluation still sees its crossings at the major step that passed them)."""
     w = _Writer(model, False)
     w.emit("def crossings(t, x, S):", 0)
     w.emit(f"g = empty({model.n_zero_crossings})")
     done = set()
     for cb in model.zc_blocks:
         w.state_reads(cb, done, True, 1)
-        if cb.modes_at_instant:
-            w.emit(f"m{cb.index} = {w.const('mu', cb.block.modes)}("
-                   f"{_args_from_list(cb)})")
         fn = w.const("z", cb.block.zero_crossings)
         a, b = cb.zc_start, cb.zc_start + cb.zc_size
         w.emit(f"g[{a}:{b}] = {fn}({_args_from_list(cb)})")

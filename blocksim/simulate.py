@@ -199,6 +199,8 @@ class _Run:
                 t_new, x_new = stepper.t, stepper.x
                 if not math.isfinite(x_new.sum()):
                     self._non_finite_state(t, x, t_new, x_new)
+                if t_new != stop and abs(t_new - stop) <= 1e-12 * max(1.0, abs(stop)):
+                    t_new = stop   # a step that ended an ulp short of the stop lands on it
                 at_hit, at_time = at_hit and t_new == stop, at_time and t_new == stop
                 # the step's end with the modes held through it (for zero crossings and
                 # the left side of an event); a plain step decides its modes in the same pass

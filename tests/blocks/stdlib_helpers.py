@@ -40,3 +40,10 @@ def at(result, name, times):
             raise AssertionError(f"no row at t = {tk!r}")
         rows.append(values[idx[-1]])
     return np.array(rows)
+
+
+def mode_times(result, before=1e-9):
+    """The instant whose mode each row shows: its own time, or for the left row of an
+    event instant (the first of two rows at one t) a time just before it — the left
+    side keeps the mode held through the step that reached the event."""
+    return np.where(result.left_rows, result.t - before, result.t)

@@ -8,7 +8,7 @@ import pytest
 import blocks
 from blocksim import ParameterError
 
-from stdlib_helpers import away_from, event_times, run
+from stdlib_helpers import away_from, event_times, mode_times, run
 
 TIGHT = dict(solver="rk45", rtol=1e-10, atol=1e-12)
 
@@ -63,7 +63,11 @@ def test_saturation_vector_limits_and_bad_limits():
 def test_dead_zone():
     r = sine_into(blocks.DeadZone(-0.5, 1.0))
     u = 2 * np.sin(r.t)
-    np.testing.assert_allclose(r["b.out"], np.where(u > 1, u - 1, np.where(u < -0.5, u + 0.5, 0.0)),
+    # the region (mode) is the one at each row's instant; at an event the left row keeps
+    # the region held through the step, the right row has the new one
+    region = 2 * np.sin(mode_times(r))
+    np.testing.assert_allclose(r["b.out"], np.where(region > 1, u - 1,
+                                                    np.where(region < -0.5, u + 0.5, 0.0)),
                                atol=1e-15)
     np.testing.assert_allclose(event_times(r), sorted(crossings_of(1.0) + crossings_of(-0.5)),
                                atol=1e-8)
@@ -96,7 +100,7 @@ def test_switch_selects_and_locates(criterion, threshold):
              "sw": blocks.Switch(threshold, criterion), "i": blocks.Integrator()}
     r = run(parts, [("a", "sw.in1"), ("c", "sw.in2"), ("b", "sw.in3"), ("sw", "i")], 6.0,
             solver="rk45")
-    c = np.sin(r.t)
+    c = np.sin(mode_times(r))   # the control at each row's mode instant (left rows: before)
     passes = {"u2 >= threshold": c >= 0.5, "u2 > threshold": c > 0.5, "u2 ~= 0": c != 0}[criterion]
     np.testing.assert_array_equal(r["sw.out"], np.where(passes, 1.0, -1.0))
     expect = [math.pi / 6, 5 * math.pi / 6] if threshold else [math.pi]
