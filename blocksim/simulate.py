@@ -218,8 +218,8 @@ class _Run:
                     S_minus = model.major(t_new, x_new, nohits)
                 if nz:
                     g_new = model.crossings(t_new, x_new, S_minus)
-                    fired = _crossings(g, g_new, model.zc_directions, leave_zero)
-                    if fired.any():
+                    fired = _fired(g, g_new, model.zc_directions, leave_zero)
+                    if fired is not None:
                         located = fired if model.zc_all_located else fired & model.zc_located
                         if located.any():
                             t_lo, t_e, fired = self._locate(t, t_new, g, located, leave_zero)
@@ -251,8 +251,8 @@ class _Run:
                 if nz and (at_hit or at_time or self.need_reset):
                     # signals that jumped at the hit (a trigger fed by a held output) fire now
                     g_hit = model.crossings(t, x, S)
-                    fired = _crossings(g_new, g_hit, model.zc_directions, True)
-                    if fired.any():
+                    fired = _fired(g_new, g_hit, model.zc_directions, True)
+                    if fired is not None:
                         if not at_time:
                             self._record(t, S_minus, x, t_prev)   # the left side
                         t, x, S, g, hits = self._event(t, x, S, g_new, g_hit, fired, None,
@@ -447,16 +447,20 @@ class _Run:
         """(the step's end, whether a sample hit is due there, whether a scheduled time
         event is)."""
         te = min(self.next_time_events) if self.next_time_events else math.inf
+        rates = self.model.rates
         if self.fixed:
             k = math.floor((t - self.t0) / self.dt * (1 + 1e-12) + 1e-9) + 1
             grid = min(self.t0 + k * self.dt, self.tf)
             if te < grid:
                 return te, False, True
-            hit = any(abs(r.time_of(n) - grid) <= 1e-9 * r.period
-                      for r, n in zip(self.model.rates, self.next_hit))
+            hit = False
+            for r, n in zip(rates, self.next_hit):
+                if abs(r.time_of(n) - grid) <= 1e-9 * r.period:
+                    hit = True
+                    break
             return grid, hit, te == grid
         hit = math.inf
-        for r, n in zip(self.model.rates, self.next_hit):
+        for r, n in zip(rates, self.next_hit):
             hit = min(hit, r.time_of(n))
         stop = min(self.tf, hit, te)
         return stop, hit == stop, te == stop
@@ -495,7 +499,7 @@ class _Run:
             g_mid = model.crossings(mid, x_mid, model.major(mid, x_mid, self.nohits))
             now = _crossings(g_a, g_mid, model.zc_directions, leave_zero)
             if mask is not None:
-                now &= mask
+                now = now & mask
             if now.any():
                 hi, fired = mid, now
             else:
@@ -601,12 +605,26 @@ class _Run:
 
 
 def _crossings(g_a, g_b, directions, leave_zero=True):
+    """Bool per signal: did it cross zero from g_a to g_b in its direction? (A signal
+    that sits at 0 and leaves it counts when leave_zero.)"""
     rising = (g_a < 0) & (g_b >= 0)
     falling = (g_a > 0) & (g_b <= 0)
     if leave_zero:
         rising |= (g_a == 0) & (g_b > 0)
         falling |= (g_a == 0) & (g_b < 0)
     return np.where(directions > 0, rising, np.where(directions < 0, falling, rising | falling))
+
+
+def _fired(g_a, g_b, directions, leave_zero=True):
+    """The signals that crossed (as _crossings), or None if none did: the loop's check
+    at every step, where most steps cross nothing and a sign test in Python is cheapest."""
+    for a, b in zip(g_a.tolist(), g_b.tolist()):
+        if (a < 0) != (b < 0) or (a > 0) != (b > 0):
+            break
+    else:
+        return None
+    fired = _crossings(g_a, g_b, directions, leave_zero)
+    return fired if fired.any() else None
 
 
 def _changed(before, after) -> bool:
