@@ -15,7 +15,8 @@ from blocksim import CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, 
     ShapeError, Text
 from blocksim.expressions import Expression
 
-from ._util import Table1D, broadcast_shape, check_breakpoints, scalar_or_array, shape_error
+from ._util import (UNSET, Table1D, broadcast_shape, check_breakpoints, scalar_or_array,
+                    shape_error, size_of)
 
 
 class Gain(Block):
@@ -162,21 +163,33 @@ def _broadcast_inputs(block):
 
 
 class Abs(Block):
-    """out = |in|, element-wise; the kink at 0 is located by a zero crossing."""
+    """out = |in|, element-wise; the sign of the input is a mode, so within a solver step
+    the output is ±in, and the kink at 0 is located by a zero crossing."""
 
     detect_crossings = Param(Flag(), True, "locate sign changes of the input by zero crossings")
 
     def setup(self):
         self.add_input("in")
         self.add_output("out", shape="in")
+        self.add_modes(UNSET, shape="in")   # +1 where in >= 0, −1 below
         if self.detect_crossings:
             self.add_zero_crossings("in", "either")
 
-    def outputs(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         v = u[0]
-        return abs(v) if isinstance(v, float) else np.abs(v)
+        if isinstance(v, float):
+            return 1.0 if v >= 0 else -1.0
+        return np.where(np.asarray(v) >= 0, 1.0, -1.0)
 
-    def zero_crossings(self, t, u, x, d):
+    def outputs(self, t, u, x, d, m):
+        v = u[0]
+        if isinstance(m, float):
+            if m == UNSET:
+                return abs(v)
+            return v if m > 0 else -v
+        return np.where(m == UNSET, np.abs(v), m * v)
+
+    def zero_crossings(self, t, u, x, d, m):
         return np.ravel(u[0])
 
 
@@ -257,31 +270,72 @@ class Trig(Block):
 
 class MinMax(Block):
     """The minimum or maximum: of one input's elements (scalar out), or element-wise
-    across several inputs in1..inN."""
+    across several inputs in1..inN.
+
+    Which input (or element) is selected is a mode, held through solver steps; the
+    instant another one overtakes it is located by a zero crossing."""
 
     function = Param(Text(("min", "max")), "min", "min or max")
     inputs = Param(Number(min=1, integer=True), 1, "number of inputs", unit="1")
+    detect_crossings = Param(Flag(), True, "locate changes of the selected input")
 
     def setup(self):
         self._max = self.function == "max"
+        self._pick = np.argmax if self._max else np.argmin
         if self.inputs == 1:
             self.add_input("in")
             self.add_output("out", shape=())
+            self.add_modes(UNSET)                    # the selected element (flat index)
+            count = lambda s: size_of(s["in"])      # noqa: E731
         else:
             for i in range(self.inputs):
                 self.add_input(f"in{i + 1}")
-            self.add_output("out", shape=_broadcast_inputs(self))
+            out = _broadcast_inputs(self)
+            self.add_output("out", shape=out)
+            self.add_modes(UNSET, shape=out)         # the selected input, per element
+            count = lambda s: self.inputs * size_of(out(s))   # noqa: E731
+        if self.detect_crossings:
+            # each other candidate minus the selected one (max; the reverse for min)
+            # rises through 0 when it overtakes
+            self.add_zero_crossings(count, "rising")
 
-    def outputs(self, t, u, x, d):
+    def _stack(self, u):
         if len(u) == 1:
-            return float(np.max(u[0]) if self._max else np.min(u[0]))
-        if all(isinstance(v, float) for v in u):
-            return max(u) if self._max else min(u)
-        fn = np.maximum if self._max else np.minimum
-        y = u[0]
-        for v in u[1:]:
-            y = fn(y, v)
-        return y
+            return np.ravel(u[0])
+        return np.stack(np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in u]))
+
+    def modes(self, t, u, x, d, m):
+        if len(u) > 1 and all(isinstance(v, float) for v in u):
+            return float(u.index(max(u) if self._max else min(u)))
+        k = self._pick(self._stack(u), axis=0)
+        return float(k) if np.ndim(k) == 0 else k.astype(float)
+
+    def outputs(self, t, u, x, d, m):
+        if np.any(m == UNSET):
+            m = self.modes(t, u, x, d, m)
+        if isinstance(m, float):
+            if len(u) == 1:
+                return float(np.ravel(u[0])[int(m)])
+            return float(u[int(m)]) if all(isinstance(v, float) for v in u) else \
+                self._stack(u)[int(m)]
+        stack = self._stack(u)
+        return np.take_along_axis(stack, m.astype(int)[None], axis=0)[0]
+
+    def zero_crossings(self, t, u, x, d, m):
+        stack = self._stack(u)
+        if stack.ndim == 1 and len(u) > 1:
+            stack = stack.reshape(len(u), 1)
+        if len(u) == 1:
+            stack = stack.reshape(-1, 1)   # candidates are the elements
+        k = np.ravel(np.asarray(m)).astype(int)
+        k = np.where(k < 0, 0, k)
+        selected = np.take_along_axis(stack.reshape(stack.shape[0], -1), k[None], axis=0)
+        diff = stack.reshape(stack.shape[0], -1) - selected
+        if not self._max:
+            diff = -diff
+        rows = np.arange(stack.shape[0])[:, None]
+        diff = np.where(rows == k[None], -1.0, diff)   # the selected one watches nothing
+        return np.ravel(diff)
 
 
 def _constants(value):

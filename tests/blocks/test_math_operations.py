@@ -8,7 +8,7 @@ import pytest
 import blocks
 from blocksim import ParameterError, ShapeError
 
-from stdlib_helpers import event_times, run
+from stdlib_helpers import event_times, mode_times, run
 
 X = np.array([0.3, -1.2, 2.5])
 Y = np.array([1.5, 0.7, -0.4])
@@ -57,7 +57,11 @@ def test_abs_locates_sign_changes():
     # the Integrator gives the model a state (see test_found_stateless_max_step.py)
     r = run({"s": blocks.Sine(frequency=2.0, phase=0.1), "a": blocks.Abs(),
              "i": blocks.Integrator()}, [("s", "a"), ("a", "i")], 4.0, solver="rk45")
-    np.testing.assert_allclose(r["a.out"], np.abs(np.sin(2.0 * r.t + 0.1)), atol=1e-15)
+    # out = ±in with the sign (a mode) of each row's instant: at a sign change the left
+    # row keeps the sign held through the step (out = −1e-12, not |·|), the right one flips
+    u = np.sin(2.0 * r.t + 0.1)
+    sign = np.where(np.sin(2.0 * mode_times(r) + 0.1) >= 0, 1.0, -1.0)
+    np.testing.assert_allclose(r["a.out"], sign * u, atol=1e-15)
     # sin(2t + 0.1) = 0 at t = (kπ − 0.1)/2
     np.testing.assert_allclose(event_times(r), (np.pi * np.arange(1, 3) - 0.1) / 2, atol=1e-8)
     # ∫|sin(2t + 0.1)| dt over [0, 4] in closed form, to the solver's tolerance
@@ -213,3 +217,23 @@ def test_dot_product_and_matrix_multiply():
     with pytest.raises(ShapeError, match=r"MatrixMultiply: cannot multiply shapes \(2, 3\) @ "
                                          r"\(2,\)"):
         apply(blocks.MatrixMultiply(), M, np.ones(2))
+
+
+def test_minmax_holds_the_selected_input_and_locates_the_overtaking():
+    # max(sin t, cos t): cos is larger until π/4, sin until 5π/4, cos again after;
+    # ∫_0^4 max = sin(π/4) + (cos(π/4) − cos(5π/4)) + (sin 4 − sin(5π/4))
+    for parts, wires in (
+            ({"a": blocks.Sine(), "b": blocks.Sine(phase=np.pi / 2), "m": blocks.MinMax("max", 2)},
+             [("a", "m.in1"), ("b", "m.in2")]),
+            ({"a": blocks.Sine(), "b": blocks.Sine(phase=np.pi / 2), "mux": blocks.Mux(2),
+              "m": blocks.MinMax("max")},
+             [("a", "mux.in1"), ("b", "mux.in2"), ("mux", "m")])):
+        parts["i"] = blocks.Integrator()
+        r = run(parts, wires + [("m", "i")], 4.0, solver="rk45", rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(event_times(r), [np.pi / 4, 5 * np.pi / 4], atol=1e-8)
+        right = ~r.left_rows
+        np.testing.assert_allclose(r["m.out"][right],
+                                   np.maximum(np.sin(r.t), np.cos(r.t))[right], atol=1e-15)
+        exact = np.sin(np.pi / 4) + (np.cos(np.pi / 4) - np.cos(5 * np.pi / 4)) \
+            + (np.sin(4.0) - np.sin(5 * np.pi / 4))
+        assert r.final("i.out") == pytest.approx(exact, abs=1e-9)
