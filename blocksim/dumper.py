@@ -119,6 +119,8 @@ def _block(path, block, objects) -> dict:
                            if objects.base else os.path.abspath(value))
         else:
             entry[name] = _data(value, f"block '{path}' parameter '{name}'")
+    if not block.zero_crossings_enabled:
+        entry["zero_crossings"] = False
     return entry
 
 

@@ -158,7 +158,8 @@ class Result:
             "aliases": self.aliases,
             "final_state": None if fs is None else {
                 "t": fs.t, "held": {str(i): np.asarray(v).tolist()
-                                    for i, v in enumerate(fs.held) if v is not None}},
+                                    for i, v in enumerate(fs.held) if v is not None},
+                "modes": None if fs.modes is None else np.asarray(fs.modes).tolist()},
         }
 
     def save(self, path):
@@ -232,8 +233,10 @@ class Result:
             held = [None] * n
             for k, v in held_map.items():
                 held[int(k)] = np.array(v, dtype=float)
+            modes = head["final_state"].get("modes")
             fs = SimState(head["final_state"]["t"], np.asarray(final_x, dtype=float),
-                          np.asarray(final_d, dtype=float), held)
+                          np.asarray(final_d, dtype=float), held,
+                          None if modes is None else np.asarray(modes, dtype=float))
         return cls(t, values, layout, states, head["state_names"], fs, head["stats"], logs,
                    head["parameters"], head["meta"], head.get("aliases"))
 

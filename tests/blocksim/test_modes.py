@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import BlocksimError, Diagram, load, simulate
+from blocksim import BlocksimError, Diagram, Result, dump, load, simulate
 from blocksim.solvers import SOLVERS
 
 # long runs only under `make validate` (BLOCKSIM_SLOW=1), each with a short version here
@@ -297,3 +297,26 @@ def test_modes_continue_from_the_final_state():
                       initial_state=first.final_state)
     expect = thermostat_switches(9.0)
     np.testing.assert_allclose(second.events.of("relay").time, expect[expect > 6.0], atol=1e-6)
+
+
+def test_events_and_modes_survive_a_file_and_a_restart(tmp_path):
+    # the event table and the final modes travel in the result file: a run continued
+    # from the loaded final state switches at the same analytic instants
+    first = simulate(thermostat(), t_final=6.0, solver="rk45", rtol=1e-10, atol=1e-10)
+    first.save(tmp_path / "r.npz")
+    loaded = Result.load(tmp_path / "r.npz")
+    assert list(loaded.events) == list(first.events)
+    np.testing.assert_array_equal(loaded.final_state.modes, first.final_state.modes)
+    second = simulate(thermostat(), t_final=9.0, solver="rk45", rtol=1e-10, atol=1e-10,
+                      initial_state=loaded.final_state)
+    expect = thermostat_switches(9.0)
+    np.testing.assert_allclose(second.events.of("relay").time, expect[expect > 6.0], atol=1e-6)
+
+
+def test_zero_crossings_off_is_written_back(tmp_path):
+    d = Diagram("w")
+    d.add("s", blocks.Sine())
+    d.add("r", blocks.Relay(), zero_crossings=False)
+    d.connect("s", "r")
+    dump(d, tmp_path / "w.yaml")
+    assert load(tmp_path / "w.yaml").blocks["r"].zero_crossings_enabled is False
