@@ -330,8 +330,9 @@ class _Run:
                     f"is Zeno; raise max_consecutive_events or change the model",
                     time=t, state=x)
             g = model.crossings(t, x, S)
-            # other signals the action pushed across fire too (those just fired do not)
-            again = _crossings(g_now, g, model.zc_directions, False) & ~fired
+            # other signals the action pushed across fire too (those just fired do not); one
+            # that only reached 0 has not crossed (a quantizer's input at a half-way point)
+            again = _crossings(g_now, g, model.zc_directions, False) & ~fired & (g != 0)
             if not again.any():
                 break
             g_before, g_now, fired = g_now, g, again

@@ -206,3 +206,16 @@ def test_hit_crossing_of_a_signal_that_jumps_at_a_sample_hit():
             [("s", "z"), ("z", "h"), ("h", "i")], 3.0, solver="rk45")
     ones = r.t[r["h.out"] == 1.0]
     assert len(ones) == 1 and abs(ones[0] - 2.0) < 1e-9
+
+
+def test_quantizer_jumps_at_the_half_way_points():
+    # Quantizer(0.5) of t: level 0.5·k from t = 0.5·(k − 1/2) on, each jump located (0.25,
+    # 0.75, ...); the staircase's integral over [0, 2]: 0.5·(0.5 + 1 + 1.5) + 0.25·2 = 2,
+    # exact under rk4 only if the level is held through the steps that contain a jump
+    r = run({"c": blocks.Clock(), "q": blocks.Quantizer(0.5), "i": blocks.Integrator()},
+            [("c", "q"), ("q", "i")], 2.0, solver="rk4", dt=0.1)
+    np.testing.assert_allclose(event_times(r), [0.25, 0.75, 1.25, 1.75], atol=1e-9)
+    assert r.final("i.out") == pytest.approx(0.5 * (0.5 + 1.0 + 1.5) + 0.25 * 2.0, abs=1e-12)
+    right = ~r.left_rows
+    np.testing.assert_array_equal(r["q.out"][right],
+                                  0.5 * np.floor(r.t[right] / 0.5 + 0.5 + 1e-9))
