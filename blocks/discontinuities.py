@@ -290,10 +290,14 @@ class Backlash(Block):
     """Play of total `width` between input and output (Simulink's Backlash).
 
     The output follows the input once the input pushes it from either side of the
-    dead band, and holds while the input moves inside it. The output is work state."""
+    dead band, and holds while the input moves inside it. The held output is work state
+    (updated at major steps); whether the input pushes it up (+1), down (−1) or not (0)
+    is a mode: engaging is located by a zero crossing, releasing (the input turning
+    back) takes effect at the next major step, where the output is held from."""
 
     width = Param(Array(), 1.0, "total width of the dead band (>= 0)", unit="in")
     initial_output = Param(Array(), 0.0, "initial output", unit="in")
+    detect_crossings = Param(Flag(), True, "locate the engagement by zero crossings")
 
     def check(self):
         if np.any(self.width < 0):
@@ -305,15 +309,38 @@ class Backlash(Block):
         shape = None if self.initial_output.ndim == 0 else self.initial_output.shape
         self.add_output("out", shape=shape or "in")
         self.add_discrete_state(self.initial_output, shape=shape or "in")
+        self.add_modes(UNSET, shape=shape or "in")
+        if self.detect_crossings:   # engaging upward, engaging downward
+            self.add_zero_crossings(lambda s: 2 * size_of(shape or s["in"]),
+                                    lambda s: ["rising"] * size_of(shape or s["in"])
+                                    + ["falling"] * size_of(shape or s["in"]))
 
-    def outputs(self, t, u, x, d):
+    def modes(self, t, u, x, d, m):
         v = u[0]
-        if isinstance(v, float):
-            return float(min(max(d, v - self._h), v + self._h))
-        return np.clip(d, v - self._h, v + self._h)
+        if isinstance(d, float):
+            return 1.0 if v - self._h >= d else -1.0 if v + self._h <= d else 0.0
+        v = np.broadcast_to(v, np.shape(d))
+        return np.where(v - self._h >= d, 1.0, np.where(v + self._h <= d, -1.0, 0.0))
 
-    def update(self, t, u, x, d):
-        return self.outputs(t, u, x, d)
+    def outputs(self, t, u, x, d, m):
+        v = u[0]
+        if isinstance(m, float):
+            if m == UNSET:
+                m = self.modes(t, u, x, d, m)
+            return v - self._h if m > 0 else v + self._h if m < 0 else d
+        m = np.where(m == UNSET, self.modes(t, u, x, d, m), m)
+        return np.where(m > 0, v - self._h, np.where(m < 0, v + self._h, d))
+
+    def update(self, t, u, x, d, m):
+        return self.outputs(t, u, x, d, m)
+
+    def zero_crossings(self, t, u, x, d, m):
+        # while released: the input reaching either side of the band; engaged: nothing
+        v = np.ravel(np.broadcast_to(u[0], np.shape(d)))
+        held, k = np.ravel(d), np.ravel(m)
+        up = np.where(k == 0, v - self._h - held, -1.0)
+        down = np.where(k == 0, v + self._h - held, 1.0)
+        return np.concatenate((up, down))
 
 
 class Quantizer(Block):

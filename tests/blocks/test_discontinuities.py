@@ -165,6 +165,10 @@ def test_backlash_follows_from_either_side():
     # the held value is the output at the last major step: the peak is missed by at most
     # max_step²/8·max|u''|
     np.testing.assert_allclose(y, expect, atol=0.01 ** 2 / 8 + 1e-12)
+    # engaging (from the band's either side) is located; releasing takes the next step,
+    # so the held value (short of the peak by the bound above) moves b and c by at most
+    # that over |u'| = cos(asin 0.6) = 0.8 there
+    np.testing.assert_allclose(event_times(r), [a, b, c], atol=0.01 ** 2 / 8 / 0.8 + 1e-8)
     with pytest.raises(ParameterError, match=r"Backlash: parameter 'width' must be >= 0"):
         blocks.Backlash(width=-1.0)
 
