@@ -290,7 +290,7 @@ class Model:
         """The schedule, state layout and sample times, as `blocksim check` prints them."""
         lines = [f"model '{self.name}': {len(self.blocks)} blocks, {len(self.signals)} signals, "
                  f"{self.n_states} continuous states, {self.n_discrete} discrete states, "
-                 f"{self.n_zero_crossings} zero crossings"]
+                 f"{self.n_zero_crossings} zero crossings, {self.n_modes} modes"]
         lines.append("sample times: " + ", ".join(
             ["continuous"] + [str(r) for r in self.rates]))
         lines.append("sorted order (output tasks):")
@@ -304,7 +304,9 @@ class Model:
                              f"{item.rate})")
         for title, v, start, size, note in (
                 ("continuous states:", "x", "x_start", "x_size", lambda cb: f"shape {cb.x_shape}"),
-                ("discrete/work states:", "d", "d_start", "d_size", lambda cb: f"({cb.rate})")):
+                ("discrete/work states:", "d", "d_start", "d_size", lambda cb: f"({cb.rate})"),
+                ("modes:", "m", "m_start", "m_size",
+                 lambda cb: "(decided at every evaluation)" if cb.modes_at_instant else "held")):
             held = [cb for cb in self.blocks if getattr(cb, size)]
             if held:
                 lines.append(title)

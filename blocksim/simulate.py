@@ -214,8 +214,10 @@ class _Run:
                         S_minus = model.major(t_new, x_new, nohits)
                     else:
                         S_minus = S
-                else:
+                elif nz or at_time:   # the left side, before the hit or the time event
                     S_minus = model.major(t_new, x_new, nohits)
+                else:
+                    S_minus = None
                 if nz:
                     g_new = model.crossings(t_new, x_new, S_minus)
                     fired = _fired(g, g_new, model.zc_directions, leave_zero)
