@@ -178,6 +178,7 @@ class _Run:
             self.nohits = nohits = [False] * (len(model.rates) + 1)
             g = model.crossings(t, x, S) if nz else None
             self.need_reset = False
+            self.zero_dir = None   # direction of signals an event left at exactly 0
             self.last_event, self.storm = -math.inf, 0
             self.next_time_events = [cb.block.next_time_event(t) for cb in model.time_event_blocks]
             # A signal at exactly 0 that leaves it counts as crossing (an event action that
@@ -221,6 +222,8 @@ class _Run:
                 if nz:
                     g_new = model.crossings(t_new, x_new, S_minus)
                     fired = _fired(g, g_new, model.zc_directions, leave_zero)
+                    if self.zero_dir is not None:
+                        fired = self._same_crossing(g, g_new, fired)
                     if fired is not None:
                         located = fired if model.zc_all_located else fired & model.zc_located
                         if located.any():
@@ -316,7 +319,9 @@ class _Run:
         if self.next_time_events and min(self.next_time_events) <= t:
             self._time_events(t)   # a scheduled instant that an event fell on
         S, g_now = S_left, g_left
+        direction = np.zeros(len(g_left))
         while True:
+            direction[fired] = np.where(g_now > g_before, 1.0, -1.0)[fired]
             self._log_crossings(t, fired, g_before, g_now)
             x = model.run_events(t, x, S, fired)
             S = model.major_modes(t, x, self.nohits)
@@ -341,10 +346,24 @@ class _Run:
         if any(hits) and not hits_taken:   # the event fell on a sample hit: take it too
             S = model.major_modes(t, x, hits)
             g = model.crossings(t, x, S)
+        # a signal that crossed onto exactly 0 and goes on in its direction is the same
+        # crossing (a Switch on the Clock at a hit), not a new one leaving 0
+        self.zero_dir = np.where(g == 0, direction, 0.0) if np.any(g == 0) else None
         self._record(t, S, x, None)
         self.need_reset = True
         self.t, self.x = t, x
         return t, x, S, g, hits
+
+    def _same_crossing(self, g, g_new, fired):
+        """Drop from `fired` the signals that an event left at exactly 0 and that now go
+        on in the direction they crossed in (the same crossing, not a new one)."""
+        zero_dir = self.zero_dir
+        if fired is not None:
+            fired = fired & ~((g == 0) & (np.sign(g_new) == zero_dir) & (zero_dir != 0))
+            fired = fired if fired.any() else None
+        still = (g_new == 0) & (zero_dir != 0)
+        self.zero_dir = np.where(still, zero_dir, 0.0) if still.any() else None
+        return fired
 
     def _time_events(self, t):
         """Log the scheduled instants that fall on t and find each block's next one."""

@@ -320,3 +320,45 @@ def test_zero_crossings_off_is_written_back(tmp_path):
     d.connect("s", "r")
     dump(d, tmp_path / "w.yaml")
     assert load(tmp_path / "w.yaml").blocks["r"].zero_crossings_enabled is False
+
+
+def test_zero_crossings_setting_errors_name_what_is_wrong(tmp_path):
+    model = thermostat().compile()
+    with pytest.raises(BlocksimError, match=r"this model was compiled with zero crossings on; "
+                                            r"compile it with zero_crossings=False instead"):
+        simulate(model, t_final=1.0, zero_crossings=False)
+    path = tmp_path / "bad.yaml"
+    path.write_text("""
+name: bad
+blocks:
+  s: {type: Sine}
+  i: {type: Integrator}
+connections:
+  - s -> i
+simulation: {t_final: 1.0, zero_crossings: 3}
+""", encoding="utf-8")
+    with pytest.raises(BlocksimError, match=r"simulation 'zero_crossings' must be on or off, "
+                                            r"got 3"):
+        load(path)
+
+
+@pytest.mark.parametrize("solver", list(SOLVERS))
+@pytest.mark.parametrize("t_final", [2.0, 3.7])
+def test_clock_driven_switch_seen_by_a_hit_at_its_instant(solver, t_final):
+    # Switch(threshold 1) on the Clock: 0 before 1 s, 1 from 1 s on. The step ends at the
+    # hit t = 1 where t − 1 = 0 already counts as crossed, so the event is at exactly 1 s
+    # and the hit there samples the new value
+    d = Diagram("clock_switch")
+    for name, block in (("clk", blocks.Clock()), ("one", blocks.Constant(1.0)),
+                        ("zero", blocks.Constant(0.0)), ("sw", blocks.Switch(threshold=1.0)),
+                        ("hold", blocks.ZeroOrderHold(0.1)), ("s", blocks.Sine()),
+                        ("x", blocks.Integrator())):
+        d.add(name, block)
+    for src, dst in (("one", "sw.in1"), ("clk", "sw.in2"), ("zero", "sw.in3"), ("sw", "hold"),
+                     ("s", "x")):
+        d.connect(src, dst)
+    options = dict(dt=0.05) if solver in FIXED else {}
+    r = simulate(d, t_final=t_final, solver=solver, **options)
+    rows = np.flatnonzero(r.t == 1.0)
+    assert r["hold.out"][rows].tolist() == [0.0, 1.0]
+    assert r.events.time.tolist() == [1.0]
