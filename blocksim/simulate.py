@@ -1,12 +1,14 @@
 """simulate(): the Simulink loop over a compiled Model.
 
-At each major step: outputs in sorted order (discrete ones at their hits), record,
-updates of discrete and work states, one solver step that stops exactly at the next
-sample hit or the final time, then zero-crossing detection over the step, located by
-bisection on the solver's dense output, and the blocks' event actions. The solver is
-reset only after an event or when a discrete output that feeds the continuous part
-changed. A failed or interrupted run raises a SimulationError carrying the partial
-Result.
+At each major step: the blocks' modes decided and outputs in sorted order (discrete ones
+at their hits), record, updates of discrete and work states, one solver step with the
+modes held that stops exactly at the next sample hit, scheduled time event or the final
+time, then zero-crossing detection over the step, located by bisection on the solver's
+dense output. An event (a located crossing, a time event) records its left side, runs
+the blocks' event actions, decides the modes and records its right side: two rows at
+one t. The solver is reset only after an event, a mode change, or when a discrete output
+that feeds the continuous part changed. A failed or interrupted run raises a
+SimulationError carrying the partial Result.
 """
 
 from __future__ import annotations
