@@ -4,8 +4,8 @@
 sorted order, with every signal a local variable; `major(t, x, hits) -> signals`
 evaluates all of them (discrete ones only at their hits) and keeps held outputs. Both
 read the blocks' modes from M, held; the variant `major(..., modes=True)` decides each
-block's modes (`Block.modes`) just before its outputs, stores them in M and sets
-MC[0] when one changed. Blocks with zero crossings off decide their modes at every
+block's modes (`Block.modes`) just before its outputs, stores them in M and, for each
+block whose modes changed, appends (offset, old modes) to MC (so they can be restored). Blocks with zero crossings off decide their modes at every
 evaluation instead, without storing them outside a mode-deciding pass. The
 source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
 is ever compiled. The `checked` variant wraps every call to name the block that fails
@@ -99,12 +99,11 @@ class _Writer:
         a = cb.m_start
         if cb.m_shape == ():
             self.emit(f"if m{i} != M[{a}]:", indent)
+            self.emit(f"MC.append(({a}, M[{a}]))", indent + 1)
             self.emit(f"M[{a}] = m{i}", indent + 1)
-            self.emit("MC[0] = True", indent + 1)
-            self.emit(f"m{i} = M[{a}]", indent)
+            self.emit(f"m{i} = M[{a}]", indent + 1)
         else:
-            self.emit(f"if store(M, {a}, {a + cb.m_size}, m{i}):", indent)
-            self.emit("MC[0] = True", indent + 1)
+            self.emit(f"store(M, {a}, {a + cb.m_size}, m{i}, MC)", indent)
             self.emit(f"m{i} = {_state_expr('M', a, cb.m_shape, True)}", indent)
 
     def remaining_modes(self, items, indent=1):
@@ -307,13 +306,12 @@ def _args_from_list(cb) -> str:
     return f"t, {u}, {x}, {d}{m}"
 
 
-def _store(M, a, b, value) -> bool:
-    """Write modes M[a:b] = value; True if they changed."""
+def _store(M, a, b, value, changes):
+    """Write modes M[a:b] = value, noting (a, the old values) in `changes` if they differ."""
     flat = np.ravel(value)
-    if np.array_equal(M[a:b], flat):
-        return False
-    M[a:b] = flat
-    return True
+    if not np.array_equal(M[a:b], flat):
+        changes.append((a, M[a:b].copy()))
+        M[a:b] = flat
 
 
 def generate_pack(model, signals):

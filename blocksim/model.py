@@ -52,7 +52,8 @@ class Model:
         self.n_modes = sum(cb.m_size for cb in blocks)
         self.m0 = _concat([cb.m0 for cb in blocks if cb.m_size])
         self.modes = self.m0.copy()
-        self.mode_changed = [False]   # set by a pass that updates modes when one changed
+        # (offset, old modes) per block whose modes a deciding pass changed
+        self.mode_changed: list = []
         self.mode_blocks = [cb for cb in blocks if cb.m_size]
         self.time_event_blocks = [cb for cb in blocks if cb.block.time_events]
         self.held_values: list = [None] * len(signals)
@@ -146,6 +147,12 @@ class Model:
         """The checked major pass that decides modes first (initialisation)."""
         self.checked()
         return self._checked[2]
+
+    def restore_modes(self):
+        """Undo the mode changes noted in `mode_changed` since it was last cleared."""
+        for start, old in reversed(self.mode_changed):
+            self.modes[start:start + np.size(old)] = np.ravel(old)
+        self.mode_changed.clear()
 
     def run_updates(self, t, x, S, hits) -> bool:
         """Discrete and work-state updates at a major step (after all outputs); True if a

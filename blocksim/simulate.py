@@ -187,7 +187,6 @@ class _Run:
             # put it there must see it leave), except at the start: a Step at t = 0 is no event.
             leave_zero = False
             changed = model.mode_changed
-            saved = model.modes.copy()
             while t < self.tf:
                 if model.update_blocks and model.run_updates(t, x, S, hits):
                     stepper.f_start = None   # a changed work state may change dx/dt
@@ -207,13 +206,13 @@ class _Run:
                 at_hit, at_time = at_hit and t_new == stop, at_time and t_new == stop
                 # the step's end with the modes held through it (for zero crossings and
                 # the left side of an event); a plain step decides its modes in the same pass
-                S = None
+                S, moved = None, False
                 if not (at_hit or at_time):
-                    saved[:] = model.modes
-                    changed[0] = False
+                    changed.clear()
                     S = self._major(t_new, x_new, nohits)
-                    if changed[0]:     # a mode moved: the held values are another pass
-                        model.modes[:] = saved
+                    if changed:     # a mode moved: the held values are another pass
+                        moved = True
+                        model.restore_modes()
                         S_minus = model.major(t_new, x_new, nohits)
                     else:
                         S_minus = S
@@ -240,7 +239,7 @@ class _Run:
                         leave_zero = True
                         continue
                 hits = self._hits_at(t_new)
-                if S is None or changed[0]:
+                if S is None or moved:
                     if at_time:   # the left side is a major step too
                         self._record(t_new, S_minus, x_new, t)
                         if model.update_blocks:
@@ -248,9 +247,9 @@ class _Run:
                         self._time_events(t_new)
                     watched = model.held_feeding_continuous
                     before = [model.held_values[i] for i in watched]
-                    changed[0] = False
+                    changed.clear()
                     S = self._major(t_new, x_new, hits)
-                    if at_time or changed[0] or (watched and _changed(
+                    if at_time or changed or (watched and _changed(
                             before, [model.held_values[i] for i in watched])):
                         self.need_reset = True
                 t_prev, t, x = t, t_new, x_new
