@@ -362,3 +362,18 @@ def test_clock_driven_switch_seen_by_a_hit_at_its_instant(solver, t_final):
     rows = np.flatnonzero(r.t == 1.0)
     assert r["hold.out"][rows].tolist() == [0.0, 1.0]
     assert r.events.time.tolist() == [1.0]
+
+
+def test_fixed_step_lands_on_an_off_grid_time_event_and_returns_to_the_grid():
+    # Step at 1.05 s under rk4 at 0.1 s: the loop steps to 1.05 exactly, then back onto the
+    # grid at 1.1; ∫ step over [0, 2] = 2 − 1.05 exactly (a constant rate on each piece)
+    d = Diagram("offgrid")
+    d.add("u", blocks.Step(step_time=1.05))
+    d.add("i", blocks.Integrator())
+    d.connect("u", "i")
+    r = simulate(d, t_final=2.0, solver="rk4", dt=0.1)
+    assert r.final("i.out") == pytest.approx(0.95, abs=1e-14)
+    assert np.count_nonzero(r.t == 1.05) == 2
+    grid = r.t[r.t > 1.05]
+    np.testing.assert_allclose(grid, np.round(grid, 10), atol=1e-12)   # back on the 0.1 grid
+    assert grid[0] == pytest.approx(1.1, abs=1e-12)
