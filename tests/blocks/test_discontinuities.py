@@ -8,7 +8,7 @@ import pytest
 import blocks
 from blocksim import ParameterError
 
-from stdlib_helpers import away_from, event_times, run
+from stdlib_helpers import away_from, event_times, mode_times, run
 
 TIGHT = dict(solver="rk45", rtol=1e-10, atol=1e-12)
 
@@ -63,7 +63,11 @@ def test_saturation_vector_limits_and_bad_limits():
 def test_dead_zone():
     r = sine_into(blocks.DeadZone(-0.5, 1.0))
     u = 2 * np.sin(r.t)
-    np.testing.assert_allclose(r["b.out"], np.where(u > 1, u - 1, np.where(u < -0.5, u + 0.5, 0.0)),
+    # the region (mode) is the one at each row's instant; at an event the left row keeps
+    # the region held through the step, the right row has the new one
+    region = 2 * np.sin(mode_times(r))
+    np.testing.assert_allclose(r["b.out"], np.where(region > 1, u - 1,
+                                                    np.where(region < -0.5, u + 0.5, 0.0)),
                                atol=1e-15)
     np.testing.assert_allclose(event_times(r), sorted(crossings_of(1.0) + crossings_of(-0.5)),
                                atol=1e-8)
@@ -96,7 +100,7 @@ def test_switch_selects_and_locates(criterion, threshold):
              "sw": blocks.Switch(threshold, criterion), "i": blocks.Integrator()}
     r = run(parts, [("a", "sw.in1"), ("c", "sw.in2"), ("b", "sw.in3"), ("sw", "i")], 6.0,
             solver="rk45")
-    c = np.sin(r.t)
+    c = np.sin(mode_times(r))   # the control at each row's mode instant (left rows: before)
     passes = {"u2 >= threshold": c >= 0.5, "u2 > threshold": c > 0.5, "u2 ~= 0": c != 0}[criterion]
     np.testing.assert_array_equal(r["sw.out"], np.where(passes, 1.0, -1.0))
     expect = [math.pi / 6, 5 * math.pi / 6] if threshold else [math.pi]
@@ -161,6 +165,10 @@ def test_backlash_follows_from_either_side():
     # the held value is the output at the last major step: the peak is missed by at most
     # max_step²/8·max|u''|
     np.testing.assert_allclose(y, expect, atol=0.01 ** 2 / 8 + 1e-12)
+    # engaging (from the band's either side) is located; releasing takes the next step,
+    # so the held value (short of the peak by the bound above) moves b and c by at most
+    # that over |u'| = cos(asin 0.6) = 0.8 there
+    np.testing.assert_allclose(event_times(r), [a, b, c], atol=0.01 ** 2 / 8 / 0.8 + 1e-8)
     with pytest.raises(ParameterError, match=r"Backlash: parameter 'width' must be >= 0"):
         blocks.Backlash(width=-1.0)
 
@@ -202,3 +210,16 @@ def test_hit_crossing_of_a_signal_that_jumps_at_a_sample_hit():
             [("s", "z"), ("z", "h"), ("h", "i")], 3.0, solver="rk45")
     ones = r.t[r["h.out"] == 1.0]
     assert len(ones) == 1 and abs(ones[0] - 2.0) < 1e-9
+
+
+def test_quantizer_jumps_at_the_half_way_points():
+    # Quantizer(0.5) of t: level 0.5·k from t = 0.5·(k − 1/2) on, each jump located (0.25,
+    # 0.75, ...); the staircase's integral over [0, 2]: 0.5·(0.5 + 1 + 1.5) + 0.25·2 = 2,
+    # exact under rk4 only if the level is held through the steps that contain a jump
+    r = run({"c": blocks.Clock(), "q": blocks.Quantizer(0.5), "i": blocks.Integrator()},
+            [("c", "q"), ("q", "i")], 2.0, solver="rk4", dt=0.1)
+    np.testing.assert_allclose(event_times(r), [0.25, 0.75, 1.25, 1.75], atol=1e-9)
+    assert r.final("i.out") == pytest.approx(0.5 * (0.5 + 1.0 + 1.5) + 0.25 * 2.0, abs=1e-12)
+    right = ~r.left_rows
+    np.testing.assert_array_equal(r["q.out"][right],
+                                  0.5 * np.floor(r.t[right] / 0.5 + 0.5 + 1e-9))
