@@ -202,7 +202,8 @@ class Integrator(Block):
             new_d = d.copy()
             if fired[-1]:                      # a reset noticed at a hit or event
                 hits[-1] |= d[1:1 + n] > 0
-                new_d[0], new_d[1:1 + n] = UNSET, 0.0
+            if hits[-1].any():   # a reset now settles a pending one (noticed by the update
+                new_d[0], new_d[1:1 + n] = UNSET, 0.0   # on this event's left side)
             new_d[1 + n:] = self._reset_signal(u, x)
         for j, name in enumerate(self._zc):
             if name == "upper":
