@@ -21,10 +21,11 @@ _STEP = np.finfo(float).eps ** (1 / 3)   # the central difference's best relativ
 
 
 class BlockFunction:
-    """r(v) of one compiled block at time t, other states held at their values."""
+    """r(v) of one compiled block at time t, other states and its modes held at their
+    values (`modes`: () or (m,), passed on to the callbacks of a block with modes)."""
 
-    def __init__(self, model, cb, t, u, x, d, state: str | None):
-        self.cb, self.t, self.state = cb, t, state
+    def __init__(self, model, cb, t, u, x, d, state: str | None, modes=()):
+        self.cb, self.t, self.state, self.modes = cb, t, state, tuple(modes)
         self.tasks = [task for task in model.tasks if task.block is cb]
         self.in_shapes = [model.signals[sid].shape for sid in cb.inputs]
         self.out_shapes = [model.signals[sid].shape for sid in cb.outputs]
@@ -56,13 +57,13 @@ class BlockFunction:
         u = tuple(u)
         block, rows = self.cb.block, []
         if self.state == "x":
-            rows.append(np.ravel(block.derivatives(self.t, u, x, d)))
+            rows.append(np.ravel(block.derivatives(self.t, u, x, d, *self.modes)))
         elif self.state == "d":
-            new = block.update(self.t, u, x, d) if block.has_update() else None
+            new = block.update(self.t, u, x, d, *self.modes) if block.has_update() else None
             rows.append(np.ravel(d if new is None else new))
         outs = [None] * len(self.out_shapes)
         for task in self.tasks:
-            value = task.calc(self.t, u, x, d)
+            value = task.calc(self.t, u, x, d, *self.modes)
             if len(task.ports) == 1:
                 outs[task.ports[0]] = value
             else:

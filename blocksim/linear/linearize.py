@@ -69,10 +69,10 @@ def _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts):
             report[cb.path] = "held (source)"
             continue
         if plan.J is None:
-            xb, db = model.block_states(cb, point.x)
+            xb, db, *modes = model.block_states(cb, point.x)
             u = tuple(S[sid] for sid in cb.inputs)
             plan.J, report[cb.path] = block_jacobian(
-                BlockFunction(model, cb, point.t, u, xb, db, plan.kind))
+                BlockFunction(model, cb, point.t, u, xb, db, plan.kind, modes))
         wiring.add(cb, plan.J, plan.states, plan.discrete)
     points = _points(wiring, in_elems, out_elems, cut_elems)
     A, B, C, D = continuous(wiring, points) if Ts is None else discrete(wiring, points, Ts)

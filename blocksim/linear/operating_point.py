@@ -13,14 +13,15 @@ from ..model import SimState
 
 @contextmanager
 def run_state_kept(model):
-    """Restore the Model's discrete state, held outputs and loop guesses on leaving."""
-    discrete = model.discrete.copy()
+    """Restore the Model's discrete state, modes, held outputs and loop guesses on leaving."""
+    discrete, modes = model.discrete.copy(), model.modes.copy()
     held = list(model.held_values)
     guesses = {key: solver.guess.copy() for key, solver in model.loop_solvers.items()}
     try:
         yield
     finally:
         model.discrete[:] = discrete
+        model.modes[:] = modes
         model.held_values[:] = held
         for key, solver in model.loop_solvers.items():
             if key in guesses:
@@ -62,8 +63,11 @@ def operating_point(model, at) -> SimState:
 
 
 def signals_at(model, point: SimState) -> list:
-    """Every signal's value at the point (held outputs from the point, else computed)."""
+    """Every signal's value at the point (held outputs from the point, else computed), the
+    blocks' modes decided there (they are held while each block is differentiated)."""
     model.discrete[:] = point.d
+    model.modes[:] = point.modes if point.modes is not None and \
+        np.shape(point.modes) == model.m0.shape else model.m0
     held = point.held
     if held and len(held) == len(model.signals) and all(
             held[i] is not None for i in model.held_signals):
@@ -73,7 +77,7 @@ def signals_at(model, point: SimState) -> list:
         model.held_values[:] = [None] * len(model.signals)
         hits = model.hits_at(point.t, init=True)
     try:
-        return model.checked()[1](point.t, point.x, hits)
+        return model.checked_major_modes()(point.t, point.x, hits)
     except BlocksimError as exc:
         raise LinearizationError(f"linearize: the diagram cannot be evaluated at the operating "
                                  f"point (t = {point.t:g} s): {exc}") from exc

@@ -377,3 +377,27 @@ def test_a_loop_without_solution_at_the_point_is_named():
     with pytest.raises(LinearizationError, match=r"cannot be evaluated at the operating point "
                                                  r".*algebraic loop \['g', 's'\] did not converge"):
         linearize(model, ["u.out"], ["s.out"])
+
+
+def test_blocks_with_modes_are_linearised_in_the_mode_of_the_point():
+    """x' = −2·sat(u − x): in the linear range A = 2, B = −2 (by hand); with u − x beyond
+    the limit the Saturation holds its mode 'at the limit', so the loop has no gain there."""
+    import blocks
+
+    def diagram(u):
+        d = blocksim.Diagram("sat")
+        d.add("u", blocks.Constant(u))
+        d.add("s", blocks.Saturation(upper=1.0, lower=-1.0))
+        d.add("g", blocks.Gain(-2.0))
+        d.add("x", blocks.Integrator(x0=0.0, upper=5.0, lower=-5.0))
+        d.add("sum", blocks.Sum(signs="+-"))
+        d.connect("u", "sum.in1")
+        d.connect("x", "sum.in2")
+        d.connect("sum", "s")
+        d.connect("s", "g")
+        d.connect("g", "x")
+        return d
+    lin = blocksim.linearize(diagram(0.1), inputs=["u.out"], outputs=["x.out"])
+    assert lin.A.tolist() == [[2.0]] and np.allclose(lin.B, [[-2.0]], rtol=1e-8)
+    saturated = blocksim.linearize(diagram(10.0), inputs=["u.out"], outputs=["x.out"])
+    assert np.allclose(saturated.A, 0.0, atol=1e-12) and np.allclose(saturated.B, 0.0, atol=1e-12)
