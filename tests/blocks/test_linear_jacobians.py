@@ -26,11 +26,12 @@ def _function(block, inputs, state="x"):
         point = operating_point(model, None)
         point.x[:] = RNG.normal(size=point.x.size)
         S = signals_at(model, point)
-        xb, db = model.block_states(cb, point.x)
+        xb, db, *modes = model.block_states(cb, point.x)
         if state == "d":
             db = RNG.normal(size=np.shape(db)) if np.ndim(db) else float(RNG.normal())
         u = tuple(S[sid] for sid in cb.inputs)
-        return BlockFunction(model, cb, 0.0, u, xb, db, state if (cb.x_size or cb.d_size) else None)
+        return BlockFunction(model, cb, 0.0, u, xb, db, state if (cb.x_size or cb.d_size) else None,
+                             modes)
 
 
 CASES = [
