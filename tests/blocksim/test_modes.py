@@ -2,7 +2,6 @@
 two rows at an event instant. Each case is checked against its closed form."""
 
 import math
-import os
 
 import numpy as np
 import pytest
@@ -11,9 +10,6 @@ import blocks
 from blocksim import BlocksimError, Diagram, Result, dump, load, simulate
 from blocksim.solvers import SOLVERS
 
-# long runs only under `make validate` (BLOCKSIM_SLOW=1), each with a short version here
-slow = pytest.mark.skipif(os.environ.get("BLOCKSIM_SLOW") != "1",
-                          reason="slow test; set BLOCKSIM_SLOW=1 to run it")
 FIXED = [name for name, cls in SOLVERS.items() if cls.fixed_step]
 VARIABLE = [name for name, cls in SOLVERS.items() if not cls.fixed_step]
 
@@ -75,7 +71,7 @@ def test_thermostat_switches_at_the_analytic_times(solver, options):
     assert np.all(r["relay.out"][before] == 5.0) and np.all(r["relay.out"][after] == 0.0)
 
 
-@slow
+@pytest.mark.slow   # the 30-s run under `make validate`; the 9-s one above is its short version
 @pytest.mark.parametrize("solver, options", THERMOSTAT_RUNS)
 def test_thermostat_for_30_s(solver, options):
     check_thermostat(solver, options, 30.0)
