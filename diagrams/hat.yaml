@@ -143,6 +143,7 @@ simulation:
   solver: radau                 # stiff (oil compliance, spool lag): see benchmarks/hat.py
   rtol: 1.0e-6
   atol: 1.0e-6
+  output_step: 0.05             # record every 50 ms from the dense output: smooth traces, true extremes
   steady_state:                 # start at rest: hold the arm and the planner where they
     hold: [arm, planner]        # are, solve every other state for zero derivatives
     moving: [planner]           # (the planner may move from the start: a displaced tip)
