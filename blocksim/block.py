@@ -6,7 +6,8 @@ Contract for whoever writes a block (the engine relies on each point):
    and keyword arguments to them in declaration order, checks each, stores it as an
    attribute, then calls `check()` (cross-parameter validation, raise
    `ParameterError` via `self.fail`) and `setup()` (declarations). Never override
-   `__init__`.
+   `__init__`. `parameter_specs()` lists the declarations (name → Param), `params()`
+   an instance's values.
 2. `setup()` declares ports, states, sample time and zero crossings with the `add_*`
    and `set_sample_time` methods. Output shapes may be fixed tuples, the name of an
    input whose shape they copy, or a callable of the mapping of input shapes (reading
@@ -82,6 +83,9 @@ Contract for whoever writes a block (the engine relies on each point):
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 
@@ -287,6 +291,11 @@ class Block:
         return float("inf")
 
     # ---- introspection ---------------------------------------------------------------
+    @classmethod
+    def parameter_specs(cls) -> Mapping[str, Param]:
+        """The declared parameters by name, in declaration order (read-only)."""
+        return MappingProxyType(cls._params)
+
     @classmethod
     def description(cls) -> str:
         """The first line of the class docstring."""

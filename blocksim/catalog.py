@@ -82,7 +82,7 @@ def entry(name: str, cls) -> dict:
     """The catalogue entry of one block class."""
     doc = inspect.cleandoc(cls.__doc__ or "")
     params = []
-    for pname, p in cls._params.items():
+    for pname, p in cls.parameter_specs().items():
         params.append({"name": pname, "kind": p.kind.describe(), "unit": p.unit,
                        "default": None if p.required else _value(p.default),
                        "required": p.required, "doc": p.doc, "text": p.describe(),

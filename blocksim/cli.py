@@ -300,7 +300,7 @@ def describe_block(name: str) -> str:
     except (ImportError, AttributeError):
         pass
     lines = [f"{name} ({cls.__module__}): {cls.description()}", "parameters:"]
-    lines += [f"  {p.describe()}" for p in cls._params.values()] or ["  (none)"]
+    lines += [f"  {p.describe()}" for p in cls.parameter_specs().values()] or ["  (none)"]
     try:
         block = cls()
     except BlocksimError:

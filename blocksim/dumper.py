@@ -123,7 +123,7 @@ def _block(path, block, objects) -> dict:
                         f"registered block type: a diagram file cannot name it")
     entry = {"type": cls.__name__}
     texts = getattr(block, "_expressions", {})
-    for name, param in cls._params.items():
+    for name, param in cls.parameter_specs().items():
         value = getattr(block, name)
         if name in texts and same_value(value, texts[name][1]):
             entry[name] = texts[name][0]     # even if it gives the default today

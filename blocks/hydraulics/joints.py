@@ -97,7 +97,7 @@ def _parameter_list(*classes) -> str:
     lines = []
     for label, cls in classes:
         lines.append(f"\n    {label} ({cls.__name__}):")
-        lines += [f"        {p.describe()}" for p in cls._params.values()]
+        lines += [f"        {p.describe()}" for p in cls.parameter_specs().values()]
     return "\n".join(lines) + "\n"
 
 

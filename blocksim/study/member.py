@@ -69,9 +69,9 @@ def with_block_parameters(diagram, overrides):
         block = container.blocks.get(name)
         if block is None or hasattr(block, "graph"):
             raise BlocksimError(f"'{key}': no block '{path}'")
-        if pname not in block._params:
+        if pname not in block.parameter_specs():
             raise BlocksimError(f"'{key}': block '{path}' has no parameter '{pname}'")
-        values = {p: getattr(block, p) for p in block._params}
+        values = block.params()
         values[pname] = value
         container.graph.nodes[name]["block"] = type(block)(**values)
     return diagram

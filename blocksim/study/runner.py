@@ -106,7 +106,7 @@ def _files(diagram):
                 yield block.source
             yield from _files(block)
             continue
-        for name, param in block._params.items():
+        for name, param in block.parameter_specs().items():
             value = getattr(block, name, None)
             if isinstance(param.kind, FilePath) and isinstance(value, str) \
                     and os.path.isfile(value):

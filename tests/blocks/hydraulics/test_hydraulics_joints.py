@@ -122,5 +122,5 @@ def test_docs_list_every_parameter():
     text = (pathlib.Path(__file__).parents[3] / "docs" / "hydraulics.md").read_text()
     for name in ("ServoValve", "HydraulicCylinder", "RotaryActuator", "CylinderLinkage",
                  "PressureSource"):
-        for param in getattr(hyd, name)._params:
+        for param in getattr(hyd, name).parameter_specs():
             assert f"`{param}`" in text, f"{name}.{param} missing from docs/hydraulics.md"
