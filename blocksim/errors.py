@@ -21,6 +21,15 @@ class DiagramError(BlocksimError):
     """The diagram is wired wrongly: unknown block or port, doubly driven input, ..."""
 
 
+class DiagramFileError(BlocksimError):
+    """An error in a diagram file; `file` and `line` (1-based, or None) say where."""
+
+    def __init__(self, message: str, file: str | None = None, line: int | None = None):
+        self.file, self.line, self.reason = file, line, message
+        where = f"{file}:{line}: " if file and line else (f"{file}: " if file else "")
+        super().__init__(where + message)
+
+
 class ShapeError(DiagramError):
     """Two connected ports disagree on the shape of their signal."""
 

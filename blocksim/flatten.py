@@ -64,66 +64,77 @@ def _flatten_into(diagram: Diagram, prefix: str, flat: FlatDiagram):
             flat.wires.append(FlatWire(src[0], src[1], dst[0], dst[1], wire.origin))
 
 
-def _lookup(diagram: Diagram, prefix: str, name: str, where: str, role: str):
+def find_endpoint(diagram: Diagram, text: str, role: str, prefix: str = ""):
+    """What 'b', 'b.port' or 'sub/b.port' names in `diagram` as an output (role 'from') or
+    an input ('to'): (the block or subsystem, its path, the port). The one resolver of
+    names and ports: a DiagramError says what is wrong (the caller adds where)."""
+    written, port = split_endpoint(text)
+    diagram, prefix, name = _descend(diagram, prefix, written, role)
+    item = _lookup(diagram, prefix, name, role)
+    path = prefix + name
+    if role == "from":
+        names, kind = item.output_names(), "output"
+    else:
+        names, kind = item.input_names(), "input"
+    if port is None:
+        if len(names) != 1:
+            listed = f"no {kind}s" if not names else f"{kind}s " + ", ".join(names)
+            raise DiagramError(f"block '{path}' ({_type(item)}) has {listed}; "
+                               f"name the port as '{written}.<port>'")
+        return item, path, names[0]
+    if port not in names:
+        raise DiagramError(f"block '{path}' ({_type(item)}) has no {kind} '{port}'."
+                           + (did_you_mean(port, names) if names else f" It has no {kind}s."))
+    return item, path, port
+
+
+def _lookup(diagram: Diagram, prefix: str, name: str, role: str):
     blocks = diagram.blocks
     if name not in blocks:
-        raise DiagramError(f"{where}: connection {role} unknown block '{prefix}{name}'."
+        raise DiagramError(f"connection {role} unknown block '{prefix}{name}'."
                            + did_you_mean(name, blocks))
     return blocks[name]
 
 
-def _descend(diagram: Diagram, prefix: str, name: str, where: str, role: str):
+def _descend(diagram: Diagram, prefix: str, name: str, role: str):
     """Follow 'a/b/c' into nested subsystems: (diagram holding c, its prefix, 'c')."""
     while "/" in name:
         head, name = name.split("/", 1)
-        item = _lookup(diagram, prefix, head, where, role)
+        item = _lookup(diagram, prefix, head, role)
         if not isinstance(item, Subsystem):
-            raise DiagramError(f"{where}: '{prefix}{head}' is a {_type(item)}, not a subsystem, "
+            raise DiagramError(f"'{prefix}{head}' is a {_type(item)}, not a subsystem, "
                                f"so '{prefix}{head}/{name}' does not exist")
         diagram, prefix = item, prefix + head + "/"
     return diagram, prefix, name
 
 
+def _resolve(diagram: Diagram, prefix: str, text: str, role: str, where: str | None):
+    try:
+        return find_endpoint(diagram, text, role, prefix)
+    except DiagramError as exc:
+        raise DiagramError(f"{where or _where(diagram, prefix, None)}: {exc}") from None
+
+
 def _resolve_source(diagram: Diagram, prefix: str, text: str, where: str | None):
     """The flat (block path, port) that output `text` ('b', 'b.port', 'sub/b.port') stands for."""
-    where = where or _where(diagram, prefix, None)
-    name, port = split_endpoint(text)
-    diagram, prefix, name = _descend(diagram, prefix, name, where, "from")
-    item = _lookup(diagram, prefix, name, where, "from")
-    port = _port(item, port, item.output_names(), "output", f"{prefix}{name}", name, where)
+    item, path, port = _resolve(diagram, prefix, text, "from", where)
     if isinstance(item, Subsystem):
-        return _resolve_source(item, prefix + name + "/", item.exported_outputs[port], None)
-    return prefix + name, port
+        return _resolve_source(item, path + "/", item.exported_outputs[port], None)
+    return path, port
 
 
 def _resolve_destinations(diagram: Diagram, prefix: str, name: str, port: str | None, where: str):
     """The flat (block path, port) inputs that input `name.port` stands for."""
-    diagram, prefix, name = _descend(diagram, prefix, name, where, "to")
-    item = _lookup(diagram, prefix, name, where, "to")
-    port = _port(item, port, item.input_names(), "input", f"{prefix}{name}", name, where)
+    text = name if port is None else f"{name}.{port}"
+    item, path, port = _resolve(diagram, prefix, text, "to", where)
     if not isinstance(item, Subsystem):
-        return [(prefix + name, port)]
-    inner_prefix = prefix + name + "/"
+        return [(path, port)]
     result = []
     for inner in item.exported_inputs[port]:
         iname, iport = split_endpoint(inner)
-        result += _resolve_destinations(item, inner_prefix, iname, iport,
-                                        _where(item, inner_prefix, None))
+        result += _resolve_destinations(item, path + "/", iname, iport,
+                                        _where(item, path + "/", None))
     return result
-
-
-def _port(item, port, names, kind, path, name, where) -> str:
-    """The named port of `item`, or its only one when unnamed; else a DiagramError."""
-    if port is None:
-        if len(names) != 1:
-            listed = f"no {kind}s" if not names else f"{kind}s " + ", ".join(names)
-            raise DiagramError(f"{where}: block '{path}' has {listed}; "
-                               f"name the port as '{name}.<port>'")
-        return names[0]
-    if port not in names:
-        raise DiagramError(f"{where}: block '{path}' ({_type(item)}) has no {kind} '{port}'."
-                           + did_you_mean(port, names))
-    return port
 
 
 def _type(item) -> str:

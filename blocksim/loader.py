@@ -22,9 +22,11 @@ import numpy as np
 import yaml
 
 from .diagram import NAME_PATTERN, Diagram, Subsystem, split_endpoint
-from .errors import BlocksimError, DiagramError, did_you_mean
+from .errors import BlocksimError, DiagramError, DiagramFileError, did_you_mean
 from .expressions import CONSTANTS, work_budget
+from .flatten import find_endpoint
 from .fileformat.files import FileRefused, read_text, resolve
+from .fileformat.overrides import parse_overrides, split_override
 from .fileformat.connections import ConnectionSyntaxError, parse_connection
 from .fileformat.settings import read_plots, read_simulation
 from .fileformat.values import describe_value as _kind
@@ -46,36 +48,11 @@ MAX_DEPTH = MAX_SUBSYSTEM_DEPTH   # nesting of subsystems
 _NAME = NAME_PATTERN    # the same rule as Diagram.add's
 
 
-class DiagramFileError(BlocksimError):
-    """An error in a diagram file; `file` and `line` (1-based, or None) say where."""
-
-    def __init__(self, message: str, file: str | None = None, line: int | None = None):
-        self.file, self.line, self.reason = file, line, message
-        where = f"{file}:{line}: " if file and line else (f"{file}: " if file else "")
-        super().__init__(where + message)
-
-
 def load(path, overrides: dict | None = None, *, allow_outside: bool = False) -> Diagram:
     """Read the diagram file `path`; `overrides` {'k': 8, 'valve.tau': '2*tau'} change
     parameters ('name') or block parameters ('block.param', 'sub/block.param') first.
     `allow_outside`: let the file name files outside its folder (absolute, `..`)."""
     return DiagramFile(path, allow_outside=allow_outside).build(overrides)
-
-
-def parse_overrides(items) -> dict:
-    """['k=8', 'valve.tau=0.003'] → {'k': 8, 'valve.tau': 0.003}; each value is read as a
-    YAML scalar or flow list, so `x0=[1, 2]` and `signs=+-` work as in a file."""
-    result = {}
-    for item in items or ():
-        name, eq, text = str(item).partition("=")
-        if not eq or not name.strip():
-            raise DiagramFileError(f"--set expects NAME=VALUE, got {item!r}")
-        try:
-            value = read_yaml(text) if text.strip() else ""
-        except (yaml.YAMLError, DuplicateKey, ValueError, RecursionError):
-            value = text
-        result[name.strip()] = plain(value)
-    return result
 
 
 class DiagramFile:
@@ -155,10 +132,6 @@ def _check_keys(m: Map, allowed, file, what):
                                    + did_you_mean(str(key), allowed), file, m.line_of(key))
 
 
-def _type_name(item) -> str:
-    return "Subsystem" if isinstance(item, Subsystem) else type(item).__name__
-
-
 class _Scope:
     """Where names resolve: the file, parameters, objects, include chain, block path."""
 
@@ -175,7 +148,7 @@ class _Builder:
         self.docs: dict[str, Map] = {}      # included files, each parsed once
         self.overrides = {}
         for key, raw in (overrides or {}).items():
-            self.overrides[_split_override(key, path)] = (key, raw)
+            self.overrides[split_override(key, path)] = (key, raw)
         self.used = set()
         self.seen: dict[tuple, set] = {}    # block path -> parameter names it accepts
 
@@ -370,35 +343,13 @@ class _Builder:
     def endpoint(self, container: Diagram, text, role, file, line):
         """Check that 'block', 'block.port' or (as a source) 'sub/block.port' exists."""
         try:
-            name, port = split_endpoint(text)
+            name, _ = split_endpoint(text)
+            if role == "to" and "/" in name:
+                self.fail(f"connection to '{text}': an inner input is fed through its "
+                          f"subsystem's exported input, not by its path", file, line)
+            find_endpoint(container, text, role)
         except DiagramError as exc:
             self.fail(str(exc), file, line)
-        parts = name.split("/")
-        if role == "to" and len(parts) > 1:
-            self.fail(f"connection to '{text}': an inner input is fed through its subsystem's "
-                      f"exported input, not by its path", file, line)
-        item = container
-        for i, head in enumerate(parts):
-            blocks = item.blocks
-            if head not in blocks:
-                inside = f" in '{'/'.join(parts[:i])}'" if i else ""
-                self.fail(f"connection {role} unknown block '{head}'{inside}."
-                          + did_you_mean(head, blocks), file, line)
-            item = blocks[head]
-            if i < len(parts) - 1 and not isinstance(item, Subsystem):
-                self.fail(f"'{'/'.join(parts[:i + 1])}' is a {_type_name(item)}, not a "
-                          f"subsystem, so '{name}' does not exist", file, line)
-        ports = item.output_names() if role == "from" else item.input_names()
-        what = "output" if role == "from" else "input"
-        if port is None:
-            if len(ports) != 1:
-                has = f"no {what}s" if not ports else f"{what}s " + ", ".join(ports)
-                self.fail(f"block '{name}' ({_type_name(item)}) has {has}; name the port as "
-                          f"'{name}.<port>'", file, line)
-        elif port not in ports:
-            self.fail(f"block '{name}' ({_type_name(item)}) has no {what} '{port}'."
-                      + (did_you_mean(port, ports) if ports else f" It has no {what}s."),
-                      file, line)
 
     def block(self, name, entry: Map, scope: _Scope, path, line):
         file = scope.file
@@ -410,7 +361,7 @@ class _Builder:
             cls = get_block_type(type_name)
         except BlocksimError as exc:
             self.fail(f"block '{name}': {exc}", file, entry.line_of("type"))
-        params = cls._params
+        params = cls.parameter_specs()
         self.seen[path] = {n for n, p in params.items()
                            if not isinstance(p.kind, DiagramParameters)}
         valid = f" {type_name}'s parameters: {', '.join(params) or '(none)'}."
@@ -613,16 +564,3 @@ def same_value(a, b) -> bool:
         return bool(a == b) and type(a) is type(b)
     except (TypeError, ValueError):
         return False
-
-
-def _split_override(key, file) -> tuple:
-    """'k' → ((), 'k'); 'valve.tau' → (('valve',), 'tau'); 'a/b/c.tau' → (('a','b','c'), 'tau')."""
-    text = str(key).strip()
-    path, dot, pname = text.rpartition(".")
-    if not dot:
-        path, pname = "", text
-    parts = tuple(path.split("/")) if path else ()
-    if (dot and not path) or not _NAME.match(pname) or not all(_NAME.match(p) for p in parts):
-        raise DiagramFileError(f"--set {text}: expected NAME, BLOCK.PARAM or "
-                               f"SUB/BLOCK.PARAM", file, None)
-    return parts, pname

@@ -35,7 +35,8 @@ def test_bare_name_of_a_block_with_several_inputs():
     d.connect("y", "s")
     with pytest.raises(DiagramError) as err:
         d.compile()
-    assert "block 's' has inputs in1, in2; name the port as 's.<port>'" in str(err.value)
+    # the loader's message, the same since both use flatten.find_endpoint
+    assert "block 's' (Sum) has inputs in1, in2; name the port as 's.<port>'" in str(err.value)
 
 
 def test_unconnected_input():
