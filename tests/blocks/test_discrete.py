@@ -156,7 +156,7 @@ def test_discrete_pid_matches_its_transfer_function(method):
 
 
 def test_discrete_pid_clamping():
-    # e = 1 until 3.05 s, then −1 (between hits: see test_found_event_at_sample_hit.py);
+    # e = 1 until 3.05 s, then −1 (between hits: see test_sample_times.py, event at sample hit);
     # v = 0.5·e + I with I[n] = I[n−1] + Ts·e[n−1] (forward Euler) unless clamped
     r = run({"e": blocks.Step(3.05, 1.0, -1.0),
              "c": blocks.DiscretePID(0.5, 1.0, sample_time=TS, upper=1.0, lower=-1.0,

@@ -54,7 +54,7 @@ def test_product_elementwise_and_matrix():
 
 
 def test_abs_locates_sign_changes():
-    # the Integrator gives the model a state (see test_found_stateless_max_step.py)
+    # the Integrator gives the model a state (see test_variable_step_solvers.py, stateless max step)
     r = run({"s": blocks.Sine(frequency=2.0, phase=0.1), "a": blocks.Abs(),
              "i": blocks.Integrator()}, [("s", "a"), ("a", "i")], 4.0, solver="rk45")
     # out = ±in with the sign (a mode) of each row's instant: at a sign change the left

@@ -258,3 +258,18 @@ def test_inner_inputs_are_not_wired_by_path(tmp_path):
 ])
 def test_malformed_files(tmp_path, text, message):
     assert message in error_of(tmp_path, text).reason
+
+
+# ---- origin unconnected (was test_found_origin_unconnected.py) ----
+# Found while testing diagram files: compile's 'unconnected input' error does not say
+# where the block was declared, although the block's origin ('file:line') is known
+# (CompiledBlock.origin); DESIGN.md asks every error to name the YAML file and line.
+# Fixed: compile names a block with its origin wherever it names the block.
+
+
+def test_unconnected_input_error_names_the_file_and_line(tmp_path):
+    path = tmp_path / "open.yaml"
+    path.write_text("blocks:\n  g: {type: Gain}\n")
+    with pytest.raises(blocksim.DiagramError) as info:
+        blocksim.load(str(path)).compile()
+    assert f"{path}:2" in str(info.value)
