@@ -4,14 +4,14 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test validate study bench clean
+.PHONY: demo test lint validate study bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(STAMP): $(BIN)/python pyproject.toml
 	@echo "Setting up $(VENV) (once, a few minutes): blocksim and its dependencies numpy, scipy,"
-	@echo "matplotlib, networkx, sympy, pyyaml, tqdm, and pytest and hypothesis for the tests."
+	@echo "matplotlib, networkx, sympy, pyyaml, tqdm, and pytest, hypothesis and ruff for the tests."
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on -e '.[test]'
 	touch $(STAMP)
@@ -19,6 +19,9 @@ $(STAMP): $(BIN)/python pyproject.toml
 test: $(STAMP)
 	@echo "Running the fast tests: about 4 minutes on 2 idle cores, longer on a busy machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check blocksim blocks
 
 demo: $(STAMP)
 	$(BIN)/python examples/demo.py

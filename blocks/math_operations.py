@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from blocksim import CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number, Param, \
-    ShapeError, Text
+from blocksim import (CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number,
+                      Param, ShapeError, Text)
 from blocksim.expressions import Expression
 from blocksim.params import DiagramParameters
 from blocksim.limits import MAX_PORTS
@@ -81,7 +81,8 @@ class Sum(Block):
         signs = self.signs.replace("|", "")
         if len(signs) > MAX_PORTS or (signs.isdigit() and (len(signs.lstrip("0")) > 5
                                                            or int(signs) > MAX_PORTS)):
-            self.fail("signs", f"more than {MAX_PORTS} inputs (the limit of ports a block may have)")
+            self.fail("signs", f"more than {MAX_PORTS} inputs (the limit of ports a block "
+                               f"may have)")
         if signs.isdigit() and int(signs) > 0:
             signs = "+" * int(signs)
         if not signs or set(signs) - {"+", "-"}:

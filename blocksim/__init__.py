@@ -30,7 +30,8 @@ _WHERE = {
 __all__ = [
     "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
     "linearize", "loop_transfer", "LinearModel", "sweep", "Study", "StudyError",
-    "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref", "REQUIRED",
+    "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref",
+    "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",
     "SampleTimeError", "ExpressionError", "SimulationError", "EventStormError",

@@ -36,7 +36,8 @@ def write_atomic(path, write, binary=False) -> str:
         raise OutputError(f"cannot write {path}: {_reason(exc)}") from exc
     try:
         os.fchmod(fd, 0o666 & ~_umask())
-        with os.fdopen(fd, "wb" if binary else "w", **({} if binary else {"encoding": "utf-8"})) as f:
+        encoding = {} if binary else {"encoding": "utf-8"}
+        with os.fdopen(fd, "wb" if binary else "w", **encoding) as f:
             write(f)
         os.replace(tmp, path)
     except BaseException as exc:

@@ -84,8 +84,9 @@ Contract for whoever writes a block (the engine relies on each point):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from types import MappingProxyType
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -95,6 +96,12 @@ from .params import Param
 from .sample_time import CONTINUOUS, INHERITED, SampleTime, as_sample_time
 
 DIRECTIONS = {"rising": 1, "falling": -1, "either": 0, 1: 1, -1: -1, 0: 0}
+
+# A signal or state value as callbacks see it: a float for shape (), else an array.
+Value = float | np.ndarray
+# A shape declaration: a tuple, the name of an input to copy, a callable of the input
+# shapes, or None (see `add_output`).
+ShapeSpec = tuple | str | Callable[..., tuple] | None
 
 
 class InputPort:
@@ -142,7 +149,7 @@ class Block:
                 params[name] = value
         cls._params = params
 
-    def __init__(self, *args, **kwargs):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
         cls = type(self)
         names = list(cls._params)
         if len(args) > len(names):
@@ -180,20 +187,22 @@ class Block:
         self.setup()
 
     # ---- hooks for subclasses -------------------------------------------------------
-    def check(self):
+    def check(self) -> None:
         """Cross-parameter validation; call `self.fail(param, message)` on bad values."""
 
-    def setup(self):
+    def setup(self) -> None:
         """Declare ports, states, sample time and zero crossings."""
 
     # ---- declarations ---------------------------------------------------------------
-    def add_input(self, name: str, shape=None, doc: str = "", unit: str = ""):
+    def add_input(self, name: str, shape: ShapeSpec = None, doc: str = "",
+                  unit: str = "") -> None:
         """Declare an input port (shape None: any, inferred from the source)."""
         self._check_new_port(name, self.input_ports, "inputs")
         self.input_ports.append(InputPort(name, shape, doc, unit))
 
-    def add_output(self, name: str, shape=None, feedthrough=True, calc=None,
-                   doc: str = "", unit: str = ""):
+    def add_output(self, name: str, shape: ShapeSpec = None,
+                   feedthrough: bool | Sequence[str] = True, calc: Callable | None = None,
+                   doc: str = "", unit: str = "") -> None:
         """Declare an output port.
 
         shape: tuple, the name of an input to copy, a callable of the input shapes, or
@@ -204,40 +213,42 @@ class Block:
         self._check_new_port(name, self.output_ports, "outputs")
         self.output_ports.append(OutputPort(name, shape, feedthrough, calc, doc, unit))
 
-    def add_continuous_state(self, initial, shape=None):
+    def add_continuous_state(self, initial: Any, shape: ShapeSpec = None) -> None:
         """Declare the continuous state and its initial value (broadcast to `shape`)."""
         self.continuous_state = StateDecl(initial, shape)
         if self.declared_rate.is_inherited:
             self.declared_rate = CONTINUOUS
 
-    def add_discrete_state(self, initial, shape=None):
+    def add_discrete_state(self, initial: Any, shape: ShapeSpec = None) -> None:
         """Declare the discrete/work state (updated only by `update` and `event`)."""
         self.discrete_state = StateDecl(initial, shape)
 
-    def add_modes(self, initial, shape=None):
+    def add_modes(self, initial: Any, shape: ShapeSpec = None) -> None:
         """Declare modes (held through solver steps, decided by `modes()` at major steps;
         see point 6 of the contract). Callbacks then receive them as a fifth argument."""
         self.mode_state = StateDecl(initial, shape)
 
-    def add_time_events(self):
+    def add_time_events(self) -> None:
         """Declare switching instants known in advance (`next_time_event`)."""
         self.time_events = True
 
-    def set_sample_time(self, sample_time, name: str = "sample_time"):
+    def set_sample_time(self, sample_time: SampleTime | float | Sequence[float],
+                        name: str = "sample_time") -> None:
         """Set the block's rate from a SampleTime, a period or `[period, offset]`."""
         self.declared_rate = as_sample_time(sample_time, type(self).__name__, name)
 
-    def add_zero_crossings(self, count=1, directions="either"):
+    def add_zero_crossings(self, count: int | str | Callable[..., int] = 1,
+                           directions: Any = "either") -> None:
         """Declare zero-crossing signals: count (int, input name or callable of the input
         shapes) and directions ('rising', 'falling', 'either'; one for all, a list, or a
         callable of the input shapes giving the list)."""
         self.zero_crossing = ZeroCrossingDecl(count, directions)
 
-    def add_log(self, input_name: str, name: str, decimation: int = 1):
+    def add_log(self, input_name: str, name: str, decimation: int = 1) -> None:
         """Ask the engine to record input `input_name` in the Result as `name`."""
         self.logs.append((input_name, name, int(decimation)))
 
-    def fail(self, param: str, message: str):
+    def fail(self, param: str, message: str) -> NoReturn:
         """Raise a ParameterError naming this block type and `param`."""
         raise ParameterError(f"{type(self).__name__}: parameter '{param}' {message}")
 
@@ -250,43 +261,49 @@ class Block:
         self._port_names.add(name)
 
     # ---- callbacks (override what applies) --------------------------------------
-    def outputs(self, t, u, x, d):
+    def outputs(self, t: float, u: tuple, x: Value | None, d: Value | None) -> Any:
         raise NotImplementedError(f"{type(self).__name__} declares outputs but no outputs()")
 
-    def derivatives(self, t, u, x, d):
+    def derivatives(self, t: float, u: tuple, x: Value | None, d: Value | None) -> Value:
         raise NotImplementedError(f"{type(self).__name__} declares a continuous state "
                                   f"but no derivatives()")
 
-    def update(self, t, u, x, d, *m):
+    def update(self, t: float, u: tuple, x: Value | None, d: Value | None,
+               *m: Value) -> Value | None:
         return None
 
-    def zero_crossings(self, t, u, x, d):
+    def zero_crossings(self, t: float, u: tuple, x: Value | None,
+                       d: Value | None) -> Value:
         raise NotImplementedError(f"{type(self).__name__} declares zero crossings "
                                   f"but no zero_crossings()")
 
-    def event(self, t, u, x, d, *m_fired):
+    def event(self, t: float, u: tuple, x: Value | None, d: Value | None,
+              *m_fired: Any) -> tuple[Value | None, Value | None]:
         """(new x, new d) after the signals `fired` crossed (modes, if any, before it)."""
         return None, None
 
-    def initial_conditions(self, t, u, x, d):
+    def initial_conditions(self, t: float, u: tuple, x: Value | None,
+                           d: Value | None) -> tuple[Value | None, Value | None]:
         return None, None
 
     def has_initial_conditions(self) -> bool:
         return type(self).initial_conditions is not Block.initial_conditions
 
-    def jacobian(self, t, u, x, d):
+    def jacobian(self, t: float, u: tuple, x: Value | None,
+                 d: Value | None) -> tuple | None:
         """The exact (A, B, C, D) at a point (see the contract), or None: differentiate."""
         return None
 
-    def linear_delay(self):
+    def linear_delay(self) -> float | None:
         """τ (s) if out(t) = in(t − τ) (a pure delay), else None."""
         return None
 
-    def modes(self, t, u, x, d, m):
+    def modes(self, t: float, u: tuple, x: Value | None, d: Value | None,
+              m: Value) -> Value:
         """The modes decided at the instant, from the held modes m (blocks with modes)."""
         return m
 
-    def next_time_event(self, t) -> float:
+    def next_time_event(self, t: float) -> float:
         """The first known switching instant strictly after t (s); inf if none."""
         return float("inf")
 
@@ -302,11 +319,11 @@ class Block:
         doc = (cls.__doc__ or "").strip()
         return doc.splitlines()[0] if doc else ""
 
-    def params(self) -> dict:
+    def params(self) -> dict[str, Any]:
         """The block's parameter values by name."""
         return {name: getattr(self, name) for name in type(self)._params}
 
-    def with_params(self, **changes) -> "Block":
+    def with_params(self, **changes: Any) -> Block:
         """A new block of the same type with some parameters changed."""
         values = self.params()
         values.update(changes)

@@ -3,9 +3,10 @@
 `catalog()` gives, per block type, its one-line description, its parameters (kind,
 unit, default, doc) and its ports (names, shapes, feedthrough) — the ports from an
 instance built with default parameters, or with the class attribute `example` (a dict
-of parameters) when some are required. `example` may also be a function returning that dict, for parameters that are objects
-(an arm, a table) built on demand. `describe(name)` is the text of one block (for
-`blocksim blocks NAME`); `markdown(library)` is the block reference:
+of parameters) when some are required. `example` may also be a function returning that
+dict, for parameters that are objects (an arm, a table) built on demand.
+`describe(name)` is the text of one block (for `blocksim blocks NAME`);
+`markdown(library)` is the block reference:
 
     python -m blocksim.catalog --library blocks > docs/blocks.md
 """

@@ -122,7 +122,8 @@ def write_atomic(path: Path, source: str) -> None:
 def read_verified(path: Path) -> str | None:
     """The source in `path` if the file is ours, private to write and intact, else None."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+        flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+        fd = os.open(path, flags)
     except OSError:
         return None
     with os.fdopen(fd, "rb") as fh:

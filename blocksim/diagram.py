@@ -120,7 +120,8 @@ class Diagram:
                                zero_crossings=zero_crossings)
 
     def __repr__(self):
-        return f"{type(self).__name__}({self.name!r}, {len(self.blocks)} blocks, {len(self.wires)} wires)"
+        return (f"{type(self).__name__}({self.name!r}, {len(self.blocks)} blocks, "
+                f"{len(self.wires)} wires)")
 
 
 class Subsystem(Diagram):

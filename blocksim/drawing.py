@@ -57,7 +57,7 @@ def _render(ax, layout: _Layout, ox, oy):
                     fontweight="bold", va="center", ha="left", zorder=5)
             ax.text(ox + n.x + n.w - 7, oy + n.y + TITLE / 2, n.type_label, fontsize=TYPE_FONT,
                     style="italic", color=COLORS["type"], va="center", ha="right", zorder=5)
-            for p, off in n.in_off.items():      # stubs from the box edge to the pills
+            for off in n.in_off.values():      # stubs from the box edge to the pills
                 ax.plot([ox + n.x, ox + n.x + PAD], [oy + n.y + off] * 2, color=COLORS["wire"],
                         lw=0.9, zorder=2)
             for p, off in n.out_off.items():

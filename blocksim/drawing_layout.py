@@ -155,7 +155,8 @@ class _Layout:
         if isinstance(diagram, Subsystem):
             for port, dsts in diagram.exported_inputs.items():
                 for d in dsts:
-                    self.edges.append(_Edge(">" + port, "out", *self._destination(*split_endpoint(d))))
+                    self.edges.append(_Edge(">" + port, "out",
+                                            *self._destination(*split_endpoint(d))))
             for port, src in diagram.exported_outputs.items():
                 self.edges.append(_Edge(*self._source(src), "<" + port, "in"))
             for tap in taps:
@@ -264,7 +265,7 @@ class _Layout:
                 links = up if sweep % 2 == 0 else down
                 current = {k: j for j, k in enumerate(layers[i])}
 
-                def centre(k):
+                def centre(k, pos=pos, links=links, current=current):   # this sweep's
                     near = [pos[m] for m in links[k] if m in pos]
                     return sum(near) / len(near) if near else current[k]
                 layers[i].sort(key=lambda k: (centre(k), current[k]))
@@ -280,7 +281,7 @@ class _Layout:
                 self._channel(self.nodes[e.src].layer, (e.src, e.src_port))
                 self._channel(self.nodes[e.dst].layer - 1, ("fb", id(e)))
             else:
-                for i, (a, b) in enumerate(zip(e.route, e.route[1:])):
+                for i, a in enumerate(e.route[:-1]):
                     self._channel(self.nodes[a].layer, (a, e.src_port) if i == 0 else (a, None))
         x = self._gap(-1)
         self.col_x, self.col_w = [], []
@@ -347,7 +348,8 @@ class _Layout:
         for j, k in enumerate(keys):
             offsets.append(o)
             if j + 1 < len(keys):
-                virtual = self.nodes[k].kind == "virtual" or self.nodes[keys[j + 1]].kind == "virtual"
+                virtual = (self.nodes[k].kind == "virtual"
+                           or self.nodes[keys[j + 1]].kind == "virtual")
                 o += self.nodes[k].h + (GAP_VIRTUAL if virtual else GAP_REAL)
         want = [(sum(targets[k]) / len(targets[k]) if k in targets else self.nodes[k].y) - off
                 for k, off in zip(keys, offsets)]

@@ -254,7 +254,8 @@ class Expression:
             raise ExpressionError(f"expression {self._short()} is nested too deeply") from None
         count = sum(1 for _ in ast.walk(tree))
         if count > MAX_NODES:
-            raise ExpressionError(f"expression {self._short()} has {count} parts (at most {MAX_NODES})")
+            raise ExpressionError(f"expression {self._short()} has {count} parts "
+                                  f"(at most {MAX_NODES})")
         self.names: set[str] = set()
         self._allowed = allowed
         self._functions = {**FUNCTIONS, **(functions or {})}
@@ -390,7 +391,8 @@ class Expression:
                 except ExpressionError:
                     raise
                 except (TypeError, ValueError, np.linalg.LinAlgError) as exc:
-                    raise ExpressionError(f"{name}() in expression {self._short()}: {exc}") from None
+                    raise ExpressionError(f"{name}() in expression {self._short()}: "
+                                          f"{exc}") from None
             return call
 
         def call(env):

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import os
+from typing import Any
 
 import numpy as np
 import yaml
@@ -48,7 +49,8 @@ MAX_DEPTH = MAX_SUBSYSTEM_DEPTH   # nesting of subsystems
 _NAME = NAME_PATTERN    # the same rule as Diagram.add's
 
 
-def load(path, overrides: dict | None = None, *, allow_outside: bool = False) -> Diagram:
+def load(path: str | os.PathLike, overrides: dict[str, Any] | None = None, *,
+         allow_outside: bool = False) -> Diagram:
     """Read the diagram file `path`; `overrides` {'k': 8, 'valve.tau': '2*tau'} change
     parameters ('name') or block parameters ('block.param', 'sub/block.param') first.
     `allow_outside`: let the file name files outside its folder (absolute, `..`)."""
@@ -58,13 +60,13 @@ def load(path, overrides: dict | None = None, *, allow_outside: bool = False) ->
 class DiagramFile:
     """A parsed diagram file; `build(overrides)` returns a new Diagram each call."""
 
-    def __init__(self, path, *, allow_outside: bool = False):
+    def __init__(self, path: str | os.PathLike, *, allow_outside: bool = False) -> None:
         self.path = os.fspath(path)
         self.allow_outside = allow_outside
         self.doc = _read(self.path)
         _check_keys(self.doc, TOP_KEYS, self.path, "the diagram file")
 
-    def build(self, overrides: dict | None = None) -> Diagram:
+    def build(self, overrides: dict[str, Any] | None = None) -> Diagram:
         with work_budget():
             return _Builder(self.path, overrides, self.allow_outside).top(self.doc)
 

@@ -106,7 +106,8 @@ class Array(Kind):
             elif arr.ndim < self.ndim:
                 arr = arr.reshape((1,) * (self.ndim - arr.ndim) + arr.shape)
             elif arr.ndim != self.ndim:
-                raise ValueError(f"expected an array of {self.ndim} dimensions, got shape {arr.shape}")
+                raise ValueError(f"expected an array of {self.ndim} dimensions, "
+                                 f"got shape {arr.shape}")
         if self.shape is not None and arr.shape != tuple(self.shape):
             raise ValueError(f"expected shape {tuple(self.shape)}, got shape {arr.shape}")
         if not self.allow_empty and arr.size == 0:

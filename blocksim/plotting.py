@@ -274,7 +274,8 @@ def _check_mathtext(name, text):
     except ValueError as exc:
         why = str(exc).strip().splitlines()[-1] if str(exc).strip() else "a syntax error"
         shown = text if len(text) <= 60 else text[:57] + "..."
-        raise BlocksimError(f"plot preset '{name}': {shown!r} is not valid mathtext: {why}") from None
+        raise BlocksimError(f"plot preset '{name}': {shown!r} is not valid mathtext: "
+                            f"{why}") from None
 
 
 def signal_metadata(model) -> dict:

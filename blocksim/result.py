@@ -19,6 +19,7 @@ import os
 import stat
 import zipfile
 import zlib
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from .atomic import write_atomic
 from .errors import BlocksimError, did_you_mean
 from .model import SimState
 from .npzread import read_npz
+
+if TYPE_CHECKING:
+    import pandas
 
 FORMAT = "blocksim-result-1"
 VOLATILE = ("wall_time",)   # statistics left out of files, so equal runs give equal files
@@ -39,8 +43,11 @@ class ResultKeyError(BlocksimError, KeyError):
 class Result:
     """What a run computed; see the module docstring."""
 
-    def __init__(self, t, values, layout, states=None, state_names=(), final_state=None,
-                 stats=None, logs=None, parameters=None, meta=None, aliases=None):
+    def __init__(self, t: Any, values: Any, layout: dict[str, tuple[int, tuple]],
+                 states: Any = None, state_names: tuple | list = (),
+                 final_state: SimState | None = None, stats: dict | None = None,
+                 logs: dict | None = None, parameters: dict | None = None,
+                 meta: dict | None = None, aliases: dict[str, str] | None = None) -> None:
         self.t = np.asarray(t, dtype=float)
         self.values = np.asarray(values, dtype=float).reshape(len(self.t), -1)
         self.layout = dict(layout)          # name -> (offset, shape)
@@ -59,7 +66,7 @@ class Result:
     def names(self) -> list[str]:
         return list(self.layout) + [n for n in self.logs if n not in self.layout]
 
-    def __contains__(self, name):
+    def __contains__(self, name: object) -> bool:
         return name in self.layout or name in self.logs or name in self.aliases
 
     def __getitem__(self, name: str) -> np.ndarray:
@@ -93,7 +100,7 @@ class Result:
         (`meta['error']` says why), not at the run's final time."""
         return bool(self.meta.get("partial", False))
 
-    def final(self, name: str):
+    def final(self, name: str) -> float | np.ndarray:
         """The last value of a signal."""
         return self[name][-1]
 
@@ -105,7 +112,7 @@ class Result:
         left[:-1] = self.t[:-1] == self.t[1:]
         return left
 
-    def interpolate(self, name: str, times, side: str = "right") -> np.ndarray:
+    def interpolate(self, name: str, times: Any, side: str = "right") -> np.ndarray:
         """Signal `name` linearly interpolated at `times` (s), shape (len(times), *shape).
 
         Between recorded rows the interpolation is linear; at an event instant (two rows
@@ -128,18 +135,19 @@ class Result:
         ta, tb = t[a], t[b]
         span = tb - ta
         with np.errstate(invalid="ignore", divide="ignore"):
-            w = np.where(span > 0, (tau - ta) / np.where(span > 0, span, 1.0), 0.0 if side == "right" else 1.0)
+            w = np.where(span > 0, (tau - ta) / np.where(span > 0, span, 1.0),
+                         0.0 if side == "right" else 1.0)
         w = np.clip(w, 0.0, 1.0).reshape((-1,) + (1,) * (y.ndim - 1))
         return y[a] + w * (y[b] - y[a])
 
     @property
-    def events(self) -> "EventTable":
+    def events(self) -> EventTable:
         """What happened at each event: time (s), block, crossing (the index of the block's
         zero-crossing signal, −1 for a scheduled time event), direction (+1 rising, −1
         falling, 0 for a time event); one row per signal that fired."""
         return EventTable(self.stats.get("event_log", []))
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pandas.DataFrame:
         """The main table as a pandas DataFrame (pandas must be installed)."""
         try:
             import pandas as pd
@@ -154,7 +162,7 @@ class Result:
                 f"{self.t[-1] if len(self.t) else 0:g} s, {len(self.names)} signals)")
 
     # ---- files ---------------------------------------------------------------------
-    def header(self) -> dict:
+    def header(self) -> dict[str, Any]:
         fs = self.final_state
         return {
             "format": FORMAT,
@@ -172,7 +180,7 @@ class Result:
                 "modes": None if fs.modes is None else np.asarray(fs.modes).tolist()},
         }
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike) -> str:
         """Write to `path` (.npz or .csv), atomically: a reader never sees half a file."""
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
@@ -185,7 +193,7 @@ class Result:
     def _write_npz(self, f):
         arrays = {"t": self.t, "values": self.values, "states": self.states,
                   "header": np.array(json.dumps(self.header()))}
-        for i, (name, (times, vals)) in enumerate(self.logs.items()):
+        for i, (times, vals) in enumerate(self.logs.values()):   # names are in the header
             arrays[f"log{i}_t"], arrays[f"log{i}_v"] = times, vals
         if self.final_state is not None:
             arrays["final_x"], arrays["final_d"] = self.final_state.x, self.final_state.d
@@ -210,7 +218,8 @@ class Result:
             col[np.clip(idx, 0, len(self.t) - 1)] = flat
             extra.append(col)
             extra_cols += _flat_names(name, np.shape(vals)[1:])
-        table = np.column_stack([self.t, data, self.states] + extra) if len(self.t) else np.zeros((0, 1))
+        table = (np.column_stack([self.t, data, self.states] + extra) if len(self.t)
+                 else np.zeros((0, 1)))
         names = ["t"] + columns + [f"state:{n}" for n in self.state_names] + extra_cols
         lines = ["# " + json.dumps(self.header()), ",".join(names)]
         for row in table:
@@ -218,7 +227,7 @@ class Result:
         return "\n".join(lines) + "\n"
 
     @staticmethod
-    def is_partial_file(path) -> bool:
+    def is_partial_file(path: str | os.PathLike) -> bool:
         """True if `path` holds a result marked partial (a failed run's); False if it
         holds a complete one, or anything else. Reads only the header."""
         path = os.fspath(path)
@@ -235,7 +244,7 @@ class Result:
             return False
 
     @classmethod
-    def load(cls, path) -> "Result":
+    def load(cls, path: str | os.PathLike) -> Result:
         """Read a result written by `save`."""
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
@@ -366,7 +375,7 @@ class EventTable:
         return iter(zip(self.time.tolist(), self.block, self.crossing.tolist(),
                         self.direction.tolist()))
 
-    def of(self, block: str) -> "EventTable":
+    def of(self, block: str) -> EventTable:
         """The rows of one block."""
         return EventTable([r for r in self if r[1] == block])
 

@@ -132,4 +132,5 @@ def check_multiple(value: float, step: float, what: str):
     r = value / step
     if abs(r - round(r)) > 1e-9 * max(1.0, r):
         raise SampleTimeError(f"{what} {value:g} s is not an integer multiple of the "
-                              f"fixed step {step:g} s; choose dt so that it divides every sample time")
+                              f"fixed step {step:g} s; choose dt so that it divides every "
+                              f"sample time")

@@ -55,7 +55,8 @@ def inverse_kinematics(arm, tip, q_guess, tol=1e-10, max_iter=200, max_step=0.5)
     tip = np.asarray(tip, dtype=float).reshape(-1)
     q = np.array(q_guess, dtype=float).reshape(-1)
     if tip.shape != (3,) or not np.all(np.isfinite(tip)):
-        raise ValueError(f"inverse_kinematics: tip must be 3 finite numbers (m), got {tip.tolist()}")
+        raise ValueError(f"inverse_kinematics: tip must be 3 finite numbers (m), "
+                         f"got {tip.tolist()}")
     if q.shape != (arm.n,) or not np.all(np.isfinite(q)):
         raise ValueError(f"inverse_kinematics: q_guess must be {arm.n} finite joint values, "
                          f"got {q.tolist()}")

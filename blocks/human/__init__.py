@@ -1,4 +1,7 @@
-"""blocksim human library: the human operator of a strength amplifier (docs/human_and_control.md)."""
+"""blocksim human library: the human operator of a strength amplifier.
+
+See docs/human_and_control.md.
+"""
 
 from .operator import HumanOperator
 

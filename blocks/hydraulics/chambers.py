@@ -45,7 +45,8 @@ class PressureBounds:
             value = getattr(self, name)
             if not self.min_pressure <= value <= self.max_pressure:
                 self.fail(name, f"must lie within [min_pressure, max_pressure] = "
-                                f"[{self.min_pressure:g}, {self.max_pressure:g}] Pa, got {value:g} Pa")
+                                f"[{self.min_pressure:g}, {self.max_pressure:g}] Pa, "
+                                f"got {value:g} Pa")
 
     def _setup_bounds(self, v01: float, v02: float):
         self._pmin, self._pmax = self.min_pressure, self.max_pressure

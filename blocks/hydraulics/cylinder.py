@@ -66,7 +66,8 @@ class HydraulicCylinder(PressureBounds, Block):
 
     def setup(self):
         self._a1, self._a2, self._s = self.cap_area, self.rod_side_area, self.stroke
-        self._v01, self._v02, self._beta = self.dead_volume_cap, self.dead_volume_rod, self.bulk_modulus
+        self._v01, self._v02 = self.dead_volume_cap, self.dead_volume_rod
+        self._beta = self.bulk_modulus
         self._ci, self._c = self.leakage, self.viscous_friction
         self._fc, self._inv_vs = self.coulomb_friction, 1.0 / self.coulomb_velocity
         self.add_input("Q1", (), doc="flow into the cap side", unit="m³/s")
@@ -75,8 +76,10 @@ class HydraulicCylinder(PressureBounds, Block):
         self.add_input("v", (), doc="piston velocity (positive extending)", unit="m/s")
         self.add_output("force", (), feedthrough=["v"], doc="force on the rod, positive extending",
                         unit="N")
-        self.add_output("p1", (), feedthrough=False, calc=self._p1_output, doc="cap-side pressure", unit="Pa")
-        self.add_output("p2", (), feedthrough=False, calc=self._p2_output, doc="rod-side pressure", unit="Pa")
+        self.add_output("p1", (), feedthrough=False, calc=self._p1_output,
+                        doc="cap-side pressure", unit="Pa")
+        self.add_output("p2", (), feedthrough=False, calc=self._p2_output,
+                        doc="rod-side pressure", unit="Pa")
         self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
         self._setup_bounds(self._v01, self._v02)
 

@@ -61,7 +61,8 @@ def hydraulic_equilibrium(valve: ServoValve, actuator, load: float, *,
         force = float(load)
         if linkage is not None:
             if theta is None:
-                raise ParameterError("hydraulic_equilibrium: 'theta' (rad) is needed with a linkage")
+                raise ParameterError("hydraulic_equilibrium: 'theta' (rad) is needed with a "
+                                     "linkage")
             force = float(load) / linkage.arm(float(theta))
     elif isinstance(actuator, RotaryActuator):
         if linkage is not None:

@@ -71,8 +71,10 @@ class RotaryActuator(PressureBounds, Block):
         self.add_input("theta", (), doc="shaft angle", unit="rad")
         self.add_input("omega", (), doc="shaft speed", unit="rad/s")
         self.add_output("torque", (), feedthrough=["omega"], doc="torque on the shaft", unit="N·m")
-        self.add_output("p1", (), feedthrough=False, calc=self._p1_output, doc="chamber-1 pressure", unit="Pa")
-        self.add_output("p2", (), feedthrough=False, calc=self._p2_output, doc="chamber-2 pressure", unit="Pa")
+        self.add_output("p1", (), feedthrough=False, calc=self._p1_output,
+                        doc="chamber-1 pressure", unit="Pa")
+        self.add_output("p2", (), feedthrough=False, calc=self._p2_output,
+                        doc="chamber-2 pressure", unit="Pa")
         self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
         self._setup_bounds(self._v01, self._v02)
 

@@ -18,9 +18,9 @@ class ServoValve(Block):
     first-order (τ·u̇ = c − u, which never leaves [−1, 1]) or second-order
     (ü = ωn²(c − u) − 2ζωn·u̇) dynamics; a second-order spool that overshoots onto
     its end stop u = ±1 stops there (a zero crossing, an inelastic impact: u̇ = 0)
-    and leaves it when the command pulls it back. Four metering edges P→A, A→T, P→B, B→T with normalised
-    openings max(0, ±u + underlap) pass q = K_v·a·sg(Δp) + C_leak·Δp each, sg the
-    regularised √ (orifice.py). Q1 = q_PA − q_AT and Q2 = q_PB − q_BT flow into
+    and leaves it when the command pulls it back. Four metering edges P→A, A→T, P→B,
+    B→T with normalised openings max(0, ±u + underlap) pass q = K_v·a·sg(Δp) + C_leak·Δp
+    each, sg the regularised √ (orifice.py). Q1 = q_PA − q_AT and Q2 = q_PB − q_BT flow into
     actuator ports A and B; Qs = q_PA + q_PB is drawn from supply, Qr = q_AT + q_BT
     returned. For a critically centred valve (underlap 0, no leakage) and u ≥ 0:
     Q1 = K_v·u·sg(Ps − p1), Q2 = −K_v·u·sg(p2 − Pr).
@@ -38,14 +38,16 @@ class ServoValve(Block):
                    "how K_v is given: 'rated' (rated_flow at rated_pressure_drop) or "
                    "'orifice' (discharge_coefficient, area_gradient, max_opening, density)")
     rated_flow = Param(Number(min=0, min_exclusive=True), 38 * LPM,
-                       "rated flow at rated_pressure_drop, fully open (sizing 'rated')", unit="m³/s")
+                       "rated flow at rated_pressure_drop, fully open (sizing 'rated')",
+                       unit="m³/s")
     rated_pressure_drop = Param(Number(min=0, min_exclusive=True), 7e6,
                                 "valve pressure drop at rated flow, both edges together "
                                 "(sizing 'rated')", unit="Pa")
     discharge_coefficient = Param(Number(min=0, min_exclusive=True), 0.62,
                                   "orifice discharge coefficient Cd (sizing 'orifice')", unit="1")
     area_gradient = Param(Number(min=0), 0.0,
-                          "metering-edge width w (area per spool travel, sizing 'orifice')", unit="m")
+                          "metering-edge width w (area per spool travel, sizing 'orifice')",
+                          unit="m")
     max_opening = Param(Number(min=0), 0.0, "spool travel at full opening x_max "
                         "(sizing 'orifice')", unit="m")
     density = Param(Number(min=0, min_exclusive=True), 850.0, "fluid density (sizing 'orifice')",

@@ -122,7 +122,9 @@ class WaveSpectrum:
         if n >= 4 and not math.isfinite(hi):
             raise ValueError(f"WaveSpectrum.moment: n = {n} needs a finite upper "
                              f"frequency (the ω⁻⁵ tail diverges), got {hi!r}")
-        f = lambda w: float(w**n * self(w))
+        def f(w):
+            return float(w**n * self(w))
+
         return _integrate(f, lo, hi, self.peak_frequency)
 
     def quantile(self, q):

@@ -102,7 +102,9 @@ class ShipMotionTable:
         if values.shape[1] == N_SIGNALS:
             coef = spline.c
         else:
-            pad = lambda c: np.concatenate([np.zeros((4 - c.shape[0],) + c.shape[1:]), c])
+            def pad(c):   # a derivative's lower-degree coefficients, padded to 4 rows
+                return np.concatenate([np.zeros((4 - c.shape[0],) + c.shape[1:]), c])
+
             coef = np.concatenate([spline.c, pad(spline.derivative(1).c),
                                    pad(spline.derivative(2).c)], axis=2)
         self._coef = np.ascontiguousarray(coef.transpose(1, 0, 2))   # (n-1, 4, 18)

@@ -13,8 +13,8 @@ from .payload import Payload
 from .presets import hat_arm, puma560
 from .serial_arm import SerialArm
 
-__all__ = ["ManipulatorDynamics", "Link", "SerialArm", "Payload", "SEA_COORDINATES", "SEA_SIZE", "ned_to_zup",
-           "ship_pose", "ship_rotation", "ship_motion", "body_rates", "base_frame_motion",
-           "hat_arm", "puma560"]
+__all__ = ["ManipulatorDynamics", "Link", "SerialArm", "Payload", "SEA_COORDINATES", "SEA_SIZE",
+           "ned_to_zup", "ship_pose", "ship_rotation", "ship_motion", "body_rates",
+           "base_frame_motion", "hat_arm", "puma560"]
 
 __objects__ = [SerialArm]   # object types a diagram file's `objects:` section may build

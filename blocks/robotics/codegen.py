@@ -123,9 +123,10 @@ def generate(D, key: str, description: str) -> str:
         return " + ".join(f"J{r}_{k}*g{r}" for r in range(6))
 
     def tip_force(acc):  # wrist force in base axes from its W-axes value at q̈ = acc
-        lines = [f"H{r} = F{r} - {mp!r}*(" + " + ".join(f"J{r}_{k}*{acc}{k}" for k in range(n)) + ")"
-                 for r in range(3)]
-        return lines + [f"G{r} = " + " + ".join(f"R{r}_{c}*H{c}" for c in range(3)) for r in range(3)]
+        lines = [f"H{r} = F{r} - {mp!r}*("
+                 + " + ".join(f"J{r}_{k}*{acc}{k}" for k in range(n)) + ")" for r in range(3)]
+        return lines + [f"G{r} = " + " + ".join(f"R{r}_{c}*H{c}" for c in range(3))
+                        for r in range(3)]
 
     def pick(exprs, sea_on):
         return list(exprs) if sea_on else [e.xreplace(still) for e in exprs]
@@ -151,7 +152,8 @@ def generate(D, key: str, description: str) -> str:
         lines += [f"t{k} = h{k} + " + " + ".join(f"M{k}_{j}*qdd{j}" for j in range(n))
                   + f" - ({Jtf(k)})" for k in range(n)]
         args = ["q", "qd", "qdd", "sea", "f"] if sea_on else ["q", "qd", "qdd", "f"]
-        doc = "Joint forces τ for q̈, tool wrench f" + (" and a sea state." if sea_on else ", ship at rest.")
+        doc = "Joint forces τ for q̈, tool wrench f" + (" and a sea state." if sea_on
+                                                       else ", ship at rest.")
         return _function(D, name, args, doc, lines, _tuple([f"t{k}" for k in range(n)]))
 
     def load(name, sea_on):

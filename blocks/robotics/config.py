@@ -11,7 +11,7 @@ objects:
     links:                          # standard DH, base to tip
       - {d: 0.6, a: 0.2, alpha: pi/2, mass: 80, model: rod}
       - {d: 0, a: 1.2, alpha: 0, mass: 60, model: rod}
-      - {d: 0, a: 1.2, alpha: 0, mass: 40, com: [-0.6, 0, 0], inertia: [[0,0,0],[0,4.8,0],[0,0,4.8]]}
+      - {d: 0, a: 1.2, alpha: 0, mass: 40, com: [-0.6,0,0], inertia: [[0,0,0],[0,4.8,0],[0,0,4.8]]}
 ```
 
 A link with `model: rod` is a slender rod between its joint origins (`presets.rod_link`);
@@ -48,7 +48,8 @@ def _transform(value, evaluate, name):
 
 def _link(i, spec, evaluate):
     if not isinstance(spec, dict):
-        raise ValueError(f"SerialArm: link {i + 1} must be a mapping of DH parameters, got {spec!r}")
+        raise ValueError(f"SerialArm: link {i + 1} must be a mapping of DH parameters, "
+                         f"got {spec!r}")
     unknown = set(spec) - _LINK_KEYS
     if unknown:
         raise ValueError(f"SerialArm: link {i + 1} has unknown keys {sorted(unknown)}; "
@@ -60,7 +61,8 @@ def _link(i, spec, evaluate):
         if model != "rod":
             raise ValueError(f"SerialArm: link {i + 1} model must be 'rod', got {model!r}")
         if "com" in spec or "inertia" in spec:
-            raise ValueError(f"SerialArm: link {i + 1} gives a rod model and com/inertia; choose one")
+            raise ValueError(f"SerialArm: link {i + 1} gives a rod model and com/inertia; "
+                             f"choose one")
         return rod_link(num.get("d", 0.0), num.get("a", 0.0), num.get("alpha", 0.0),
                         num.get("mass", 0.0), offset=num.get("offset", 0.0), joint=joint)
     extra = {k: np.asarray(evaluate(spec[k]), dtype=float) for k in ("com", "inertia") if k in spec}

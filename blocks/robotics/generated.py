@@ -42,7 +42,8 @@ def _wrench(f_ext):
     if len(f) == 3:
         return f + [0.0, 0.0, 0.0]
     if len(f) != 6:
-        raise ValueError(f"SerialArm: f_ext must have 3 (force) or 6 (force, moment) numbers, got {len(f)}")
+        raise ValueError(f"SerialArm: f_ext must have 3 (force) or 6 (force, moment) numbers, "
+                         f"got {len(f)}")
     return f
 
 
@@ -79,7 +80,8 @@ class GeneratedDynamics:
                 try:
                     code_cache.write_atomic(self.path, self._source)
                 except OSError as exc:   # a full disk: keep this process going
-                    warnings.warn(f"SerialArm: cannot write the dynamics cache {self.path} ({exc})")
+                    warnings.warn(f"SerialArm: cannot write the dynamics cache {self.path} "
+                                  f"({exc})", stacklevel=2)
             mod = code_cache.module_from_source(self._source, cache.module_name(self.key),
                                                 str(self.path or "<generated arm dynamics>"))
             self.derive_seconds = time.perf_counter() - t0
@@ -93,7 +95,8 @@ class GeneratedDynamics:
         if self._source is None:
             self._source = code_cache.read_verified(self.path)
         if self._source is None:
-            raise RuntimeError(f"SerialArm: the cached dynamics {self.path} changed since it was loaded")
+            raise RuntimeError(f"SerialArm: the cached dynamics {self.path} changed since it "
+                               f"was loaded")
         return self._source
 
     @staticmethod

@@ -56,7 +56,8 @@ def inertia_tensor(owner: str, name: str, value) -> np.ndarray:
     try:
         inertia = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{owner}: parameter {name!r} must be a 3x3 matrix, got {value!r}") from None
+        raise ValueError(f"{owner}: parameter {name!r} must be a 3x3 matrix, "
+                         f"got {value!r}") from None
     if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
         raise ValueError(f"{owner}: parameter {name!r} must be a finite 3x3 matrix, "
                          f"got shape {inertia.shape}")
@@ -95,7 +96,8 @@ class Link:
         if self.mass < 0:
             raise ValueError(f"Link: parameter 'mass' must be >= 0, got {mass}")
         self.com = vector3("Link", "com", com)
-        self.inertia = inertia_tensor("Link", "inertia", np.zeros((3, 3)) if inertia is None else inertia)
+        self.inertia = inertia_tensor("Link", "inertia",
+                                      np.zeros((3, 3)) if inertia is None else inertia)
         # Snapped sin/cos of the twist, shared by both dynamics paths.
         self.sin_alpha = snap(math.sin(self.alpha))
         self.cos_alpha = snap(math.cos(self.alpha))

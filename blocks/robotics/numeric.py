@@ -35,7 +35,8 @@ def _wrench(f_ext):
         return None
     f = np.asarray(f_ext, dtype=float).reshape(-1)
     if f.size not in (3, 6):
-        raise ValueError(f"SerialArm: f_ext must have 3 (force) or 6 (force, moment) numbers, got {f.size}")
+        raise ValueError(f"SerialArm: f_ext must have 3 (force) or 6 (force, moment) numbers, "
+                         f"got {f.size}")
     return f
 
 
@@ -165,7 +166,8 @@ class NumericDynamics:
         S = np.zeros((6, n))
         for i, link in enumerate(self.links):
             z, o = Ts[i][:3, 2], Ts[i][:3, 3]
-            S[:, i] = np.concatenate([z, _cross(o, z)]) if link.revolute else np.concatenate([_ZERO3, z])
+            S[:, i] = (np.concatenate([z, _cross(o, z)]) if link.revolute
+                       else np.concatenate([_ZERO3, z]))
         M = np.empty((n, n))
         for i in range(n):
             for j in range(i, n):
@@ -175,7 +177,8 @@ class NumericDynamics:
     # --- the SerialArm API ---------------------------------------------------
     def coriolis(self, q, qd):
         n = self.n
-        return self.rnea(_vec(q, n, "q"), _vec(qd, n, "qd"), np.zeros(n), (_ZERO3, _ZERO3, _ZERO3))[0]
+        return self.rnea(_vec(q, n, "q"), _vec(qd, n, "qd"), np.zeros(n),
+                         (_ZERO3, _ZERO3, _ZERO3))[0]
 
     def gravity_load(self, q):
         z = np.zeros(self.n)

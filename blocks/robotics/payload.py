@@ -27,7 +27,7 @@ class Payload:
                                       np.zeros((3, 3)) if inertia is None else inertia)
 
     @classmethod
-    def coerce(cls, value) -> "Payload":
+    def coerce(cls, value) -> Payload:
         """A Payload from None (no payload), a mass in kg, or a Payload."""
         if value is None:
             return cls(0.0)

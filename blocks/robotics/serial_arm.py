@@ -25,11 +25,14 @@ def _transform(name: str, value) -> np.ndarray:
     try:
         T = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"SerialArm: parameter {name!r} must be a 4x4 matrix, got {value!r}") from None
+        raise ValueError(f"SerialArm: parameter {name!r} must be a 4x4 matrix, "
+                         f"got {value!r}") from None
     if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise ValueError(f"SerialArm: parameter {name!r} must be a finite 4x4 matrix, got shape {T.shape}")
+        raise ValueError(f"SerialArm: parameter {name!r} must be a finite 4x4 matrix, "
+                         f"got shape {T.shape}")
     if np.abs(T[3] - (0, 0, 0, 1)).max() > 1e-12:
-        raise ValueError(f"SerialArm: parameter {name!r} must have last row [0, 0, 0, 1], got {T[3].tolist()}")
+        raise ValueError(f"SerialArm: parameter {name!r} must have last row [0, 0, 0, 1], "
+                         f"got {T[3].tolist()}")
     R = T[:3, :3]
     if np.abs(R.T @ R - np.eye(3)).max() > 1e-9 or np.linalg.det(R) < 0:
         raise ValueError(f"SerialArm: parameter {name!r} must have a proper rotation "
@@ -64,9 +67,11 @@ class SerialArm:
                  method="numeric"):
         links = list(links)
         if not links or not all(isinstance(link, Link) for link in links):
-            raise ValueError(f"SerialArm: parameter 'links' must be a non-empty list of Link, got {links!r}")
+            raise ValueError(f"SerialArm: parameter 'links' must be a non-empty list of Link, "
+                             f"got {links!r}")
         if method not in METHODS:
-            raise ValueError(f"SerialArm: parameter 'method' must be one of {METHODS}, got {method!r}")
+            raise ValueError(f"SerialArm: parameter 'method' must be one of {METHODS}, "
+                             f"got {method!r}")
         self.links = links
         self.n = len(links)
         self.gravity = vector3("SerialArm", "gravity", gravity)

@@ -87,7 +87,8 @@ def _rigid_bodies(arm) -> list[dict]:
     """
     bodies = []
     for i, link in enumerate(arm.links, start=1):
-        bodies.append({"frame": i, "m": link.mass, "com": link.com.copy(), "I": link.inertia.copy()})
+        bodies.append({"frame": i, "m": link.mass, "com": link.com.copy(),
+                       "I": link.inertia.copy()})
     p = arm.payload
     if p.mass > 0 or np.any(p.inertia):
         last = bodies[-1]
@@ -147,7 +148,7 @@ class Derivation:
             else:
                 self._coord.append(("length", self.sea[k]))
         self.still = {}  # substitution: ship at rest (all sea entries 0)
-        for k, sym in enumerate(self.sea):
+        for sym in self.sea:
             self.still[sym] = sp.Integer(0)
         for k in _ANGLES:
             _, S, C = self._coord[n + k]

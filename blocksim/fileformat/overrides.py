@@ -6,6 +6,9 @@ block inside subsystems; `loader.load(path, overrides)` applies them.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import yaml
 
 from ..diagram import NAME_PATTERN
@@ -14,7 +17,7 @@ from .values import plain
 from .yamlread import DuplicateKey, read_yaml
 
 
-def parse_overrides(items) -> dict:
+def parse_overrides(items: Iterable[str] | None) -> dict[str, Any]:
     """['k=8', 'valve.tau=0.003'] → {'k': 8, 'valve.tau': 0.003}; each value is read as a
     YAML scalar or flow list, so `x0=[1, 2]` and `signs=+-` work as in a file."""
     result = {}
@@ -30,7 +33,7 @@ def parse_overrides(items) -> dict:
     return result
 
 
-def split_override(key, file) -> tuple:
+def split_override(key: str, file: str | None) -> tuple[tuple[str, ...], str]:
     """'k' → ((), 'k'); 'valve.tau' → (('valve',), 'tau'); 'a/b/c.tau' → (('a','b','c'), 'tau')."""
     text = str(key).strip()
     path, dot, pname = text.rpartition(".")

@@ -97,7 +97,8 @@ class _LineLoader(yaml.SafeLoader):
         if isinstance(node, yaml.SequenceNode):
             size += sum(self._sizes.get(id(child), 1) for child in node.value)
         elif isinstance(node, yaml.MappingNode):
-            size += sum(self._sizes.get(id(k), 1) + self._sizes.get(id(v), 1) for k, v in node.value)
+            size += sum(self._sizes.get(id(k), 1) + self._sizes.get(id(v), 1)
+                        for k, v in node.value)
         self._sizes[id(node)] = size
         return node
 

@@ -22,7 +22,8 @@ def get_solver(name: str) -> type[Stepper]:
     key = str(name).lower()
     key = ALIASES.get(key, key)
     if key not in SOLVERS:
-        raise BlocksimError(f"unknown solver '{name}'." + did_you_mean(name, list(SOLVERS) + list(ALIASES)))
+        raise BlocksimError(f"unknown solver '{name}'."
+                            + did_you_mean(name, list(SOLVERS) + list(ALIASES)))
     return SOLVERS[key]
 
 

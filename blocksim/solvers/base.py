@@ -22,10 +22,15 @@ Contract for whoever writes a solver (the simulation loop relies on each point):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+
+# fun(t, x) -> dx/dt, and a dense output x(t) over the last step
+RHS = Callable[[float, np.ndarray], np.ndarray]
+Dense = Callable[[float], np.ndarray]
 
 MAX_STALLED_STEPS = 100   # successive steps without progress in t before giving up
 
@@ -51,7 +56,8 @@ class Stepper:
     name = "stepper"
     fixed_step = False
 
-    def __init__(self, fun, t0, x0, t_bound, options: SolverOptions):
+    def __init__(self, fun: RHS, t0: float, x0: np.ndarray, t_bound: float,
+                 options: SolverOptions) -> None:
         self.fun = fun
         self.options = options
         self.t = float(t0)
@@ -65,7 +71,7 @@ class Stepper:
         self.n_stalled = 0    # successive steps that left t where it was
         self.f_start = None   # used by steppers that can take their first stage from the loop
 
-    def step(self):
+    def step(self) -> None:
         t_before = self.t
         message = self._step_impl()
         if message is not None:
@@ -80,21 +86,21 @@ class Stepper:
                               f"{self.n_stalled} steps in a row made no progress (the step "
                               f"size collapsed)")
 
-    def set_bound(self, t_bound: float):
+    def set_bound(self, t_bound: float) -> None:
         self.t_bound = float(t_bound)
 
-    def reset(self, t, x):
+    def reset(self, t: float, x: np.ndarray) -> None:
         self.t, self.x = float(t), np.array(x, dtype=float)
         self.t_old, self.x_old = self.t, self.x
 
-    def dense(self):
+    def dense(self) -> Dense:
         raise NotImplementedError
 
-    def stats(self) -> dict:
+    def stats(self) -> dict[str, int]:
         return {"steps": self.n_steps, "rejected_steps": self.n_rejected,
                 "rhs_evaluations": self.n_rhs, "jacobian_evaluations": self.n_jac}
 
-    def _step_impl(self):
+    def _step_impl(self) -> str | None:
         raise NotImplementedError
 
 

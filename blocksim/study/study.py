@@ -51,7 +51,7 @@ class Study:
         return write_atomic(path, lambda f: pq.write_table(table, f), binary=True)
 
     @classmethod
-    def load(cls, path) -> "Study":
+    def load(cls, path) -> Study:
         """Read a study saved by `save` (or a study folder's table.parquet)."""
         import pyarrow.parquet as pq
         path = os.fspath(path)

@@ -4,6 +4,7 @@ import textwrap
 
 import pytest
 
+import blocks
 import blocksim
 from blocksim import Block, Number, Param
 from blocksim.loader import DiagramFileError
@@ -245,6 +246,38 @@ def test_inner_inputs_are_not_wired_by_path(tmp_path):
     assert err.line == 9
     assert err.reason == ("connection to 's/g': an inner input is fed through its subsystem's "
                           "exported input, not by its path")
+
+
+NESTED = textwrap.dedent("""\
+    blocks:
+      s:
+        type: Subsystem
+        blocks: {gain: {type: Gain}}
+        inputs: {u: [gain]}
+        outputs: {y: gain}
+      sink: {type: Terminator}
+    connections:
+      - s/gian.out -> sink
+    """)
+
+
+def test_a_file_and_the_python_api_report_a_bad_path_alike(tmp_path):
+    # One resolver (flatten.find_endpoint) for both: the loader's message at the line,
+    # and compile's after the place, are the same text.
+    err = error_of(tmp_path, NESTED)
+    assert err.line == 9
+    assert err.reason == "connection from unknown block 's/gian'. Did you mean 'gain'?"
+    d = blocksim.Diagram("api")
+    s = d.add("s", blocksim.Subsystem("s"))
+    s.add("gain", blocks.Gain())
+    s.add_input("u", "gain")
+    s.add_output("y", "gain")
+    d.add("sink", blocks.Terminator())
+    d.connect("s/gian.out", "sink")
+    with pytest.raises(blocksim.DiagramError) as info:
+        d.compile()
+    assert str(info.value) == ("in diagram 'api': connection from unknown block 's/gian'. "
+                               "Did you mean 'gain'?")
 
 
 @pytest.mark.parametrize("text, message", [
