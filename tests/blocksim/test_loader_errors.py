@@ -4,6 +4,7 @@ import textwrap
 
 import pytest
 
+import blocks
 import blocksim
 from blocksim import Block, Number, Param
 from blocksim.loader import DiagramFileError
@@ -247,6 +248,38 @@ def test_inner_inputs_are_not_wired_by_path(tmp_path):
                           "exported input, not by its path")
 
 
+NESTED = textwrap.dedent("""\
+    blocks:
+      s:
+        type: Subsystem
+        blocks: {gain: {type: Gain}}
+        inputs: {u: [gain]}
+        outputs: {y: gain}
+      sink: {type: Terminator}
+    connections:
+      - s/gian.out -> sink
+    """)
+
+
+def test_a_file_and_the_python_api_report_a_bad_path_alike(tmp_path):
+    # One resolver (flatten.find_endpoint) for both: the loader's message at the line,
+    # and compile's after the place, are the same text.
+    err = error_of(tmp_path, NESTED)
+    assert err.line == 9
+    assert err.reason == "connection from unknown block 's/gian'. Did you mean 'gain'?"
+    d = blocksim.Diagram("api")
+    s = d.add("s", blocksim.Subsystem("s"))
+    s.add("gain", blocks.Gain())
+    s.add_input("u", "gain")
+    s.add_output("y", "gain")
+    d.add("sink", blocks.Terminator())
+    d.connect("s/gian.out", "sink")
+    with pytest.raises(blocksim.DiagramError) as info:
+        d.compile()
+    assert str(info.value) == ("in diagram 'api': connection from unknown block 's/gian'. "
+                               "Did you mean 'gain'?")
+
+
 @pytest.mark.parametrize("text, message", [
     ("", "the file is empty"),
     ("- a\n- b\n", "a diagram file must be a mapping of sections"),
@@ -258,3 +291,18 @@ def test_inner_inputs_are_not_wired_by_path(tmp_path):
 ])
 def test_malformed_files(tmp_path, text, message):
     assert message in error_of(tmp_path, text).reason
+
+
+# ---- origin unconnected (was test_found_origin_unconnected.py) ----
+# Found while testing diagram files: compile's 'unconnected input' error does not say
+# where the block was declared, although the block's origin ('file:line') is known
+# (CompiledBlock.origin); DESIGN.md asks every error to name the YAML file and line.
+# Fixed: compile names a block with its origin wherever it names the block.
+
+
+def test_unconnected_input_error_names_the_file_and_line(tmp_path):
+    path = tmp_path / "open.yaml"
+    path.write_text("blocks:\n  g: {type: Gain}\n")
+    with pytest.raises(blocksim.DiagramError) as info:
+        blocksim.load(str(path)).compile()
+    assert f"{path}:2" in str(info.value)
