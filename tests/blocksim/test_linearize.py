@@ -267,16 +267,21 @@ def test_unknown_signal_has_did_you_mean():
         linearize(build_msd(), ["u.out"], ["x.out[2]"])
 
 
-def test_unsolvable_algebraic_loop_names_its_blocks():
-    # y = u + g y with g = 1: I − D is singular, the loop has no unique linearisation
+def unit_gain_loop(u0):
+    """y = u0 + y, an algebraic loop solved at every evaluation."""
     d = Diagram("loop")
-    d.add("u", blocks.Constant(0.0))
+    d.add("u", blocks.Constant(u0))
     d.add("s", blocks.Sum(signs="++"))
     d.add("g", blocks.Gain(1.0))
     d.connect("u", "s.in1")
     d.connect("s", "g")
     d.connect("g", "s.in2")
-    model = d.compile(algebraic_loops="solve")
+    return d.compile(algebraic_loops="solve")
+
+
+def test_unsolvable_algebraic_loop_names_its_blocks():
+    # y = u + g y with g = 1: I − D is singular, the loop has no unique linearisation
+    model = unit_gain_loop(0.0)
     with pytest.raises(LinearizationError, match=r"algebraic loop through 's', 'g' has no "
                                                  r"unique solution"):
         linearize(model, ["u.out"], ["s.out"])
@@ -366,14 +371,7 @@ def test_bode_plots_magnitude_in_db_and_phase_in_degrees(tmp_path):
 
 def test_a_loop_without_solution_at_the_point_is_named():
     # y = 1 + y has no solution: the operating point cannot be evaluated
-    d = Diagram("noloop")
-    d.add("u", blocks.Constant(1.0))
-    d.add("s", blocks.Sum(signs="++"))
-    d.add("g", blocks.Gain(1.0))
-    d.connect("u", "s.in1")
-    d.connect("s", "g")
-    d.connect("g", "s.in2")
-    model = d.compile(algebraic_loops="solve")
+    model = unit_gain_loop(1.0)
     with pytest.raises(LinearizationError, match=r"cannot be evaluated at the operating point "
                                                  r".*algebraic loop \['g', 's'\] did not converge"):
         linearize(model, ["u.out"], ["s.out"])
