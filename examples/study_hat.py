@@ -63,7 +63,8 @@ def figure(studies, path, duration):
         ax.set_xticks(range(len(headings)), [f"{np.degrees(h):.0f}" for h in headings])
         ax.set_ylabel(f"tip {metric[0].upper()} span (mm)")
         ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="upper left", fontsize=8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    axes[-1].legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     fig.supxlabel("wave heading from the bow, deg (180: head seas)")
     t = next(iter(studies.values())).table
     fig.suptitle(f"HAT tip spans, sea state 5: {t['seed'].nunique()} seeds per heading, "
