@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 import blocksim
-from blocksim.linear.operating_point import operating_point, run_state_kept
+from blocksim.linear.operating_point import operating_point
 
 HAT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "diagrams", "hat.yaml")
 AT_REST = {"sea_state_on": 0, "hand_motion_on": 0}
@@ -38,10 +38,7 @@ def main(argv=None):
     repeats = parser.parse_args(argv).repeats
     t_compile, model = best(lambda: blocksim.load(HAT, AT_REST).compile(), repeats)
 
-    def steady():
-        with run_state_kept(model):
-            return operating_point(model, None)
-    t_steady, point = best(steady, repeats)
+    t_steady, point = best(lambda: operating_point(model, None), repeats)
     t_total, lin = best(lambda: blocksim.linearize(model, ["id_command.out"], ["arm.q"]), repeats)
     t_at, _ = best(lambda: blocksim.linearize(model, ["id_command.out"], ["arm.q"], at=point),
                    repeats)

@@ -1,5 +1,8 @@
 """Generate the model's hot path: flat Python functions over pre-bound calls.
 
+Each is generated once per Model as a binder `bind(C)` that returns the function for the
+run context C (`blocksim/context.py`): H, D, M and MC below are C's arrays.
+
 `minor(t, x) -> dx/dt` evaluates only the output tasks the derivatives depend on, in
 sorted order, with every signal a local variable; `major(t, x, hits) -> signals`
 evaluates all of them (discrete ones only at their hits) and keeps held outputs. Both
@@ -57,9 +60,8 @@ def _state_expr(name: str, start: int, shape, copy: bool) -> str:
 class _Writer:
     def __init__(self, model, checked: bool):
         self.model, self.checked = model, checked
-        self.ns = {"np": np, "H": model.held_values, "D": model.discrete, "array": np.array,
-                   "ravel": np.ravel, "empty": np.empty, "M": model.modes,
-                   "MC": model.mode_changed, "store": _store}
+        self.ns = {"np": np, "array": np.array, "ravel": np.ravel, "empty": np.empty,
+                   "store": _store}
         self.lines: list[str] = []
         self.store_modes = False   # a pass that decides and stores modes
         self.modes_done: set = set()
@@ -166,14 +168,17 @@ class _Writer:
 
     def loop(self, group, indent):
         from .algebraic import LoopSolver
-        solver = self.model.loop_solvers.setdefault(id(group), LoopSolver(self.model, group))
+        solvers = self.model.loop_solvers
+        if id(group) not in solvers:
+            solvers[id(group)] = LoopSolver(self.model, group, key=len(solvers))
+        solver = solvers[id(group)]
         fn = self.const("L", solver)
         ext = ", ".join(f"s{s}" for s in solver.external) + ("," if len(solver.external) == 1 else "")
         targets = ", ".join(f"s{s}" for s in solver.outputs)
         if len(solver.outputs) == 1:
             targets += ","
         names = ", ".join(f"'{b}'" for b in group.blocks)
-        self.call(targets, fn, f"t, x, ({ext})", f"algebraic loop [{names}]", solver.outputs, indent)
+        self.call(targets, fn, f"t, x, ({ext}), C", f"algebraic loop [{names}]", solver.outputs, indent)
 
     def derivatives(self, done):
         """dx = every continuous block's derivatives, into a new array."""
@@ -201,15 +206,22 @@ class _Writer:
             else:
                 self.emit(f"{target} = {value}")
 
-    def compile(self, name: str):
-        source = "\n".join(self.lines) + "\n"
+    def compile(self, name: str, bound: bool = True):
+        """The function `name`; if `bound`, a binder `bind(C)` that makes it for the run
+        context C, its H, D, M, MC read from C (closure variables: as fast as globals)."""
+        lines = self.lines
+        if bound:
+            lines = (["def bind(C):",
+                      "    H, D, M, MC = C.held_values, C.discrete, C.modes, C.mode_changed"]
+                     + ["    " + line for line in lines] + [f"    return {name}"])
+        source = "\n".join(lines) + "\n"
         filename = f"<blocksim {self.model.name} {name} {next(_counter)}>"
         linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
         if self.checked:
             self.ns["blame"] = self.model.blame
             self.ns["check"] = self.model.check_value
         exec(compile(source, filename, "exec"), self.ns)
-        fn = self.ns[name]
+        fn = self.ns["bind" if bound else name]
         fn.source = source
         return fn
 
@@ -337,4 +349,4 @@ def generate_pack(model, signals):
             w.emit(f"row[{offset}:{offset + sig.size}] = {value}")
         offset += sig.size
     w.emit("return row")
-    return w.compile("pack")
+    return w.compile("pack", bound=False)

@@ -1,9 +1,9 @@
 """Model: a compiled diagram — sorted tasks, state layout and its generated hot path.
 
-A Model holds the run's discrete/work state `discrete` (D), its modes `modes` (M) and
-the held outputs of discrete and constant tasks `held_values` (H) between major steps;
-a continuous state vector is passed in by the solver. One run at a time per Model: compile another one
-(cheap) for parallel runs.
+A Model is frozen after compile: a run's discrete/work state, modes, held outputs and
+loop guesses live in a Context (`blocksim/context.py`) made per run by `new_context()`,
+and the continuous state vector is passed in by the solver. One Model may serve several
+runs at once (threads), each with its own Context.
 """
 
 from __future__ import annotations
@@ -14,28 +14,50 @@ import numpy as np
 import scipy.sparse as sp
 
 from .codegen import Unavailable, generate_crossings, generate_major, generate_minor
-from .errors import (BlocksimError, DiagramError, SimulationError, StopSimulation,
-                     did_you_mean)
+from .errors import BlocksimError, DiagramError, SimulationError, did_you_mean
 
 
 @dataclass
 class SimState:
     """Everything needed to continue a run: time (s), continuous state, discrete/work
-    state, the held outputs of discrete and constant blocks and the modes."""
+    state, the held outputs of discrete and constant blocks, the modes and the algebraic
+    loops' warm starts: a copy of a run's Context (`model.new_context(state)` makes one)."""
     t: float
     x: np.ndarray
     d: np.ndarray
     held: list = field(default_factory=list)
     modes: np.ndarray | None = None
+    loop_guesses: dict | None = None   # algebraic loops' last solutions (warm starts)
 
     def copy(self) -> "SimState":
         return SimState(self.t, self.x.copy(), self.d.copy(),
                         [None if v is None else np.array(v, dtype=float) for v in self.held],
-                        None if self.modes is None else self.modes.copy())
+                        None if self.modes is None else self.modes.copy(),
+                        None if self.loop_guesses is None else
+                        {k: np.array(v, dtype=float) for k, v in self.loop_guesses.items()})
+
+
+class GeneratedCode:
+    """The Model's hot path, generated once: each a binder `bind(context) -> function`
+    (`blocksim/codegen.py`); a run's Context binds them to its own state."""
+
+    def __init__(self, model):
+        self.minor = generate_minor(model)
+        self.major = generate_major(model)                     # modes held
+        self.major_modes = generate_major(model, modes=True)   # modes decided first
+        # (signals, dx/dt) in one pass, for fixed-step runs (first stage of the next step)
+        self.major_dx = (generate_major(model, derivatives=True, modes=True)
+                         if model.n_states else None)
+        self.crossings = generate_crossings(model) if model.n_zero_crossings else None
+        # with per-call checks, for initialisation and diagnosis
+        self.minor_checked = generate_minor(model, checked=True)
+        self.major_checked = generate_major(model, checked=True)
+        self.major_modes_checked = generate_major(model, checked=True, modes=True)
 
 
 class Model:
-    """The frozen, flat form of a diagram that `simulate` steps."""
+    """The frozen, flat form of a diagram that `simulate` steps. Nothing a run does
+    writes to it: a run's state is in its own Context (`new_context()`)."""
 
     def __init__(self, diagram, blocks, signals, tasks, order, aliases, zero_crossings=True):
         self.diagram = diagram
@@ -47,16 +69,11 @@ class Model:
         self.n_zero_crossings = sum(cb.zc_size for cb in blocks)
         self.x0 = _concat([cb.x0 for cb in blocks if cb.x_size])
         self.d0 = _concat([cb.d0 for cb in blocks if cb.d_size])
-        self.discrete = self.d0.copy()
         self.zero_crossings_enabled = zero_crossings
         self.n_modes = sum(cb.m_size for cb in blocks)
         self.m0 = _concat([cb.m0 for cb in blocks if cb.m_size])
-        self.modes = self.m0.copy()
-        # (offset, old modes) per block whose modes a deciding pass changed
-        self.mode_changed: list = []
         self.mode_blocks = [cb for cb in blocks if cb.m_size]
         self.time_event_blocks = [cb for cb in blocks if cb.block.time_events]
-        self.held_values: list = [None] * len(signals)
         self.rates = sorted({cb.rate for cb in blocks if cb.rate.is_discrete},
                             key=lambda r: (r.period, r.offset))
         self._rate_index = {r: i for i, r in enumerate(self.rates)}
@@ -75,14 +92,7 @@ class Model:
         self.zc_all_located = bool(np.all(self.zc_located))
         self.log_requests = [(cb, name or cb.path, port, dec) for cb in blocks
                              for (port, name, dec) in cb.block.logs]
-        self.minor = generate_minor(self)
-        self.major = generate_major(self)              # modes held
-        self.major_modes = generate_major(self, modes=True)   # modes decided first
-        # (signals, dx/dt) in one pass, for fixed-step runs (first stage of the next step)
-        self.major_dx = (generate_major(self, derivatives=True, modes=True)
-                         if self.n_states else None)
-        self.crossings = generate_crossings(self) if self.n_zero_crossings else None
-        self._checked = None
+        self.code = GeneratedCode(self)
         held = [s.id for cb in blocks if not cb.rate.is_continuous for s in
                 (signals[i] for i in cb.outputs)]
         self.held_signals = held
@@ -117,130 +127,20 @@ class Model:
                 names += [f"{cb.path}[{i}]" for i in range(cb.x_size)]
         return names
 
-    # ---- generic (major-step) evaluation ---------------------------------------
-    def block_states(self, cb, x):
-        """(x, d) of a block, and its modes after them if it declares any."""
-        xb = db = None
-        if cb.x_shape is not None:
-            xb = _view(x, cb.x_start, cb.x_shape)
-        if cb.d_shape is not None:
-            db = _view(self.discrete, cb.d_start, cb.d_shape)
-            db = db if cb.d_shape == () else db.copy()
-        if cb.m_shape is not None:
-            mb = _view(self.modes, cb.m_start, cb.m_shape)
-            return xb, db, (mb if cb.m_shape == () else mb.copy())
-        return xb, db
+    # ---- run contexts -----------------------------------------------------------------
+    def new_context(self, state: SimState | None = None):
+        """A fresh run Context: the initial discrete states and modes, no held outputs;
+        or, from a SimState, a copy of its discrete states, modes and held outputs."""
+        from .context import Context
+        if state is not None:
+            return Context.from_state(self, state)
+        return Context(self, self.d0, self.m0, [None] * len(self.signals))
 
     def block_inputs(self, cb, S) -> tuple:
         return tuple(S[sid] for sid in cb.inputs)
 
     def hits_at(self, t: float, init: bool = False) -> list:
         return [init or r.is_hit(t) for r in self.rates] + [init]
-
-    def checked(self):
-        """(minor, major) generated with per-call checks, for init and diagnosis."""
-        if self._checked is None:
-            self._checked = (generate_minor(self, checked=True), generate_major(self, checked=True),
-                             generate_major(self, checked=True, modes=True))
-        return self._checked[:2]
-
-    def checked_major_modes(self):
-        """The checked major pass that decides modes first (initialisation)."""
-        self.checked()
-        return self._checked[2]
-
-    def restore_modes(self):
-        """Undo the mode changes noted in `mode_changed` since it was last cleared."""
-        for start, old in reversed(self.mode_changed):
-            self.modes[start:start + np.size(old)] = np.ravel(old)
-        self.mode_changed.clear()
-
-    def run_updates(self, t, x, S, hits) -> bool:
-        """Discrete and work-state updates at a major step (after all outputs); True if a
-        discrete or work state changed."""
-        changed = False
-        for cb in self.update_blocks:
-            if cb.rate.is_discrete and not hits[self._rate_index[cb.rate]]:
-                continue
-            states = self.block_states(cb, x)
-            u = self.block_inputs(cb, S)
-            try:
-                new = cb.block.update(t, u, *states)
-            except (StopSimulation, SimulationError):
-                raise
-            except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} update", t, x,
-                                 cb.block.input_names(), u) from exc
-            if new is not None and cb.d_size:
-                changed = self._store_discrete(cb, new, t) or changed
-        return changed
-
-    def zero_crossings(self, t, x, S) -> np.ndarray:
-        g = np.empty(self.n_zero_crossings)
-        for cb in self.zc_blocks:
-            states = self.block_states(cb, x)
-            u = self.block_inputs(cb, S)
-            try:
-                value = cb.block.zero_crossings(t, u, *states)
-            except (StopSimulation, SimulationError):
-                raise
-            except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} zero_crossings", t, x,
-                                 cb.block.input_names(), u) from exc
-            g[cb.zc_start:cb.zc_start + cb.zc_size] = np.ravel(value)
-        return g
-
-    def run_events(self, t, x, S, fired) -> np.ndarray:
-        """Call each block's event action for its fired signals; returns the new x."""
-        x = np.array(x, dtype=float)
-        for cb in self.zc_blocks:
-            mine = fired[cb.zc_start:cb.zc_start + cb.zc_size]
-            if not mine.any():
-                continue
-            states = self.block_states(cb, x)
-            u = self.block_inputs(cb, S)
-            try:
-                new_x, new_d = cb.block.event(t, u, *states, mine.copy())
-            except (StopSimulation, SimulationError):
-                raise
-            except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} event", t, x,
-                                 cb.block.input_names(), u) from exc
-            if new_x is not None and cb.x_size:
-                x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
-            if new_d is not None and cb.d_size:
-                self._store_discrete(cb, new_d, t)
-        return x
-
-    def run_initial_conditions(self, t, x, S) -> np.ndarray:
-        """Each block's initial_conditions at the start of a run; returns the new x."""
-        x = np.array(x, dtype=float)
-        for cb in self.start_blocks:
-            xb, db = self.block_states(cb, x)[:2]
-            try:
-                new_x, new_d = cb.block.initial_conditions(t, self.block_inputs(cb, S), xb, db)
-            except BlocksimError:
-                raise
-            except Exception as exc:
-                raise self.blame(exc, f"block {cb.label} initial_conditions", t, x) from exc
-            if new_x is not None and cb.x_size:
-                x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
-            if new_d is not None and cb.d_size:
-                self._store_discrete(cb, new_d, t)
-        return x
-
-    def _store_discrete(self, cb, value, t) -> bool:
-        """Write a block's new discrete state; True if it differs from the old one."""
-        flat = np.ravel(np.asarray(value, dtype=float))
-        if flat.size != cb.d_size:
-            raise SimulationError(f"block {cb.label} returned a discrete state of {flat.size} "
-                                  f"values at t = {t:.9g} s; it declares {cb.d_size}",
-                                  time=float(t), block=cb.path)
-        view = self.discrete[cb.d_start:cb.d_start + cb.d_size]
-        if np.array_equal(view, flat):
-            return False
-        view[:] = flat
-        return True
 
     # ---- error reporting (used by the checked variants) ------------------------------
     def blame(self, exc, where: str, t, x, names=(), inputs=()) -> SimulationError:
@@ -371,13 +271,6 @@ def _short(value) -> str:
     if array.ndim == 0:
         return f"{float(array):.9g}"
     return np.array2string(array, precision=6, threshold=8, max_line_width=80)
-
-
-def _view(array, start, shape):
-    if shape == ():
-        return float(array[start])
-    size = int(np.prod(shape, dtype=int))
-    return array[start:start + size].reshape(shape)
 
 
 def _concat(parts) -> np.ndarray:

@@ -102,6 +102,7 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
 class _Run:
     def __init__(self, model, opts, initial_state, log, progress, jac_sparsity):
         self.model = model
+        self.ctx = None   # this run's Context, made at initialisation
         if initial_state is not None and not isinstance(initial_state, SimState):
             raise BlocksimError("initial_state must be a SimState, e.g. result.final_state")
         t0 = opts["t_start"]
@@ -197,14 +198,15 @@ class _Run:
         bar = None
         try:
             t, x, S, hits = self._initialise()
+            ctx = self.ctx
             self.t, self.x = t, x
             self._record(t, S, x)
-            stepper = self.cls(model.minor, t, x, self.tf, self.options)
+            stepper = self.cls(ctx.minor, t, x, self.tf, self.options)
             self.stepper = stepper
             bar = self._progress_bar()
             nz = model.n_zero_crossings
             self.nohits = nohits = [False] * (len(model.rates) + 1)
-            g = model.crossings(t, x, S) if nz else None
+            g = ctx.crossings(t, x, S) if nz else None
             self.need_reset = False
             self.zero_dir = None   # direction of signals an event left at exactly 0
             self.last_event, self.storm = -math.inf, 0
@@ -212,12 +214,12 @@ class _Run:
             # A signal at exactly 0 that leaves it counts as crossing (an event action that
             # put it there must see it leave), except at the start: a Step at t = 0 is no event.
             leave_zero = False
-            changed = model.mode_changed
+            changed = ctx.mode_changed
             while t < self.tf:
-                if model.update_blocks and model.run_updates(t, x, S, hits):
+                if model.update_blocks and ctx.run_updates(t, x, S, hits):
                     stepper.f_start = None   # a changed work state may change dx/dt
                     if nz:   # ... and move a zero-crossing signal
-                        g = model.crossings(t, x, model.major(t, x, nohits))
+                        g = ctx.crossings(t, x, ctx.major(t, x, nohits))
                 if self.need_reset:
                     stepper.reset(t, x)
                     self.need_reset = False
@@ -238,16 +240,16 @@ class _Run:
                     S = self._major(t_new, x_new, nohits)
                     if changed:     # a mode moved: the held values are another pass
                         moved = True
-                        model.restore_modes()
-                        S_minus = model.major(t_new, x_new, nohits)
+                        ctx.restore_modes()
+                        S_minus = ctx.major(t_new, x_new, nohits)
                     else:
                         S_minus = S
                 elif nz or at_time:   # the left side, before the hit or the time event
-                    S_minus = model.major(t_new, x_new, nohits)
+                    S_minus = ctx.major(t_new, x_new, nohits)
                 else:
                     S_minus = None
                 if nz:
-                    g_new = model.crossings(t_new, x_new, S_minus)
+                    g_new = ctx.crossings(t_new, x_new, S_minus)
                     fired = _fired(g, g_new, model.zc_directions, leave_zero)
                     if self.zero_dir is not None:
                         fired = self._same_crossing(g, g_new, fired)
@@ -257,8 +259,8 @@ class _Run:
                             t_lo, t_e, fired = self._locate(t, t_new, g, located, leave_zero)
                             self._record_grid(t_e)
                             x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
-                            S_left = model.major(t_e, x_e, nohits)
-                            g_left = model.crossings(t_e, x_e, S_left)
+                            S_left = ctx.major(t_e, x_e, nohits)
+                            g_left = ctx.crossings(t_e, x_e, S_left)
                             t_prev, t = t, t_e
                         else:           # crossings of blocks with zero crossings off
                             self._record_grid(t_new)
@@ -272,20 +274,20 @@ class _Run:
                     if at_time:   # the left side is a major step too
                         self._record(t_new, S_minus, x_new, event=True)
                         if model.update_blocks:
-                            model.run_updates(t_new, x_new, S_minus, nohits)
+                            ctx.run_updates(t_new, x_new, S_minus, nohits)
                         self._time_events(t_new)
                     watched = model.held_feeding_continuous
-                    before = [model.held_values[i] for i in watched]
+                    before = [ctx.held_values[i] for i in watched]
                     changed.clear()
                     S = self._major(t_new, x_new, hits)
                     if at_time or changed or (watched and _changed(
-                            before, [model.held_values[i] for i in watched])):
+                            before, [ctx.held_values[i] for i in watched])):
                         self.need_reset = True
                 t_prev, t, x = t, t_new, x_new
                 self.t, self.x = t, x
                 if nz and (at_hit or at_time or self.need_reset):
                     # signals that jumped at the hit (a trigger fed by a held output) fire now
-                    g_hit = model.crossings(t, x, S)
+                    g_hit = ctx.crossings(t, x, S)
                     fired = _fired(g_new, g_hit, model.zc_directions, True)
                     if fired is not None:
                         if not at_time:
@@ -330,10 +332,10 @@ class _Run:
     def _major(self, t, x, hits):
         """A major step's outputs, modes decided first; a fixed-step run also keeps dx/dt
         from the same pass as the first stage of its next step."""
-        if self.fixed and self.model.major_dx is not None:
-            S, self.stepper.f_start = self.model.major_dx(t, x, hits)
+        if self.fixed and self.ctx.major_dx is not None:
+            S, self.stepper.f_start = self.ctx.major_dx(t, x, hits)
             return S
-        return self.model.major_modes(t, x, hits)
+        return self.ctx.major_modes(t, x, hits)
 
     def _event(self, t, x, S_left, g_before, g_left, fired, t_prev, hits=None,
                hits_taken=False):
@@ -342,11 +344,11 @@ class _Run:
         again while they push further signals across, then the modes decided and the
         sample hits due at t taken, and the right side recorded. Returns
         (t, x, S, zero-crossing values, hits) after it."""
-        model = self.model
+        model, ctx = self.model, self.ctx
         if t_prev is not None:
             self._record(t, S_left, x, event=True)
             if model.update_blocks:
-                model.run_updates(t, x, S_left, self.nohits)
+                ctx.run_updates(t, x, S_left, self.nohits)
         if hits is None:
             hits = self._hits_at(t)
         if self.next_time_events and min(self.next_time_events) <= t:
@@ -356,8 +358,8 @@ class _Run:
         while True:
             direction[fired] = np.where(g_now > g_before, 1.0, -1.0)[fired]
             self._log_crossings(t, fired, g_before, g_now)
-            x = model.run_events(t, x, S, fired)
-            S = model.major_modes(t, x, self.nohits)
+            x = ctx.run_events(t, x, S, fired)
+            S = ctx.major_modes(t, x, self.nohits)
             self.n_events += 1
             self.event_times.append(t)
             self.storm = self.storm + 1 if t - self.last_event <= self._storm_tol(t) else 0
@@ -369,7 +371,7 @@ class _Run:
                     f"(blocks {self._fired_blocks(fired)}): the model chatters or "
                     f"is Zeno; raise max_consecutive_events or change the model",
                     time=t, state=x)
-            g = model.crossings(t, x, S)
+            g = ctx.crossings(t, x, S)
             # other signals the action pushed across fire too (those just fired do not); one
             # that only reached 0 has not crossed (a quantizer's input at a half-way point)
             again = _crossings(g_now, g, model.zc_directions, False) & ~fired & (g != 0)
@@ -377,8 +379,8 @@ class _Run:
                 break
             g_before, g_now, fired = g_now, g, again
         if any(hits) and not hits_taken:   # the event fell on a sample hit: take it too
-            S = model.major_modes(t, x, hits)
-            g = model.crossings(t, x, S)
+            S = ctx.major_modes(t, x, hits)
+            g = ctx.crossings(t, x, S)
         # a signal that crossed onto exactly 0 and goes on in its direction is the same
         # crossing (a Switch on the Clock at a hit), not a new one leaving 0
         self.zero_dir = np.where(g == 0, direction, 0.0) if np.any(g == 0) else None
@@ -437,9 +439,9 @@ class _Run:
             x_lo = np.array(stepper.x, dtype=float)
         else:
             x_lo = np.array(dense(t_lo), dtype=float)
-        x_hi = x_lo + (t_hi - t_lo) * self.model.minor(t_lo, x_lo)
-        model = self.model
-        g_hi = model.crossings(t_hi, x_hi, model.major(t_hi, x_hi, self.nohits))
+        x_hi = x_lo + (t_hi - t_lo) * self.ctx.minor(t_lo, x_lo)
+        model, ctx = self.model, self.ctx
+        g_hi = ctx.crossings(t_hi, x_hi, ctx.major(t_hi, x_hi, self.nohits))
         crossed = _crossings(g_a, g_hi, model.zc_directions, leave_zero)
         if np.all(crossed[fired]):
             return x_hi
@@ -455,9 +457,7 @@ class _Run:
                 from .trim import steady_state
                 x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
                                  self.steady.get("bounds"), t=t)
-            model.discrete[:] = model.d0
-            model.modes[:] = model.m0
-            model.held_values[:] = [None] * len(model.signals)
+            self.ctx = ctx = model.new_context()
             hits = model.hits_at(t, init=True)
         else:
             if st.x.shape != model.x0.shape or st.d.shape != model.d0.shape:
@@ -465,24 +465,20 @@ class _Run:
                                     f"discrete states; the model has {model.n_states} and "
                                     f"{model.n_discrete}")
             x = st.x.astype(float).copy()
-            model.discrete[:] = st.d
-            model.modes[:] = st.modes if st.modes is not None and \
-                st.modes.shape == model.m0.shape else model.m0
-            held = list(st.held) + [None] * (len(model.signals) - len(st.held))
-            model.held_values[:] = [None if v is None else np.array(v, dtype=float) for v in held]
+            self.ctx = ctx = model.new_context(st)
             hits = model.hits_at(t)
             hits[-1] = True
             for i in model.held_signals:   # a held output never computed must be now
-                if model.held_values[i] is None:
+                if ctx.held_values[i] is None:
                     hits = model.hits_at(t, init=True)
                     break
         self.next_hit = [r.next_index(t) for r in model.rates]
         update_hits = self._hits_at(t)   # updates only at true hits, outputs at all above
-        minor_checked, _ = model.checked()
-        S = model.checked_major_modes()(t, x, hits)   # the modes at the start, then outputs
+        minor_checked, _ = ctx.checked()
+        S = ctx.checked_major_modes()(t, x, hits)   # the modes at the start, then outputs
         if st is None and model.start_blocks:    # states whose start value is an input
-            x = model.run_initial_conditions(t, x, S)
-            S = model.checked_major_modes()(t, x, hits)
+            x = ctx.run_initial_conditions(t, x, S)
+            S = ctx.checked_major_modes()(t, x, hits)
         if model.n_states:
             minor_checked(t, x)
         return t, x, S, update_hits
@@ -549,7 +545,7 @@ class _Run:
         dense = self.stepper.dense()   # one interpolant per step
         while i < len(grid) and grid[i] < limit:
             xi = np.array(dense(grid[i]), dtype=float)
-            S = self.model.major(grid[i], xi, self.nohits)
+            S = self.ctx.major(grid[i], xi, self.nohits)
             if not math.isfinite(self.recorder.record(grid[i], S, xi).sum()):
                 self._non_finite_output(grid[i], xi, None)
             i += 1
@@ -558,14 +554,14 @@ class _Run:
     def _locate(self, t_a, t_b, g_a, fired, leave_zero):
         """Bisect [t_a, t_b] to the earliest crossing: (t just before it, t just after it,
         the signals crossed by then)."""
-        model, dense = self.model, self.stepper.dense()
+        model, ctx, dense = self.model, self.ctx, self.stepper.dense()
         mask = None if model.zc_all_located else model.zc_located
         tol = 1e-12 * max(1.0, abs(t_b))
         lo, hi = t_a, t_b
         while hi - lo > tol:
             mid = lo + 0.5 * (hi - lo)
             x_mid = dense(mid)
-            g_mid = model.crossings(mid, x_mid, model.major(mid, x_mid, self.nohits))
+            g_mid = ctx.crossings(mid, x_mid, ctx.major(mid, x_mid, self.nohits))
             now = _crossings(g_a, g_mid, model.zc_directions, leave_zero)
             if mask is not None:
                 now = now & mask
@@ -585,7 +581,7 @@ class _Run:
 
     # ---- failures -----------------------------------------------------------------------
     def _non_finite_state(self, t, x, t_new, x_new):
-        minor_checked, _ = self.model.checked()
+        minor_checked, _ = self.ctx.checked()
         with np.errstate(all="ignore"):   # a re-run: its warnings were counted the first time
             minor_checked(t, x)   # raises, naming the block, if a value is already bad at t
         bad = [n for n, v in zip(self.model.state_names(), x_new) if not math.isfinite(v)]
@@ -595,7 +591,7 @@ class _Run:
                               time=t, block=bad[0].split("[")[0] if bad else None, state=x)
 
     def _non_finite_output(self, t, x, hits):
-        _, major_checked = self.model.checked()
+        _, major_checked = self.ctx.checked()
         with np.errstate(all="ignore"):
             major_checked(t, x, hits or [False] * (len(self.model.rates) + 1))
         raise SimulationError(f"a logged signal is not finite at t = {t:.9g} s", time=t, state=x)
@@ -610,7 +606,8 @@ class _Run:
             tb = tb.tb_next
         if frame is not None:
             loc = frame.f_locals
-            minor_checked, major_checked = self.model.checked()
+            ctx = self.ctx or self.model.new_context()
+            minor_checked, major_checked = ctx.checked()
             try:
                 with np.errstate(all="ignore"):   # a re-run: its warnings were counted
                     if frame.f_code.co_name == "minor":
@@ -618,7 +615,7 @@ class _Run:
                     elif frame.f_code.co_name == "major":
                         major_checked(loc["t"], loc["x"], loc["hits"])
                     elif frame.f_code.co_name == "crossings":
-                        self.model.zero_crossings(loc["t"], loc["x"], loc["S"])
+                        ctx.zero_crossings(loc["t"], loc["x"], loc["S"])
             except SimulationError as err:
                 return err
         if only_blocks:
@@ -651,11 +648,9 @@ class _Run:
         return stats
 
     def _final_state(self):
-        if self.x is None:
+        if self.x is None or self.ctx is None:
             return None
-        return SimState(self.t, np.array(self.x, dtype=float), self.model.discrete.copy(),
-                        [None if v is None else np.array(v, dtype=float)
-                         for v in self.model.held_values], self.model.modes.copy())
+        return self.ctx.state(self.t, self.x)
 
     def _result(self, wall, stopped):
         return self.recorder.result(self._final_state(), self._stats(wall, stopped),

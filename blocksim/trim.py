@@ -67,20 +67,19 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
     rows = np.setdiff1d(np.arange(model.n_states), ignored)
     if not free.size:
         return x0
-    minor_checked, _ = model.checked()
-    model.held_values[:] = [None] * len(model.signals)
-    model.discrete[:] = model.d0
-    model.checked()[1](t, x0, model.hits_at(t, init=True))   # fill held outputs
+    ctx = model.new_context()   # this solve's own run state
+    minor_checked, major_checked = ctx.checked()
+    major_checked(t, x0, model.hits_at(t, init=True))   # fill held outputs
     f0 = minor_checked(t, x0)
     # a derivative counts as zero when small against its size at x0 and against its
     # state's own size per second (pressures of 1e7 Pa settle to a few mPa/s)
     scale = np.maximum(np.maximum(np.abs(f0[rows]), np.abs(x0[rows])), 1.0)
-    conditions = _rest_conditions(model, t)
+    conditions = _rest_conditions(ctx, t)
 
     def residual(z):
         x = x0.copy()
         x[free] = z
-        r = model.minor(t, x)[rows] / scale
+        r = ctx.minor(t, x)[rows] / scale
         return np.concatenate([r, conditions(x)]) if conditions else r
 
     lo, hi = _bounds(model, bounds, free)
@@ -99,7 +98,7 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
         sol = least_squares(residual, guess, method="lm", **opts)
     x = x0.copy()
     x[free] = sol.x
-    r = model.minor(t, x)[rows]
+    r = ctx.minor(t, x)[rows]
     bad = np.abs(r) > tol * scale
     unmet = [] if not conditions else [
         f"{name} ({value:.3g})" for name, value in zip(conditions.names, conditions(x))
@@ -117,35 +116,36 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
 class _Conditions:
     """The blocks' `rest_conditions` as one residual function of the whole state."""
 
-    def __init__(self, model, t, blocks):
-        self.model, self.t, self.blocks = model, t, blocks
-        self.nohits = [False] * (len(model.rates) + 1)
+    def __init__(self, ctx, t, blocks):
+        self.ctx, self.t, self.blocks = ctx, t, blocks
+        self.nohits = [False] * (len(ctx.model.rates) + 1)
         self.names = [cb.path for cb, n in blocks for _ in range(n)]
 
     def __len__(self):
         return len(self.names)
 
     def __call__(self, x):
-        model = self.model
-        S = model.major(self.t, x, self.nohits)
+        ctx = self.ctx
+        S = ctx.major(self.t, x, self.nohits)
         out = []
         for cb, _ in self.blocks:
-            xb, db = model.block_states(cb, x)
-            out.extend(cb.block.rest_conditions(self.t, model.block_inputs(cb, S), xb, db))
+            xb, db = ctx.block_states(cb, x)
+            out.extend(cb.block.rest_conditions(self.t, ctx.model.block_inputs(cb, S), xb, db))
         return np.array(out, dtype=float)
 
 
-def _rest_conditions(model, t):
+def _rest_conditions(ctx, t):
     """The blocks that add rest conditions (and how many), evaluated at the initial
     state; None if there are none."""
-    S = model.major(t, model.x0, [False] * (len(model.rates) + 1))
+    model = ctx.model
+    S = ctx.major(t, model.x0, [False] * (len(model.rates) + 1))
     found = []
     for cb in model.blocks:
         hook = getattr(cb.block, "rest_conditions", None)
         if hook is None:
             continue
-        xb, db = model.block_states(cb, model.x0)
+        xb, db = ctx.block_states(cb, model.x0)
         n = len(hook(t, model.block_inputs(cb, S), xb, db))
         if n:
             found.append((cb, n))
-    return _Conditions(model, t, found) if found else None
+    return _Conditions(ctx, t, found) if found else None

@@ -11,7 +11,7 @@ from ..errors import DiagramError, LinearizationError
 from .block_jacobian import BlockFunction, block_jacobian
 from .interconnect import Points, Wiring, continuous, discrete
 from .linear_model import LinearModel
-from .operating_point import operating_point, run_state_kept, signals_at
+from .operating_point import evaluate_at, operating_point
 from .pade import pade_state_space
 
 _ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
@@ -31,21 +31,20 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
     open_loops: signals cut open (Simulink's loop opening): their readers see only the
     perturbation, an output there measures the value from the source, so
     inputs = outputs = open_loops = [s] gives −L, the loop transfer at s (see
-    `loop_transfer`). The Model is left as it was.
+    `loop_transfer`). The Model is left as it was (the evaluation has its own Context).
     """
     model = _as_model(model)
     inputs, outputs = _names(inputs, "inputs"), _names(outputs, "outputs")
     if pade is not None and (not isinstance(pade, int) or isinstance(pade, bool) or pade < 0):
         raise LinearizationError(f"linearize: pade must be an order N >= 0, got {pade!r}")
     Ts = _sample_time(sample_time)
-    with run_state_kept(model):
-        point = operating_point(model, at)
-        S = signals_at(model, point)
-        in_elems = [e for name in inputs for e in _elements(model, name)]
-        out_elems = [e for name in outputs for e in _elements(model, name)]
-        cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
-                     for e in _elements(model, name)]
-        return _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts)
+    point = operating_point(model, at)
+    ctx, S = evaluate_at(model, point)
+    in_elems = [e for name in inputs for e in _elements(model, name)]
+    out_elems = [e for name in outputs for e in _elements(model, name)]
+    cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
+                 for e in _elements(model, name)]
+    return _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 
 class _Plan:
@@ -58,18 +57,17 @@ class _Plan:
             cb, kind, list(states), discrete, J
 
 
-def _linearize(model, point, S, in_elems, out_elems, cut_elems, pade, Ts):
+def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
     plans, report, extra_names, d_names = _plan(model, pade, Ts)
     n_x = model.n_states + len(extra_names)
     wiring = Wiring(model, n_x, len(d_names))
-    model.discrete[:] = point.d
     for plan in plans:
         cb = plan.cb
         if plan.J is None and plan.kind is None and not cb.inputs:
             report[cb.path] = "held (source)"
             continue
         if plan.J is None:
-            xb, db, *modes = model.block_states(cb, point.x)
+            xb, db, *modes = ctx.block_states(cb, point.x)
             u = tuple(S[sid] for sid in cb.inputs)
             plan.J, report[cb.path] = block_jacobian(
                 BlockFunction(model, cb, point.t, u, xb, db, plan.kind, modes))

@@ -1,31 +1,14 @@
-"""The point a diagram is linearised at, and the Model's run state kept intact meanwhile."""
+"""The point a diagram is linearised at, and a run context holding it (the Model is
+never written to)."""
 
 from __future__ import annotations
 
 import numbers
-from contextlib import contextmanager
 
 import numpy as np
 
 from ..errors import BlocksimError, LinearizationError
 from ..model import SimState
-
-
-@contextmanager
-def run_state_kept(model):
-    """Restore the Model's discrete state, modes, held outputs and loop guesses on leaving."""
-    discrete, modes = model.discrete.copy(), model.modes.copy()
-    held = list(model.held_values)
-    guesses = {key: solver.guess.copy() for key, solver in model.loop_solvers.items()}
-    try:
-        yield
-    finally:
-        model.discrete[:] = discrete
-        model.modes[:] = modes
-        model.held_values[:] = held
-        for key, solver in model.loop_solvers.items():
-            if key in guesses:
-                solver.guess = guesses[key]
 
 
 def operating_point(model, at) -> SimState:
@@ -62,22 +45,20 @@ def operating_point(model, at) -> SimState:
                              f"in s, got {at!r}")
 
 
-def signals_at(model, point: SimState) -> list:
-    """Every signal's value at the point (held outputs from the point, else computed), the
-    blocks' modes decided there (they are held while each block is differentiated)."""
-    model.discrete[:] = point.d
-    model.modes[:] = point.modes if point.modes is not None and \
-        np.shape(point.modes) == model.m0.shape else model.m0
+def evaluate_at(model, point: SimState):
+    """(a Context holding the point, every signal's value there): held outputs from the
+    point, else computed; the blocks' modes decided there (they are held while each
+    block is differentiated)."""
     held = point.held
     if held and len(held) == len(model.signals) and all(
             held[i] is not None for i in model.held_signals):
-        model.held_values[:] = [None if v is None else np.array(v, dtype=float) for v in held]
+        ctx = model.new_context(point)
         hits = [False] * (len(model.rates) + 1)
     else:
-        model.held_values[:] = [None] * len(model.signals)
+        ctx = model.new_context(SimState(point.t, point.x, point.d, [], point.modes))
         hits = model.hits_at(point.t, init=True)
     try:
-        return model.checked_major_modes()(point.t, point.x, hits)
+        return ctx, ctx.checked_major_modes()(point.t, point.x, hits)
     except BlocksimError as exc:
         raise LinearizationError(f"linearize: the diagram cannot be evaluated at the operating "
                                  f"point (t = {point.t:g} s): {exc}") from exc

@@ -7,7 +7,7 @@ import pytest
 import blocks
 from blocksim import Diagram
 from blocksim.linear.block_jacobian import _STEP, BlockFunction
-from blocksim.linear.operating_point import operating_point, run_state_kept, signals_at
+from blocksim.linear.operating_point import evaluate_at, operating_point
 
 RNG = np.random.default_rng(7)
 
@@ -22,16 +22,15 @@ def _function(block, inputs, state="x"):
         d.connect(f"src_{name}", f"b.{name}")
     model = d.compile()
     cb = model.block("b")
-    with run_state_kept(model):
-        point = operating_point(model, None)
-        point.x[:] = RNG.normal(size=point.x.size)
-        S = signals_at(model, point)
-        xb, db, *modes = model.block_states(cb, point.x)
-        if state == "d":
-            db = RNG.normal(size=np.shape(db)) if np.ndim(db) else float(RNG.normal())
-        u = tuple(S[sid] for sid in cb.inputs)
-        return BlockFunction(model, cb, 0.0, u, xb, db, state if (cb.x_size or cb.d_size) else None,
-                             modes)
+    point = operating_point(model, None)
+    point.x[:] = RNG.normal(size=point.x.size)
+    ctx, S = evaluate_at(model, point)
+    xb, db, *modes = ctx.block_states(cb, point.x)
+    if state == "d":
+        db = RNG.normal(size=np.shape(db)) if np.ndim(db) else float(RNG.normal())
+    u = tuple(S[sid] for sid in cb.inputs)
+    return BlockFunction(model, cb, 0.0, u, xb, db, state if (cb.x_size or cb.d_size) else None,
+                         modes)
 
 
 CASES = [

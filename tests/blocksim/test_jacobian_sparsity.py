@@ -18,12 +18,13 @@ def test_chain_pattern_is_exactly_the_bidiagonal():
     model = chain_diagram(8).compile()
     pattern = model.jacobian_sparsity().toarray()
     x = np.linspace(0.1, 0.8, 8)
-    f0 = model.minor(0.5, x)
+    minor = model.new_context().minor
+    f0 = minor(0.5, x)
     fd = np.zeros((8, 8))
     for j in range(8):
         dx = x.copy()
         dx[j] += 1e-6
-        fd[:, j] = (model.minor(0.5, dx) - f0) / 1e-6
+        fd[:, j] = (minor(0.5, dx) - f0) / 1e-6
     assert np.array_equal(pattern, np.abs(fd) > 1e-9)
     assert np.array_equal(pattern, np.eye(8, dtype=bool) | np.eye(8, k=-1, dtype=bool))
 

@@ -154,7 +154,6 @@ def test_a_model_is_unchanged_by_linearize():
     again = simulate(model, t_final=2.0, initial_state=first.final_state)
     fresh = simulate(load(path).compile(), t_final=2.0, initial_state=first.final_state)
     np.testing.assert_array_equal(again["y.out"], fresh["y.out"])
-    np.testing.assert_array_equal(model.discrete, model.d0)
 
 
 def test_discrete_blocks_are_held_with_a_warning():
