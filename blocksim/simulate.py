@@ -25,6 +25,7 @@ from .errors import (BlocksimError, BlocksimWarning, EventStormError, Simulation
 from .model import Model, SimState
 from .output_grid import make_grid
 from .recorder import Recorder
+from .run_warnings import collected
 from .run_options import NUMERIC_SETTINGS, check_setting
 from .sample_time import check_multiple, fundamental_step
 from .solvers import NoStates, SolverOptions, StepFailure, get_solver
@@ -57,10 +58,11 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     decided at every evaluation (default: the diagram's setting, else on).
     """
     if isinstance(model, Diagram):
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
+        caught = []
+        with collected(lambda message, category, *where:
+                       caught.append(f"{category.__name__}: {message}")):
             model = model.compile(algebraic_loops=algebraic_loops, zero_crossings=zero_crossings)
-        for text in dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught):
+        for text in dict.fromkeys(caught):
             warnings.warn(BlocksimWarning(f"while compiling '{model.name}': {text}"),
                           stacklevel=2)
     elif zero_crossings is not None and isinstance(model, Model) and \
@@ -186,9 +188,7 @@ class _Run:
     def run(self):
         """The run, with numpy's and scipy's warnings collected for warning_summary()."""
         self.warnings_seen = {}
-        with warnings.catch_warnings():
-            warnings.simplefilter("always")
-            warnings.showwarning = self._note_warning
+        with collected(self._note_warning):   # this thread's warnings only
             return self._run()
 
     def _run(self):

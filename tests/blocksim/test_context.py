@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import Diagram, linearize, load, simulate
+from blocksim import Block, Diagram, Number, Param, linearize, load, simulate
 from blocksim.trim import steady_state
 
 DIAGRAMS = os.path.join(os.path.dirname(__file__), "..", "..", "diagrams")
@@ -171,3 +171,41 @@ def test_a_context_made_from_a_state_owns_copies():
     for a, b in zip(state.held, held):
         assert (a is None and b is None) or np.array_equal(a, b)
     assert any(v is not None for v in held)
+
+
+class _Warns(Block):
+    """A source of 0 that warns, naming its member, at every output."""
+
+    member = Param(Number(), 0, "member number")
+
+    def setup(self):
+        self.add_output("out", shape=(), feedthrough=False)
+
+    def outputs(self, t, u, x, d):
+        warnings.warn(f"member {int(self.member)}", UserWarning)
+        return 0.0
+
+
+def test_concurrent_runs_keep_their_warnings_and_leave_the_hooks_as_they_were():
+    # each run's summary names only its own member's warning (a collector shared between
+    # threads would mix them), and the process's warning hooks are as they were after
+    def member(k):
+        d = Diagram(f"m{k}")
+        d.add("w", _Warns(member=k))
+        d.add("y", blocks.Integrator(0.0))
+        d.connect("w", "y")
+        return simulate(d.compile(), t_final=0.5, solver="rk4", dt=0.01)
+
+    hooks = (warnings.showwarning, list(warnings.filters))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        inner = (warnings.showwarning, list(warnings.filters))
+        with ThreadPoolExecutor(max_workers=8) as pool:
+            list(pool.map(member, range(8)))
+        assert (warnings.showwarning, list(warnings.filters)) == inner
+    assert (warnings.showwarning, list(warnings.filters)) == hooks
+    summaries = sorted(str(w.message) for w in caught if "during the run of" in str(w.message))
+    assert len(summaries) == 8
+    for k, text in enumerate(summaries):
+        assert text.startswith(f"during the run of 'm{k}' ")
+        assert text.endswith(f"UserWarning: member {k}")
