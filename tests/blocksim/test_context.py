@@ -54,12 +54,28 @@ def solved_loop():
     return d.compile(algebraic_loops="solve")
 
 
+def nonlinear_loop():
+    """A solved nonlinear loop, whose solution's last bits depend on the warm start:
+    x' = y, y = −x − y³ (Fcn u**3)."""
+    d = Diagram("cubic")
+    d.add("x", blocks.Integrator(1.0))
+    d.add("sum", blocks.Sum("--"))
+    d.add("cube", blocks.Fcn("u**3"))
+    d.connect("x", "sum.in1")
+    d.connect("sum", "cube")
+    d.connect("cube", "sum.in2")
+    d.connect("sum", "x")
+    return d.compile(algebraic_loops="solve")
+
+
 # (model, run options of member k): each member runs to its own final time
 CASES = {
     "sampled_p": (sampled_p, lambda k: dict(t_final=2.0 + 0.25 * k)),
     "thermostat": (thermostat, lambda k: dict(t_final=12.0 + k, solver="rk45", rtol=1e-8)),
     "solved_loop": (solved_loop, lambda k: dict(t_final=1.0 + 0.1 * k, solver="rk45",
                                                 rtol=1e-9, atol=1e-12)),
+    "nonlinear_loop": (nonlinear_loop, lambda k: dict(t_final=1.0 + 0.1 * k, solver="rk45",
+                                                      rtol=1e-9, atol=1e-12)),
 }
 
 
