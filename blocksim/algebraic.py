@@ -34,7 +34,10 @@ class LoopSolver:
         cb = task.block
         u = tuple(values[sid] if i in task.feedthrough else Unavailable(f"input of '{cb.path}'")
                   for i, sid in enumerate(cb.inputs))
-        result = task.calc(t, u, *context.block_states(cb, x))
+        states = context.block_states(cb, x)
+        if cb.block.caches:
+            states += cb.block.cache_args(cb.block.cache_user(task.ports), t, u, *states)
+        result = task.calc(t, u, *states)
         sids = task.signals
         if len(sids) == 1:
             values[sids[0]] = result

@@ -79,6 +79,14 @@ Contract for whoever writes a block (the engine relies on each point):
    (inf if none). The loop lands on it exactly, like a sample hit; there the left
    value is recorded with the held modes, then modes are updated, so a sample hit at
    the same instant sees the new value.
+9. Cache entries (`add_cache(name, compute, used_by)`, Drake's cache entries): where an
+   output and the derivatives need one expensive computation (a manipulator's forward
+   dynamics gives both q̈ and the load force), declare it once. The engine computes
+   `compute(t, u, x, d[, m])` at most once per evaluation, just before its first user,
+   and passes its value to each user as one more argument after the usual ones
+   (`derivatives(t, u, x, d, dynamics)`, an output's `calc(t, u, x, d, dynamics)`), in
+   declaration order when several. The value is a local of that one evaluation, never
+   stored on the block nor carried to the next one: point 4 holds.
 """
 
 from __future__ import annotations
@@ -114,6 +122,13 @@ class StateDecl:
     def __init__(self, initial, shape=None):
         self.initial = np.array(initial, dtype=float)
         self.shape = shape
+
+
+class CacheDecl:
+    """A per-evaluation cache entry: `compute(t, u, x, d[, m])`, handed to `used_by`."""
+
+    def __init__(self, name, compute, used_by):
+        self.name, self.compute, self.used_by = name, compute, tuple(used_by)
 
 
 class ZeroCrossingDecl:
@@ -172,6 +187,7 @@ class Block:
         self.time_events = False
         self.zero_crossings_enabled = True   # an engine setting, set by Diagram.add
         self.logs: list[tuple[str, str, int]] = []
+        self.caches: list[CacheDecl] = []
         self.check()
         self.setup()
 
@@ -228,6 +244,33 @@ class Block:
         shapes) and directions ('rising', 'falling', 'either'; one for all, a list, or a
         callable of the input shapes giving the list)."""
         self.zero_crossing = ZeroCrossingDecl(count, directions)
+
+    def add_cache(self, name: str, compute, used_by):
+        """Declare a per-evaluation cache entry (Drake's): one expensive computation that
+        several callbacks share. `compute(t, u, x, d)` (with `m` if the block has modes)
+        runs at most once per evaluation of the model, and its value is passed as one
+        more argument, after the usual ones, to each callback named in `used_by`: an
+        output declared with its own `calc` (by name), "outputs" (the block's `outputs`)
+        or "derivatives". It may read only the inputs each user feeds through from. The
+        value lives for one evaluation only, in the run's frame: nothing is kept."""
+        known = {p.name for p in self.output_ports if p.calc is not None} | {
+            "outputs", "derivatives"}
+        for user in used_by:
+            if user not in known:
+                raise ParameterError(f"{type(self).__name__}: cache '{name}' is used by "
+                                     f"'{user}', which is not an output with its own calc "
+                                     f"(declare it first), 'outputs' or 'derivatives'")
+        self.caches.append(CacheDecl(name, compute, used_by))
+
+    def cache_user(self, ports) -> str:
+        """The name a cache entry's `used_by` gives the task computing output `ports`."""
+        port = self.output_ports[ports[0]]
+        return "outputs" if port.calc is None else port.name
+
+    def cache_args(self, user: str, t, u, x, d, *m) -> tuple:
+        """The cache values callback `user` receives, computed afresh (for callers outside
+        the generated hot path: a loop solver, linearisation)."""
+        return tuple(c.compute(t, u, x, d, *m) for c in self.caches if user in c.used_by)
 
     def add_log(self, input_name: str, name: str, decimation: int = 1):
         """Ask the engine to record input `input_name` in the Result as `name`."""

@@ -65,6 +65,7 @@ class _Writer:
         self.lines: list[str] = []
         self.store_modes = False   # a pass that decides and stores modes
         self.modes_done: set = set()
+        self.caches_done: set = set()   # cache entries already computed in this pass
 
     def emit(self, text: str, indent: int = 1):
         self.lines.append("    " * indent + text)
@@ -107,6 +108,23 @@ class _Writer:
         else:
             self.emit(f"store(M, {a}, {a + cb.m_size}, m{i}, MC)", indent)
             self.emit(f"m{i} = {_state_expr('M', a, cb.m_shape, True)}", indent)
+
+    def cache_values(self, cb, user, feedthrough, indent) -> str:
+        """', k3_0' for the cache entries callback `user` receives (Block.add_cache), each
+        computed the first time the pass needs it: a local of this one evaluation."""
+        names = []
+        for j, entry in enumerate(cb.block.caches):
+            if user not in entry.used_by:
+                continue
+            name = f"k{cb.index}_{j}"
+            if name not in self.caches_done:
+                self.caches_done.add(name)
+                fn = self.const("kc", entry.compute)
+                self.call(name, fn, self.args(cb, feedthrough),
+                          f"block {cb.label} cache {entry.name}", (), indent,
+                          self.inputs(cb, feedthrough) if self.checked else "")
+            names.append(name)
+        return "".join(", " + name for name in names)
 
     def remaining_modes(self, items, indent=1):
         """Modes of continuous blocks none of whose outputs feed through: after every
@@ -163,7 +181,10 @@ class _Writer:
         if len(sids) > 1:
             targets = targets.rstrip(",")
         ports = ", ".join(cb.block.output_ports[p].name for p in task.ports)
-        self.call(targets, fn, self.args(cb, task.feedthrough), f"block {cb.label} output {ports}",
+        extra = (self.cache_values(cb, cb.block.cache_user(task.ports), task.feedthrough, indent)
+                 if cb.block.caches else "")
+        self.call(targets, fn, self.args(cb, task.feedthrough) + extra,
+                  f"block {cb.label} output {ports}",
                   sids, indent, self.inputs(cb, task.feedthrough) if self.checked else "")
 
     def loop(self, group, indent):
@@ -191,7 +212,8 @@ class _Writer:
             fn = self.const("f", cb.block.derivatives)
             a, b = cb.x_start, cb.x_start + cb.x_size
             target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
-            value = f"{fn}({self.args(cb, None)})"
+            extra = self.cache_values(cb, "derivatives", None, 1) if cb.block.caches else ""
+            value = f"{fn}({self.args(cb, None)}{extra})"
             if len(cb.x_shape) > 1:
                 value = f"ravel({value})"
             if checked:
@@ -286,7 +308,9 @@ def generate_major(model, checked: bool = False, derivatives: bool = False,
             continue
         r = -1 if rate.is_constant else model.rate_index(rate)
         w.emit(f"if hits[{r}]:")
+        computed = set(w.caches_done)   # a cache computed at a hit is no value elsewhere
         w.task(item, set(done), True, 2)
+        w.caches_done = computed
         for sid in item.signals:
             w.emit(f"H[{sid}] = array(s{sid}, dtype=float)", 2)
         w.emit("else:")

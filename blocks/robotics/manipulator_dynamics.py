@@ -73,7 +73,6 @@ class ManipulatorDynamics(Block):
     def setup(self):
         n = self.arm.n
         self._n = n
-        self._memo = None
         self.add_input("tau", shape=(n,), unit="N·m or N")
         self.add_input("sea", shape=(18,), doc="sea-state signal",
                        unit="rad, m; /s; /s²")
@@ -88,6 +87,9 @@ class ManipulatorDynamics(Block):
         self.add_output("tip_velocity", shape=(3,), feedthrough=False, unit="m/s")
         self.add_output("load_force", shape=(3,), feedthrough=["tau", "sea", "f_ext"],
                         calc=self._load_force, unit="N")
+        # q̈ (the derivative) and the load force (an output) come from one evaluation of
+        # the dynamics, shared through a per-evaluation cache entry
+        self.add_cache("dynamics", self._dynamics, used_by=("load_force", "derivatives"))
         if self._stops:
             self.add_zero_crossings(2 * n, ["rising"] * n + ["falling"] * n)
 
@@ -97,21 +99,13 @@ class ManipulatorDynamics(Block):
         tip = self.arm.fkine(q)[:3, 3]
         return q, qd, tip, self.arm.tip_velocity(q, qd)
 
-    def _accelerations(self, x, u):
-        # The load force (an output) and q̈ (the derivative) come from one evaluation of
-        # the dynamics; the engine hands both calls of one RHS evaluation the very same
-        # state and input objects, so a cache keyed on their identity (held in one tuple,
-        # replaced atomically) computes it once. It changes no result.
-        memo = self._memo
-        if memo is not None and memo[0] is x and memo[1] is u[0] and memo[2] is u[1] \
-                and memo[3] is u[2]:
-            return memo[4]
+    def _dynamics(self, t, u, x, d):
+        """(q̈, load force) at the state and inputs: the cache entry "dynamics"."""
         n = self._n
         q, qd = x[:n], x[n:]
         qdd, load = self.arm.forward_dynamics_with_load(q, qd, u[0], u[1], u[2])
         if self._stops:
             qdd, load = self._at_stops(q, qd, qdd, load, u)
-        self._memo = (x, u[0], u[1], u[2], (qdd, load))
         return qdd, load
 
     def _at_stops(self, q, qd, qdd, load, u):
@@ -127,16 +121,16 @@ class ManipulatorDynamics(Block):
             qdd[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
         return qdd, self.arm.load_force(q, qd, qdd, u[1])
 
-    def derivatives(self, t, u, x, d):
+    def derivatives(self, t, u, x, d, dynamics):
         n = self._n
-        qdd, _ = self._accelerations(x, u)
+        qdd = dynamics[0]
         out = np.empty(2 * n)
         out[:n] = x[n:]
         out[n:] = qdd
         return out
 
-    def _load_force(self, t, u, x, d):
-        return self._accelerations(x, u)[1]
+    def _load_force(self, t, u, x, d, dynamics):
+        return dynamics[1]
 
     def zero_crossings(self, t, u, x, d):
         q = x[:self._n]

@@ -57,13 +57,15 @@ class BlockFunction:
         u = tuple(u)
         block, rows = self.cb.block, []
         if self.state == "x":
-            rows.append(np.ravel(block.derivatives(self.t, u, x, d, *self.modes)))
+            rows.append(np.ravel(block.derivatives(self.t, u, x, d, *self.modes,
+                                                   *self._caches("derivatives", u, x, d))))
         elif self.state == "d":
             new = block.update(self.t, u, x, d, *self.modes) if block.has_update() else None
             rows.append(np.ravel(d if new is None else new))
         outs = [None] * len(self.out_shapes)
         for task in self.tasks:
-            value = task.calc(self.t, u, x, d, *self.modes)
+            value = task.calc(self.t, u, x, d, *self.modes,
+                              *self._caches(block.cache_user(task.ports), u, x, d))
             if len(task.ports) == 1:
                 outs[task.ports[0]] = value
             else:
@@ -71,6 +73,11 @@ class BlockFunction:
                     outs[p] = item
         rows += [np.ravel(y) for y in outs]
         return np.concatenate(rows) if rows else np.zeros(0)
+
+    def _caches(self, user, u, x, d):
+        """The block's cache values for callback `user` at this point (Block.add_cache)."""
+        block = self.cb.block
+        return block.cache_args(user, self.t, u, x, d, *self.modes) if block.caches else ()
 
     # ---- the three methods ---------------------------------------------------------
     def exact(self):

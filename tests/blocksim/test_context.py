@@ -225,3 +225,12 @@ def test_concurrent_runs_keep_their_warnings_and_leave_the_hooks_as_they_were():
     for k, text in enumerate(summaries):
         assert text.startswith(f"during the run of 'm{k}' ")
         assert text.endswith(f"UserWarning: member {k}")
+
+
+def test_the_flagship_model_is_left_as_it_was_by_a_run():
+    # the arm's dynamics, shared by its load force and its derivatives, are a cache entry
+    # of each evaluation (Block.add_cache), no longer a memo kept on the block
+    model = load(os.path.join(DIAGRAMS, "hat.yaml")).compile()
+    before = _snapshot(model)
+    simulate(model, t_final=0.2)
+    assert _snapshot(model) == before
