@@ -98,9 +98,10 @@ class Context:
         """Discrete and work-state updates at a major step (after all outputs); True if a
         discrete or work state changed."""
         model = self.model
+        rate_index = model._rate_index
         changed = False
         for cb in model.update_blocks:
-            if cb.rate.is_discrete and not hits[model.rate_index(cb.rate)]:
+            if cb.rate.is_discrete and not hits[rate_index[cb.rate]]:
                 continue
             states = self.block_states(cb, x)
             u = model.block_inputs(cb, S)
