@@ -3,9 +3,10 @@
 `catalog()` gives, per block type, its one-line description, its parameters (kind,
 unit, default, doc) and its ports (names, shapes, feedthrough) — the ports from an
 instance built with default parameters, or with the class attribute `example` (a dict
-of parameters) when some are required. `example` may also be a function returning that dict, for parameters that are objects
-(an arm, a table) built on demand. `describe(name)` is the text of one block (for
-`blocksim blocks NAME`); `markdown(library)` is the block reference:
+of parameters) when some are required. `example` may also be a function returning that
+dict, for parameters that are objects (an arm, a table) built on demand.
+`describe(name)` is the text of one block (for `blocksim blocks NAME`);
+`markdown(library)` is the block reference:
 
     python -m blocksim.catalog --library blocks > docs/blocks.md
 """
@@ -82,7 +83,7 @@ def entry(name: str, cls) -> dict:
     """The catalogue entry of one block class."""
     doc = inspect.cleandoc(cls.__doc__ or "")
     params = []
-    for pname, p in cls._params.items():
+    for pname, p in cls.parameter_specs().items():
         params.append({"name": pname, "kind": p.kind.describe(), "unit": p.unit,
                        "default": None if p.required else _value(p.default),
                        "required": p.required, "doc": p.doc, "text": p.describe(),
