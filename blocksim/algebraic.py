@@ -65,7 +65,8 @@ class LoopSolver:
                    options={"xtol": 1e-13})
         residual, fresh = self._residual(sol.x, t, x, values, context)
         scale = 1.0 + np.max(np.abs(sol.x), initial=0.0)
-        if not np.all(np.isfinite(residual)) or np.max(np.abs(residual), initial=0.0) > 1e-8 * scale:
+        worst = np.max(np.abs(residual), initial=0.0)
+        if not np.all(np.isfinite(residual)) or worst > 1e-8 * scale:
             names = ", ".join(f"'{b}'" for b in self.group.blocks)
             raise SimulationError(f"algebraic loop [{names}] did not converge at t = {t:.9g} s: "
                                   f"{sol.message}", time=float(t))

@@ -8,9 +8,9 @@ sorted order, with every signal a local variable; `major(t, x, hits) -> signals`
 evaluates all of them (discrete ones only at their hits) and keeps held outputs. Both
 read the blocks' modes from M, held; the variant `major(..., modes=True)` decides each
 block's modes (`Block.modes`) just before its outputs, stores them in M and, for each
-block whose modes changed, appends (offset, old modes) to MC (so they can be restored). Blocks with zero crossings off decide their modes at every
-evaluation instead, without storing them outside a mode-deciding pass. The
-source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
+block whose modes changed, appends (offset, old modes) to MC (so they can be
+restored). Blocks with zero crossings off decide their modes at every evaluation
+instead, without storing them outside a mode-deciding pass. The source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
 is ever compiled. The `checked` variant wraps every call to name the block that fails
 and checks each value's shape and finiteness: it runs at initialisation and to
 diagnose a failure, never in the loop.
@@ -194,12 +194,14 @@ class _Writer:
             solvers[id(group)] = LoopSolver(self.model, group, key=len(solvers))
         solver = solvers[id(group)]
         fn = self.const("L", solver)
-        ext = ", ".join(f"s{s}" for s in solver.external) + ("," if len(solver.external) == 1 else "")
+        ext = ", ".join(f"s{s}" for s in solver.external)
+        ext += "," if len(solver.external) == 1 else ""
         targets = ", ".join(f"s{s}" for s in solver.outputs)
         if len(solver.outputs) == 1:
             targets += ","
         names = ", ".join(f"'{b}'" for b in group.blocks)
-        self.call(targets, fn, f"t, x, ({ext}), C", f"algebraic loop [{names}]", solver.outputs, indent)
+        self.call(targets, fn, f"t, x, ({ext}), C", f"algebraic loop [{names}]", solver.outputs,
+                  indent)
 
     def derivatives(self, done):
         """dx = every continuous block's derivatives, into a new array."""

@@ -38,7 +38,7 @@ class Context:
 
     # ---- SimState <-> Context -------------------------------------------------------
     @classmethod
-    def from_state(cls, model, state) -> "Context":
+    def from_state(cls, model, state) -> Context:
         """A Context holding a copy of `state`'s discrete states, modes, held outputs and
         loop guesses (the model's initial modes if the state has none of its shape)."""
         modes = state.modes if state.modes is not None and \
@@ -55,7 +55,7 @@ class Context:
                         self.modes.copy(),
                         {k: v.copy() for k, v in self.loop_guesses.items()})
 
-    def copy(self) -> "Context":
+    def copy(self) -> Context:
         return Context(self.model, self.discrete, self.modes,
                        [None if v is None else np.array(v, dtype=float) for v in self.held_values],
                        self.loop_guesses)

@@ -29,7 +29,7 @@ class SimState:
     modes: np.ndarray | None = None
     loop_guesses: dict | None = None   # algebraic loops' last solutions (warm starts)
 
-    def copy(self) -> "SimState":
+    def copy(self) -> SimState:
         return SimState(self.t, self.x.copy(), self.d.copy(),
                         [None if v is None else np.array(v, dtype=float) for v in self.held],
                         None if self.modes is None else self.modes.copy(),

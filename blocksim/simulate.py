@@ -309,7 +309,8 @@ class _Run:
             raise self._with_result(err, wall) from err.__cause__
         except StepFailure as exc:
             err = SimulationError(
-                f"solver '{self.solver_name}' failed at t = {self.t:.9g} s: {str(exc).rstrip('.')}. "
+                f"solver '{self.solver_name}' failed at t = {self.t:.9g} s: "
+                f"{str(exc).rstrip('.')}. "
                 f"If the model is "
                 f"stiff (hydraulics, fast poles), try solver='radau' or 'bdf', or a smaller dt",
                 time=self.t, state=self.x)
@@ -629,7 +630,8 @@ class _Run:
             return None
         from tqdm import tqdm
         return tqdm(total=self.tf - self.t0, initial=0.0, unit="s", delay=2.0, leave=False,
-                    bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated [{elapsed}<{remaining}]")
+                    bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated "
+                               "[{elapsed}<{remaining}]")
 
     def _stats(self, wall, stopped):
         stepper = getattr(self, "stepper", None)

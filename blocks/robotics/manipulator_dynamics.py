@@ -37,8 +37,10 @@ class ManipulatorDynamics(Block):
     qd0 = Param(Array(ndim=1), [], doc="initial joint rates (empty: zero)", unit="rad/s or m/s")
     f_ext_size = Param(Number(integer=True, min=3, max=6), 3,
                        "3: tool force only; 6: force and moment")
-    q_min = Param(Array(ndim=1, finite=False), [], "lower joint stops (empty: none)", unit="rad or m")
-    q_max = Param(Array(ndim=1, finite=False), [], "upper joint stops (empty: none)", unit="rad or m")
+    q_min = Param(Array(ndim=1, finite=False), [], "lower joint stops (empty: none)",
+                  unit="rad or m")
+    q_max = Param(Array(ndim=1, finite=False), [], "upper joint stops (empty: none)",
+                  unit="rad or m")
 
     def check(self):
         n = self.arm.n
@@ -110,7 +112,8 @@ class ManipulatorDynamics(Block):
 
     def _at_stops(self, q, qd, qdd, load, u):
         """Joints resting on a stop and pushed into it are locked: solve the others."""
-        locked = ((q >= self._hi) & (qdd > 0) & (qd >= 0)) | ((q <= self._lo) & (qdd < 0) & (qd <= 0))
+        locked = (((q >= self._hi) & (qdd > 0) & (qd >= 0))
+                  | ((q <= self._lo) & (qdd < 0) & (qd <= 0)))
         if not locked.any():
             return qdd, load
         free = ~locked
