@@ -10,10 +10,11 @@ read the blocks' modes from M, held; the variant `major(..., modes=True)` decide
 block's modes (`Block.modes`) just before its outputs, stores them in M and, for each
 block whose modes changed, appends (offset, old modes) to MC (so they can be
 restored). Blocks with zero crossings off decide their modes at every evaluation
-instead, without storing them outside a mode-deciding pass. The source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
-is ever compiled. The `checked` variant wraps every call to name the block that fails
-and checks each value's shape and finiteness: it runs at initialisation and to
-diagnose a failure, never in the loop.
+instead, without storing them outside a mode-deciding pass. The source holds only
+engine-made identifiers (s3, c2, ...): nothing from a user or a file is ever compiled.
+The `checked` variant wraps every call to name the block that fails and checks each
+value's shape and finiteness: it runs at initialisation and to diagnose a failure,
+never in the loop.
 """
 
 from __future__ import annotations
