@@ -1,16 +1,20 @@
 """Generate the model's hot path: flat Python functions over pre-bound calls.
 
+Each is generated once per Model as a binder `bind(C)` that returns the function for the
+run context C (`blocksim/context.py`): H, D, M and MC below are C's arrays.
+
 `minor(t, x) -> dx/dt` evaluates only the output tasks the derivatives depend on, in
 sorted order, with every signal a local variable; `major(t, x, hits) -> signals`
 evaluates all of them (discrete ones only at their hits) and keeps held outputs. Both
 read the blocks' modes from M, held; the variant `major(..., modes=True)` decides each
 block's modes (`Block.modes`) just before its outputs, stores them in M and, for each
-block whose modes changed, appends (offset, old modes) to MC (so they can be restored). Blocks with zero crossings off decide their modes at every
-evaluation instead, without storing them outside a mode-deciding pass. The
-source holds only engine-made identifiers (s3, c2, ...): nothing from a user or a file
-is ever compiled. The `checked` variant wraps every call to name the block that fails
-and checks each value's shape and finiteness: it runs at initialisation and to
-diagnose a failure, never in the loop.
+block whose modes changed, appends (offset, old modes) to MC (so they can be
+restored). Blocks with zero crossings off decide their modes at every evaluation
+instead, without storing them outside a mode-deciding pass. The source holds only
+engine-made identifiers (s3, c2, ...): nothing from a user or a file is ever compiled.
+The `checked` variant wraps every call to name the block that fails and checks each
+value's shape and finiteness: it runs at initialisation and to diagnose a failure,
+never in the loop.
 """
 
 from __future__ import annotations
@@ -57,12 +61,12 @@ def _state_expr(name: str, start: int, shape, copy: bool) -> str:
 class _Writer:
     def __init__(self, model, checked: bool):
         self.model, self.checked = model, checked
-        self.ns = {"np": np, "H": model.held_values, "D": model.discrete, "array": np.array,
-                   "ravel": np.ravel, "empty": np.empty, "M": model.modes,
-                   "MC": model.mode_changed, "store": _store}
+        self.ns = {"np": np, "array": np.array, "ravel": np.ravel, "empty": np.empty,
+                   "store": _store}
         self.lines: list[str] = []
         self.store_modes = False   # a pass that decides and stores modes
         self.modes_done: set = set()
+        self.caches_done: set = set()   # cache entries already computed in this pass
 
     def emit(self, text: str, indent: int = 1):
         self.lines.append("    " * indent + text)
@@ -105,6 +109,23 @@ class _Writer:
         else:
             self.emit(f"store(M, {a}, {a + cb.m_size}, m{i}, MC)", indent)
             self.emit(f"m{i} = {_state_expr('M', a, cb.m_shape, True)}", indent)
+
+    def cache_values(self, cb, user, feedthrough, indent) -> str:
+        """', k3_0' for the cache entries callback `user` receives (Block.add_cache), each
+        computed the first time the pass needs it: a local of this one evaluation."""
+        names = []
+        for j, entry in enumerate(cb.block.caches):
+            if user not in entry.used_by:
+                continue
+            name = f"k{cb.index}_{j}"
+            if name not in self.caches_done:
+                self.caches_done.add(name)
+                fn = self.const("kc", entry.compute)
+                self.call(name, fn, self.args(cb, feedthrough),
+                          f"block {cb.label} cache {entry.name}", (), indent,
+                          self.inputs(cb, feedthrough) if self.checked else "")
+            names.append(name)
+        return "".join(", " + name for name in names)
 
     def remaining_modes(self, items, indent=1):
         """Modes of continuous blocks none of whose outputs feed through: after every
@@ -161,19 +182,27 @@ class _Writer:
         if len(sids) > 1:
             targets = targets.rstrip(",")
         ports = ", ".join(cb.block.output_ports[p].name for p in task.ports)
-        self.call(targets, fn, self.args(cb, task.feedthrough), f"block {cb.label} output {ports}",
+        extra = (self.cache_values(cb, cb.block.cache_user(task.ports), task.feedthrough, indent)
+                 if cb.block.caches else "")
+        self.call(targets, fn, self.args(cb, task.feedthrough) + extra,
+                  f"block {cb.label} output {ports}",
                   sids, indent, self.inputs(cb, task.feedthrough) if self.checked else "")
 
     def loop(self, group, indent):
         from .algebraic import LoopSolver
-        solver = self.model.loop_solvers.setdefault(id(group), LoopSolver(self.model, group))
+        solvers = self.model.loop_solvers
+        if id(group) not in solvers:
+            solvers[id(group)] = LoopSolver(self.model, group, key=len(solvers))
+        solver = solvers[id(group)]
         fn = self.const("L", solver)
-        ext = ", ".join(f"s{s}" for s in solver.external) + ("," if len(solver.external) == 1 else "")
+        ext = ", ".join(f"s{s}" for s in solver.external)
+        ext += "," if len(solver.external) == 1 else ""
         targets = ", ".join(f"s{s}" for s in solver.outputs)
         if len(solver.outputs) == 1:
             targets += ","
         names = ", ".join(f"'{b}'" for b in group.blocks)
-        self.call(targets, fn, f"t, x, ({ext})", f"algebraic loop [{names}]", solver.outputs, indent)
+        self.call(targets, fn, f"t, x, ({ext}), C", f"algebraic loop [{names}]", solver.outputs,
+                  indent)
 
     def derivatives(self, done):
         """dx = every continuous block's derivatives, into a new array."""
@@ -186,7 +215,8 @@ class _Writer:
             fn = self.const("f", cb.block.derivatives)
             a, b = cb.x_start, cb.x_start + cb.x_size
             target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
-            value = f"{fn}({self.args(cb, None)})"
+            extra = self.cache_values(cb, "derivatives", None, 1) if cb.block.caches else ""
+            value = f"{fn}({self.args(cb, None)}{extra})"
             if len(cb.x_shape) > 1:
                 value = f"ravel({value})"
             if checked:
@@ -201,15 +231,22 @@ class _Writer:
             else:
                 self.emit(f"{target} = {value}")
 
-    def compile(self, name: str):
-        source = "\n".join(self.lines) + "\n"
+    def compile(self, name: str, bound: bool = True):
+        """The function `name`; if `bound`, a binder `bind(C)` that makes it for the run
+        context C, its H, D, M, MC read from C (closure variables: as fast as globals)."""
+        lines = self.lines
+        if bound:
+            lines = (["def bind(C):",
+                      "    H, D, M, MC = C.held_values, C.discrete, C.modes, C.mode_changed"]
+                     + ["    " + line for line in lines] + [f"    return {name}"])
+        source = "\n".join(lines) + "\n"
         filename = f"<blocksim {self.model.name} {name} {next(_counter)}>"
         linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
         if self.checked:
             self.ns["blame"] = self.model.blame
             self.ns["check"] = self.model.check_value
         exec(compile(source, filename, "exec"), self.ns)
-        fn = self.ns[name]
+        fn = self.ns["bind" if bound else name]
         fn.source = source
         return fn
 
@@ -274,7 +311,9 @@ def generate_major(model, checked: bool = False, derivatives: bool = False,
             continue
         r = -1 if rate.is_constant else model.rate_index(rate)
         w.emit(f"if hits[{r}]:")
+        computed = set(w.caches_done)   # a cache computed at a hit is no value elsewhere
         w.task(item, set(done), True, 2)
+        w.caches_done = computed
         for sid in item.signals:
             w.emit(f"H[{sid}] = array(s{sid}, dtype=float)", 2)
         w.emit("else:")
@@ -337,4 +376,4 @@ def generate_pack(model, signals):
             w.emit(f"row[{offset}:{offset + sig.size}] = {value}")
         offset += sig.size
     w.emit("return row")
-    return w.compile("pack")
+    return w.compile("pack", bound=False)
