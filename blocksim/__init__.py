@@ -7,6 +7,7 @@ The names below are imported on first use, so that `import blocksim` (and the
 `blocksim --help` command) does not pay for scipy, networkx or matplotlib.
 """
 
+import copyreg
 import sys
 import types
 from importlib import import_module
@@ -71,3 +72,6 @@ class _Package(types.ModuleType):
 
 
 sys.modules[__name__].__class__ = _Package
+# pickled by name, as a plain module is (cloudpickle sends functions that use `blocksim` to
+# Dask's workers with the modules they read)
+copyreg.pickle(_Package, lambda module: (import_module, (module.__name__,)))

@@ -66,3 +66,16 @@ def test_the_header_is_printed_before_simulating(monkeypatch, capsys):
     assert seen["before"] == header
     rest = capsys.readouterr().out
     assert rest.startswith("solver rk45") and "final values:" in rest
+
+
+def test_the_package_pickles_by_name_for_dask():
+    """cloudpickle (Dask's) sends a function with the modules it reads; the lazy package
+    must travel by name, as a plain module does, and arrive as the same module."""
+    import pickle
+
+    import cloudpickle
+
+    import blocksim
+    assert pickle.loads(pickle.dumps(blocksim)) is blocksim
+    fn = pickle.loads(cloudpickle.dumps(lambda: blocksim.simulate))
+    assert fn() is blocksim.simulate
