@@ -17,7 +17,14 @@ def test_docs_blocks_md_is_the_generated_reference():
     assert DOCS.read_text(encoding="utf-8") == markdown()
 
 
-@pytest.mark.parametrize("name", sorted(block_types()))
+def library_blocks():
+    """The blocks registered by a library's entry point (what docs/blocks.md lists); test
+    blocks that other test files register at run time are left out, whatever the order."""
+    from blocksim import registry
+    return sorted(n for n in block_types() if registry._sources.get(n, "").startswith("library '"))
+
+
+@pytest.mark.parametrize("name", library_blocks())
 def test_every_registered_block_is_documented(name):
     e = catalog()[name]
     assert e["description"], f"{name}: no docstring"
