@@ -103,52 +103,26 @@ class Context:
         for cb in model.update_blocks:
             if cb.rate.is_discrete and not hits[rate_index[cb.rate]]:
                 continue
-            states = self.block_states(cb, x)
-            u = model.block_inputs(cb, S)
-            try:
-                new = cb.block.update(t, u, *states)
-            except (StopSimulation, SimulationError):
-                raise
-            except Exception as exc:
-                raise model.blame(exc, f"block {cb.label} update", t, x,
-                                  cb.block.input_names(), u) from exc
+            new = self._call(cb, "update", t, x, S)
             if new is not None and cb.d_size:
                 changed = self._store_discrete(cb, new, t) or changed
         return changed
 
     def zero_crossings(self, t, x, S) -> np.ndarray:
-        model = self.model
-        g = np.empty(model.n_zero_crossings)
-        for cb in model.zc_blocks:
-            states = self.block_states(cb, x)
-            u = model.block_inputs(cb, S)
-            try:
-                value = cb.block.zero_crossings(t, u, *states)
-            except (StopSimulation, SimulationError):
-                raise
-            except Exception as exc:
-                raise model.blame(exc, f"block {cb.label} zero_crossings", t, x,
-                                  cb.block.input_names(), u) from exc
+        g = np.empty(self.model.n_zero_crossings)
+        for cb in self.model.zc_blocks:
+            value = self._call(cb, "zero_crossings", t, x, S)
             g[cb.zc_start:cb.zc_start + cb.zc_size] = np.ravel(value)
         return g
 
     def run_events(self, t, x, S, fired) -> np.ndarray:
         """Call each block's event action for its fired signals; returns the new x."""
-        model = self.model
         x = np.array(x, dtype=float)
-        for cb in model.zc_blocks:
+        for cb in self.model.zc_blocks:
             mine = fired[cb.zc_start:cb.zc_start + cb.zc_size]
             if not mine.any():
                 continue
-            states = self.block_states(cb, x)
-            u = model.block_inputs(cb, S)
-            try:
-                new_x, new_d = cb.block.event(t, u, *states, mine.copy())
-            except (StopSimulation, SimulationError):
-                raise
-            except Exception as exc:
-                raise model.blame(exc, f"block {cb.label} event", t, x,
-                                  cb.block.input_names(), u) from exc
+            new_x, new_d = self._call(cb, "event", t, x, S, mine.copy())
             if new_x is not None and cb.x_size:
                 x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
             if new_d is not None and cb.d_size:
@@ -172,6 +146,19 @@ class Context:
             if new_d is not None and cb.d_size:
                 self._store_discrete(cb, new_d, t)
         return x
+
+    def _call(self, cb, callback, t, x, S, *extra):
+        """`cb.block.<callback>(t, u, x, d[, m], *extra)`; a failure is blamed on the block,
+        naming its inputs."""
+        states = self.block_states(cb, x)
+        u = self.model.block_inputs(cb, S)
+        try:
+            return getattr(cb.block, callback)(t, u, *states, *extra)
+        except (StopSimulation, SimulationError):
+            raise
+        except Exception as exc:
+            raise self.model.blame(exc, f"block {cb.label} {callback}", t, x,
+                                   cb.block.input_names(), u) from exc
 
     def _store_discrete(self, cb, value, t) -> bool:
         """Write a block's new discrete state; True if it differs from the old one."""
