@@ -11,13 +11,14 @@ $(BIN)/python:
 
 $(STAMP): $(BIN)/python pyproject.toml
 	@echo "Setting up $(VENV) (once, a few minutes): blocksim and its dependencies numpy, scipy,"
-	@echo "matplotlib, networkx, sympy, pyyaml, tqdm, and pytest, hypothesis and ruff for the tests."
+	@echo "matplotlib, networkx, sympy, pyyaml, tqdm; dask, pandas and pyarrow for studies; and"
+	@echo "pytest, hypothesis, ruff and python-control for the tests."
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on -e '.[test]'
 	touch $(STAMP)
 
 test: $(STAMP)
-	@echo "Running the fast tests: about 4 minutes on 2 idle cores, longer on a busy machine ('make validate' adds the slow ones)."
+	@echo "Running the fast tests: about 3-4 minutes on 2 idle cores, longer on a busy machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
