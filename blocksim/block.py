@@ -88,6 +88,20 @@ Contract for whoever writes a block (the engine relies on each point):
    (`derivatives(t, u, x, d, dynamics)`, an output's `calc(t, u, x, d, dynamics)`), in
    declaration order when several. The value is a local of that one evaluation, never
    stored on the block nor carried to the next one: point 4 holds.
+10. Optional class-level hooks the tools read:
+   - `example`: a dict of parameter values (or a callable returning one) that builds
+     an instance for the block reference (`blocksim blocks`, docs/blocks.md) when the
+     block has required parameters; every registered block needs one then, so the
+     reference can list its ports.
+   - `has_update()`: True when the class overrides `update` (the engine calls `update`
+     at the block's sample hits, or every major step for a continuous block, only
+     then); override it where `update` is defined but does nothing for some parameter
+     values (an Integrator without a reset), so the loop skips the call.
+   - Object types for a file's `objects:` section (a `SerialArm`) are not blocks: a
+     library module lists them in `__objects__`; each is built by
+     `from_config(data, evaluate)` (a classmethod: `data` the entry's mapping,
+     `evaluate` the file's expression evaluator), or from its keyword arguments when it
+     has none, and written back by `dump` through `to_config()`.
 """
 
 from __future__ import annotations
