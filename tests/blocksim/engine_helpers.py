@@ -58,3 +58,32 @@ def first_order_lag_loop():
     d.connect("y", "err.in2")
     d.connect("err", "y")
     return d
+
+
+def thermostat():
+    """Modes: T' = −0.45 T + 2.5 r, r a Relay of T (on at 25, off at 23), T(0) = 0."""
+    d = Diagram("thermostat")
+    d.add("T", blocks.Integrator(x0=0.0))
+    d.add("loss", blocks.Gain(-0.45))
+    d.add("relay", blocks.Relay(on_point=25.0, off_point=23.0, on_value=0.0, off_value=5.0))
+    d.add("heater", blocks.Gain(2.5))
+    d.add("sum", blocks.Sum("++"))
+    d.connect("T", "loss", "relay")
+    d.connect("relay", "heater")
+    d.connect("loss", "sum.in1")
+    d.connect("heater", "sum.in2")
+    d.connect("sum", "T")
+    return d
+
+
+def solved_loop():
+    """x' = y with the algebraic loop y = −x − y (so y = −x/2 and x = e^(−t/2) from x(0) = 1)."""
+    d = Diagram("dyn")
+    d.add("x", blocks.Integrator(1.0))
+    d.add("sum", blocks.Sum("--"))
+    d.add("one", blocks.Gain(1.0))
+    d.connect("x", "sum.in1")
+    d.connect("sum", "one")
+    d.connect("one", "sum.in2")
+    d.connect("sum", "x")
+    return d

@@ -4,6 +4,7 @@ import pytest
 
 import blocks
 from blocksim import AlgebraicLoopError, Diagram, simulate
+from engine_helpers import solved_loop
 
 
 def feedback(K):
@@ -48,14 +49,6 @@ def test_loop_through_an_integrator_is_not_algebraic():
 def test_solved_loop_inside_a_dynamic_system():
     # x' = y, y = -x - y (the loop) => y = -x/2, x' = -x/2: x = exp(-t/2)
     import numpy as np
-    d = Diagram("dyn")
-    d.add("x", blocks.Integrator(1.0))
-    d.add("sum", blocks.Sum("--"))
-    d.add("one", blocks.Gain(1.0))
-    d.connect("x", "sum.in1")
-    d.connect("sum", "one")
-    d.connect("one", "sum.in2")
-    d.connect("sum", "x")
-    r = simulate(d.compile(algebraic_loops="solve"), t_final=2.0, solver="rk45", rtol=1e-10,
+    r = simulate(solved_loop().compile(algebraic_loops="solve"), t_final=2.0, solver="rk45", rtol=1e-10,
                  atol=1e-12)
     assert abs(r["x.out"][-1] - np.exp(-1.0)) < 1e-8

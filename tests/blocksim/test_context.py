@@ -16,6 +16,7 @@ import pytest
 import blocks
 from blocksim import Block, Diagram, Number, Param, linearize, load, simulate
 from blocksim.trim import steady_state
+from engine_helpers import solved_loop, thermostat
 
 DIAGRAMS = os.path.join(os.path.dirname(__file__), "..", "..", "diagrams")
 
@@ -25,33 +26,14 @@ def sampled_p():
     return load(os.path.join(DIAGRAMS, "sampled_p.yaml")).compile()
 
 
-def thermostat():
-    """Modes: T' = −0.45 T + 2.5 r, r a Relay of T (on at 25, off at 23)."""
-    d = Diagram("thermostat")
-    d.add("T", blocks.Integrator(x0=0.0))
-    d.add("loss", blocks.Gain(-0.45))
-    d.add("relay", blocks.Relay(on_point=25.0, off_point=23.0, on_value=0.0, off_value=5.0))
-    d.add("heater", blocks.Gain(2.5))
-    d.add("sum", blocks.Sum("++"))
-    d.connect("T", "loss", "relay")
-    d.connect("relay", "heater")
-    d.connect("loss", "sum.in1")
-    d.connect("heater", "sum.in2")
-    d.connect("sum", "T")
-    return d.compile()
+def thermostat_model():
+    """Modes: the Relay thermostat (engine_helpers)."""
+    return thermostat().compile()
 
 
-def solved_loop():
-    """A solved algebraic loop (warm-started): x' = y, y = −x − y, so x = e^(−t/2)."""
-    d = Diagram("dyn")
-    d.add("x", blocks.Integrator(1.0))
-    d.add("sum", blocks.Sum("--"))
-    d.add("one", blocks.Gain(1.0))
-    d.connect("x", "sum.in1")
-    d.connect("sum", "one")
-    d.connect("one", "sum.in2")
-    d.connect("sum", "x")
-    return d.compile(algebraic_loops="solve")
+def solved_loop_model():
+    """A solved algebraic loop (warm-started): x = e^(−t/2)."""
+    return solved_loop().compile(algebraic_loops="solve")
 
 
 def nonlinear_loop():
@@ -71,8 +53,8 @@ def nonlinear_loop():
 # (model, run options of member k): each member runs to its own final time
 CASES = {
     "sampled_p": (sampled_p, lambda k: dict(t_final=2.0 + 0.25 * k)),
-    "thermostat": (thermostat, lambda k: dict(t_final=12.0 + k, solver="rk45", rtol=1e-8)),
-    "solved_loop": (solved_loop, lambda k: dict(t_final=1.0 + 0.1 * k, solver="rk45",
+    "thermostat": (thermostat_model, lambda k: dict(t_final=12.0 + k, solver="rk45", rtol=1e-8)),
+    "solved_loop": (solved_loop_model, lambda k: dict(t_final=1.0 + 0.1 * k, solver="rk45",
                                                 rtol=1e-9, atol=1e-12)),
     "nonlinear_loop": (nonlinear_loop, lambda k: dict(t_final=1.0 + 0.1 * k, solver="rk45",
                                                       rtol=1e-9, atol=1e-12)),
@@ -143,7 +125,7 @@ def test_a_run_a_trim_and_a_linearize_leave_the_model_as_it_was():
         first = simulate(model, **options(0))
         simulate(model, **options(1), initial_state=first.final_state)
         assert _snapshot(model) == before, model.name
-    model = solved_loop()
+    model = solved_loop_model()
     before = _snapshot(model)
     x = steady_state(model, t=0.0)
     assert abs(x[0]) < 1e-9                   # x' = −x/2 = 0 at x = 0
@@ -163,7 +145,7 @@ def test_restart_is_a_copy_of_the_run_context():
     # the final state carries the run's loop guesses (a warm start); continuing from it
     # follows the uninterrupted run to rounding (its rk4 grid restarts at 0.5 s, so the
     # step ends differ in the last bits: test_continuation's tolerance)
-    model = solved_loop()
+    model = solved_loop_model()
     first = simulate(model, t_final=0.5, solver="rk4", dt=0.05)
     assert set(first.final_state.loop_guesses) == {0}
     rest = simulate(model, t_final=1.0, solver="rk4", dt=0.05, initial_state=first.final_state)

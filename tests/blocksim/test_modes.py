@@ -9,6 +9,7 @@ import pytest
 import blocks
 from blocksim import BlocksimError, Diagram, Result, dump, load, simulate
 from blocksim.solvers import SOLVERS
+from engine_helpers import thermostat
 
 FIXED = [name for name, cls in SOLVERS.items() if cls.fixed_step]
 VARIABLE = [name for name, cls in SOLVERS.items() if not cls.fixed_step]
@@ -20,21 +21,6 @@ VARIABLE = [name for name, cls in SOLVERS.items() if not cls.fixed_step]
 #   each cooling 25 → 23:  ln(25/23)/0.45,
 #   each heating 23 → 25:  ln((Th − 23)/(Th − 25))/0.45.
 TH = 12.5 / 0.45
-
-
-def thermostat():
-    d = Diagram("thermostat")
-    d.add("T", blocks.Integrator(x0=0.0))
-    d.add("loss", blocks.Gain(-0.45))
-    d.add("relay", blocks.Relay(on_point=25.0, off_point=23.0, on_value=0.0, off_value=5.0))
-    d.add("heater", blocks.Gain(2.5))
-    d.add("sum", blocks.Sum("++"))
-    d.connect("T", "loss", "relay")
-    d.connect("relay", "heater")
-    d.connect("loss", "sum.in1")
-    d.connect("heater", "sum.in2")
-    d.connect("sum", "T")
-    return d
 
 
 def thermostat_switches(t_final):
