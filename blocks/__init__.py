@@ -2,10 +2,10 @@
 
 Every public Block class here is registered with the engine through the
 `blocksim.blocks` entry point, under its class name. `blocks.catalog()` describes
-every registered block type (see `blocksim.catalog`).
+every registered block type (see `blocksim.present.catalog`).
 """
 
-from blocksim.catalog import catalog
+from blocksim.present.catalog import catalog
 
 from .continuous import (PID, Derivative, Integrator, StateSpace, TransferFunction,
                          TransportDelay, ZeroPole)

@@ -13,7 +13,7 @@ import numpy as np
 
 from blocksim import (CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number,
                       Param, ShapeError, Text)
-from blocksim.expressions import Expression
+from blocksim.files.expressions import Expression
 from blocksim.params import DiagramParameters
 from blocksim.limits import MAX_PORTS
 

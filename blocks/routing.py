@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from blocksim import REQUIRED, Array, Block, Data, Number, Param, Rate, ShapeError, Text
-from blocksim.diagram import NAME_PATTERN
+from blocksim.diagram.builders import NAME_PATTERN
 from blocksim.limits import MAX_PORTS
-from blocksim.tags import VISIBILITIES
+from blocksim.diagram.tags import VISIBILITIES
 
 from ._util import like_input, require_discrete, shape_error, size_of
 
@@ -194,7 +194,7 @@ class Goto(Block):
     visibility, as Simulink's tag visibility: 'local' (the default) — Froms in the same
     subsystem; 'scoped' — also in every subsystem inside it; 'global' — anywhere in the
     diagram. At compile each From/Goto pair becomes an ordinary wire, so tags cost
-    nothing at run time (see blocksim/tags.py)."""
+    nothing at run time (see blocksim/diagram/tags.py)."""
 
     tag = Param(Text(), REQUIRED, "the tag the From blocks name")
     visibility = Param(Text(VISIBILITIES), "local", "where Froms see the tag: local, scoped "

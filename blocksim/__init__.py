@@ -7,18 +7,16 @@ The names below are imported on first use, so that `import blocksim` (and the
 `blocksim --help` command) does not pay for scipy, networkx or matplotlib.
 """
 
-import copyreg
-import sys
-import types
 from importlib import import_module
 
 __version__ = "0.1.0"
 
 _WHERE = {
-    "Block": "block", "Diagram": "diagram", "Subsystem": "diagram", "dump": "dumper",
-    "load": "loader", "Model": "model", "SimState": "model", "Result": "result",
-    "simulate": "simulate", "linearize": "linear", "loop_transfer": "linear",
-    "LinearModel": "linear", "sweep": "study", "Study": "study", "StudyError": "study",
+    "Block": "block", "Diagram": "diagram", "Subsystem": "diagram", "dump": "files.dumper",
+    "load": "files.loader", "Model": "compiler.model", "SimState": "compiler.model",
+    "Result": "run.result", "simulate": "run.simulate", "linearize": "linear",
+    "loop_transfer": "linear", "LinearModel": "linear",
+    "sweep": "study", "Study": "study", "StudyError": "study",
     **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",
                      "EventStormError", "ExpressionError", "LinearizationError", "ParameterError",
                      "SampleTimeError", "ShapeError", "SimulationError", "StopSimulation",
@@ -44,7 +42,7 @@ __all__ = [
 def __getattr__(name):
     if name in _WHERE:
         value = getattr(import_module(f".{_WHERE[name]}", __name__), name)
-    elif not name.startswith("_"):   # `blocksim.loader` after a bare `import blocksim`, as before
+    elif not name.startswith("_"):   # a stage (`blocksim.run`) after a bare `import blocksim`
         try:
             value = import_module(f".{name}", __name__)
         except ModuleNotFoundError as exc:
@@ -60,18 +58,3 @@ def __getattr__(name):
 def __dir__():
     return sorted(set(globals()) | set(__all__))
 
-
-class _Package(types.ModuleType):
-    """Keeps `blocksim.simulate` the function when the submodule of that name is imported
-    (the import system would bind the module over it, as an eager import never let it)."""
-
-    def __setattr__(self, name, value):
-        if isinstance(value, types.ModuleType) and _WHERE.get(name) == name:
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package
-# pickled by name, as a plain module is (cloudpickle sends functions that use `blocksim` to
-# Dask's workers with the modules they read)
-copyreg.pickle(_Package, lambda module: (import_module, (module.__name__,)))

@@ -112,7 +112,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .errors import ParameterError, did_you_mean
+from .errors import DiagramError, ParameterError, did_you_mean
 from .limits import MAX_PORTS
 from .params import Param
 from .sample_time import CONTINUOUS, INHERITED, SampleTime, as_sample_time
@@ -124,6 +124,26 @@ Value = float | np.ndarray
 # A shape declaration: a tuple, the name of an input to copy, a callable of the input
 # shapes, or None (see `add_output`).
 ShapeSpec = tuple | str | Callable[..., tuple] | None
+
+
+class Unavailable:
+    """What a callback receives for an input its output does not feed through from: any
+    use of it raises a DiagramError asking for the feedthrough to be declared."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def _refuse(self, *args, **kwargs):
+        raise DiagramError(f"{self.where} is read by an output declared without "
+                           f"feedthrough from it: declare the feedthrough")
+
+    __array__ = __float__ = __index__ = __len__ = __iter__ = __getitem__ = _refuse
+    __add__ = __radd__ = __sub__ = __rsub__ = __mul__ = __rmul__ = _refuse
+    __truediv__ = __rtruediv__ = __pow__ = __rpow__ = __neg__ = __matmul__ = _refuse
+    __rmatmul__ = __lt__ = __le__ = __gt__ = __ge__ = __bool__ = __abs__ = _refuse
+
+    def __repr__(self):
+        return f"<unavailable {self.where}>"
 
 
 class InputPort:

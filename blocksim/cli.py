@@ -14,7 +14,7 @@
                    [--metric NAME=EXPR] [--workers N | --scheduler ADDRESS] [--out DIR]
     blocksim --version
 
-Output names are checked before any work (blocksim.outputs). `--help`, `--version`,
+Output names are checked before any work (blocksim.run.outputs). `--help`, `--version`,
 `blocks` and usage errors import no heavy library: commands import what they use.
 
 Exit codes: 0 success, 1 a diagram or simulation error (the message on stderr; the
@@ -34,7 +34,7 @@ import numpy as np
 
 from . import __version__
 from .errors import BlocksimError, SimulationError
-from .outputs import RESULT_FORMATS, check_output, image_formats
+from .run.outputs import RESULT_FORMATS, check_output, image_formats
 
 EXIT_OK, EXIT_ERROR, EXIT_USAGE = 0, 1, 2
 
@@ -123,7 +123,7 @@ def _parser():
 
 def _run_options(run):
     """The simulation options of `blocksim run`, each checked as it is parsed."""
-    from .run_options import cli_type
+    from .run.options import cli_type
     run.add_argument("--t-final", type=cli_type("t_final"), metavar="T", help="final time, s")
     run.add_argument("--solver", metavar="NAME", help="rk45, radau, bdf, rk4, ...")
     run.add_argument("--dt", type=cli_type("dt"), metavar="H", help="fixed step, s")
@@ -143,7 +143,7 @@ RUN_OPTIONS = ("t_final", "solver", "dt", "rtol", "atol", "max_step", "output_st
 
 # ---- commands ------------------------------------------------------------------------
 def _load(args):
-    from .loader import load, parse_overrides
+    from .files.loader import load, parse_overrides
     return load(args.file, parse_overrides(args.overrides),
                 allow_outside=getattr(args, "allow_outside", False))
 
@@ -158,8 +158,8 @@ def _check_run_outputs(args):
 
 def cmd_run(args):
     _check_run_outputs(args)
-    from .plotting import plot_result, signal_metadata
-    from .simulate import simulate
+    from .present.plotting import plot_result, signal_metadata
+    from .run.simulate import simulate
 
     with _concise_warnings(args.command):
         diagram = _load(args)
@@ -191,7 +191,7 @@ def cmd_run(args):
 
 def _save_partial(result, out) -> str:
     """Save a failed run's result, never over a complete one; says where it went."""
-    from .result import Result
+    from .run.result import Result
     target = out
     if os.path.exists(out) and not Result.is_partial_file(out):
         stem, ext = os.path.splitext(out)
@@ -293,7 +293,7 @@ def describe_block(name: str) -> str:
     from .registry import get_block_type
     cls = get_block_type(name)
     try:
-        from . import catalog   # the block catalogue, where present, says it best
+        from .present import catalog   # the block catalogue, where present, says it best
         text = catalog.describe(name)
         if isinstance(text, str):
             return text
@@ -319,8 +319,8 @@ def describe_block(name: str) -> str:
 def cmd_plot(args):
     import matplotlib.pyplot as plt
 
-    from .plotting import plot_result
-    from .result import Result
+    from .present.plotting import plot_result
+    from .run.result import Result
     if os.path.isdir(args.results):         # a study's folder (blocksim sweep --out DIR)
         from .study.command import plot_study
         out = check_output(args.output or os.path.join(args.results, "study.png"),
@@ -339,7 +339,7 @@ def cmd_plot(args):
 def cmd_draw(args):
     import matplotlib.pyplot as plt
 
-    from .drawing import draw
+    from .present.drawing import draw
     # by default in the working folder, named after the diagram file
     out = check_output(args.output or os.path.splitext(os.path.basename(args.file))[0] + ".svg",
                        image_formats(), "-o")

@@ -19,7 +19,7 @@ MAX_ALIAS_NODES = 100_000           # nodes that alias expansion (incl. '<<' mer
 MAX_SUBSYSTEM_DEPTH = 40            # nesting of subsystems
 MAX_PORTS = 10_000                  # inputs (and, separately, outputs) of one block
 
-# -- expressions (blocksim/expressions.py)
+# -- expressions (blocksim/files/expressions.py)
 MAX_EXPRESSION_LENGTH = 20_000      # characters
 MAX_EXPRESSION_NODES = 5_000        # syntax-tree nodes
 MAX_EXPRESSION_DEPTH = 60           # syntax-tree nesting
@@ -27,7 +27,7 @@ MAX_ELEMENTS = 1_000_000            # elements of any array a value or an expres
 MAX_WORK = 1_000_000_000            # arithmetic operations: one array operation, and all
 #                                     the expressions of one diagram load together
 
-# -- result files (blocksim/npzread.py)
+# -- result files (blocksim/run/npzread.py)
 MAX_RESULT_BYTES = 8 * 1024 ** 3    # arrays of one .npz result, inflated
 MAX_RESULT_RATIO = 200              # ... and at most this many times the file's size
 #                                     (above 64 MiB): a zip bomb is refused unread

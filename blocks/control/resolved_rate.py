@@ -21,7 +21,7 @@ import numpy as np
 from blocksim import Array, Block, Number, Param, Ref
 from blocks.robotics import SerialArm
 
-from .inverse_kinematics import InverseKinematicsError, inverse_kinematics
+from blocks.robotics.kinematics import InverseKinematicsError, inverse_kinematics
 
 
 def damped_solve(J, v, threshold, damping):

@@ -158,7 +158,7 @@ class ServoValve(Block):
         return self.port_flows(self._position(x), u[1], u[2])
 
     def rest_conditions(self, t, u, x, d):
-        """For the steady-state solve (blocksim/trim.py): which rest state is physical.
+        """For the steady-state solve (blocksim/run/trim.py): which rest state is physical.
 
         Without edge leakage and underlap a valve at null passes nothing at any port
         pressures, so its rest states are not determined by the flows alone: with a

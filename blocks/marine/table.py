@@ -15,7 +15,7 @@ import os
 
 import numpy as np
 
-from blocksim.fileformat.files import read_text
+from blocksim.files.file_refs import read_text
 
 from . import _checks
 from .signals import DOFS, N_SIGNALS, SIGNALS

@@ -1,7 +1,7 @@
 """The cache of generated dynamics modules, keyed by a hash of the arm's parameters.
 
 Files are `arm_<hash>.py` in the `robotics/` subfolder of the engine's safe code cache
-(`blocksim.code_cache`: $BLOCKSIM_CACHE or ~/.cache/blocksim, else a private per-user
+(`blocksim.compiler.code_cache`: $BLOCKSIM_CACHE or ~/.cache/blocksim, else a private per-user
 temp folder). A file runs only after its owner, mode and content hash are verified,
 and only if it then carries `KEY == key`; anything else is regenerated.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-from blocksim import code_cache
+from blocksim.compiler import code_cache
 
 # Bump when the generated code changes meaning or layout: it is part of the cache key.
 CODEGEN_VERSION = 4

@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 
-from blocksim import code_cache
+from blocksim.compiler import code_cache
 
 from . import cache
 from .base_motion import SEA_SIZE

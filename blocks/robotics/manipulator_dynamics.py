@@ -16,6 +16,7 @@ import numpy as np
 
 from blocksim import Array, Block, Number, Param, Ref
 
+from .kinematics import InverseKinematicsError, inverse_kinematics
 from .serial_arm import SerialArm
 
 
@@ -62,7 +63,6 @@ class ManipulatorDynamics(Block):
         self._stops = bool(np.any(np.isfinite(self._lo)) or np.any(np.isfinite(self._hi)))
 
     def _solve_tip0(self, n):
-        from blocks.control.inverse_kinematics import InverseKinematicsError, inverse_kinematics
         if self.tip0.shape != (3,):
             self.fail("q0", "or 'tip0' (3 values, m) is required")
         if self.q_guess.shape != (n,):

@@ -138,8 +138,8 @@ def _points(wiring, in_elems, out_elems, cut_elems) -> Points:
 
 
 def _as_model(model):
-    from ..diagram import Diagram
-    from ..model import Model
+    from ..diagram.builders import Diagram
+    from ..compiler.model import Model
     if isinstance(model, Diagram):
         return model.compile()
     if not isinstance(model, Model):

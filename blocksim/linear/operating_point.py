@@ -8,7 +8,7 @@ import numbers
 import numpy as np
 
 from ..errors import BlocksimError, LinearizationError
-from ..model import SimState
+from ..compiler.model import SimState
 
 
 def operating_point(model, at) -> SimState:
@@ -30,13 +30,13 @@ def operating_point(model, at) -> SimState:
             raise LinearizationError(f"linearize: at = {at!r} must be a time at or after the "
                                      f"start ({t0:g} s)")
         if t > t0:
-            from ..simulate import simulate
+            from ..run.simulate import simulate
             return simulate(model, t_final=t).final_state.copy()
         at = None
     if at is None or at == "steady":
         x = model.x0.copy()
         if steady is not None or at == "steady":
-            from ..trim import steady_state
+            from ..run.trim import steady_state
             steady = steady or {}
             x = steady_state(model, steady.get("hold", ()), steady.get("moving", ()),
                              steady.get("bounds"), t=t0)

@@ -45,7 +45,7 @@ def _pairs(items, flag):
 
 
 def _grid_value(text):
-    from ..loader import parse_overrides
+    from ..files.loader import parse_overrides
     if text.count(":") == 2:
         return text
     return [parse_overrides([f"v={v}"])["v"] for v in text.split(",")]

@@ -38,7 +38,7 @@ def member_id(overrides: dict, source_digest: str) -> str:
 
 @functools.lru_cache(maxsize=8)
 def _parsed(path, mtime_ns, size):
-    from ..loader import DiagramFile
+    from ..files.loader import DiagramFile
     return DiagramFile(path)
 
 
@@ -79,7 +79,7 @@ def with_block_parameters(diagram, overrides):
 
 def run_member(task: MemberTask) -> dict:
     """Run one member; a row of the study's table (never raises for the member's failure)."""
-    from ..simulate import simulate
+    from ..run.simulate import simulate
     from .metrics import metrics as make_metrics
     start = time.perf_counter()
     row = {"member": task.member, "status": "ok", "error": ""}

@@ -13,7 +13,7 @@ import itertools
 import numpy as np
 
 from ..errors import BlocksimError
-from ..expressions import Expression, ExpressionError
+from ..files.expressions import Expression, ExpressionError
 
 MAX_MEMBERS = 1_000_000
 

@@ -16,7 +16,7 @@ import threading
 import numpy as np
 
 from ..errors import ExpressionError, did_you_mean
-from ..expressions import Expression
+from ..files.expressions import Expression
 from .members import StudyError
 
 SIGNAL = re.compile(r"(?<![\w.])([A-Za-z_]\w*(?:/[A-Za-z_]\w*)*)\.([A-Za-z_]\w*)")

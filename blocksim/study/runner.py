@@ -69,7 +69,7 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
 
 
 def _options(simulate_options, t_final):
-    from ..simulate import simulate
+    from ..run.simulate import simulate
     valid = set(inspect.signature(simulate).parameters) - {"model", "progress"}
     unknown = sorted(set(simulate_options) - valid)
     if unknown:

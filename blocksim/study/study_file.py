@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import os
 
-from ..fileformat.yamlread import Map, read_yaml
-from ..loader import DiagramFileError, _read
+from ..files.yamlread import Map, read_yaml
+from ..files.loader import DiagramFileError, _read
 from .members import StudyError, distribution, grid_values
 from .metrics import metrics as make_metrics
 

@@ -232,7 +232,7 @@ def test_a_from_without_goto_in_a_file_names_its_line(tmp_path):
 
 def test_tags_survive_a_dump_and_reload(tmp_path):
     """Written back by dump, the file gives bit-identical results."""
-    from blocksim.dumper import dump
+    from blocksim.files.dumper import dump
     d = with_top_goto("scoped")
     again = load(dump(d, str(tmp_path / "again.yaml")))
     np.testing.assert_array_equal(simulate(again, **RUN)["k.out"], simulate(d, **RUN)["k.out"])

@@ -38,7 +38,7 @@ def test_written_files_follow_the_umask(mask, expected, umask, tmp_path):
     result.save(tmp_path / "r.npz")
     result.save(tmp_path / "r.csv")
     blocksim.dump(blocksim.load(MSD), tmp_path / "d.yaml")
-    from blocksim.drawing import draw
+    from blocksim.present.drawing import draw
     import matplotlib.pyplot as plt
     plt.close(draw(blocksim.load(MSD), path=tmp_path / "d.png"))
     for name in ("r.npz", "r.csv", "d.yaml", "d.png"):

@@ -13,7 +13,7 @@ import pytest
 
 import blocksim
 from blocksim import limits
-from blocksim.loader import DiagramFileError
+from blocksim.files.loader import DiagramFileError
 
 CONSTANT = "blocks:\n  c: {type: Constant, value: 1.0}\n"
 
@@ -131,7 +131,7 @@ def test_a_path_with_a_nul_byte(tmp_path):
 
 
 def test_an_oversized_file_is_not_read(tmp_path, monkeypatch):
-    monkeypatch.setattr("blocksim.fileformat.files.MAX_FILE_BYTES", 100)
+    monkeypatch.setattr("blocksim.files.file_refs.MAX_FILE_BYTES", 100)
     text = CONSTANT + "#" * 200 + "\n"
     err = refused(write(tmp_path, "big.yaml", text))
     assert err.reason == f"cannot read the file: the file has {len(text)} bytes; at most 100 are read"

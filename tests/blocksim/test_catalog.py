@@ -6,14 +6,14 @@ import pytest
 
 import blocks
 from blocksim import BlocksimError
-from blocksim.catalog import catalog, describe, main, markdown
+from blocksim.present.catalog import catalog, describe, main, markdown
 from blocksim.registry import block_types
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "blocks.md"
 
 
 def test_docs_blocks_md_is_the_generated_reference():
-    # regenerate with: python -m blocksim.catalog > docs/blocks.md
+    # regenerate with: python -m blocksim.present.catalog > docs/blocks.md
     assert DOCS.read_text(encoding="utf-8") == markdown()
 
 

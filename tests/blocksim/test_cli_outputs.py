@@ -11,9 +11,9 @@ import sys
 
 import pytest
 
-import blocksim.loader
+import blocksim.files.loader
 from blocksim.cli import main
-from blocksim.result import Result
+from blocksim.run.result import Result
 
 DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "diagrams"))
 MSD = os.path.join(DIAGRAMS, "msd.yaml")
@@ -26,7 +26,7 @@ def no_loading(monkeypatch):
     """Fail the test if the CLI gets as far as reading the diagram."""
     def load(*args, **kwargs):
         raise AssertionError("the diagram was loaded before the output name was checked")
-    monkeypatch.setattr(blocksim.loader, "load", load)
+    monkeypatch.setattr(blocksim.files.loader, "load", load)
 
 
 def run_cli(capsys, *argv):

@@ -2,7 +2,7 @@
 
 Each planted file, if executed, would create a marker file; the expected outcome (no
 marker, the cache refusing or regenerating) follows from the rules in
-blocksim/code_cache.py. Where a plant relies on Python's import machinery (a `.pyc`),
+blocksim/compiler/code_cache.py. Where a plant relies on Python's import machinery (a `.pyc`),
 the test first shows that the ordinary importer would run it, so the plant is real.
 """
 
@@ -13,7 +13,7 @@ import warnings
 
 import pytest
 
-from blocksim import code_cache
+from blocksim.compiler import code_cache
 
 OTHER_UID = 54321          # any uid that is not ours; we run as root in CI, so chown works
 

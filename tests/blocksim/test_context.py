@@ -15,7 +15,7 @@ import pytest
 
 import blocks
 from blocksim import Block, Diagram, Number, Param, linearize, load, simulate
-from blocksim.trim import steady_state
+from blocksim.run.trim import steady_state
 from engine_helpers import solved_loop, thermostat
 
 DIAGRAMS = os.path.join(os.path.dirname(__file__), "..", "..", "diagrams")

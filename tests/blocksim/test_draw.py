@@ -18,7 +18,7 @@ import pytest  # noqa: E402
 import blocks  # noqa: E402
 import blocksim  # noqa: E402
 from blocksim import Diagram, Subsystem  # noqa: E402
-from blocksim.drawing import _Layout, draw  # noqa: E402
+from blocksim.present.drawing import _Layout, draw  # noqa: E402
 
 DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "diagrams"))
 EXAMPLES = sorted(glob.glob(os.path.join(DIAGRAMS, "*.yaml")))
@@ -32,14 +32,14 @@ def boxes(layout, ox=0.0, oy=0.0, out=None):
             continue
         out.append((n.key, ox + n.x, oy + n.y, ox + n.x + n.w, oy + n.y + n.h, n.kind))
         if n.inner is not None:
-            from blocksim.drawing import PAD, TITLE
+            from blocksim.present.drawing import PAD, TITLE
             boxes(n.inner, ox + n.x + PAD, oy + n.y + TITLE, out)
     return out
 
 
 def levels(layout, ox=0.0, oy=0.0):
     """Each layout level with its offset (wires are drawn per level)."""
-    from blocksim.drawing import PAD, TITLE
+    from blocksim.present.drawing import PAD, TITLE
     yield layout, ox, oy
     for n in layout.nodes.values():
         if n.inner is not None:

@@ -9,8 +9,8 @@ import pytest
 import blocks
 import blocksim
 from blocksim import Diagram, simulate
-from blocksim.dumper import dumps
-from blocksim.loader import parse_overrides
+from blocksim.files.dumper import dumps
+from blocksim.files.loader import parse_overrides
 
 DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "diagrams"))
 

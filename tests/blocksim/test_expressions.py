@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from blocksim import ExpressionError
-from blocksim.expressions import Expression, evaluate
+from blocksim.files.expressions import Expression, evaluate
 
 
 def test_arithmetic_functions_arrays_and_names():

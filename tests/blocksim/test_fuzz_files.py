@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import blocksim
-from blocksim.loader import DiagramFileError
+from blocksim.files.loader import DiagramFileError
 
 DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "diagrams"))
 BASES = ["msd.yaml", "two_lags.yaml", "motor_pi.yaml", "sampled_p.yaml", "dc_motor.yaml"]

@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 import blocks
 import blocksim
 from blocksim import Diagram, simulate
-from blocksim.loader import DiagramFile
+from blocksim.files.loader import DiagramFile
 
 HERE = os.path.dirname(__file__)
 DIAGRAMS = os.path.normpath(os.path.join(HERE, "..", "..", "diagrams"))

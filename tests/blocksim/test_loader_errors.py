@@ -7,7 +7,7 @@ import pytest
 import blocks
 import blocksim
 from blocksim import Block, Number, Param
-from blocksim.loader import DiagramFileError
+from blocksim.files.loader import DiagramFileError
 from blocksim.registry import register
 
 MSD = textwrap.dedent("""\

@@ -7,7 +7,8 @@ import pytest
 
 import blocksim
 from blocksim import Block, Param, Ref, simulate
-from blocksim.loader import DiagramFileError, get_object_type, object_types, register_object_type
+from blocksim.files.loader import (DiagramFileError, get_object_type, object_types,
+                                   register_object_type)
 from blocksim.registry import register
 
 

@@ -9,7 +9,7 @@ import pytest
 import blocks
 import blocksim
 from blocksim import Diagram, Subsystem, simulate
-from blocksim.dumper import DumpError, dumps
+from blocksim.files.dumper import DumpError, dumps
 
 DIAGRAMS = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "diagrams"))
 EXAMPLES = sorted(glob.glob(os.path.join(DIAGRAMS, "*.yaml")))

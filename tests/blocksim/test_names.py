@@ -10,7 +10,7 @@ import pytest
 
 import blocks
 from blocksim import Diagram, DiagramError, ParameterError, Subsystem, load
-from blocksim.loader import DiagramFileError
+from blocksim.files.loader import DiagramFileError
 
 BAD_NAMES = ["c\n", "c\r", "a\tb", "a\x00", "\nc", "c\x1b"]
 

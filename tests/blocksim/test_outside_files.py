@@ -11,7 +11,7 @@ import pytest
 
 import blocksim
 from blocksim.cli import main
-from blocksim.loader import DiagramFileError
+from blocksim.files.loader import DiagramFileError
 
 SAMPLE = os.path.join(os.path.dirname(__import__("blocks.marine").marine.__file__), "sample_motion.csv")
 CONSTANT = "blocks:\n  c: {type: Constant, value: 1.0}\n"

@@ -9,7 +9,7 @@ import pytest  # noqa: E402
 
 import blocks  # noqa: E402
 from blocksim import BlocksimError, Diagram, Result, simulate  # noqa: E402
-from blocksim.plotting import (PRESETS, plot_result, register_preset, signal_groups,  # noqa: E402
+from blocksim.present.plotting import (PRESETS, plot_result, register_preset, signal_groups,  # noqa: E402
                                signal_metadata)
 
 

@@ -10,8 +10,8 @@ import pytest
 import blocksim
 from blocksim import BlocksimError, simulate
 from blocksim.cli import main
-from blocksim.loader import DiagramFileError
-from blocksim.plotting import register_preset
+from blocksim.files.loader import DiagramFileError
+from blocksim.present.plotting import register_preset
 from engine_helpers import first_order_lag_loop
 
 BROKEN = r"$\frac{1$"
@@ -28,7 +28,7 @@ def test_broken_mathtext_in_a_file_is_refused_at_its_line(tmp_path):
 
 
 def test_valid_mathtext_is_kept(monkeypatch):
-    monkeypatch.setattr("blocksim.plotting.PRESETS", {})      # leave the real registry alone
+    monkeypatch.setattr("blocksim.present.plotting.PRESETS", {})      # leave the real registry alone
     spec = {"title": "$x_1$ [m]", "panels": [{"signals": ["y.out"], "labels": ["$\\alpha$"]}]}
     assert register_preset("valid_mathtext", spec) is spec
     with pytest.raises(BlocksimError, match="is not valid mathtext"):

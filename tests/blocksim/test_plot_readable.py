@@ -2,7 +2,7 @@
 outside the data and inside the figure, one panel per component when scales differ.
 
 Expected values: the units the ports declare (Clock: s; Derivative: 'in/s', relative, so
-none), the panel rule of blocksim/plotting.py (ranges within a factor SHARE_RATIO = 10
+none), the panel rule of blocksim/present/plotting.py (ranges within a factor SHARE_RATIO = 10
 of the common span), and matplotlib's own rendered extents for the legend's placement."""
 
 import matplotlib
@@ -14,7 +14,7 @@ import pytest  # noqa: E402
 
 import blocks  # noqa: E402
 from blocksim import Diagram, Result, simulate  # noqa: E402
-from blocksim.plotting import plot_result, share_panel, signal_groups, signal_metadata  # noqa: E402
+from blocksim.present.plotting import plot_result, share_panel, signal_groups, signal_metadata  # noqa: E402
 
 T = np.linspace(0.0, 10.0, 201)
 

@@ -3,7 +3,7 @@
 Each file below is built by hand from a genuine result; the expected outcome is a
 BlocksimError naming the file (never BadZipFile, EOFError, TypeError, AttributeError or
 MemoryError), and for the zip bomb, the refusal comes from the zip directory's sizes
-(blocksim/npzread.py) before anything is inflated.
+(blocksim/run/npzread.py) before anything is inflated.
 """
 
 import io

@@ -7,7 +7,7 @@ import pytest
 import blocks
 from blocksim import BlocksimError, DiagramError, Diagram, load, simulate
 from blocksim.cli import main
-from blocksim.loader import parse_overrides
+from blocksim.files.loader import parse_overrides
 from engine_helpers import first_order_lag_loop
 
 # Each would hang (NaN or zero tolerances), run wrongly (a negative or infinite

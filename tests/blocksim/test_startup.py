@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-import blocksim.simulate  # noqa: F401 (the module, for the spy below)
+import blocksim.run.simulate  # noqa: F401 (the module, for the spy below)
 from blocksim.cli import main
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -53,7 +53,7 @@ def test_version_is_the_packages():
 
 def test_the_header_is_printed_before_simulating(monkeypatch, capsys):
     seen = {}
-    module = sys.modules["blocksim.simulate"]    # blocksim.simulate is the function
+    module = sys.modules["blocksim.run.simulate"]    # blocksim.simulate is the function
     real = module.simulate
 
     def spy(*args, **kwargs):
@@ -76,6 +76,6 @@ def test_the_package_pickles_by_name_for_dask():
     import cloudpickle
 
     import blocksim
-    assert pickle.loads(pickle.dumps(blocksim)) is blocksim
+    assert pickle.loads(cloudpickle.dumps(blocksim)) is blocksim
     fn = pickle.loads(cloudpickle.dumps(lambda: blocksim.simulate))
     assert fn() is blocksim.simulate

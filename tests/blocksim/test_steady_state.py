@@ -5,7 +5,7 @@ import pytest
 
 import blocks
 from blocksim import Diagram, SimulationError, simulate
-from blocksim.trim import steady_state
+from blocksim.run.trim import steady_state
 
 M, K, KP, KI, R = 2.0, 50.0, 30.0, 10.0, 0.4
 

@@ -178,7 +178,7 @@ def test_metric_errors_name_the_metric_and_the_signal():
 
 
 def test_study_file_errors_name_the_file_and_line(tmp_path):
-    from blocksim.loader import DiagramFileError
+    from blocksim.files.loader import DiagramFileError
     from blocksim.study.study_file import read_study
     path = tmp_path / "s.yaml"
     path.write_text(f"diagram: {MSD}\ngrid:\n  k: [1, 2]\nsamples:\n  c: normal(0, -1)\nn: 3\n"

@@ -98,7 +98,7 @@ def test_same_seed_same_file_other_seed_other_sea(tmp_path):
 def test_results_carry_the_chapter_figure_presets(tmp_path):
     # `blocksim plot RESULTS --preset hat_tip` draws Figs. 21.18-21.20 from any saved run
     from blocksim import Result
-    from blocksim.plotting import plot_result
+    from blocksim.present.plotting import plot_result
     r = run(HYDRAULIC, 1.0)
     r.save(tmp_path / "hat.npz")
     back = Result.load(tmp_path / "hat.npz")

@@ -1,0 +1,49 @@
+"""Inverse kinematics along a trajectory: joint angles from a tip position (the solver is
+`blocks.robotics.kinematics.inverse_kinematics`)."""
+from __future__ import annotations
+
+from blocksim import Array, Block, Flag, Number, Param, Ref
+from blocks.robotics import SerialArm
+from blocks.robotics.kinematics import inverse_kinematics
+
+
+class InverseKinematics(Block):
+    """Joint angles q (rad) that put the arm's tool point at the input tip (m, base frame).
+
+    Newton / damped least squares from the last solution (warm start, kept as work
+    state and so on the branch of q_guess along a trajectory) or from q_guess.
+    """
+
+    @staticmethod
+    def example():
+        """The HAT arm, for the block reference."""
+        from blocks.robotics.presets import HAT_HOME, hat_arm
+        return {"arm": hat_arm(), "q_guess": HAT_HOME}
+
+    arm = Param(Ref(SerialArm), doc="the arm (its tool point and kinematics)")
+    q_guess = Param(Array(ndim=1), doc="initial guess, picks the branch (e.g. elbow-up)",
+                    unit="rad")
+    tol = Param(Number(min=0, min_exclusive=True), 1e-10, "tolerance on the tip error", unit="m")
+    max_iter = Param(Number(min=1, integer=True), 200, "Newton iterations at most")
+    warm_start = Param(Flag(), True, "start from the previous solution (false: from q_guess)")
+
+    def check(self):
+        if self.q_guess.shape != (self.arm.n,):
+            self.fail("q_guess", f"must have {self.arm.n} values (the arm's joints), "
+                                 f"got {self.q_guess.size}")
+
+    def setup(self):
+        self.add_input("tip", shape=(3,), doc="tool-point position, base frame", unit="m")
+        self.add_output("q", shape=(self.arm.n,), doc="joint angles", unit="rad")
+        if self.warm_start:
+            self.add_discrete_state(self.q_guess, shape=(self.arm.n,))
+
+    def outputs(self, t, u, x, d):
+        guess = d if self.warm_start else self.q_guess
+        return inverse_kinematics(self.arm, u[0], guess, self.tol, self.max_iter)
+
+    def has_update(self):
+        return self.warm_start
+
+    def update(self, t, u, x, d):
+        return inverse_kinematics(self.arm, u[0], d, self.tol, self.max_iter)

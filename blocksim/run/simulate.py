@@ -1,0 +1,724 @@
+"""simulate(): the Simulink loop over a compiled Model.
+
+At each major step: the blocks' modes decided and outputs in sorted order (discrete ones
+at their hits), record, updates of discrete and work states, one solver step with the
+modes held that stops exactly at the next sample hit, scheduled time event or the final
+time, then zero-crossing detection over the step, located by bisection on the solver's
+dense output. An event (a located crossing, a time event) records its left side, runs
+the blocks' event actions, decides the modes and records its right side: two rows at
+one t. The solver is reset only after an event, a mode change, or when a discrete output
+that feeds the continuous part changed. A failed or interrupted run raises a
+SimulationError carrying the partial Result.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+import warnings
+
+import numpy as np
+
+from ..diagram.builders import Diagram
+from ..errors import (BlocksimError, BlocksimWarning, EventStormError, SimulationError,
+                     StopSimulation)
+from ..compiler.model import Model, SimState
+from .output_grid import make_grid
+from .recorder import Recorder
+from .warning_log import collected
+from .options import NUMERIC_SETTINGS, check_setting
+from ..sample_time import check_multiple, fundamental_step
+from ..solvers import NoStates, SolverOptions, StepFailure, get_solver
+
+SIMULATE_OPTIONS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
+                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state",
+                    "output_step", "output_times", "algebraic_loops", "zero_crossings")
+
+
+def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None, atol=None,
+             max_step=None, output_times=None, initial_state: SimState | None = None,
+             log=None, algebraic_loops=None, progress=False, first_step=None,
+             jac_sparsity="auto", max_consecutive_events=None, steady_state=None,
+             output_step=None, zero_crossings=None):
+    """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
+
+    solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
+    'dormand_prince', Simulink's 'ode1'..'ode5') stepping at `dt` (default: the
+    fundamental sample time, else (t_final − t_start)/50), or a variable-step one
+    ('rk23', 'rk45', 'dop853', 'radau', 'bdf', 'lsoda') with rtol (default 1e-3), atol
+    (1e-6) and max_step ((t_final − t_start)/50). Defaults come from the diagram's
+    `simulation` settings where given. output_step (s): record at t0 + n·output_step
+    (and both sides of events) instead of at every solver step, from the solver's dense
+    output; output_times: record at these times only.
+    algebraic_loops: 'error' (default) or 'solve', when `model` is a Diagram.
+    initial_state: a `result.final_state` to continue from. steady_state: start from
+    rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
+    log: signal names to record (default: every signal). progress: show a progress bar
+    on long runs. zero_crossings=False: no block's crossings are located; modes are
+    decided at every evaluation (default: the diagram's setting, else on).
+    """
+    if isinstance(model, Diagram):
+        caught = []
+        with collected(lambda message, category, *where:
+                       caught.append(f"{category.__name__}: {message}")):
+            model = model.compile(algebraic_loops=algebraic_loops, zero_crossings=zero_crossings)
+        for text in dict.fromkeys(caught):
+            warnings.warn(BlocksimWarning(f"while compiling '{model.name}': {text}"),
+                          stacklevel=2)
+    elif zero_crossings is not None and isinstance(model, Model) and \
+            bool(zero_crossings) != model.zero_crossings_enabled:
+        raise BlocksimError(f"this model was compiled with zero crossings "
+                            f"{'on' if model.zero_crossings_enabled else 'off'}; compile it with "
+                            f"zero_crossings={bool(zero_crossings)} instead")
+    if not isinstance(model, Model):
+        raise BlocksimError(f"simulate() needs a Diagram or a Model, got {type(model).__name__}")
+    defaults = dict(model.diagram.simulation)
+    unknown = set(defaults) - set(SIMULATE_OPTIONS)
+    if unknown:
+        raise BlocksimError(f"unknown simulation setting(s) {sorted(unknown)}; valid: "
+                            f"{', '.join(SIMULATE_OPTIONS)}")
+    opts = dict(t_final=t_final, t_start=t_start, solver=solver, dt=dt, rtol=rtol, atol=atol,
+                max_step=max_step, first_step=first_step,
+                max_consecutive_events=max_consecutive_events, steady_state=steady_state,
+                output_step=output_step, output_times=output_times)
+    if output_step is not None or output_times is not None:   # the call's grid replaces the file's
+        defaults.pop("output_step", None)
+        defaults.pop("output_times", None)
+    for key, value in opts.items():
+        if value is None and key in defaults:
+            opts[key] = defaults[key]
+    for key in NUMERIC_SETTINGS:
+        opts[key] = check_setting(key, opts[key])
+    if jac_sparsity == "auto" and "jac_sparsity" in defaults:
+        jac_sparsity = defaults["jac_sparsity"]
+    if log is None and model.diagram.log:
+        log = model.diagram.log
+    run = _Run(model, opts, initial_state, log, progress, jac_sparsity)
+    try:
+        return run.run()
+    finally:
+        for text in run.warning_summary():
+            warnings.warn(BlocksimWarning(text), stacklevel=2)
+
+
+class _Run:
+    def __init__(self, model, opts, initial_state, log, progress, jac_sparsity):
+        self.model = model
+        self.ctx = None   # this run's Context, made at initialisation
+        if initial_state is not None and not isinstance(initial_state, SimState):
+            raise BlocksimError("initial_state must be a SimState, e.g. result.final_state")
+        t0 = opts["t_start"]
+        if t0 is None:
+            t0 = initial_state.t if initial_state is not None else 0.0
+        if opts["t_final"] is None:
+            raise BlocksimError("simulate() needs t_final (s)")
+        self.t0, self.tf = float(t0), float(opts["t_final"])
+        if not (math.isfinite(self.t0) and math.isfinite(self.tf)) or self.tf <= self.t0:
+            raise BlocksimError(f"t_final ({self.tf:g} s) must be finite and after "
+                                f"t_start ({self.t0:g} s)")
+        self.initial_state = initial_state
+        self.steady = opts["steady_state"]
+        if self.steady is not None:
+            if initial_state is not None:
+                raise BlocksimError("give initial_state or steady_state, not both")
+            if not isinstance(self.steady, dict) or set(self.steady) - {"hold", "moving", "bounds"}:
+                raise BlocksimError("steady_state must be a mapping with 'hold' and optionally "
+                                    "'moving' (lists of block names) and 'bounds' ({name: "
+                                    f"[low, high]}}), got {self.steady!r}")
+        self.progress = progress
+        name = opts["solver"] or ("rk4" if opts["dt"] else "rk45")
+        cls = get_solver(name)
+        self.solver_name = cls.name
+        self.fixed = cls.fixed_step
+        span = self.tf - self.t0
+        o = SolverOptions()
+        if opts["rtol"] is not None:
+            o.rtol = float(opts["rtol"])
+        if opts["atol"] is not None:
+            o.atol = float(opts["atol"])
+        o.max_step = float(opts["max_step"]) if opts["max_step"] is not None else span / 50
+        if cls.fixed_step:
+            o.max_step = math.inf   # the grid bounds the step
+        o.first_step = opts["first_step"]
+        self.dt = None
+        if self.fixed:
+            self.dt = self._fixed_step(opts["dt"], span)
+        elif opts["dt"] is not None:
+            raise BlocksimError(f"dt is for fixed-step solvers; '{name}' is variable-step "
+                                f"(use max_step to bound its step)")
+        if cls.__dict__.get("stiff") or getattr(cls, "stiff", False):
+            o.jac_sparsity = self._sparsity(jac_sparsity)
+        self.options = o
+        self.cls = cls if model.n_states else NoStates
+        self.max_events = int(opts["max_consecutive_events"] or 1000)
+        self.grid = make_grid(self.t0, self.tf, opts["output_step"], opts["output_times"])
+        self.grid_next = 0   # index of the first grid time not yet recorded
+        self.grid_events = opts["output_times"] is None   # output_times: those rows only
+        self.recorder = Recorder(model, log)
+        self.n_events = 0
+        self.event_times = []
+        self.event_log = []     # (t, block, crossing index or -1 for a time event, direction)
+
+    # ---- set-up helpers -------------------------------------------------------------
+    def _fixed_step(self, dt, span):
+        rates = self.model.rates
+        if dt is None:
+            periods = [r.period for r in rates] + [r.offset for r in rates if r.offset]
+            dt = fundamental_step(periods) if rates else span / 50
+        dt = float(dt)
+        if not (dt > 0 and math.isfinite(dt)):
+            raise BlocksimError(f"dt must be a positive step in s, got {dt}")
+        for r in rates:
+            check_multiple(r.period, dt, "sample time")
+            check_multiple(r.offset, dt, "sample-time offset")
+        return dt
+
+    def _sparsity(self, choice):
+        if choice is None or choice is False:
+            return None
+        if choice is True or choice == "auto":
+            pattern = self.model.jacobian_sparsity()
+            n = self.model.n_states
+            if choice == "auto" and (n < 40 or pattern.nnz > 0.3 * n * n):
+                return None   # dense LU is faster than sparse for small or dense systems
+            return pattern
+        return choice
+
+    # ---- the loop ----------------------------------------------------------------------
+    def run(self):
+        """The run, with numpy's and scipy's warnings collected for warning_summary()."""
+        self.warnings_seen = {}
+        with collected(self._note_warning):   # this thread's warnings only
+            return self._run()
+
+    def _run(self):
+        model = self.model
+        wall = _time.perf_counter()
+        self.t, self.x = self.t0, None
+        bar = None
+        try:
+            t, x, S, hits = self._initialise()
+            ctx = self.ctx
+            self.t, self.x = t, x
+            self._record(t, S, x)
+            stepper = self.cls(ctx.minor, t, x, self.tf, self.options)
+            self.stepper = stepper
+            bar = self._progress_bar()
+            nz = model.n_zero_crossings
+            self.nohits = nohits = [False] * (len(model.rates) + 1)
+            g = ctx.crossings(t, x, S) if nz else None
+            self.need_reset = False
+            self.zero_dir = None   # direction of signals an event left at exactly 0
+            self.last_event, self.storm = -math.inf, 0
+            self.next_time_events = [cb.block.next_time_event(t) for cb in model.time_event_blocks]
+            # A signal at exactly 0 that leaves it counts as crossing (an event action that
+            # put it there must see it leave), except at the start: a Step at t = 0 is no event.
+            leave_zero = False
+            changed = ctx.mode_changed
+            while t < self.tf:
+                if model.update_blocks and ctx.run_updates(t, x, S, hits):
+                    stepper.f_start = None   # a changed work state may change dx/dt
+                    if nz:   # ... and move a zero-crossing signal
+                        g = ctx.crossings(t, x, ctx.major(t, x, nohits))
+                if self.need_reset:
+                    stepper.reset(t, x)
+                    self.need_reset = False
+                stop, at_hit, at_time = self._next_stop(t)
+                stepper.set_bound(stop)
+                stepper.step()
+                t_new, x_new = stepper.t, stepper.x
+                if not math.isfinite(x_new.sum()):
+                    self._non_finite_state(t, x, t_new, x_new)
+                if t_new != stop and abs(t_new - stop) <= 1e-12 * max(1.0, abs(stop)):
+                    t_new = stop   # a step that ended an ulp short of the stop lands on it
+                at_hit, at_time = at_hit and t_new == stop, at_time and t_new == stop
+                # the step's end with the modes held through it (for zero crossings and
+                # the left side of an event); a plain step decides its modes in the same pass
+                S, moved = None, False
+                if not (at_hit or at_time):
+                    changed.clear()
+                    S = self._major(t_new, x_new, nohits)
+                    if changed:     # a mode moved: the held values are another pass
+                        moved = True
+                        ctx.restore_modes()
+                        S_minus = ctx.major(t_new, x_new, nohits)
+                    else:
+                        S_minus = S
+                elif nz or at_time:   # the left side, before the hit or the time event
+                    S_minus = ctx.major(t_new, x_new, nohits)
+                else:
+                    S_minus = None
+                if nz:
+                    g_new = ctx.crossings(t_new, x_new, S_minus)
+                    fired = _fired(g, g_new, model.zc_directions, leave_zero)
+                    if self.zero_dir is not None:
+                        fired = self._same_crossing(g, g_new, fired)
+                    if fired is not None:
+                        located = fired if model.zc_all_located else fired & model.zc_located
+                        if located.any():
+                            t_lo, t_e, fired = self._locate(t, t_new, g, located, leave_zero)
+                            self._record_grid(t_e)
+                            x_e = self._state_after(t, x, t_lo, t_e, g, fired, leave_zero)
+                            S_left = ctx.major(t_e, x_e, nohits)
+                            g_left = ctx.crossings(t_e, x_e, S_left)
+                            t_prev, t = t, t_e
+                        else:           # crossings of blocks with zero crossings off
+                            self._record_grid(t_new)
+                            x_e, S_left, g_left, t_prev, t = x_new, S_minus, g_new, t, t_new
+                        t, x, S, g, hits = self._event(t, x_e, S_left, g, g_left, fired, t_prev)
+                        leave_zero = True
+                        continue
+                self._record_grid(t_new)
+                hits = self._hits_at(t_new)
+                if S is None or moved:
+                    if at_time:   # the left side is a major step too
+                        self._record(t_new, S_minus, x_new, event=True)
+                        if model.update_blocks:
+                            ctx.run_updates(t_new, x_new, S_minus, nohits)
+                        self._time_events(t_new)
+                    watched = model.held_feeding_continuous
+                    before = [ctx.held_values[i] for i in watched]
+                    changed.clear()
+                    S = self._major(t_new, x_new, hits)
+                    if at_time or changed or (watched and _changed(
+                            before, [ctx.held_values[i] for i in watched])):
+                        self.need_reset = True
+                t_prev, t, x = t, t_new, x_new
+                self.t, self.x = t, x
+                if nz and (at_hit or at_time or self.need_reset):
+                    # signals that jumped at the hit (a trigger fed by a held output) fire now
+                    g_hit = ctx.crossings(t, x, S)
+                    fired = _fired(g_new, g_hit, model.zc_directions, True)
+                    if fired is not None:
+                        if not at_time:
+                            self._record(t, S_minus, x, event=True)   # the left side
+                        t, x, S, g, hits = self._event(t, x, S, g_new, g_hit, fired, None,
+                                                       hits=hits, hits_taken=True)
+                        leave_zero = True
+                        continue
+                    g_new = g_hit
+                self._record(t, S, x, hits=hits)
+                if nz:
+                    g, leave_zero = g_new, True
+                if bar is not None:
+                    bar.update(t - bar.n)
+            stopped = None
+        except StopSimulation as stop:
+            stopped = stop.reason or "stop requested"
+        except SimulationError as err:
+            raise self._with_result(err, wall) from err.__cause__
+        except StepFailure as exc:
+            err = SimulationError(
+                f"solver '{self.solver_name}' failed at t = {self.t:.9g} s: "
+                f"{str(exc).rstrip('.')}. "
+                f"If the model is "
+                f"stiff (hydraulics, fast poles), try solver='radau' or 'bdf', or a smaller dt",
+                time=self.t, state=self.x)
+            raise self._with_result(err, wall) from None
+        except KeyboardInterrupt:
+            err = SimulationError(f"interrupted at t = {self.t:.9g} s", time=self.t, state=self.x)
+            raise self._with_result(err, wall) from None
+        except BlocksimError as exc:   # from inside a block (an expression, a table): blame it
+            err = self._diagnose(exc, only_blocks=True)
+            if err is None:
+                raise
+            raise self._with_result(err, wall) from exc
+        except Exception as exc:
+            raise self._with_result(self._diagnose(exc), wall) from exc
+        finally:
+            if bar is not None:
+                bar.close()
+        return self._result(wall, stopped)
+
+    def _major(self, t, x, hits):
+        """A major step's outputs, modes decided first; a fixed-step run also keeps dx/dt
+        from the same pass as the first stage of its next step."""
+        if self.fixed and self.ctx.major_dx is not None:
+            S, self.stepper.f_start = self.ctx.major_dx(t, x, hits)
+            return S
+        return self.ctx.major_modes(t, x, hits)
+
+    def _event(self, t, x, S_left, g_before, g_left, fired, t_prev, hits=None,
+               hits_taken=False):
+        """An event at t: the left side (modes held) is a major step — recorded (unless
+        t_prev is None: the caller did), work states updated —, then the event actions,
+        again while they push further signals across, then the modes decided and the
+        sample hits due at t taken, and the right side recorded. Returns
+        (t, x, S, zero-crossing values, hits) after it."""
+        model, ctx = self.model, self.ctx
+        if t_prev is not None:
+            self._record(t, S_left, x, event=True)
+            if model.update_blocks:
+                ctx.run_updates(t, x, S_left, self.nohits)
+        if hits is None:
+            hits = self._hits_at(t)
+        if self.next_time_events and min(self.next_time_events) <= t:
+            self._time_events(t)   # a scheduled instant that an event fell on
+        S, g_now = S_left, g_left
+        direction = np.zeros(len(g_left))
+        while True:
+            direction[fired] = np.where(g_now > g_before, 1.0, -1.0)[fired]
+            self._log_crossings(t, fired, g_before, g_now)
+            x = ctx.run_events(t, x, S, fired)
+            S = ctx.major_modes(t, x, self.nohits)
+            self.n_events += 1
+            self.event_times.append(t)
+            self.storm = self.storm + 1 if t - self.last_event <= self._storm_tol(t) else 0
+            self.last_event = t
+            if self.storm >= self.max_events:
+                raise EventStormError(
+                    f"{self.storm} zero-crossing events in a row within "
+                    f"{self._storm_tol(t):.3g} s of each other near t = {t:.12g} s "
+                    f"(blocks {self._fired_blocks(fired)}): the model chatters or "
+                    f"is Zeno; raise max_consecutive_events or change the model",
+                    time=t, state=x)
+            g = ctx.crossings(t, x, S)
+            # other signals the action pushed across fire too (those just fired do not); one
+            # that only reached 0 has not crossed (a quantizer's input at a half-way point)
+            again = _crossings(g_now, g, model.zc_directions, False) & ~fired & (g != 0)
+            if not again.any():
+                break
+            g_before, g_now, fired = g_now, g, again
+        if any(hits) and not hits_taken:   # the event fell on a sample hit: take it too
+            S = ctx.major_modes(t, x, hits)
+            g = ctx.crossings(t, x, S)
+        # a signal that crossed onto exactly 0 and goes on in its direction is the same
+        # crossing (a Switch on the Clock at a hit), not a new one leaving 0
+        self.zero_dir = np.where(g == 0, direction, 0.0) if np.any(g == 0) else None
+        self._record(t, S, x, event=True)
+        self.need_reset = True
+        self.t, self.x = t, x
+        return t, x, S, g, hits
+
+    def _same_crossing(self, g, g_new, fired):
+        """Drop from `fired` the signals that an event left at exactly 0 and that now go
+        on in the direction they crossed in (the same crossing, not a new one)."""
+        zero_dir = self.zero_dir
+        if fired is not None:
+            fired = fired & ~((g == 0) & (np.sign(g_new) == zero_dir) & (zero_dir != 0))
+            fired = fired if fired.any() else None
+        still = (g_new == 0) & (zero_dir != 0)
+        self.zero_dir = np.where(still, zero_dir, 0.0) if still.any() else None
+        return fired
+
+    def _time_events(self, t):
+        """Log the scheduled instants that fall on t and find each block's next one."""
+        for k, cb in enumerate(self.model.time_event_blocks):
+            if self.next_time_events[k] <= t:
+                self.event_log.append((t, cb.path, -1, 0))
+                self.next_time_events[k] = cb.block.next_time_event(t)
+        self.n_events += 1
+        self.event_times.append(t)
+
+    def _log_crossings(self, t, fired, g_before, g_after):
+        for cb in self.model.zc_blocks:
+            for i in range(cb.zc_start, cb.zc_start + cb.zc_size):
+                if fired[i]:
+                    rising = g_after[i] > g_before[i]
+                    self.event_log.append((t, cb.path, i - cb.zc_start, 1 if rising else -1))
+
+    def _state_after(self, t, x, t_lo, t_hi, g_a, fired, leave_zero):
+        """The state just after a located crossing at t_hi.
+
+        The step that found the crossing integrated across it, and where the crossing is a
+        jump in the inputs its stages beyond the jump are wrong. So integrate afresh from
+        (t, x) to t_lo, just before it (every stage sees the old inputs), and take one
+        tiny Euler step to t_hi. If the fresh trajectory has not yet crossed there (a
+        state crossing it moved by its own integration error), the located step's dense
+        output, which crossed by construction, gives the state instead.
+        """
+        dense = self.stepper.dense()
+        if t_lo - t > 1e-9 * max(1.0, abs(t)):
+            stepper = self.stepper
+            stepper.reset(t, x)
+            stepper.set_bound(t_lo)
+            try:
+                while stepper.t < t_lo:
+                    stepper.step()
+            except StepFailure:
+                return np.array(dense(t_hi), dtype=float)
+            x_lo = np.array(stepper.x, dtype=float)
+        else:
+            x_lo = np.array(dense(t_lo), dtype=float)
+        x_hi = x_lo + (t_hi - t_lo) * self.ctx.minor(t_lo, x_lo)
+        model, ctx = self.model, self.ctx
+        g_hi = ctx.crossings(t_hi, x_hi, ctx.major(t_hi, x_hi, self.nohits))
+        crossed = _crossings(g_a, g_hi, model.zc_directions, leave_zero)
+        if np.all(crossed[fired]):
+            return x_hi
+        return np.array(dense(t_hi), dtype=float)
+
+    # ---- pieces of the loop ------------------------------------------------------
+    def _initialise(self):
+        model, st = self.model, self.initial_state
+        t = self.t0
+        if st is None:
+            x = model.x0.copy()
+            if self.steady is not None:
+                from .trim import steady_state
+                x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
+                                 self.steady.get("bounds"), t=t)
+            self.ctx = ctx = model.new_context()
+            hits = model.hits_at(t, init=True)
+        else:
+            if st.x.shape != model.x0.shape or st.d.shape != model.d0.shape:
+                raise BlocksimError(f"initial_state has {st.x.size} continuous and {st.d.size} "
+                                    f"discrete states; the model has {model.n_states} and "
+                                    f"{model.n_discrete}")
+            x = st.x.astype(float).copy()
+            self.ctx = ctx = model.new_context(st)
+            hits = model.hits_at(t)
+            hits[-1] = True
+            for i in model.held_signals:   # a held output never computed must be now
+                if ctx.held_values[i] is None:
+                    hits = model.hits_at(t, init=True)
+                    break
+        self.next_hit = [r.next_index(t) for r in model.rates]
+        update_hits = self._hits_at(t)   # updates only at true hits, outputs at all above
+        minor_checked, _ = ctx.checked()
+        S = ctx.checked_major_modes()(t, x, hits)   # the modes at the start, then outputs
+        if st is None and model.start_blocks:    # states whose start value is an input
+            x = ctx.run_initial_conditions(t, x, S)
+            S = ctx.checked_major_modes()(t, x, hits)
+        if model.n_states:
+            minor_checked(t, x)
+        return t, x, S, update_hits
+
+    def _advance_hits(self, t):
+        hits = []
+        for i, r in enumerate(self.model.rates):
+            hit = False
+            tol = 1e-9 * r.period
+            while r.time_of(self.next_hit[i]) <= t + tol:
+                hit = hit or abs(r.time_of(self.next_hit[i]) - t) <= tol
+                self.next_hit[i] += 1
+            hits.append(hit)
+        return hits
+
+    def _hits_at(self, t):
+        return self._advance_hits(t) + [False]
+
+    def _next_stop(self, t):
+        """(the step's end, whether a sample hit is due there, whether a scheduled time
+        event is)."""
+        te = min(self.next_time_events) if self.next_time_events else math.inf
+        rates = self.model.rates
+        if self.fixed:
+            k = math.floor((t - self.t0) / self.dt * (1 + 1e-12) + 1e-9) + 1
+            grid = min(self.t0 + k * self.dt, self.tf)
+            if te < grid:
+                return te, False, True
+            hit = False
+            for r, n in zip(rates, self.next_hit):
+                if abs(r.time_of(n) - grid) <= 1e-9 * r.period:
+                    hit = True
+                    break
+            return grid, hit, te == grid
+        hit = math.inf
+        for r, n in zip(rates, self.next_hit):
+            hit = min(hit, r.time_of(n))
+        stop = min(self.tf, hit, te)
+        return stop, hit == stop, te == stop
+
+    def _record(self, t, S, x, event=False, hits=None):
+        """Record the major step at t: always without an output grid; with one, if t is
+        its next time, or an event's side (`event`) on an output_step grid. Unrecorded
+        rows are still checked."""
+        grid = self.grid
+        if grid is not None:
+            i = self.grid_next
+            if i < len(grid) and abs(grid[i] - t) <= 1e-12 * max(1.0, abs(t)):
+                t, self.grid_next = grid[i], i + 1
+            elif not (event and self.grid_events):
+                if not math.isfinite(self.recorder.pack(S).sum()):
+                    self._non_finite_output(t, x, hits)
+                return
+        row = self.recorder.record(t, S, x)
+        if not math.isfinite(row.sum()):
+            self._non_finite_output(t, x, hits)
+
+    def _record_grid(self, t_end):
+        """Record the output grid's times before t_end from the last step's dense output."""
+        grid, i = self.grid, self.grid_next
+        limit = t_end - 1e-12 * max(1.0, abs(t_end))
+        if grid is None or i >= len(grid) or grid[i] >= limit:
+            return
+        dense = self.stepper.dense()   # one interpolant per step
+        while i < len(grid) and grid[i] < limit:
+            xi = np.array(dense(grid[i]), dtype=float)
+            S = self.ctx.major(grid[i], xi, self.nohits)
+            if not math.isfinite(self.recorder.record(grid[i], S, xi).sum()):
+                self._non_finite_output(grid[i], xi, None)
+            i += 1
+        self.grid_next = i
+
+    def _locate(self, t_a, t_b, g_a, fired, leave_zero):
+        """Bisect [t_a, t_b] to the earliest crossing: (t just before it, t just after it,
+        the signals crossed by then)."""
+        model, ctx, dense = self.model, self.ctx, self.stepper.dense()
+        mask = None if model.zc_all_located else model.zc_located
+        tol = 1e-12 * max(1.0, abs(t_b))
+        lo, hi = t_a, t_b
+        while hi - lo > tol:
+            mid = lo + 0.5 * (hi - lo)
+            x_mid = dense(mid)
+            g_mid = ctx.crossings(mid, x_mid, ctx.major(mid, x_mid, self.nohits))
+            now = _crossings(g_a, g_mid, model.zc_directions, leave_zero)
+            if mask is not None:
+                now = now & mask
+            if now.any():
+                hi, fired = mid, now
+            else:
+                lo = mid
+        return lo, hi, fired
+
+    def _storm_tol(self, t):
+        return 1e-10 * max(1.0, abs(t))
+
+    def _fired_blocks(self, fired):
+        names = [cb.path for cb in self.model.zc_blocks
+                 if fired[cb.zc_start:cb.zc_start + cb.zc_size].any()]
+        return ", ".join(f"'{n}'" for n in names)
+
+    # ---- failures -----------------------------------------------------------------------
+    def _non_finite_state(self, t, x, t_new, x_new):
+        minor_checked, _ = self.ctx.checked()
+        with np.errstate(all="ignore"):   # a re-run: its warnings were counted the first time
+            minor_checked(t, x)   # raises, naming the block, if a value is already bad at t
+        bad = [n for n, v in zip(self.model.state_names(), x_new) if not math.isfinite(v)]
+        raise SimulationError(f"the state became non-finite in the step from t = {t:.9g} s to "
+                              f"{t_new:.9g} s (states {', '.join(bad[:8])}); the model is unstable "
+                              f"or stiff: try a smaller step or solver='radau'",
+                              time=t, block=bad[0].split("[")[0] if bad else None, state=x)
+
+    def _non_finite_output(self, t, x, hits):
+        _, major_checked = self.ctx.checked()
+        with np.errstate(all="ignore"):
+            major_checked(t, x, hits or [False] * (len(self.model.rates) + 1))
+        raise SimulationError(f"a logged signal is not finite at t = {t:.9g} s", time=t, state=x)
+
+    def _diagnose(self, exc, only_blocks=False) -> SimulationError | None:
+        """Re-run the failing evaluation with checks, to name the block that failed. With
+        only_blocks, None unless the exception came from a block's evaluation."""
+        tb, frame = exc.__traceback__, None
+        while tb is not None:
+            if tb.tb_frame.f_code.co_filename.startswith("<blocksim "):
+                frame = tb.tb_frame
+            tb = tb.tb_next
+        if frame is not None:
+            loc = frame.f_locals
+            ctx = self.ctx or self.model.new_context()
+            minor_checked, major_checked = ctx.checked()
+            try:
+                with np.errstate(all="ignore"):   # a re-run: its warnings were counted
+                    if frame.f_code.co_name == "minor":
+                        minor_checked(loc["t"], loc["x"])
+                    elif frame.f_code.co_name == "major":
+                        major_checked(loc["t"], loc["x"], loc["hits"])
+                    elif frame.f_code.co_name == "crossings":
+                        ctx.zero_crossings(loc["t"], loc["x"], loc["S"])
+            except SimulationError as err:
+                return err
+        if only_blocks:
+            return None
+        return SimulationError(f"{type(exc).__name__} at t = {self.t:.9g} s: {exc}",
+                               time=self.t, state=self.x)
+
+    # ---- result ------------------------------------------------------------------------
+    def _progress_bar(self):
+        if not self.progress:
+            return None
+        from tqdm import tqdm
+        return tqdm(total=self.tf - self.t0, initial=0.0, unit="s", delay=2.0, leave=False,
+                    bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g} s simulated "
+                               "[{elapsed}<{remaining}]")
+
+    def _stats(self, wall, stopped):
+        stepper = getattr(self, "stepper", None)
+        stats = stepper.stats() if stepper is not None else {
+            "steps": 0, "rejected_steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0}
+        stats.update({"events": self.n_events, "event_times": list(self.event_times),
+                      "event_log": [list(e) for e in self.event_log],
+                      "solver": self.solver_name,
+                      "wall_time": _time.perf_counter() - wall, "t_start": self.t0,
+                      "t_end": self.t, "t_final": self.tf, "stopped_by": stopped})
+        if self.fixed:
+            stats["dt"] = self.dt
+        else:
+            stats.update(rtol=self.options.rtol, atol=self.options.atol,
+                         max_step=self.options.max_step)
+        return stats
+
+    def _final_state(self):
+        if self.x is None or self.ctx is None:
+            return None
+        return self.ctx.state(self.t, self.x)
+
+    def _result(self, wall, stopped):
+        return self.recorder.result(self._final_state(), self._stats(wall, stopped),
+                                    self.model.diagram.parameters,
+                                    self._meta())
+
+    def _meta(self):
+        meta = {"model": self.model.name}
+        plots = getattr(self.model.diagram, "plots", None)
+        if plots:
+            meta["plot_presets"] = dict(plots)   # so `blocksim plot --preset` finds them
+        return meta
+
+    def _note_warning(self, message, category, filename, lineno, file=None, line=None):
+        """Collect a warning raised during the run (counted, with the first time)."""
+        key = (category.__name__, str(message))
+        if key in self.warnings_seen:
+            self.warnings_seen[key][1] += 1
+        else:
+            self.warnings_seen[key] = [self.t, 1]
+
+    def warning_summary(self) -> list[str]:
+        """One concise line per distinct warning the run raised."""
+        lines = []
+        for (category, text), (t, count) in getattr(self, "warnings_seen", {}).items():
+            times = f", {count} times" if count > 1 else ""
+            lines.append(f"during the run of '{self.model.name}' (first in the step from "
+                         f"t = {t:.9g} s{times}): {category}: {text}")
+        return lines
+
+    def _with_result(self, err, wall):
+        try:
+            err.result = self._result(wall, None)
+            err.result.meta.update(partial=True, error=str(err))
+        except Exception:   # the partial result is a courtesy; never hide the real error
+            err.result = None
+        if err.time is None:
+            err.time = self.t
+        return err
+
+
+def _crossings(g_a, g_b, directions, leave_zero=True):
+    """Bool per signal: did it cross zero from g_a to g_b in its direction? (A signal
+    that sits at 0 and leaves it counts when leave_zero.)"""
+    rising = (g_a < 0) & (g_b >= 0)
+    falling = (g_a > 0) & (g_b <= 0)
+    if leave_zero:
+        rising |= (g_a == 0) & (g_b > 0)
+        falling |= (g_a == 0) & (g_b < 0)
+    return np.where(directions > 0, rising, np.where(directions < 0, falling, rising | falling))
+
+
+def _fired(g_a, g_b, directions, leave_zero=True):
+    """The signals that crossed (as _crossings), or None if none did: the loop's check
+    at every step, where most steps cross nothing and a sign test in Python is cheapest."""
+    for a, b in zip(g_a.tolist(), g_b.tolist()):
+        if (a < 0) != (b < 0) or (a > 0) != (b > 0):
+            break
+    else:
+        return None
+    fired = _crossings(g_a, g_b, directions, leave_zero)
+    return fired if fired.any() else None
+
+
+def _changed(before, after) -> bool:
+    for a, b in zip(before, after):
+        if a is None or b is None or not np.array_equal(a, b):
+            return True
+    return False
