@@ -21,6 +21,14 @@ from ._util import (UNSET, Table1D, broadcast_jacobian, broadcast_shape, check_b
                     scalar_or_array, shape_error, size_of)
 
 
+def gain_elementwise(t, u, x, d, k):
+    return k * u[0]
+
+
+def gain_matrix(t, u, x, d, k):
+    return k @ u[0]
+
+
 class Gain(Block):
     """out = gain·in, element-wise (scalar or array gain) or gain @ in (matrix)."""
 
@@ -39,9 +47,11 @@ class Gain(Block):
             # the gain's rows fix the output's shape, known before the input's (in a loop)
             self.add_input("in", shape=self._check_matrix_input)
             self.add_output("out", shape=(self.gain.shape[0],))
+            self.add_kernel("outputs", gain_matrix, self._k)
         else:
             self.add_input("in")
             self.add_output("out", shape=self._out_shape)
+            self.add_kernel("outputs", gain_elementwise, self._k)
 
     def _check_matrix_input(self, u):
         if len(u) != 1 or u[0] != self.gain.shape[1]:
@@ -55,11 +65,6 @@ class Gain(Block):
         except ValueError:
             raise ShapeError(f"gain of shape {self.gain.shape} does not broadcast with an input "
                              f"of shape {u}") from None
-
-    def outputs(self, t, u, x, d):
-        if self.multiplication == "matrix":
-            return self._k @ u[0]
-        return self._k * u[0]
 
     def jacobian(self, t, u, x, d):
         if self.multiplication == "matrix":

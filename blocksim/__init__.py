@@ -12,7 +12,8 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _WHERE = {
-    "Block": "block", "Diagram": "diagram", "Subsystem": "diagram", "dump": "files.dumper",
+    "Block": "block", "Kernel": "block", "Diagram": "diagram", "Subsystem": "diagram",
+    "dump": "files.dumper",
     "load": "files.loader", "Model": "compiler.model", "SimState": "compiler.model",
     "Result": "run.result", "simulate": "run.simulate", "linearize": "linear",
     "loop_transfer": "linear", "LinearModel": "linear",
@@ -27,7 +28,8 @@ _WHERE = {
 }
 
 __all__ = [
-    "Block", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load", "dump",
+    "Block", "Kernel", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load",
+    "dump",
     "linearize", "loop_transfer", "LinearModel", "sweep", "Study", "StudyError",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref",
     "REQUIRED",

@@ -102,6 +102,21 @@ Contract for whoever writes a block (the engine relies on each point):
      `from_config(data, evaluate)` (a classmethod: `data` the entry's mapping,
      `evaluate` the file's expression evaluator), or from its keyword arguments when it
      has none, and written back by `dump` through `to_config()`.
+11. Kernels, for the accelerated mode (`simulate(..., mode="accelerated")`): a block's
+   numeric work is written once, as pure module-level functions that both modes call —
+   plain Python in normal mode, compiled by numba in accelerated mode. `Kernel(function,
+   *params)` binds one to the block's parameters (floats, ints, bools, numpy arrays, or
+   tuples of them): calling it calls `function(*args, *params)`. Declare
+   `self.add_kernel(name, function, *params)` in `setup()` for a callback ("outputs",
+   "derivatives", "update", "zero_crossings", "modes"): the base class's method then
+   calls it, so the block writes no method of that name. An output's `calc` and a cache
+   entry's `compute` may be a `Kernel` too. A kernel's body keeps to what numba compiles
+   in nopython mode: numpy arrays of float64, floats, ints, bools and tuples of them;
+   no Python objects, dicts, exceptions with computed messages or `self`; every branch
+   type-stable (a scalar signal is a float in all of them); a choice between equations
+   that a parameter makes is made in `setup()` by choosing the kernel. A callback
+   without a kernel still works in accelerated mode, called back from the compiled code
+   at a cost the run's warning names.
 """
 
 from __future__ import annotations
@@ -144,6 +159,28 @@ class Unavailable:
 
     def __repr__(self):
         return f"<unavailable {self.where}>"
+
+
+class Kernel:
+    """A pure function bound to parameter values: `Kernel(f, *params)(*args)` is
+    `f(*args, *params)` (point 11 of the contract). The accelerated mode compiles `f`
+    and passes `params` to it as arrays and numbers."""
+
+    __slots__ = ("function", "params")
+
+    def __init__(self, function: Callable, *params: Any):
+        if not callable(function) or isinstance(function, Kernel):
+            raise TypeError(f"Kernel: expected a plain function, got {function!r}")
+        self.function, self.params = function, params
+
+    def __call__(self, *args: Any) -> Any:
+        return self.function(*args, *self.params)
+
+    def __repr__(self):
+        return f"Kernel({getattr(self.function, '__qualname__', self.function)})"
+
+
+KERNEL_CALLBACKS = ("outputs", "derivatives", "update", "zero_crossings", "modes")
 
 
 class InputPort:
@@ -233,6 +270,7 @@ class Block:
         self.zero_crossings_enabled = True   # an engine setting, set by Diagram.add
         self.logs: list[tuple[str, str, int]] = []
         self.caches: list[CacheDecl] = []
+        self.kernels: dict[str, Kernel] = {}
         self.check()
         self.setup()
 
@@ -311,6 +349,15 @@ class Block:
                                      f"(declare it first), 'outputs' or 'derivatives'")
         self.caches.append(CacheDecl(name, compute, used_by))
 
+    def add_kernel(self, callback: str, function: Callable, *params: Any) -> None:
+        """Compute `callback` ("outputs", "derivatives", "update", "zero_crossings" or
+        "modes") by the pure function `function(<the callback's arguments>, *params)`:
+        one implementation for the normal and the accelerated mode (point 11)."""
+        if callback not in KERNEL_CALLBACKS:
+            raise ParameterError(f"{type(self).__name__}: add_kernel: '{callback}' is not "
+                                 f"one of {', '.join(KERNEL_CALLBACKS)}")
+        self.kernels[callback] = Kernel(function, *params)
+
     def cache_user(self, ports) -> str:
         """The name a cache entry's `used_by` gives the task computing output `ports`."""
         port = self.output_ports[ports[0]]
@@ -338,19 +385,28 @@ class Block:
         self._port_names.add(name)
 
     # ---- callbacks (override what applies) --------------------------------------
-    def outputs(self, t: float, u: tuple, x: Value | None, d: Value | None) -> Any:
+    def outputs(self, t: float, u: tuple, x: Value | None, d: Value | None, *more: Any) -> Any:
+        if "outputs" in self.kernels:
+            return self.kernels["outputs"](t, u, x, d, *more)
         raise NotImplementedError(f"{type(self).__name__} declares outputs but no outputs()")
 
-    def derivatives(self, t: float, u: tuple, x: Value | None, d: Value | None) -> Value:
+    def derivatives(self, t: float, u: tuple, x: Value | None, d: Value | None,
+                    *more: Any) -> Value:
+        if "derivatives" in self.kernels:
+            return self.kernels["derivatives"](t, u, x, d, *more)
         raise NotImplementedError(f"{type(self).__name__} declares a continuous state "
                                   f"but no derivatives()")
 
     def update(self, t: float, u: tuple, x: Value | None, d: Value | None,
                *m: Value) -> Value | None:
+        if "update" in self.kernels:
+            return self.kernels["update"](t, u, x, d, *m)
         return None
 
     def zero_crossings(self, t: float, u: tuple, x: Value | None,
-                       d: Value | None) -> Value:
+                       d: Value | None, *m: Value) -> Value:
+        if "zero_crossings" in self.kernels:
+            return self.kernels["zero_crossings"](t, u, x, d, *m)
         raise NotImplementedError(f"{type(self).__name__} declares zero crossings "
                                   f"but no zero_crossings()")
 
@@ -378,6 +434,8 @@ class Block:
     def modes(self, t: float, u: tuple, x: Value | None, d: Value | None,
               m: Value) -> Value:
         """The modes decided at the instant, from the held modes m (blocks with modes)."""
+        if "modes" in self.kernels:
+            return self.kernels["modes"](t, u, x, d, m)
         return m
 
     def next_time_event(self, t: float) -> float:
@@ -407,7 +465,7 @@ class Block:
         return type(self)(**values)
 
     def has_update(self) -> bool:
-        return type(self).update is not Block.update
+        return "update" in self.kernels or type(self).update is not Block.update
 
     def has_modes(self) -> bool:
         return self.mode_state is not None
