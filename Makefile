@@ -11,7 +11,7 @@ $(BIN)/python:
 
 $(STAMP): $(BIN)/python pyproject.toml
 	@echo "Setting up $(VENV) (once, a few minutes): blocksim and its dependencies numpy, scipy,"
-	@echo "matplotlib, networkx, sympy, pyyaml, tqdm; dask, pandas and pyarrow for studies; and"
+	@echo "matplotlib, networkx, sympy, pyyaml, tqdm, numba; dask, pandas and pyarrow for studies; and"
 	@echo "pytest, hypothesis, ruff and python-control for the tests."
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --progress-bar on -e '.[test]'
