@@ -1,0 +1,48 @@
+"""Does a block's kernel (block contract point 11) compile under numba in nopython mode
+and give the Python value? The accelerated mode's equal-results rule, block by block:
+the expected value is the same function run as plain Python (the normal mode)."""
+
+import numba
+import numpy as np
+
+from blocksim.block import Kernel
+
+_compiled: dict = {}
+
+
+def kernels_of(block) -> dict[str, Kernel]:
+    """Every kernel `block` declares: its callbacks by name, outputs with a Kernel calc by
+    port name, cache entries with a Kernel compute as 'cache NAME'."""
+    found = dict(block.kernels)
+    found.update({p.name: p.calc for p in block.output_ports if isinstance(p.calc, Kernel)})
+    found.update({f"cache {c.name}": c.compute for c in block.caches
+                  if isinstance(c.compute, Kernel)})
+    return found
+
+
+def compiled(function):
+    """numba.njit(function), compiled once per test process."""
+    if function not in _compiled:
+        _compiled[function] = numba.njit(function)
+    return _compiled[function]
+
+
+def assert_compiled_equals_python(block, callback: str, *args, rtol: float = 1e-12):
+    """The kernel of `callback` called with `args` (t, u, x, d[, m][, cache values]):
+    compiled and plain Python agree to `rtol`, in shape and kind (a float stays a float)."""
+    kernel = kernels_of(block)[callback]
+    expected = kernel(*args)
+    got = compiled(kernel.function)(*args, *kernel.params)
+    _assert_same(got, expected, rtol, f"{type(block).__name__}.{callback}")
+    return got
+
+
+def _assert_same(got, expected, rtol, where):
+    if isinstance(expected, tuple):
+        assert isinstance(got, tuple) and len(got) == len(expected), where
+        for g, e in zip(got, expected):
+            _assert_same(g, e, rtol, where)
+        return
+    assert np.shape(got) == np.shape(expected), (where, np.shape(got), np.shape(expected))
+    assert isinstance(got, np.ndarray) == isinstance(expected, np.ndarray), (where, got, expected)
+    np.testing.assert_allclose(got, expected, rtol=rtol, atol=0.0, err_msg=where)
