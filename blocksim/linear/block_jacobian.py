@@ -10,11 +10,10 @@ differences, which are the fallback.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
 from ..errors import LinearizationError
+from ..run.warning_log import collected
 
 EXACT, COMPLEX, CENTRAL = "exact", "complex step", "central differences"
 _STEP = np.finfo(float).eps ** (1 / 3)   # the central difference's best relative step
@@ -110,14 +109,14 @@ class BlockFunction:
     def complex_step(self, v0, steps):
         """The complex-step Jacobian, or None where the block's code refuses complex."""
         J = np.empty((self.ns + self.ny, v0.size))
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")
+        warned = []   # a warning (numpy's ComplexWarning: the imaginary part dropped) refuses
+        with collected(lambda *w: warned.append(w)):   # this thread's only, unlike catch_warnings
             try:
                 for j, h in enumerate(steps):
                     v = v0.astype(complex)
                     v[j] += 1j * h * 1e-12
                     r = np.asarray(self(v))
-                    if not np.iscomplexobj(r):
+                    if warned or not np.iscomplexobj(r):
                         return None
                     J[:, j] = r.imag / (h * 1e-12)
             except Exception:   # any failure only means: not complex-safe

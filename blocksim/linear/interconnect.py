@@ -11,8 +11,6 @@ a singular I − D_s·Q is an algebraic loop with no unique solution at the poin
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import scipy.linalg as la
 
@@ -69,12 +67,9 @@ class Wiring:
     def solve(self, D, rhs):
         """(I − D)⁻¹·rhs, or a LinearizationError naming the blocks of the loop."""
         M = np.eye(self.n_s) - D
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", la.LinAlgWarning)
-            try:
-                return la.solve(M, rhs)
-            except (la.LinAlgError, la.LinAlgWarning):
-                pass
+        # scipy's own test (it warns below): the reciprocal 1-norm condition number
+        if M.size == 0 or np.linalg.cond(M, 1) * np.finfo(float).eps < 1.0:
+            return la.solve(M, rhs)
         _, sv, vt = np.linalg.svd(M)
         null = np.abs(vt[-1]) > 1e-6
         blocks = []
