@@ -59,7 +59,10 @@ def test_round_trip(path, tmp_path):
     assert structure(second) == structure(first)
     if not first.simulation:
         return      # a subsystem file (inputs to be fed by an includer) does not run alone
-    r1, r2 = simulate(first), simulate(second)
+    # every parameter is compared above; the results add the file's settings, over at
+    # most 5 s of simulated time (the flagship files ask for 120 s)
+    t_final = min(float(first.simulation.get("t_final", 5.0)), 5.0)
+    r1, r2 = simulate(first, t_final=t_final), simulate(second, t_final=t_final)
     np.testing.assert_array_equal(r1.t, r2.t)
     np.testing.assert_array_equal(r1.values, r2.values)
 

@@ -101,22 +101,23 @@ def test_an_array_header_larger_than_its_data_is_refused_before_allocating(genui
 
 
 def test_a_zip_bomb_is_refused_from_the_directory(tmp_path):
-    # 1 GiB of zeros deflates to about 1 MB; the directory says 1 GiB, the file is ~1 MB,
-    # so it exceeds both 64 MiB and 200 × the file size
+    # 128 MiB of zeros deflates to about 130 kB: the directory says 128 MiB, more than the
+    # 64 MiB a small file may always inflate to (200 × 130 kB is less)
     path = tmp_path / "bomb.npz"
     with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as z:
         with z.open("values.npy", "w", force_zip64=True) as member:
             head = io.BytesIO()
             np.lib.format.write_array_header_1_0(head, {"descr": "<f8", "fortran_order": False,
-                                                        "shape": (2 ** 27,)})
+                                                        "shape": (2 ** 24,)})
             member.write(head.getvalue())
             chunk = bytes(2 ** 24)
-            for _ in range(64):
+            for _ in range(8):
                 member.write(chunk)
     size = path.stat().st_size
-    assert size < 5 * 2 ** 20
-    message = refused(path)
-    assert "its arrays would inflate to" in message and "allowed for a" in message
+    assert 200 * size < 64 * 2 ** 20
+    total = 2 ** 27 + len(head.getvalue())
+    assert refused(path) == (f"{path}: its arrays would inflate to {total} bytes, more than "
+                             f"the {64 * 2 ** 20} allowed for a {size}-byte file")
 
 
 def test_blocksim_plot_prints_one_line(genuine, tmp_path, capsys):
