@@ -177,7 +177,10 @@ class Result:
             "final_state": None if fs is None else {
                 "t": fs.t, "held": {str(i): np.asarray(v).tolist()
                                     for i, v in enumerate(fs.held) if v is not None},
-                "modes": None if fs.modes is None else np.asarray(fs.modes).tolist()},
+                "modes": None if fs.modes is None else np.asarray(fs.modes).tolist(),
+                # JSON writes floats by repr, so the warm starts come back to the bit
+                "loop_guesses": {str(k): np.asarray(v).tolist()
+                                 for k, v in (fs.loop_guesses or {}).items()}},
         }
 
     def save(self, path: str | os.PathLike) -> str:
@@ -279,9 +282,12 @@ class Result:
             for k, v in held_map.items():
                 held[int(k)] = np.array(v, dtype=float)
             modes = head["final_state"].get("modes")
+            guesses = {int(k): np.array(v, dtype=float)
+                       for k, v in head["final_state"].get("loop_guesses", {}).items()}
             fs = SimState(head["final_state"]["t"], np.asarray(final_x, dtype=float),
                           np.asarray(final_d, dtype=float), held,
-                          None if modes is None else np.asarray(modes, dtype=float))
+                          None if modes is None else np.asarray(modes, dtype=float),
+                          guesses or None)
         return cls(t, values, layout, states, head["state_names"], fs, head["stats"], logs,
                    head["parameters"], head["meta"], head.get("aliases"))
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import Block, Diagram, Number, Param, linearize, load, simulate
+from blocksim import Block, Diagram, Number, Param, Result, linearize, load, simulate
 from blocksim.run.trim import steady_state
 from engine_helpers import solved_loop, thermostat
 
@@ -152,6 +152,19 @@ def test_restart_is_a_copy_of_the_run_context():
     whole = simulate(model, t_final=1.0, solver="rk4", dt=0.05)
     assert abs(rest["x.out"][-1] - whole["x.out"][-1]) < 1e-13
     assert abs(whole["x.out"][-1] - math.exp(-0.5)) < 1e-6    # rk4 error at dt = 0.05
+
+
+def test_a_saved_final_state_keeps_the_loop_guesses(tmp_path):
+    # continuing from the loaded file is continuing from the run's own final state, to the
+    # bit: the warm starts travel in the file
+    model = solved_loop_model()
+    first = simulate(model, t_final=0.5, solver="rk4", dt=0.05)
+    first.save(tmp_path / "first.npz")
+    loaded = Result.load(tmp_path / "first.npz").final_state
+    np.testing.assert_array_equal(loaded.loop_guesses[0], first.final_state.loop_guesses[0])
+    again = simulate(model, t_final=1.0, solver="rk4", dt=0.05, initial_state=loaded)
+    rest = simulate(model, t_final=1.0, solver="rk4", dt=0.05, initial_state=first.final_state)
+    np.testing.assert_array_equal(again.values, rest.values)
 
 
 def test_a_context_made_from_a_state_owns_copies():
