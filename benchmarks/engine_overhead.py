@@ -24,6 +24,7 @@ import blocks
 from blocksim import Diagram, simulate
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples"))
+from lag_chain import build as build_chain  # noqa: E402
 from msd_api import build as build_msd  # noqa: E402
 
 
@@ -38,17 +39,8 @@ def msd_rhs(t, y):
 
 
 def chain_diagram(n=50):
-    d = Diagram("chain")
-    d.add("u", blocks.Step(step_time=0.0))
-    src = "u"
-    for i in range(n):
-        d.add(f"e{i}", blocks.Sum("+-"))
-        d.add(f"x{i}", blocks.Integrator(0.0))
-        d.connect(src, f"e{i}.in1")
-        d.connect(f"x{i}", f"e{i}.in2")
-        d.connect(f"e{i}", f"x{i}")
-        src = f"x{i}"
-    return d
+    """n first-order lags in series (examples/lag_chain.py): 2n + 1 blocks."""
+    return build_chain(n)
 
 
 def chain_rhs(t, y):

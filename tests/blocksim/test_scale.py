@@ -10,9 +10,11 @@ Wall times are in benchmarks/scale.py.
 import os
 import sys
 
-import blocks
 import blocksim
-from blocksim import Diagram, load
+from blocksim import load
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "examples"))
+from lag_chain import build as lag_chain  # noqa: E402
 
 PACKAGE = os.path.dirname(blocksim.__file__) + os.sep
 
@@ -47,22 +49,6 @@ def reversed_chain_file(tmp_path, n) -> str:
     path = tmp_path / f"chain_{n}.yaml"
     path.write_text("\n".join(lines) + "\n")
     return str(path)
-
-
-def lag_chain(n) -> Diagram:
-    """n first-order lags x' = u − x in series, each a loop of a Sum and a scalar
-    Integrator whose shape only a guess settles."""
-    d = Diagram("lags")
-    d.add("u", blocks.Step(step_time=0.0))
-    src = "u"
-    for i in range(n):
-        d.add(f"e{i}", blocks.Sum("+-"))
-        d.add(f"x{i}", blocks.Integrator(0.0))
-        d.connect(src, f"e{i}.in1")
-        d.connect(f"x{i}", f"e{i}.in2")
-        d.connect(f"e{i}", f"x{i}")
-        src = f"x{i}"
-    return d
 
 
 def test_loading_and_compiling_a_file_is_linear_in_its_blocks(tmp_path):
