@@ -12,16 +12,14 @@ wall times, ratios to the baselines and µs per block per RHS evaluation.
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-import os
-
-import blocks
-from blocksim import Diagram, simulate
+from blocksim import simulate
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "examples"))
 from lag_chain import build as build_chain  # noqa: E402
