@@ -4,11 +4,17 @@ import pytest
 
 import blocks
 from blocksim import Array, Block, Diagram, Number, Param, ParameterError, simulate
+from blocksim.testing import BlockHarness
 from blocks.control import Accommodation
 from blocks.human import HumanOperator
 
 G = 9.81
 HAND = np.array([1.88, 0.0, 1.2445])
+
+
+def velocity(acc, human_force, load_force):
+    """The commanded velocity as the engine computes it from the two forces."""
+    return BlockHarness(acc, (human_force, load_force)).output("velocity")
 
 
 class PointMass(Block):
@@ -80,12 +86,12 @@ def test_proportional_velocity_loop_equilibrium():
 def test_admittance_law_by_hand():
     # ẋ_cmd = K_a·(α·F_h + F_load): 3e-5·(100·(1, −2, 22.24) + (0, 0, −2224)).
     acc = Accommodation(100.0, 3e-5)
-    v = acc.outputs(0.0, (np.array([1.0, -2.0, 22.24]), np.array([0.0, 0.0, -2224.0])), None, None)
+    v = velocity(acc, np.array([1.0, -2.0, 22.24]), np.array([0.0, 0.0, -2224.0]))
     np.testing.assert_allclose(v, [3e-3, -6e-3, 0.0], atol=1e-15)
     K = np.array([[1e-5, 0, 0], [0, 2e-5, 1e-6], [0, 1e-6, 3e-5]])
     acc = Accommodation(50.0, K)
     fh, fl = np.array([1.0, 2.0, 3.0]), np.array([4.0, 5.0, -6.0])
-    np.testing.assert_allclose(acc.outputs(0.0, (fh, fl), None, None), K @ (50 * fh + fl),
+    np.testing.assert_allclose(velocity(acc, fh, fl), K @ (50 * fh + fl),
                                rtol=1e-12)
 
 
@@ -95,18 +101,18 @@ def test_deadband_on_the_net_force_norm():
     acc = Accommodation(100.0, 1e-4, deadband=5.0)
     load = np.array([0.0, 0.0, -2224.0])
     small = np.array([0.03, 0.0, 22.24 + 0.04])          # net (3, 0, 4): |f| = 5
-    np.testing.assert_array_equal(acc.outputs(0.0, (small, load), None, None), np.zeros(3))
+    np.testing.assert_array_equal(velocity(acc, small, load), np.zeros(3))
     big = np.array([0.06, 0.0, 22.24 + 0.08])            # net (6, 0, 8): |f| = 10
-    np.testing.assert_allclose(acc.outputs(0.0, (big, load), None, None),
+    np.testing.assert_allclose(velocity(acc, big, load),
                                1e-4 * np.array([3.0, 0.0, 4.0]), rtol=1e-9)
 
 
 def test_velocity_limit_on_the_norm():
     # |ẋ_cmd| is capped at 0.1 m/s along the unlimited command's direction.
     acc = Accommodation(100.0, 1e-3, velocity_limit=0.1)
-    v = acc.outputs(0.0, (np.array([3.0, 0.0, 4.0]), np.zeros(3)), None, None)  # 0.5 m/s unlimited
+    v = velocity(acc, np.array([3.0, 0.0, 4.0]), np.zeros(3))  # 0.5 m/s unlimited
     np.testing.assert_allclose(v, [0.06, 0.0, 0.08], rtol=1e-12)
-    slow = acc.outputs(0.0, (np.array([0.3, 0.0, 0.4]), np.zeros(3)), None, None)  # 0.05 m/s
+    slow = velocity(acc, np.array([0.3, 0.0, 0.4]), np.zeros(3))  # 0.05 m/s
     np.testing.assert_allclose(slow, [0.03, 0.0, 0.04], rtol=1e-12)
 
 

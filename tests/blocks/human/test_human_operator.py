@@ -4,6 +4,7 @@ import pytest
 
 import blocks
 from blocksim import Diagram, ParameterError, simulate
+from blocksim.testing import BlockHarness
 from blocks.human import HumanOperator
 
 HAND, HAND_V = np.array([1.88, 0.0, 1.2445]), np.array([0.01, -0.02, 0.03])
@@ -15,7 +16,7 @@ def test_scalar_gains():
     # 500·(0.01, −0.01, 0.0445) + 15·(0.01, −0.07, 0.13).
     h = HumanOperator(stiffness=500.0, damping=15.0, hand_velocity_input=True)
     assert h.input_names() == ["hand", "hand_velocity", "tip", "tip_velocity"]
-    f = h.outputs(0.0, (HAND, HAND_V, TIP, TIP_V), None, None)
+    f = BlockHarness(h, (HAND, HAND_V, TIP, TIP_V)).output("force")
     np.testing.assert_allclose(f, [5.0 + 0.15, -5.0 - 1.05, 22.25 + 1.95], rtol=1e-12)
 
 
@@ -24,8 +25,8 @@ def test_still_hand_without_the_velocity_port():
     still = HumanOperator(500.0, 15.0)
     moving = HumanOperator(500.0, 15.0, hand_velocity_input=True)
     assert still.input_names() == ["hand", "tip", "tip_velocity"]
-    np.testing.assert_allclose(still.outputs(0.0, (HAND, TIP, TIP_V), None, None),
-                               moving.outputs(0.0, (HAND, np.zeros(3), TIP, TIP_V), None, None),
+    np.testing.assert_allclose(BlockHarness(still, (HAND, TIP, TIP_V)).output("force"),
+                               BlockHarness(moving, (HAND, np.zeros(3), TIP, TIP_V)).output("force"),
                                rtol=1e-15)
 
 
@@ -34,7 +35,7 @@ def test_matrix_gains():
     K = np.array([[400.0, 50.0, 0.0], [50.0, 600.0, 0.0], [0.0, 0.0, 800.0]])
     B = np.diag([10.0, 20.0, 30.0])
     h = HumanOperator(K, B)
-    f = h.outputs(0.0, (HAND, TIP, TIP_V), None, None)
+    f = BlockHarness(h, (HAND, TIP, TIP_V)).output("force")
     np.testing.assert_allclose(f, K @ (HAND - TIP) - B @ TIP_V, rtol=1e-12)
     e, v = HAND - TIP, -TIP_V
     np.testing.assert_allclose(f[2], 800.0 * e[2] + 30.0 * v[2], rtol=1e-12)
