@@ -25,8 +25,9 @@ def test_still_hand_without_the_velocity_port():
     still = HumanOperator(500.0, 15.0)
     moving = HumanOperator(500.0, 15.0, hand_velocity_input=True)
     assert still.input_names() == ["hand", "tip", "tip_velocity"]
+    zero_hand_velocity = (HAND, np.zeros(3), TIP, TIP_V)
     np.testing.assert_allclose(BlockHarness(still, (HAND, TIP, TIP_V)).output("force"),
-                               BlockHarness(moving, (HAND, np.zeros(3), TIP, TIP_V)).output("force"),
+                               BlockHarness(moving, zero_hand_velocity).output("force"),
                                rtol=1e-15)
 
 
