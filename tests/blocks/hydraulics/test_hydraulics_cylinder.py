@@ -10,6 +10,7 @@ from hyd_parts import A1, A2, BETA, STROKE, hat_cylinder, hat_valve, mass, wire_
 import blocks
 from blocks.hydraulics import HydraulicCylinder, RotaryActuator
 from blocksim import Diagram, ParameterError, simulate
+from blocksim.testing import BlockHarness
 
 V0 = 1e-4
 
@@ -102,8 +103,9 @@ def test_force_and_friction():
     # F = p1·A1 − p2·A2 − c·v − Fc·tanh(v/vs)
     cyl = hat_cylinder(viscous_friction=2000.0, coulomb_friction=300.0, coulomb_velocity=0.01,
                        p1_0=12e6, p2_0=8e6)
+    h = BlockHarness(cyl, {"v": 0.0})    # the force reads only v; both chambers free
     for v in (-0.2, -0.003, 0.0, 0.004, 0.3):
-        f = cyl.outputs(0.0, (None, None, None, v), np.array([12e6, 8e6]), np.zeros(2))
+        f = h.output("force", u={"v": v}, x=[12e6, 8e6])
         assert f == pytest.approx(12e6 * A1 - 8e6 * A2 - 2000 * v - 300 * math.tanh(v / 0.01),
                                   rel=1e-14)
     # friction dissipates: F_friction·v ≥ 0
@@ -122,7 +124,7 @@ def test_rotary_actuator_builds_pressure_with_angle_dependent_volumes():
     # torque = D·(p1 − p2) − c·ω − Tc·tanh(ω/ωs); a motor has constant volumes
     act = RotaryActuator(displacement=d_, viscous_friction=200.0, coulomb_friction=30.0,
                          kind="motor")
-    tq = act.outputs(0.0, (None, None, None, 0.05), np.array([12e6, 9e6]), np.zeros(2))
+    tq = BlockHarness(act, {"omega": 0.05}).output("torque", x=[12e6, 9e6])
     assert tq == pytest.approx(d_ * 3e6 - 200 * 0.05 - 30 * math.tanh(5.0), rel=1e-14)
     assert act.volumes(1.0) == act.volumes(-3.0) == (5e-5, 5e-5)
 

@@ -8,6 +8,7 @@ import pytest
 import blocks
 from blocks.hydraulics import CylinderLinkage
 from blocksim import Diagram, ParameterError, simulate
+from blocksim.testing import BlockHarness
 
 # HAT joint 2 (HAT_MODEL.md): a = 0.20 m, b = 0.60 m, φ0 = 28.36°, retracted 0.455 m,
 # stroke 0.32 m, home θ = 61.64° (φ = 90°)
@@ -30,8 +31,10 @@ def pin_distance(theta):
 
 def test_length_against_geometry_and_hat_home_values():
     link = joint2()
+    h = BlockHarness(link, {"theta": 0.0, "theta_dot": 0.7, "force": 0.0})
     for theta in np.linspace(math.radians(10), math.radians(115), 12):
-        length, x, v = link.outputs(0.0, (theta, 0.7, None), None, None)
+        out = h.outputs(u={"theta": theta})
+        length, x = out["length"], out["x"]
         assert length == pytest.approx(pin_distance(theta), rel=1e-14)
         assert x == pytest.approx(pin_distance(theta) - 0.455, rel=1e-13)
     # HAT_MODEL.md: φ = 90° at home gives L ≈ 0.632 m, dL/dθ ≈ 0.190 m
@@ -43,12 +46,13 @@ def test_length_against_geometry_and_hat_home_values():
 def test_torque_arm_against_a_finite_difference_and_power_conservation():
     link = joint2()
     h = 1e-6
+    theta_dot, force = -0.4, 2.3e4
+    harness = BlockHarness(link, {"theta": 0.0, "theta_dot": theta_dot, "force": force})
     for theta in np.linspace(math.radians(12), math.radians(113), 9):
         fd = (pin_distance(theta + h) - pin_distance(theta - h)) / (2 * h)
         assert link.arm(theta) == pytest.approx(fd, rel=1e-8)
-        theta_dot, force = -0.4, 2.3e4
-        _, _, v = link.outputs(0.0, (theta, theta_dot, None), None, None)
-        torque = link._torque(0.0, (theta, None, force), None, None)
+        out = harness.outputs(u={"theta": theta})
+        v, torque = out["v"], out["torque"]
         assert v == pytest.approx(fd * theta_dot, rel=1e-8)
         # virtual work: F·L̇ = τ·θ̇
         assert force * v == pytest.approx(torque * theta_dot, rel=1e-14)

@@ -10,6 +10,7 @@ from hyd_parts import KV, LPM, PR, PS, hat_cylinder, hat_valve, wire_actuator
 import blocks
 from blocks.hydraulics import ServoValve, signed_sqrt_slope
 from blocksim import Diagram, ParameterError, simulate
+from blocksim.testing import BlockHarness
 
 PCR = 2e4
 
@@ -20,7 +21,9 @@ def sg(dp, pcr=PCR):
 
 
 def outputs(valve, u, p1, p2):
-    return valve.outputs(0.0, (0.0, p1, p2), u, None)
+    """(Q1, Q2, Qs, Qr) in m³/s at spool position u (the state) and port pressures (Pa)."""
+    out = BlockHarness(valve, {"p1": p1, "p2": p2}).outputs(x=u)
+    return out["Q1"], out["Q2"], out["Qs"], out["Qr"]
 
 
 # (spool u, p1, p2) — both directions, loaded and unloaded chambers
@@ -52,7 +55,7 @@ def test_rated_flow_at_rated_drop_and_datasheet_convention():
     # fully open, no load, Ps − Pr = 70 bar: each edge drops 35 bar and passes Q_N, less
     # the regularisation's factor (1 + (p_cr/Δp)²)^(−¼) ≈ 1 − 8e-6
     v = ServoValve(supply_pressure=7e6, return_pressure=0.0)
-    q1, q2, _, _ = v.outputs(0.0, (0.0, 3.5e6, 3.5e6), 1.0, None)
+    q1, q2, _, _ = outputs(v, 1.0, 3.5e6, 3.5e6)
     expected = 38 * LPM * (1 + (PCR / 3.5e6) ** 2) ** -0.25
     assert q1 == pytest.approx(expected, rel=1e-12) and q2 == pytest.approx(-expected, rel=1e-12)
     assert q1 == pytest.approx(38 * LPM, rel=1e-5)
