@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from blocksim import Diagram, ParameterError, simulate
+from blocksim.testing import BlockHarness
 from blocks.marine import (SIGNALS, SeaState, SeaStateFromTable, ShipMotion, destroyer, knots,
                            sea_state, write_csv)
 
@@ -115,8 +116,8 @@ def test_table_out_of_range_hold(tmp_path):
     path = tmp_path / "short.csv"
     write_csv(path, t, y[:, :6])
     block = SeaStateFromTable(str(path), out_of_range="hold")
-    np.testing.assert_allclose(block.outputs(5.0, (), None, None), np.r_[y[-1, :6], np.zeros(12)],
-                               atol=1e-15)
+    np.testing.assert_allclose(BlockHarness(block).output("out", t=5.0),
+                               np.r_[y[-1, :6], np.zeros(12)], atol=1e-15)
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -159,9 +160,12 @@ def test_ramp_in_is_exactly_differentiated():
     import numpy as np
     from blocks.marine import SeaState as _SeaState
     ramped, plain = _SeaState(seed=3, ramp_time=8.0), _SeaState(seed=3)
-    f = lambda t: ramped.outputs(t, (), None, None)  # noqa: E731
+    harness = BlockHarness(ramped)
+
+    def f(t):
+        return harness.output("out", t)
     assert np.array_equal(f(0.0), np.zeros(18))
-    assert np.array_equal(f(8.0), plain.outputs(8.0, (), None, None))
+    assert np.array_equal(f(8.0), BlockHarness(plain).output("out", 8.0))
     h = 1e-4
     for t in (0.5, 3.0, 6.7):
         fd_rate = (f(t + h)[:6] - f(t - h)[:6]) / (2 * h)
