@@ -102,6 +102,10 @@ Contract for whoever writes a block (the engine relies on each point):
      `from_config(data, evaluate)` (a classmethod: `data` the entry's mapping,
      `evaluate` the file's expression evaluator), or from its keyword arguments when it
      has none, and written back by `dump` through `to_config()`.
+   - Testing a block alone: `blocksim.testing.BlockHarness(block, inputs)` compiles it
+     by itself and calls its callbacks as the engine does (`Unavailable` inputs where an
+     output does not feed through, modes, cache entries, kernels), for a test to read
+     its outputs, derivatives, updates, zero crossings, modes and events.
 11. Kernels, for the accelerated mode (`simulate(..., mode="accelerated")`): a block's
    numeric work is written once, as pure module-level functions that both modes call —
    plain Python in normal mode, compiled by numba in accelerated mode. `Kernel(function,
