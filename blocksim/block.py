@@ -149,10 +149,10 @@ class Unavailable:
     """What a callback receives for an input its output does not feed through from: any
     use of it raises a DiagramError asking for the feedthrough to be declared."""
 
-    def __init__(self, where: str):
+    def __init__(self, where: str) -> None:
         self.where = where
 
-    def _refuse(self, *args, **kwargs):
+    def _refuse(self, *args: Any, **kwargs: Any) -> NoReturn:
         raise DiagramError(f"{self.where} is read by an output declared without "
                            f"feedthrough from it: declare the feedthrough")
 
@@ -161,7 +161,7 @@ class Unavailable:
     __truediv__ = __rtruediv__ = __pow__ = __rpow__ = __neg__ = __matmul__ = _refuse
     __rmatmul__ = __lt__ = __le__ = __gt__ = __ge__ = __bool__ = __abs__ = _refuse
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"<unavailable {self.where}>"
 
 
@@ -172,7 +172,7 @@ class Kernel:
 
     __slots__ = ("function", "params")
 
-    def __init__(self, function: Callable, *params: Any):
+    def __init__(self, function: Callable, *params: Any) -> None:
         if not callable(function) or isinstance(function, Kernel):
             raise TypeError(f"Kernel: expected a plain function, got {function!r}")
         self.function, self.params = function, params
@@ -180,7 +180,7 @@ class Kernel:
     def __call__(self, *args: Any) -> Any:
         return self.function(*args, *self.params)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"Kernel({getattr(self.function, '__qualname__', self.function)})"
 
 
@@ -190,14 +190,15 @@ KERNEL_CALLBACKS = ("outputs", "derivatives", "update", "zero_crossings", "modes
 class InputPort:
     """An input: `shape` None accepts any shape; a tuple demands that shape."""
 
-    def __init__(self, name, shape=None, doc="", unit=""):
+    def __init__(self, name: str, shape: ShapeSpec = None, doc: str = "", unit: str = "") -> None:
         self.name, self.shape, self.doc, self.unit = name, shape, doc, unit
 
 
 class OutputPort:
     """An output: shape spec, the inputs it feeds through from, and its own calc (or None)."""
 
-    def __init__(self, name, shape, feedthrough, calc, doc="", unit=""):
+    def __init__(self, name: str, shape: ShapeSpec, feedthrough: bool | Sequence[str],
+                 calc: Callable | None, doc: str = "", unit: str = "") -> None:
         self.name, self.shape, self.feedthrough = name, shape, feedthrough
         self.calc, self.doc, self.unit = calc, doc, unit
 
@@ -205,7 +206,7 @@ class OutputPort:
 class StateDecl:
     """A continuous or discrete state group: initial value and shape spec."""
 
-    def __init__(self, initial, shape=None):
+    def __init__(self, initial: Any, shape: ShapeSpec = None) -> None:
         self.initial = np.array(initial, dtype=float)
         self.shape = shape
 
@@ -213,14 +214,14 @@ class StateDecl:
 class CacheDecl:
     """A per-evaluation cache entry: `compute(t, u, x, d[, m])`, handed to `used_by`."""
 
-    def __init__(self, name, compute, used_by):
+    def __init__(self, name: str, compute: Callable, used_by: Sequence[str]) -> None:
         self.name, self.compute, self.used_by = name, compute, tuple(used_by)
 
 
 class ZeroCrossingDecl:
     """`count` zero-crossing signals (int, input name or callable) and their directions."""
 
-    def __init__(self, count, directions):
+    def __init__(self, count: int | str | Callable[..., int], directions: Any) -> None:
         self.count, self.directions = count, directions
 
 
@@ -229,7 +230,7 @@ class Block:
 
     _params: dict[str, Param] = {}
 
-    def __init_subclass__(cls, **kwargs):
+    def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         params = {}
         for base in reversed(cls.__mro__[1:]):
@@ -336,7 +337,7 @@ class Block:
         callable of the input shapes giving the list)."""
         self.zero_crossing = ZeroCrossingDecl(count, directions)
 
-    def add_cache(self, name: str, compute, used_by):
+    def add_cache(self, name: str, compute: Callable, used_by: Sequence[str]) -> None:
         """Declare a per-evaluation cache entry (Drake's): one expensive computation that
         several callbacks share. `compute(t, u, x, d)` (with `m` if the block has modes)
         runs at most once per evaluation of the model, and its value is passed as one
@@ -362,12 +363,13 @@ class Block:
                                  f"one of {', '.join(KERNEL_CALLBACKS)}")
         self.kernels[callback] = Kernel(function, *params)
 
-    def cache_user(self, ports) -> str:
+    def cache_user(self, ports: Sequence[int]) -> str:
         """The name a cache entry's `used_by` gives the task computing output `ports`."""
         port = self.output_ports[ports[0]]
         return "outputs" if port.calc is None else port.name
 
-    def cache_args(self, user: str, t, u, x, d, *m) -> tuple:
+    def cache_args(self, user: str, t: float, u: tuple, x: Value | None, d: Value | None,
+                   *m: Value) -> tuple:
         """The cache values callback `user` receives, computed afresh (for callers outside
         the generated hot path: a loop solver, linearisation)."""
         return tuple(c.compute(t, u, x, d, *m) for c in self.caches if user in c.used_by)
@@ -380,7 +382,7 @@ class Block:
         """Raise a ParameterError naming this block type and `param`."""
         raise ParameterError(f"{type(self).__name__}: parameter '{param}' {message}")
 
-    def _check_new_port(self, name, ports, what):
+    def _check_new_port(self, name: str, ports: list, what: str) -> None:
         if len(ports) >= MAX_PORTS:
             raise ParameterError(f"{type(self).__name__}: more than {MAX_PORTS} {what} "
                                  "(the limit of ports a block may have)")
@@ -480,13 +482,13 @@ class Block:
     def output_names(self) -> list[str]:
         return [p.name for p in self.output_ports]
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         args = ", ".join(f"{k}={_short(v)}" for k, v in self.params().items()
                          if not callable(v))
         return f"{type(self).__name__}({args})"
 
 
-def _short(value):
+def _short(value: Any) -> str:
     text = repr(value.tolist()) if isinstance(value, np.ndarray) else repr(value)
     return text if len(text) <= 30 else text[:27] + "..."
 
