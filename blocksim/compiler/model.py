@@ -8,7 +8,9 @@ runs at once (threads), each with its own Context.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -16,6 +18,12 @@ import scipy.sparse as sp
 from ..block import Unavailable
 from .codegen import generate_crossings, generate_major, generate_minor
 from ..errors import BlocksimError, DiagramError, SimulationError, did_you_mean
+
+if TYPE_CHECKING:
+    from ..diagram.builders import Diagram
+    from ..sample_time import SampleTime
+    from .compile import CompiledBlock, LoopGroup, Signal, Task
+    from .context import Context
 
 
 @dataclass
@@ -42,7 +50,7 @@ class GeneratedCode:
     """The Model's hot path, generated once: each a binder `bind(context) -> function`
     (`blocksim/compiler/codegen.py`); a run's Context binds them to its own state."""
 
-    def __init__(self, model):
+    def __init__(self, model: Model) -> None:
         self.minor = generate_minor(model)
         self.major = generate_major(model)                     # modes held
         self.major_modes = generate_major(model, modes=True)   # modes decided first
@@ -60,7 +68,9 @@ class Model:
     """The frozen, flat form of a diagram that `simulate` steps. Nothing a run does
     writes to it: a run's state is in its own Context (`new_context()`)."""
 
-    def __init__(self, diagram, blocks, signals, tasks, order, aliases, zero_crossings=True):
+    def __init__(self, diagram: Diagram, blocks: list[CompiledBlock], signals: list[Signal],
+                 tasks: list[Task], order: list[Task | LoopGroup], aliases: dict[str, str],
+                 zero_crossings: bool = True) -> None:
         self.diagram = diagram
         self.name = diagram.name
         self.blocks, self.signals, self.tasks, self.order = blocks, signals, tasks, order
@@ -101,17 +111,17 @@ class Model:
         self.held_feeding_continuous = sorted(set(held) & self._minor_dependencies())
 
     # ---- lookups ------------------------------------------------------------------------
-    def rate_index(self, rate) -> int:
+    def rate_index(self, rate: SampleTime) -> int:
         return self._rate_index[rate]
 
-    def signal(self, name: str):
+    def signal(self, name: str) -> Signal:
         """The Signal named 'path.port' (or a subsystem port alias)."""
         if name not in self.signal_index:
             raise DiagramError(f"no signal '{name}' in model '{self.name}'."
                                + did_you_mean(name, self.signal_index))
         return self.signals[self.signal_index[name]]
 
-    def block(self, path: str):
+    def block(self, path: str) -> CompiledBlock:
         for cb in self.blocks:
             if cb.path == path:
                 return cb
@@ -129,7 +139,7 @@ class Model:
         return names
 
     # ---- run contexts -----------------------------------------------------------------
-    def new_context(self, state: SimState | None = None):
+    def new_context(self, state: SimState | None = None) -> Context:
         """A fresh run Context: the initial discrete states and modes, no held outputs;
         or, from a SimState, a copy of its discrete states, modes and held outputs."""
         from .context import Context
@@ -137,14 +147,15 @@ class Model:
             return Context.from_state(self, state)
         return Context(self, self.d0, self.m0, [None] * len(self.signals))
 
-    def block_inputs(self, cb, S) -> tuple:
+    def block_inputs(self, cb: CompiledBlock, S: Sequence[Any]) -> tuple:
         return tuple(S[sid] for sid in cb.inputs)
 
-    def hits_at(self, t: float, init: bool = False) -> list:
+    def hits_at(self, t: float, init: bool = False) -> list[bool]:
         return [init or r.is_hit(t) for r in self.rates] + [init]
 
     # ---- error reporting (used by the checked variants) ------------------------------
-    def blame(self, exc, where: str, t, x, names=(), inputs=()) -> SimulationError:
+    def blame(self, exc: BaseException, where: str, t: float, x: np.ndarray | None,
+              names: Sequence[str] = (), inputs: Sequence[Any] = ()) -> SimulationError:
         """A SimulationError for exception `exc` raised at `where` (a block's callback),
         naming the time and the inputs it was given."""
         block = where.split("'")[1] if "'" in where else None
@@ -158,7 +169,10 @@ class Model:
         err.__cause__ = exc
         return err
 
-    def check_value(self, value, key, t, x, names=(), inputs=()):
+    def check_value(self, value: Any, key: int, t: float, x: np.ndarray | None,
+                    names: Sequence[str] = (), inputs: Sequence[Any] = ()) -> None:
+        """Refuse `value` (signal `key`'s, or for key −1 − i block i's derivatives) if its
+        shape is not the compiled one or it is not finite."""
         if key >= 0:
             sig = self.signals[key]
             cb = self.blocks[sig.block]
@@ -184,11 +198,11 @@ class Model:
                                   state=np.array(x, dtype=float))
 
     # ---- structure ------------------------------------------------------------------
-    def _minor_dependencies(self) -> set:
+    def _minor_dependencies(self) -> set[int]:
         from .codegen import _minor_cone
         return _minor_cone(self)[1]
 
-    def jacobian_sparsity(self):
+    def jacobian_sparsity(self) -> sp.csr_matrix:
         """Structural nonzeros of d(dx/dt)/dx, from the wiring (scipy sparse, bool)."""
         dep = {}
         for item in self.order:

@@ -53,8 +53,8 @@ class SolverOptions:
 class Stepper:
     """Base class; see the module docstring for the contract."""
 
-    name = "stepper"
-    fixed_step = False
+    name: str = "stepper"
+    fixed_step: bool = False
 
     def __init__(self, fun: RHS, t0: float, x0: np.ndarray, t_bound: float,
                  options: SolverOptions) -> None:
@@ -69,7 +69,8 @@ class Stepper:
         self.n_rhs = 0
         self.n_jac = 0
         self.n_stalled = 0    # successive steps that left t where it was
-        self.f_start = None   # used by steppers that can take their first stage from the loop
+        # dx/dt at (t, x), for steppers that can take their first stage from the loop
+        self.f_start: np.ndarray | None = None
 
     def step(self) -> None:
         t_before = self.t
@@ -107,11 +108,12 @@ class Stepper:
 class Hermite:
     """Cubic Hermite interpolant on [t0, t1] from states and derivatives at both ends."""
 
-    def __init__(self, t0, x0, f0, t1, x1, f1):
+    def __init__(self, t0: float, x0: np.ndarray, f0: np.ndarray, t1: float, x1: np.ndarray,
+                 f1: np.ndarray) -> None:
         self.t0, self.h = t0, t1 - t0
         self.x0, self.x1, self.f0, self.f1 = x0, x1, f0, f1
 
-    def __call__(self, t):
+    def __call__(self, t: float) -> np.ndarray:
         if self.h == 0.0:
             return self.x1.copy()
         s = (t - self.t0) / self.h
@@ -127,11 +129,11 @@ class NoStates(Stepper):
 
     name = "discrete"
 
-    def _step_impl(self):
+    def _step_impl(self) -> str | None:
         self.t_old, self.x_old = self.t, self.x
         self.t = min(self.t_bound, self.t + self.options.max_step)
         return None
 
-    def dense(self):
+    def dense(self) -> Dense:
         x = self.x
         return lambda t: x.copy()
