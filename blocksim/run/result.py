@@ -19,6 +19,7 @@ import os
 import stat
 import zipfile
 import zlib
+from collections.abc import Iterable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -36,7 +37,7 @@ VOLATILE = ("wall_time",)   # statistics left out of files, so equal runs give e
 
 
 class ResultKeyError(BlocksimError, KeyError):
-    def __str__(self):
+    def __str__(self) -> str:
         return self.args[0]
 
 
@@ -157,7 +158,7 @@ class Result:
         columns, data = _columns(self)
         return pd.DataFrame(data, columns=columns, index=pd.Index(self.t, name="t"))
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return (f"Result({len(self.t)} times from {self.t[0] if len(self.t) else 0:g} to "
                 f"{self.t[-1] if len(self.t) else 0:g} s, {len(self.names)} signals)")
 
@@ -355,23 +356,23 @@ class EventTable:
 
     columns = ("time", "block", "crossing", "direction")
 
-    def __init__(self, rows):
+    def __init__(self, rows: Iterable[Sequence[Any]]) -> None:
         rows = [tuple(r) for r in rows]
         self.time = np.array([float(r[0]) for r in rows], dtype=float)
         self.block = [str(r[1]) for r in rows]
         self.crossing = np.array([int(r[2]) for r in rows], dtype=int)
         self.direction = np.array([int(r[3]) for r in rows], dtype=int)
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.time)
 
-    def __getitem__(self, column: str):
+    def __getitem__(self, column: str) -> np.ndarray | list[str]:
         if column not in self.columns:
             raise ResultKeyError(f"no column '{column}' in the events table; columns: "
                                  f"{', '.join(self.columns)}")
         return getattr(self, column)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[tuple[float, str, int, int]]:
         return iter(zip(self.time.tolist(), self.block, self.crossing.tolist(),
                         self.direction.tolist()))
 
@@ -379,7 +380,7 @@ class EventTable:
         """The rows of one block."""
         return EventTable([r for r in self if r[1] == block])
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pandas.DataFrame:
         """The table as a pandas DataFrame (pandas must be installed)."""
         try:
             import pandas as pd
@@ -388,7 +389,7 @@ class EventTable:
                                 "installed") from None
         return pd.DataFrame({c: self[c] for c in self.columns})
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"EventTable({len(self)} events)"
 
 
