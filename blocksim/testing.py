@@ -71,7 +71,9 @@ class BlockHarness:
     fixes the input's shape and is the default `u` of every call. An input left out
     must declare a tuple shape; it is then `NotGiven`, refusing any use.
     name: the block's name in messages ('Gain.in'); default its type's name.
-    zero_crossings: False as in `Diagram.add(..., zero_crossings=False)`.
+    zero_crossings: False as in `Diagram.add(..., zero_crossings=False)`: the modes are
+    then decided before every `outputs` and `derivatives` call, as the engine does in
+    every evaluation then.
     """
 
     def __init__(self, block: Block, inputs: Inputs = None, *, name: str | None = None,
@@ -119,7 +121,8 @@ class BlockHarness:
     # ---- what compile() made of the block ----------------------------------------------
     @property
     def feedthrough(self) -> dict[str, tuple[str, ...]]:
-        """Each output's direct-feedthrough inputs, by name, as the engine reads them."""
+        """Each output's direct-feedthrough inputs, by name, as the engine reads them: the
+        outputs one `outputs` call computes share the union of theirs."""
         names = self.block.input_names()
         found = {}
         for task in self._tasks:
@@ -139,7 +142,7 @@ class BlockHarness:
         t, u, x, d, m = self._point(t, u, x, d, m)
         caches: dict[int, Any] = {}
         values: dict[int, Value] = {}
-        decided = not decide_modes or self._cb.m_shape is None
+        decided = not (decide_modes or self._cb.modes_at_instant) or self._cb.m_shape is None
         for task in self._tasks:
             ut = self._task_inputs(task.feedthrough, u)
             if not decided and (task.feedthrough or not u):
@@ -175,6 +178,8 @@ class BlockHarness:
         if self._cb.x_shape is None:
             raise DiagramError(f"{self.name} declares no continuous state")
         t, u, x, d, m = self._point(t, u, x, d, m)
+        if self._cb.modes_at_instant:
+            m = self.block.modes(t, self._task_inputs(self._deciding_feedthrough(), u), x, d, m)
         extra = self._caches("derivatives", {}, t, u, x, d, m)
         value = self.block.derivatives(t, u, x, d, *self._modes(m), *extra)
         self.model.check_value(value, -1 - self._cb.index, t, _flat(x))
@@ -251,9 +256,9 @@ class BlockHarness:
         if m is not None and cb.m_shape is None:
             raise DiagramError(f"{self.name} declares no modes: m must be None")
         return (float(t), self._call_inputs(u),
-                self.x0 if x is None else _state(x, cb.x_shape, self.name, "x"),
-                self.d0 if d is None else _state(d, cb.d_shape, self.name, "d"),
-                self.m0 if m is None else _state(m, cb.m_shape, self.name, "m"))
+                _copy(self.x0) if x is None else _state(x, cb.x_shape, self.name, "x"),
+                _copy(self.d0) if d is None else _state(d, cb.d_shape, self.name, "d"),
+                _copy(self.m0) if m is None else _state(m, cb.m_shape, self.name, "m"))
 
     def _call_inputs(self, u) -> tuple:
         if u is None:

@@ -83,6 +83,27 @@ def test_gain_outputs_its_input_times_the_gain():
     assert m.input_shapes == {"in": (2,)} and m.output_shapes == {"out": (2,)}
 
 
+def decay(t, u, x, d, rate):
+    return -rate * x
+
+
+class Decay(Block):
+    """dx/dt = −rate·x with rate 0.5 1/s, out = x: both callbacks are kernels."""
+
+    def setup(self):
+        self.add_output("y", feedthrough=False)
+        self.add_continuous_state(2.0)
+        self.add_kernel("derivatives", decay, 0.5)
+        self.add_kernel("outputs", lambda t, u, x, d: x)
+
+
+def test_callbacks_declared_as_kernels_are_called_as_in_a_run():
+    # dx/dt = −0.5·x: −1 at x = 2, 1.5 at x = −3
+    h = BlockHarness(Decay())
+    assert h.derivatives() == -1.0 and h.derivatives(x=-3.0) == 1.5
+    assert h.outputs(x=4.0) == {"y": 4.0}
+
+
 def test_integrator_outputs_its_state_and_integrates_its_input():
     # y = x (no feedthrough), dx/dt = u; x defaults to x0
     h = BlockHarness(blocks.Integrator(x0=1.5), [3.0])
@@ -121,6 +142,10 @@ def test_saturation_modes_held_and_decided():
     assert h.outputs(u=[0.5], m=-1.0) == {"out": -1.0}
     # zero crossings (in − upper, in − lower)
     np.testing.assert_array_equal(h.zero_crossings(u=[2.0]), [1.0, 3.0])
+    # zero crossings off: the modes are decided at every evaluation, none is held
+    off = BlockHarness(blocks.Saturation(upper=1.0, lower=-1.0), {"in": 0.3},
+                       zero_crossings=False)
+    assert off.outputs(u=[2.0], m=0.0) == {"out": 1.0}
 
 
 def test_a_block_whose_output_reads_no_input_decides_its_modes_from_all_inputs():
