@@ -28,7 +28,7 @@ every input in port order.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -44,14 +44,14 @@ class NotGiven:
     DiagramError asking for a value (only inputs of a declared tuple shape may be left
     out, their shape is known)."""
 
-    def __init__(self, where: str):
+    def __init__(self, where: str) -> None:
         self.where = where
 
-    def _refuse(self, *args: Any, **kwargs: Any):
+    def _refuse(self, *args: Any, **kwargs: Any) -> NoReturn:
         raise DiagramError(f"{self.where} is read but was not given to the harness: "
                            f"give it a value")
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"<not given {self.where}>"
 
 
@@ -261,15 +261,13 @@ class BlockHarness:
                 _copy(self.m0) if m is None else _state(m, cb.m_shape, self.name, "m"))
 
     def _call_inputs(self, u) -> tuple:
-        if u is None:
-            return self._u
         given = self._by_name(u, "u")
         values = []
         for port, default in zip(self.block.input_ports, self._u):
             if port.name in given:
                 default = _signal(given[port.name], self.input_shapes[port.name],
                                   f"input '{self.name}.{port.name}'")
-            values.append(default)
+            values.append(_copy(default))
         return tuple(values)
 
     def _by_name(self, values, what) -> dict:
