@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from blocksim import Block, Diagram, Kernel, ParameterError, simulate
+from blocksim.testing import BlockHarness
 from blocks import Constant, Gain
 
 
@@ -47,7 +48,7 @@ def _decay_diagram():
 def test_gain_is_a_kernel_for_both_multiplications():
     assert Gain(gain=3.0).kernels["outputs"](0.0, (2.0,), None, None) == 6.0
     m = Gain(gain=[[1.0, 2.0], [3.0, 4.0]], multiplication="matrix")
-    np.testing.assert_array_equal(m.outputs(0.0, (np.array([1.0, 1.0]),), None, None),
+    np.testing.assert_array_equal(BlockHarness(m, {"in": [1.0, 1.0]}).output("out"),
                                   [3.0, 7.0])       # row sums of the matrix
     dia = Diagram()
     dia.add("c", Constant(value=2.0))
