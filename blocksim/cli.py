@@ -1,8 +1,10 @@
 """The `blocksim` command: run, check, list blocks, plot results, draw diagrams.
 
-    blocksim run FILE [--set NAME=VALUE ...] [--t-final T] [--solver NAME] [--dt H]
-                      [--rtol R] [--atol A] [--max-step H] [--output-step H]
-                      [--algebraic-loops error|solve]
+    blocksim run FILE [--set NAME=VALUE ...] [--t-final T] [--t-start T] [--solver NAME]
+                      [--dt H] [--rtol R] [--atol A] [--max-step H] [--first-step H]
+                      [--output-step H] [--algebraic-loops error|solve]
+                      [--zero-crossings on|off] [--max-consecutive-events N]
+                      [--mode normal|accelerated]
                       [--out results.npz] [--plot traces.png] [--quiet]
     blocksim check FILE [--set ...]
     blocksim blocks [NAME]
@@ -122,23 +124,10 @@ def _parser():
 
 
 def _run_options(run):
-    """The simulation options of `blocksim run`, each checked as it is parsed."""
-    from .run.options import cli_type
-    run.add_argument("--t-final", type=cli_type("t_final"), metavar="T", help="final time, s")
-    run.add_argument("--solver", metavar="NAME", help="rk45, radau, bdf, rk4, ...")
-    run.add_argument("--dt", type=cli_type("dt"), metavar="H", help="fixed step, s")
-    run.add_argument("--rtol", type=cli_type("rtol"), metavar="R", help="relative tolerance")
-    run.add_argument("--atol", type=cli_type("atol"), metavar="A", help="absolute tolerance")
-    run.add_argument("--max-step", type=cli_type("max_step"), metavar="H",
-                     help="largest step of a variable-step solver, s")
-    run.add_argument("--output-step", type=cli_type("output_step"), metavar="H",
-                     help="record every H s (and at events) instead of at every step")
-    run.add_argument("--algebraic-loops", choices=("error", "solve"),
-                     help="report algebraic loops or solve them at every evaluation "
-                     "(default: the file's simulation setting, else error)")
-
-
-RUN_OPTIONS = ("t_final", "solver", "dt", "rtol", "atol", "max_step", "output_step")
+    """The simulation options of `blocksim run`, from RunOptions' fields, each checked as
+    it is parsed."""
+    from .run.options import add_arguments
+    add_arguments(run)
 
 
 # ---- commands ------------------------------------------------------------------------
@@ -163,14 +152,14 @@ def cmd_run(args):
 
     with _concise_warnings(args.command):
         diagram = _load(args)
-        model = diagram.compile(algebraic_loops=args.algebraic_loops)
+        options = run_options(args, diagram)
+        model = diagram.compile(algebraic_loops=options.algebraic_loops,
+                                zero_crossings=options.zero_crossings)
         if not args.quiet:
             print(_header(diagram, model, args), flush=True)
-        options = {k: getattr(args, k) for k in RUN_OPTIONS if getattr(args, k) is not None}
-        progress = not args.quiet and sys.stderr.isatty()
         start = time.perf_counter()
         try:
-            result = simulate(model, progress=progress, **options)
+            result = simulate(model, options)
         except SimulationError as exc:
             if args.out and exc.result is not None:
                 _annotate(exc.result, diagram, model, args.file, signal_metadata)
@@ -187,6 +176,15 @@ def cmd_run(args):
     if not args.quiet:
         print(_summary(diagram, model, result, wall, args))
     return EXIT_OK
+
+
+def run_options(args, diagram):
+    """The RunOptions of `blocksim run`: the file's `simulation:` settings with the
+    command's options replacing them."""
+    from .run.options import RunOptions, cli_changes
+    progress = not args.quiet and sys.stderr.isatty()
+    return RunOptions.from_mapping(diagram.simulation).replace(**cli_changes(args),
+                                                                progress=progress)
 
 
 def _save_partial(result, out) -> str:

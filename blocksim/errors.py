@@ -75,6 +75,16 @@ class BlocksimWarning(UserWarning):
     """A concise warning of blocksim's own, e.g. numpy's warnings during a run, summarised."""
 
 
+class OptionError(BlocksimError, ValueError):
+    """A run option is unknown or impossible; `option` names it, `in_file` is the message
+    as a file's `simulation:` section reports it."""
+
+    def __init__(self, message: str, option: str | None = None, in_file: str | None = None):
+        super().__init__(message)
+        self.option = option
+        self.in_file = in_file or message
+
+
 class LinearizationError(BlocksimError):
     """A diagram cannot be linearised at the point asked: names the block or signal."""
 

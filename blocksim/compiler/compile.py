@@ -18,6 +18,7 @@ import numpy as np
 from ..block import DIRECTIONS, Block
 from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError
 from ..diagram.flatten import flatten
+from ..run.options import RunOptions, check_setting
 from ..sample_time import CONSTANT, CONTINUOUS, SampleTime
 from .shapes import infer_shapes
 
@@ -129,15 +130,17 @@ class LoopGroup:
         return seen
 
 
-def compile_diagram(diagram, algebraic_loops: str = "error", zero_crossings=None):
+def compile_diagram(diagram, algebraic_loops: str | None = None, zero_crossings=None):
+    """algebraic_loops, zero_crossings: None for the diagram's `simulation` setting, else
+    the run's default (run/options.py), checked there."""
     from .model import Model
-    if algebraic_loops not in ("error", "solve"):
-        raise DiagramError(f"algebraic_loops must be 'error' or 'solve', got {algebraic_loops!r}")
+    settings = diagram.simulation
+    if algebraic_loops is None:
+        algebraic_loops = settings.get("algebraic_loops", RunOptions.algebraic_loops)
     if zero_crossings is None:
-        zero_crossings = diagram.simulation.get("zero_crossings", True)
-    if zero_crossings not in (True, False):
-        raise DiagramError(f"zero_crossings must be on (true) or off (false), got "
-                           f"{zero_crossings!r}")
+        zero_crossings = settings.get("zero_crossings", RunOptions.zero_crossings)
+    algebraic_loops = check_setting("algebraic_loops", algebraic_loops)
+    zero_crossings = check_setting("zero_crossings", zero_crossings)
     flat = flatten(diagram)
     blocks = [CompiledBlock(i, path, blk, flat.origins.get(path))
               for i, (path, blk) in enumerate(flat.blocks.items())]

@@ -114,8 +114,6 @@ class Diagram:
         else 'error'. zero_crossings=False turns zero-crossing location off for every
         block (default: the diagram's `simulation` setting `zero_crossings`, else on)."""
         from ..compiler.compile import compile_diagram
-        if algebraic_loops is None:
-            algebraic_loops = self.simulation.get("algebraic_loops", "error")
         return compile_diagram(self, algebraic_loops=algebraic_loops,
                                zero_crossings=zero_crossings)
 

@@ -8,78 +8,42 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import BlocksimError, did_you_mean
-from ..run.options import check_setting
-from ..run.simulate import SIMULATE_OPTIONS
+from ..errors import BlocksimError
+from ..run.options import NUMERIC_SETTINGS, RunOptions
 from .values import describe_value, evaluate, plain
 from .yamlread import Map
 
 
 def read_simulation(section: Map, env, file, fail) -> dict:
-    """The `simulation:` mapping: numbers (expressions allowed, each checked by
-    run_options), a solver name, `algebraic_loops` (error or solve), `output_times` (a
-    list of times), `jac_sparsity` as given, `zero_crossings` on/off, `steady_state` as
-    read by read_steady_state."""
-    settings = {}
+    """The `simulation:` mapping, as checked and stored by RunOptions (run/options.py):
+    numbers (expressions allowed), `output_times` (a list of times), `jac_sparsity` as
+    given, `steady_state` as read by read_steady_state, the rest as written. An unknown
+    key or an impossible value is an error at its line."""
+    values, shown = Map(line=section.line, lines=section.lines), {}
     for key, raw in section.items():
         line = section.line_of(key)
-        if key not in SIMULATE_OPTIONS:
-            fail(f"unknown simulation setting {key!r}." + did_you_mean(str(key), SIMULATE_OPTIONS),
-                 file, line)
-        if key == "solver":
-            from ..solvers import get_solver
-            if not isinstance(raw, str):
-                fail(f"simulation 'solver' must be a solver name, got {describe_value(raw)}",
-                     file, line)
+        shown[key] = describe_value(raw)
+        if key in NUMERIC_SETTINGS and not isinstance(raw, bool):
             try:
-                get_solver(raw)
-            except BlocksimError as exc:
-                fail(str(exc), file, line)
-            settings[key] = raw
-        elif key == "jac_sparsity":
-            settings[key] = plain(raw)
-        elif key == "algebraic_loops":
-            if raw not in ("error", "solve"):
-                fail(f"simulation 'algebraic_loops' must be 'error' or 'solve', got "
-                     f"{describe_value(raw)}", file, line)
-            settings[key] = raw
-        elif key == "output_times":
-            settings[key] = _read_times(raw, env, file, line, fail)
-        elif key == "zero_crossings":
-            if not isinstance(raw, bool):
-                fail(f"simulation 'zero_crossings' must be on or off, got {describe_value(raw)}",
-                     file, line)
-            settings[key] = raw
-        elif key == "steady_state":
-            settings[key] = read_steady_state(raw, env, file, line, fail)
-        else:
-            try:
-                value = evaluate(raw, env)
+                values[key] = evaluate(raw, env)
             except BlocksimError as exc:
                 fail(f"simulation '{key}': {exc}", file, line)
-            if isinstance(value, bool) or not isinstance(value, float):
-                fail(f"simulation '{key}' must be a number, got {describe_value(raw)}", file, line)
-            try:
-                settings[key] = check_setting(key, value, shown=describe_value(raw))
-            except BlocksimError as exc:
-                fail(f"simulation {exc}", file, line)
-    if "output_step" in settings and "output_times" in settings:
-        fail("simulation: give output_step or output_times, not both", file,
-             section.line_of("output_times"))
-    return settings
+        elif key == "output_times":
+            values[key] = _read_times(raw, env, file, line, fail)
+        elif key == "steady_state":
+            values[key] = read_steady_state(raw, env, file, line, fail)
+        else:
+            values[key] = plain(raw)
+    options = RunOptions.from_mapping(values, file, shown)
+    return {key: getattr(options, key) for key in values}
 
 
 def _read_times(raw, env, file, line, fail):
-    """`output_times: [0, 0.5, 2]`: increasing times, s (their range is checked by the run)."""
+    """`output_times: [0, 0.5, 2]`: times, s (RunOptions checks them, the run their range)."""
     try:
-        times = np.asarray(evaluate(raw, env), dtype=float).ravel()
-    except (BlocksimError, TypeError, ValueError) as exc:
+        return evaluate(raw, env)
+    except BlocksimError as exc:
         fail(f"simulation 'output_times' must be a list of times (s): {exc}", file, line)
-    if times.size == 0 or not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
-        shown = times.tolist() if times.size <= 10 else f"{times.size} times"
-        fail(f"simulation 'output_times' must be a non-empty list of increasing finite times "
-             f"(s), got {shown}", file, line)
-    return times
 
 
 def read_steady_state(raw, env, file, line, fail) -> dict:

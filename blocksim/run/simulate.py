@@ -19,81 +19,62 @@ import warnings
 
 import numpy as np
 
+from typing import Any
+
 from ..diagram.builders import Diagram
-from ..errors import (BlocksimError, BlocksimWarning, EventStormError, SimulationError,
-                     StopSimulation)
+from ..errors import (BlocksimError, BlocksimWarning, EventStormError, OptionError,
+                      SimulationError, StopSimulation)
 from ..compiler.model import Model, SimState
 from .output_grid import make_grid
+from .options import FILE_KEYS, RunOptions
 from .recorder import Recorder
+from .result import Result
 from .warning_log import collected
-from .options import NUMERIC_SETTINGS, check_setting
 from ..sample_time import check_multiple, fundamental_step
 from ..solvers import NoStates, SolverOptions, StepFailure, get_solver
 
-SIMULATE_OPTIONS = ("t_final", "t_start", "solver", "dt", "rtol", "atol", "max_step",
-                    "first_step", "jac_sparsity", "max_consecutive_events", "steady_state",
-                    "output_step", "output_times", "algebraic_loops", "zero_crossings")
+SIMULATE_OPTIONS = FILE_KEYS   # the settings a file's `simulation:` may give (kept for callers)
 
 
-def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None, atol=None,
-             max_step=None, output_times=None, initial_state: SimState | None = None,
-             log=None, algebraic_loops=None, progress=False, first_step=None,
-             jac_sparsity="auto", max_consecutive_events=None, steady_state=None,
-             output_step=None, zero_crossings=None):
+def simulate(model: Model | Diagram, options: RunOptions | None = None, *,
+             initial_state: SimState | None = None, **changes: Any) -> Result:
     """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
+
+    options: a RunOptions (blocksim/run/options.py; default: the diagram's `simulation`
+    settings); keyword arguments named as its fields replace its values (None: not
+    given), e.g. `simulate(d, t_final=10.0, solver="radau", rtol=1e-6)`.
 
     solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
     'dormand_prince', Simulink's 'ode1'..'ode5') stepping at `dt` (default: the
     fundamental sample time, else (t_final − t_start)/50), or a variable-step one
     ('rk23', 'rk45', 'dop853', 'radau', 'bdf', 'lsoda') with rtol (default 1e-3), atol
-    (1e-6) and max_step ((t_final − t_start)/50). Defaults come from the diagram's
-    `simulation` settings where given. output_step (s): record at t0 + n·output_step
-    (and both sides of events) instead of at every solver step, from the solver's dense
-    output; output_times: record at these times only.
-    algebraic_loops: 'error' (default) or 'solve', when `model` is a Diagram.
+    (1e-6) and max_step ((t_final − t_start)/50). output_step (s): record at t0 +
+    n·output_step (and both sides of events) instead of at every solver step, from the
+    solver's dense output; output_times: record at these times only.
+    algebraic_loops ('error' or 'solve') and zero_crossings (False: no block's crossings
+    are located; modes are decided at every evaluation) are used when `model` is a
+    Diagram to compile; a Model keeps those it was compiled with.
     initial_state: a `result.final_state` to continue from. steady_state: start from
     rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
-    log: signal names to record (default: every signal). progress: show a progress bar
-    on long runs. zero_crossings=False: no block's crossings are located; modes are
-    decided at every evaluation (default: the diagram's setting, else on).
+    log: signal names to record (default: the diagram's log, else every signal).
+    progress: show a progress bar on long runs.
     """
+    options = run_options(model, options, **changes)
     if isinstance(model, Diagram):
         caught = []
         with collected(lambda message, category, *where:
                        caught.append(f"{category.__name__}: {message}")):
-            model = model.compile(algebraic_loops=algebraic_loops, zero_crossings=zero_crossings)
+            model = model.compile(algebraic_loops=options.algebraic_loops,
+                                  zero_crossings=options.zero_crossings)
         for text in dict.fromkeys(caught):
             warnings.warn(BlocksimWarning(f"while compiling '{model.name}': {text}"),
                           stacklevel=2)
-    elif zero_crossings is not None and isinstance(model, Model) and \
-            bool(zero_crossings) != model.zero_crossings_enabled:
+    elif changes.get("zero_crossings") is not None and \
+            bool(changes["zero_crossings"]) != model.zero_crossings_enabled:
         raise BlocksimError(f"this model was compiled with zero crossings "
                             f"{'on' if model.zero_crossings_enabled else 'off'}; compile it with "
-                            f"zero_crossings={bool(zero_crossings)} instead")
-    if not isinstance(model, Model):
-        raise BlocksimError(f"simulate() needs a Diagram or a Model, got {type(model).__name__}")
-    defaults = dict(model.diagram.simulation)
-    unknown = set(defaults) - set(SIMULATE_OPTIONS)
-    if unknown:
-        raise BlocksimError(f"unknown simulation setting(s) {sorted(unknown)}; valid: "
-                            f"{', '.join(SIMULATE_OPTIONS)}")
-    opts = dict(t_final=t_final, t_start=t_start, solver=solver, dt=dt, rtol=rtol, atol=atol,
-                max_step=max_step, first_step=first_step,
-                max_consecutive_events=max_consecutive_events, steady_state=steady_state,
-                output_step=output_step, output_times=output_times)
-    if output_step is not None or output_times is not None:   # the call's grid replaces the file's
-        defaults.pop("output_step", None)
-        defaults.pop("output_times", None)
-    for key, value in opts.items():
-        if value is None and key in defaults:
-            opts[key] = defaults[key]
-    for key in NUMERIC_SETTINGS:
-        opts[key] = check_setting(key, opts[key])
-    if jac_sparsity == "auto" and "jac_sparsity" in defaults:
-        jac_sparsity = defaults["jac_sparsity"]
-    if log is None and model.diagram.log:
-        log = model.diagram.log
-    run = _Run(model, opts, initial_state, log, progress, jac_sparsity)
+                            f"zero_crossings={bool(changes['zero_crossings'])} instead")
+    run = _Run(model, options, initial_state)
     try:
         return run.run()
     finally:
@@ -101,60 +82,63 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
             warnings.warn(BlocksimWarning(text), stacklevel=2)
 
 
+def run_options(model: Model | Diagram, options: RunOptions | None = None,
+                **changes: Any) -> RunOptions:
+    """The RunOptions `simulate(model, options, **changes)` runs with: `options`
+    (default: the diagram's `simulation` settings) with the keyword arguments that are
+    not None replacing its fields (jac_sparsity=None too: no sparsity)."""
+    if not isinstance(model, (Model, Diagram)):
+        raise BlocksimError(f"simulate() needs a Diagram or a Model, got {type(model).__name__}")
+    if options is None:
+        diagram = model if isinstance(model, Diagram) else model.diagram
+        options = RunOptions.from_mapping(diagram.simulation)
+    elif not isinstance(options, RunOptions):
+        raise OptionError(f"simulate(): options must be a RunOptions, got "
+                          f"{type(options).__name__} (give t_final=... as a keyword)")
+    given = {k: v for k, v in changes.items() if v is not None or k == "jac_sparsity"}
+    return options.replace(**given) if given else options
+
+
 class _Run:
-    def __init__(self, model, opts, initial_state, log, progress, jac_sparsity):
+    def __init__(self, model: Model, options: RunOptions, initial_state: SimState | None):
         self.model = model
         self.ctx = None   # this run's Context, made at initialisation
         if initial_state is not None and not isinstance(initial_state, SimState):
             raise BlocksimError("initial_state must be a SimState, e.g. result.final_state")
-        t0 = opts["t_start"]
+        t0 = options.t_start
         if t0 is None:
             t0 = initial_state.t if initial_state is not None else 0.0
-        if opts["t_final"] is None:
+        if options.t_final is None:
             raise BlocksimError("simulate() needs t_final (s)")
-        self.t0, self.tf = float(t0), float(opts["t_final"])
+        self.t0, self.tf = float(t0), options.t_final
         if not (math.isfinite(self.t0) and math.isfinite(self.tf)) or self.tf <= self.t0:
             raise BlocksimError(f"t_final ({self.tf:g} s) must be finite and after "
                                 f"t_start ({self.t0:g} s)")
         self.initial_state = initial_state
-        self.steady = opts["steady_state"]
-        if self.steady is not None:
-            if initial_state is not None:
-                raise BlocksimError("give initial_state or steady_state, not both")
-            if not isinstance(self.steady, dict) or set(self.steady) - {"hold", "moving", "bounds"}:
-                raise BlocksimError("steady_state must be a mapping with 'hold' and optionally "
-                                    "'moving' (lists of block names) and 'bounds' ({name: "
-                                    f"[low, high]}}), got {self.steady!r}")
-        self.progress = progress
-        name = opts["solver"] or ("rk4" if opts["dt"] else "rk45")
+        self.steady = options.steady_state
+        if self.steady is not None and initial_state is not None:
+            raise BlocksimError("give initial_state or steady_state, not both")
+        self.progress = options.progress
+        name = options.solver or ("rk4" if options.dt else "rk45")
         cls = get_solver(name)
         self.solver_name = cls.name
         self.fixed = cls.fixed_step
         span = self.tf - self.t0
-        o = SolverOptions()
-        if opts["rtol"] is not None:
-            o.rtol = float(opts["rtol"])
-        if opts["atol"] is not None:
-            o.atol = float(opts["atol"])
-        o.max_step = float(opts["max_step"]) if opts["max_step"] is not None else span / 50
+        o = SolverOptions(rtol=options.rtol, atol=options.atol, first_step=options.first_step)
+        o.max_step = options.max_step if options.max_step is not None else span / 50
         if cls.fixed_step:
             o.max_step = math.inf   # the grid bounds the step
-        o.first_step = opts["first_step"]
-        self.dt = None
-        if self.fixed:
-            self.dt = self._fixed_step(opts["dt"], span)
-        elif opts["dt"] is not None:
-            raise BlocksimError(f"dt is for fixed-step solvers; '{name}' is variable-step "
-                                f"(use max_step to bound its step)")
+        self.dt = self._fixed_step(options.dt, span) if self.fixed else None
         if cls.__dict__.get("stiff") or getattr(cls, "stiff", False):
-            o.jac_sparsity = self._sparsity(jac_sparsity)
+            o.jac_sparsity = self._sparsity(options.jac_sparsity)
         self.options = o
         self.cls = cls if model.n_states else NoStates
-        self.max_events = int(opts["max_consecutive_events"] or 1000)
-        self.grid = make_grid(self.t0, self.tf, opts["output_step"], opts["output_times"])
+        self.max_events = options.max_consecutive_events
+        self.grid = make_grid(self.t0, self.tf, options.output_step, options.output_times)
         self.grid_next = 0   # index of the first grid time not yet recorded
-        self.grid_events = opts["output_times"] is None   # output_times: those rows only
-        self.recorder = Recorder(model, log)
+        self.grid_events = options.output_times is None   # output_times: those rows only
+        self.recorder = Recorder(model, options.log if options.log is not None
+                                 else model.diagram.log or None)
         self.n_events = 0
         self.event_times = []
         self.event_log = []     # (t, block, crossing index or -1 for a time event, direction)

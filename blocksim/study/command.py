@@ -23,7 +23,9 @@ def add_parser(sub, common, overrides):
     p.add_argument("--seed", type=int, help="seed of the draws")
     p.add_argument("--metric", action="append", default=[], metavar="NAME=EXPR",
                    help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
-    p.add_argument("--t-final", type=float, metavar="T", help="final time of each member, s")
+    from ..run.options import cli_type
+    p.add_argument("--t-final", type=cli_type("t_final"), metavar="T",
+                   help="final time of each member, s")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes "
                    "(default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "

@@ -8,7 +8,6 @@ out, and writes each finished member's row at once, so an interrupted study lose
 from __future__ import annotations
 
 import hashlib
-import inspect
 import json
 import logging
 import os
@@ -69,14 +68,17 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
 
 
 def _options(simulate_options, t_final):
-    from ..run.simulate import simulate
-    valid = set(inspect.signature(simulate).parameters) - {"model", "progress"}
+    """The members' simulate() keyword arguments, checked once here (each member's file
+    settings, which its parameters may change, are merged in by its own run)."""
+    from ..run.options import OPTIONS, RunOptions
+    valid = set(OPTIONS) - {"progress"} | {"initial_state"}
     unknown = sorted(set(simulate_options) - valid)
     if unknown:
         raise StudyError(f"unknown simulate option(s) {unknown}; valid: {', '.join(sorted(valid))}")
     options = dict(simulate_options)
     if t_final is not None:
         options["t_final"] = t_final
+    RunOptions().replace(**{k: v for k, v in options.items() if k != "initial_state"})
     return options
 
 

@@ -15,6 +15,7 @@ import os
 
 from ..files.yamlread import Map, read_yaml
 from ..files.loader import DiagramFileError, _read
+from ..files.settings import read_simulation
 from .members import StudyError, distribution, grid_values
 from .metrics import metrics as make_metrics
 
@@ -66,8 +67,12 @@ def read_study(path) -> dict:
                 fail(f"'{key}' must be a whole number, got {doc[key]!r}", key)
             out[key] = doc[key]
     out["samples"], out["metrics"] = dict(raw["samples"]), dict(raw["metrics"])
-    out["options"] = dict(raw["simulation"])
+    out["options"] = read_simulation(raw["simulation"], {}, path, _fail)
     return out
+
+
+def _fail(message, file, line):
+    raise DiagramFileError(message, file, line)
 
 
 def _line_in(sections, message):

@@ -319,8 +319,8 @@ connections:
   - s -> i
 simulation: {t_final: 1.0, zero_crossings: 3}
 """, encoding="utf-8")
-    with pytest.raises(BlocksimError, match=r"simulation 'zero_crossings' must be on or off, "
-                                            r"got 3"):
+    with pytest.raises(BlocksimError, match=r"bad.yaml:8: simulation zero_crossings "
+                                            r"\(zero-crossing location\) must be on or off, got 3"):
         load(path)
 
 

@@ -130,8 +130,12 @@ def test_bad_grids_are_refused():
         simulate(decay(), t_final=1.0, output_step=0)
     with pytest.raises(BlocksimError, match="gives 1000000001 output times .* at most 10000000"):
         simulate(decay(), t_final=1.0, output_step=1e-9)
-    with pytest.raises(BlocksimError, match=r"output_times must be increasing and within \[0, 1\]"):
+    with pytest.raises(BlocksimError, match=r"output_times \(the recording times, s\) must be "
+                                            r"a non-empty list of increasing finite times, "
+                                            r"got \[0.5, 0.2\]"):
         simulate(decay(), t_final=1.0, output_times=[0.5, 0.2])
+    with pytest.raises(BlocksimError, match=r"output_times must be increasing and within \[0, 1\]"):
+        simulate(decay(), t_final=1.0, output_times=[0.5, 2.0])
 
 
 DECAY_FILE = """\

@@ -72,10 +72,10 @@ connections:
                                      "must be a positive whole number, got nan"),
     ("output_step: -1", "simulation output_step (the output grid's spacing, s) must be "
                         "positive and finite, got -1"),
-    ("algebraic_loops: tear", "simulation 'algebraic_loops' must be 'error' or 'solve', "
-                              "got 'tear'"),
-    ("output_times: [0.5, 0.1]", "simulation 'output_times' must be a non-empty list of "
-                                 "increasing finite times (s), got [0.5, 0.1]"),
+    ("algebraic_loops: tear", "simulation algebraic_loops (the handling of algebraic loops) "
+                              "must be 'error' or 'solve', got 'tear'"),
+    ("output_times: [0.5, 0.1]", "simulation output_times (the recording times, s) must be a "
+                                 "non-empty list of increasing finite times, got [0.5, 0.1]"),
 ])
 def test_impossible_settings_in_a_file_are_refused_at_their_line(tmp_path, setting, message):
     path = tmp_path / "lag.yaml"
