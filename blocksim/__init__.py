@@ -15,20 +15,21 @@ _WHERE = {
     "Block": "block", "Kernel": "block", "Diagram": "diagram", "Subsystem": "diagram",
     "dump": "files.dumper",
     "load": "files.loader", "Model": "compiler.model", "SimState": "compiler.model",
-    "Result": "run.result", "simulate": "run.simulate", "linearize": "linear",
-    "loop_transfer": "linear", "LinearModel": "linear",
+    "Result": "run.result", "simulate": "run.simulate", "RunOptions": "run.options",
+    "linearize": "linear", "loop_transfer": "linear", "LinearModel": "linear",
     "sweep": "study", "Study": "study", "StudyError": "study",
     **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",
                      "EventStormError", "ExpressionError", "LinearizationError", "ParameterError",
                      "SampleTimeError", "ShapeError", "SimulationError", "StopSimulation",
-                     "BlocksimWarning", "OutputError"], "errors"),
+                     "BlocksimWarning", "OutputError", "OptionError"], "errors"),
     **dict.fromkeys(["REQUIRED", "Array", "Data", "FilePath", "Flag", "Function", "Number",
                      "Param", "Rate", "Ref", "Text"], "params"),
     **dict.fromkeys(["CONSTANT", "CONTINUOUS", "INHERITED", "SampleTime"], "sample_time"),
 }
 
 __all__ = [
-    "Block", "Kernel", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate", "load",
+    "Block", "Kernel", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate",
+    "RunOptions", "load",
     "dump",
     "linearize", "loop_transfer", "LinearModel", "sweep", "Study", "StudyError",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref",
@@ -36,7 +37,7 @@ __all__ = [
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",
     "BlocksimError", "ParameterError", "DiagramError", "ShapeError", "AlgebraicLoopError",
     "SampleTimeError", "ExpressionError", "SimulationError", "EventStormError",
-    "LinearizationError",
+    "LinearizationError", "OptionError",
     "StopSimulation", "AssertionFailure",
 ]
 

@@ -6,8 +6,6 @@ file, line)`, the loader's way of raising an error that points into the file.
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..errors import BlocksimError
 from ..run.options import NUMERIC_SETTINGS, RunOptions
 from .values import describe_value, evaluate, plain

@@ -9,14 +9,15 @@ import numpy as np
 
 from ..errors import BlocksimError, LinearizationError
 from ..compiler.model import SimState
+from ..run.options import RunOptions
 
 
 def operating_point(model, at) -> SimState:
     """at: None (the initial state, after the file's steady_state solve if it has one),
     "steady" (solve the steady state), a SimState, or a time t (s) of a run."""
-    settings = model.diagram.simulation
-    steady = settings.get("steady_state")
-    t0 = float(settings.get("t_start") or 0.0)
+    settings = RunOptions.from_mapping(model.diagram.simulation)
+    steady = settings.steady_state
+    t0 = settings.t_start or 0.0
     if isinstance(at, SimState):
         if np.size(at.x) != model.n_states or np.size(at.d) != model.n_discrete:
             raise LinearizationError(

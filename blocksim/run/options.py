@@ -14,9 +14,9 @@ run`) and whether a file's `simulation:` may set it (`file`).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -221,6 +221,9 @@ class RunOptions:
         was written there, quoted in errors."""
         try:
             for key in data:
+                if key in _NOT_IN_FILES:
+                    raise OptionError(f"{key!r} is no simulation setting of a file: "
+                                      f"{_NOT_IN_FILES[key]}", key)
                 if key not in FILE_KEYS:
                     raise OptionError(f"unknown simulation setting {key!r}."
                                       + did_you_mean(str(key), FILE_KEYS), key)
@@ -311,6 +314,8 @@ _FIELDS = {f.name: f for f in fields(RunOptions)}
 OPTIONS = tuple(_FIELDS)                                             # every run option
 FILE_KEYS = tuple(k for k, f in _FIELDS.items() if f.metadata["file"])   # a file's simulation:
 CLI_OPTIONS = tuple(k for k, f in _FIELDS.items() if f.metadata["cli"])  # `blocksim run`'s
+_NOT_IN_FILES = {"log": "the file's top-level 'log:' lists the signals to record",
+                 "progress": "simulate(progress=True) shows a progress bar, as 'blocksim run' does"}
 NUMERIC_SETTINGS = tuple(k for k, f in _FIELDS.items()
                          if getattr(f.metadata["check"], "numeric", False))
 
@@ -319,7 +324,9 @@ def describe(name: str) -> str:
     """A field in words, for help texts: 'the final time, s (default: required)'."""
     f = _FIELDS[name]
     meta = f.metadata
-    default = meta["none"] if f.default is None else f.default
+    default = (meta["none"] if f.default is None else
+               {True: "on", False: "off"}.get(f.default, f.default)
+               if isinstance(f.default, bool) else f.default)
     unit = f", {meta['unit']}" if meta["unit"] else ""
     return f"{meta['what']}{unit}: {meta['rule']} (default: the file's setting, else {default})"
 

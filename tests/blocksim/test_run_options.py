@@ -180,3 +180,171 @@ def test_a_file_with_both_output_step_and_output_times_is_refused(tmp_path):
     with pytest.raises(BlocksimError) as err:
         load(path)
     assert str(err.value) == f"{path}:5: simulation: give output_step or output_times, not both"
+
+
+# ---- RunOptions: one object, every default in one place, three entry points ---------------
+from dataclasses import FrozenInstanceError, fields  # noqa: E402
+
+from blocksim import OptionError, RunOptions  # noqa: E402
+from blocksim.run.simulate import run_options  # noqa: E402
+from blocksim.solvers import SolverOptions  # noqa: E402
+
+# the same settings as a file's `simulation:` entries, keyword arguments and command options
+SETTINGS = {"t_final": 2.5, "t_start": 0.5, "solver": "radau", "rtol": 1e-6, "atol": 1e-9,
+            "max_step": 0.25, "first_step": 1e-4, "output_step": 0.5, "algebraic_loops": "solve",
+            "zero_crossings": False, "max_consecutive_events": 50, "mode": "accelerated"}
+FILE_TEXT = ("t_final: 2.5\n  t_start: 0.5\n  solver: radau\n  rtol: 1.0e-6\n  atol: 1.0e-9\n"
+             "  max_step: 0.25\n  first_step: 1.0e-4\n  output_step: 0.5\n"
+             "  algebraic_loops: solve\n  zero_crossings: off\n  max_consecutive_events: 50\n"
+             "  mode: accelerated")
+ARGV = ["--t-final", "2.5", "--t-start", "0.5", "--solver", "radau", "--rtol", "1e-6",
+        "--atol", "1e-9", "--max-step", "0.25", "--first-step", "1e-4", "--output-step", "0.5",
+        "--algebraic-loops", "solve", "--zero-crossings", "off",
+        "--max-consecutive-events", "50", "--mode", "accelerated"]
+
+
+def _cli_options(monkeypatch, argv):
+    """The RunOptions `blocksim run` hands to simulate() (the run itself goes on)."""
+    import blocksim.run.simulate as module
+    seen, real = [], module.simulate
+
+    def spy(model, options=None, **kwargs):
+        seen.append(options)
+        return real(model, options, **kwargs)
+    monkeypatch.setattr(module, "simulate", spy)
+    assert main(["run", *argv, "--quiet"]) == 0
+    return seen[0]
+
+
+def test_the_file_the_keywords_and_the_command_give_identical_options(tmp_path, monkeypatch):
+    # FILE_TEXT, SETTINGS and ARGV spell the same twelve settings
+    with_settings, bare = tmp_path / "set.yaml", tmp_path / "bare.yaml"
+    with_settings.write_text(LAG_FILE.replace("t_final: 1.0\n  SETTING", FILE_TEXT))
+    bare.write_text(LAG_FILE.replace("SETTING", ""))
+    expected = RunOptions(**SETTINGS)
+    assert expected.given() == SETTINGS                      # the rest keep their defaults
+    assert run_options(load(with_settings)) == expected      # the file's simulation:
+    assert run_options(load(bare), **SETTINGS) == expected   # simulate()'s keyword arguments
+    assert _cli_options(monkeypatch, [str(bare), *ARGV]) == expected
+    assert _cli_options(monkeypatch, [str(with_settings)]) == expected
+
+
+def test_every_default_lives_in_run_options():
+    """RunOptions() holds Simulink's defaults (rtol 1e-3, atol 1e-6, 'Configuration
+    Parameters > Solver'); the solvers' options, simulate() and a file take them from it."""
+    defaults = RunOptions()
+    assert defaults.given() == {}
+    assert {f.name: getattr(defaults, f.name) for f in fields(RunOptions)} == {
+        "t_final": None, "t_start": None, "solver": None, "dt": None, "rtol": 1e-3,
+        "atol": 1e-6, "max_step": None, "first_step": None, "output_step": None,
+        "output_times": None, "algebraic_loops": "error", "zero_crossings": True,
+        "max_consecutive_events": 1000, "steady_state": None, "jac_sparsity": "auto",
+        "mode": "normal", "log": None, "progress": False}
+    assert (SolverOptions().rtol, SolverOptions().atol) == (defaults.rtol, defaults.atol)
+    assert run_options(first_order_lag_loop()) == defaults
+    # the run uses them: rk45 with rtol 1e-3, atol 1e-6 and max_step span/50 = 0.02 s
+    stats = simulate(first_order_lag_loop(), t_final=1.0).stats
+    assert (stats["solver"], stats["rtol"], stats["atol"], stats["max_step"]) == \
+        ("rk45", 1e-3, 1e-6, 0.02)
+
+
+def test_keywords_replace_the_files_settings_and_a_given_object_replaces_them_all(tmp_path):
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", "rtol: 1.0e-5\n  output_times: [0.5, 1.0]"))
+    options = run_options(load(path), rtol=1e-7, output_step=0.25)
+    # a new grid replaces the file's (output_step or output_times, not both)
+    assert options == RunOptions(t_final=1.0, rtol=1e-7, output_step=0.25)
+    r = simulate(load(path), RunOptions(t_final=2.0))       # not the file's t_final 1 s
+    assert r.t[-1] == 2.0 and r.stats["rtol"] == 1e-3
+    r = simulate(load(path), RunOptions(t_final=2.0), t_final=3.0)
+    assert r.t[-1] == 3.0
+
+
+def test_run_options_is_frozen_and_replace_checks():
+    options = RunOptions(t_final=1.0)
+    with pytest.raises(FrozenInstanceError):
+        options.rtol = 1.0
+    assert options.replace(rtol=1e-8).rtol == 1e-8 and options.rtol == 1e-3
+    with pytest.raises(OptionError) as err:
+        options.replace(rtol=0.0)
+    assert str(err.value) == "rtol (a relative tolerance) must be between 2.22e-14 and 1, got 0.0"
+
+
+@pytest.mark.parametrize("options,message", [
+    ({"mode": "fast"}, "mode (the execution mode) must be 'normal' or 'accelerated', got 'fast'"),
+    ({"zero_crossings": 3}, "zero_crossings (zero-crossing location) must be on or off, got 3"),
+    ({"algebraic_loops": "tear"}, "algebraic_loops (the handling of algebraic loops) must be "
+                                  "'error' or 'solve', got 'tear'"),
+    ({"solver": 45}, "solver (the solver) must be a solver name (rk45, radau, bdf, rk4, ...), "
+                     "got 45"),
+    ({"steady_state": {"hold": "arm"}}, "steady_state (a start at rest) must be a mapping of "
+                                        "'hold' and optionally 'moving' (lists of block paths) "
+                                        "and 'bounds' ({block or state: [low, high]}), got "
+                                        "{'hold': 'arm'}"),
+    ({"jac_sparsity": "sparse"}, "jac_sparsity (the Jacobian's sparsity pattern of a stiff "
+                                 "solver) must be 'auto', true, false or an n x n pattern, got "
+                                 "'sparse'"),
+    ({"rtoll": 1e-6}, "unknown run option 'rtoll'. Did you mean 'rtol'?"),
+])
+def test_impossible_keywords_are_refused_with_the_exact_message(options, message):
+    with pytest.raises(OptionError) as err:
+        simulate(first_order_lag_loop(), t_final=1.0, **options)
+    assert str(err.value) == message
+
+
+def test_a_second_positional_argument_must_be_run_options():
+    with pytest.raises(OptionError) as err:
+        simulate(first_order_lag_loop(), 10.0)
+    assert str(err.value) == ("simulate(): options must be a RunOptions, got float "
+                              "(give t_final=... as a keyword)")
+
+
+@pytest.mark.parametrize("setting,line,message", [
+    ("rtoll: 1.0e-6", 4, "unknown simulation setting 'rtoll'. Did you mean 'rtol'?"),
+    ("log: [y.out]", 4, "'log' is no simulation setting of a file: the file's top-level 'log:' "
+                        "lists the signals to record"),
+    ("mode: fast", 4, "simulation mode (the execution mode) must be 'normal' or 'accelerated', "
+                      "got 'fast'"),
+    ("solver: rk45\n  dt: 0.1", 5, "dt is for fixed-step solvers; 'rk45' is variable-step "
+                                   "(use max_step to bound its step)"),
+])
+def test_a_files_bad_setting_is_refused_at_its_line(tmp_path, setting, line, message):
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", setting))
+    with pytest.raises(BlocksimError) as err:
+        load(path)
+    assert str(err.value).startswith(f"{path}:{line}: {message}")
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--mode", "fast"], "argument --mode: invalid choice: 'fast' (choose from 'normal', "
+                         "'accelerated')"),
+    (["--zero-crossings", "maybe"], "argument --zero-crossings: zero_crossings (zero-crossing "
+                                    "location) must be on or off, got maybe"),
+    (["--max-consecutive-events", "2.5"], "argument --max-consecutive-events: "
+                                          "max_consecutive_events (a count of events) must be a "
+                                          "positive whole number, got 2.5"),
+])
+def test_impossible_new_options_of_the_command_are_usage_errors(tmp_path, capsys, argv, message):
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", ""))
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", str(path), *argv])
+    assert exit_.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_a_study_files_settings_are_checked_at_their_line(tmp_path):
+    from blocksim.files.loader import DiagramFileError
+    from blocksim.study.study_file import read_study
+    diagram = tmp_path / "lag.yaml"
+    diagram.write_text(LAG_FILE.replace("SETTING", ""))
+    path = tmp_path / "s.yaml"
+    path.write_text(f"diagram: {diagram}\ngrid: {{y.x0: [0, 1]}}\nmetrics: {{y: max(y.out)}}\n"
+                    "simulation:\n  t_final: 2\n  rtol: 0\n")
+    with pytest.raises(DiagramFileError) as err:
+        read_study(path)
+    assert str(err.value) == (f"{path}:6: simulation rtol (a relative tolerance) must be "
+                              "between 2.22e-14 and 1, got 0")
+    path.write_text(path.read_text().replace("rtol: 0", "rtol: 1.0e-6"))
+    assert read_study(path)["options"] == {"t_final": 2.0, "rtol": 1e-6}
