@@ -1,13 +1,17 @@
-"""Run settings: impossible values refused where they are given (simulate(), a file's
-`simulation:`, `blocksim run`), and the options files and the command can set."""
+"""Run settings: one RunOptions (blocksim/run/options.py) built alike by simulate()'s
+keyword arguments, a file's `simulation:` and `blocksim run`; impossible values refused
+where they are given, with exact messages; the options files and the command can set."""
+
+from dataclasses import FrozenInstanceError, fields
 
 import numpy as np
 import pytest
 
-import blocks
-from blocksim import BlocksimError, DiagramError, Diagram, load, simulate
+from blocksim import BlocksimError, DiagramError, OptionError, RunOptions, load, simulate
 from blocksim.cli import main
 from blocksim.files.loader import parse_overrides
+from blocksim.run.simulate import run_options
+from blocksim.solvers import SolverOptions
 from engine_helpers import first_order_lag_loop
 
 # Each would hang (NaN or zero tolerances), run wrongly (a negative or infinite
@@ -183,12 +187,6 @@ def test_a_file_with_both_output_step_and_output_times_is_refused(tmp_path):
 
 
 # ---- RunOptions: one object, every default in one place, three entry points ---------------
-from dataclasses import FrozenInstanceError, fields  # noqa: E402
-
-from blocksim import OptionError, RunOptions  # noqa: E402
-from blocksim.run.simulate import run_options  # noqa: E402
-from blocksim.solvers import SolverOptions  # noqa: E402
-
 # the same settings as a file's `simulation:` entries, keyword arguments and command options
 SETTINGS = {"t_final": 2.5, "t_start": 0.5, "solver": "radau", "rtol": 1e-6, "atol": 1e-9,
             "max_step": 0.25, "first_step": 1e-4, "output_step": 0.5, "algebraic_loops": "solve",
