@@ -321,12 +321,14 @@ NUMERIC_SETTINGS = tuple(k for k, f in _FIELDS.items()
 
 
 def describe(name: str) -> str:
-    """A field in words, for help texts: 'the final time, s (default: required)'."""
+    """A field in words, for help texts: 'the final time, s: finite (default: the file's
+    setting, else required)'."""
     f = _FIELDS[name]
-    meta = f.metadata
-    default = (meta["none"] if f.default is None else
-               {True: "on", False: "off"}.get(f.default, f.default)
-               if isinstance(f.default, bool) else f.default)
+    meta, default = f.metadata, f.default
+    if default is None:
+        default = meta["none"]
+    elif isinstance(default, bool):
+        default = "on" if default else "off"
     unit = f", {meta['unit']}" if meta["unit"] else ""
     return f"{meta['what']}{unit}: {meta['rule']} (default: the file's setting, else {default})"
 
@@ -338,10 +340,11 @@ def add_arguments(parser) -> None:
     for name in CLI_OPTIONS:
         metavar = _FIELDS[name].metadata["cli"]
         flag = "--" + name.replace("_", "-")
-        if "|" in metavar and name != "zero_crossings":
+        if "|" in metavar and _FIELDS[name].metadata["check"] is not _on_off:
             parser.add_argument(flag, choices=metavar.split("|"), help=describe(name))
-        else:
-            parser.add_argument(flag, type=cli_type(name), metavar=metavar, help=describe(name))
+        else:   # a solver name is checked when the options are made: the registry is scipy's
+            parser.add_argument(flag, type=str if name == "solver" else cli_type(name),
+                                metavar=metavar, help=describe(name))
 
 
 def cli_changes(args) -> dict:

@@ -26,15 +26,12 @@ from ..errors import (BlocksimError, BlocksimWarning, EventStormError, OptionErr
                       SimulationError, StopSimulation)
 from ..compiler.model import Model, SimState
 from .output_grid import make_grid
-from .options import FILE_KEYS, RunOptions
+from .options import RunOptions
 from .recorder import Recorder
 from .result import Result
 from .warning_log import collected
 from ..sample_time import check_multiple, fundamental_step
 from ..solvers import NoStates, SolverOptions, StepFailure, get_solver
-
-SIMULATE_OPTIONS = FILE_KEYS   # the settings a file's `simulation:` may give (kept for callers)
-
 
 def simulate(model: Model | Diagram, options: RunOptions | None = None, *,
              initial_state: SimState | None = None, **changes: Any) -> Result:

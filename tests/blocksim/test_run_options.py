@@ -346,3 +346,13 @@ def test_a_study_files_settings_are_checked_at_their_line(tmp_path):
                               "between 2.22e-14 and 1, got 0")
     path.write_text(path.read_text().replace("rtol: 0", "rtol: 1.0e-6"))
     assert read_study(path)["options"] == {"t_final": 2.0, "rtol": 1e-6}
+
+
+def test_an_unknown_solver_on_the_command_line_names_the_nearest(tmp_path, capsys):
+    # checked with the options, after the file is read (the solver registry imports scipy,
+    # which a usage error must not)
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", ""))
+    assert main(["run", str(path), "--solver", "rk455", "--quiet"]) == 1
+    assert capsys.readouterr().err == ("blocksim run: error: unknown solver 'rk455'. "
+                                       "Did you mean 'rk45'?\n")
