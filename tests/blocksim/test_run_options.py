@@ -356,3 +356,13 @@ def test_an_unknown_solver_on_the_command_line_names_the_nearest(tmp_path, capsy
     assert main(["run", str(path), "--solver", "rk455", "--quiet"]) == 1
     assert capsys.readouterr().err == ("blocksim run: error: unknown solver 'rk455'. "
                                        "Did you mean 'rk45'?\n")
+
+
+def test_a_sweeps_options_are_checked_before_any_member_runs(tmp_path):
+    from blocksim import sweep
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", ""))
+    with pytest.raises(OptionError) as err:
+        sweep(str(path), grid={"y.x0": [0.0]}, metrics={"y": "max(y.out)"}, t_final=1.0,
+              rtol=0, scheduler="synchronous", progress=False)
+    assert str(err.value) == "rtol (a relative tolerance) must be between 2.22e-14 and 1, got 0"
