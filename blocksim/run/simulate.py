@@ -37,9 +37,10 @@ def simulate(model: Model | Diagram, options: RunOptions | None = None, *,
              initial_state: SimState | None = None, **changes: Any) -> Result:
     """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
 
-    options: a RunOptions (blocksim/run/options.py; default: the diagram's `simulation`
-    settings); keyword arguments named as its fields replace its values (None: not
-    given), e.g. `simulate(d, t_final=10.0, solver="radau", rtol=1e-6)`.
+    options: a RunOptions (blocksim/run/options.py), which replaces the diagram's
+    `simulation` settings altogether (default: those settings); keyword arguments named
+    as its fields replace its values (None: not given), e.g.
+    `simulate(d, t_final=10.0, solver="radau", rtol=1e-6)`.
 
     solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
     'dormand_prince', Simulink's 'ode1'..'ode5') stepping at `dt` (default: the
