@@ -32,7 +32,8 @@ def operating_point(model, at) -> SimState:
                                      f"start ({t0:g} s)")
         if t > t0:
             from ..run.simulate import simulate
-            return simulate(model, t_final=t).final_state.copy()
+            # only the end state is wanted: the file's output grid may reach past t
+            return simulate(model, t_final=t, output_times=[t]).final_state.copy()
         at = None
     if at is None or at == "steady":
         x = model.x0.copy()

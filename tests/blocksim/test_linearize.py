@@ -398,3 +398,19 @@ def test_blocks_with_modes_are_linearised_in_the_mode_of_the_point():
     assert lin.A.tolist() == [[2.0]] and np.allclose(lin.B, [[-2.0]], rtol=1e-8)
     saturated = blocksim.linearize(diagram(10.0), inputs=["u.out"], outputs=["x.out"])
     assert np.allclose(saturated.A, 0.0, atol=1e-12) and np.allclose(saturated.B, 0.0, atol=1e-12)
+
+
+def test_a_time_point_before_the_files_output_grid_ends():
+    # the run to the point records only its end: a file grid reaching past it (to 10 s)
+    # used to be refused. Lag x' = 1 − x from 0: x(1) = 1 − e^−1.
+    d = Diagram("lag")
+    d.add("u", blocks.Constant(1.0))
+    d.add("e", blocks.Sum("+-"))
+    d.add("x", blocks.Integrator(0.0))
+    d.connect("u", "e.in1")
+    d.connect("x", "e.in2")
+    d.connect("e", "x")
+    d.simulation = {"t_final": 10.0, "output_times": [0.0, 5.0, 10.0]}
+    lin = linearize(d, ["u.out"], ["x.out"], at=1.0)
+    assert lin.point.x[0] == pytest.approx(1.0 - math.exp(-1.0), rel=1e-5)
+    np.testing.assert_allclose(lin.A, [[-1.0]])
