@@ -7,6 +7,7 @@ import bisect
 import numpy as np
 
 from blocksim import ShapeError
+from blocksim.block import DIRECTIONS
 
 # A discrete mode that has not been set yet (the block derives it from t and u).
 UNSET = -1e300
@@ -16,6 +17,21 @@ def scalar_or_array(value):
     """A float for a 0-d array (fast Python arithmetic), else the array itself."""
     arr = np.asarray(value, dtype=float)
     return float(arr) if arr.ndim == 0 else arr
+
+
+def flat(value):
+    """A float or an array as a 1-D array (np.ravel in a form numba compiles for both)."""
+    return np.ravel(np.asarray(value))
+
+
+def first_input(t, u, x, d):
+    """Kernel: out = the first input (a hold, a pass-through, a unit delay's update)."""
+    return u[0]
+
+
+def discrete_state(t, u, x, d):
+    """Kernel: out = the discrete state (a unit delay's output)."""
+    return d
 
 
 def broadcast_shape(*shapes):
@@ -66,14 +82,21 @@ def shape_error(block, message):
 
 
 def crossed(before, after, direction):
-    """Element-wise: did a signal go from `before` to `after` in `direction`?
+    """Element-wise: did a signal go from `before` to `after` in `direction` ('rising',
+    'falling' or 'either'; see `crossed_toward`)?"""
+    return crossed_toward(before, after, DIRECTIONS[direction])
+
+
+def crossed_toward(before, after, sign):
+    """Element-wise: did a signal go from `before` to `after` rising (sign 1), falling
+    (−1) or either way (0)? A kernel helper (block contract point 11).
 
     rising: from < 0 to >= 0, or from 0 to > 0 (falling mirrored), as zero crossings."""
     rising = ((before < 0) & (after >= 0)) | ((before == 0) & (after > 0))
     falling = ((before > 0) & (after <= 0)) | ((before == 0) & (after < 0))
-    if direction == "rising":
+    if sign > 0:
         return rising
-    if direction == "falling":
+    if sign < 0:
         return falling
     return rising | falling
 

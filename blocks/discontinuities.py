@@ -18,9 +18,10 @@ import math
 import numpy as np
 
 from blocksim import CONTINUOUS, Array, Block, Flag, Number, Param, Text
+from blocksim.block import DIRECTIONS
 
-from ._util import (UNSET, broadcast_shape, crossed, like_input, scalar_or_array, shape_error,
-                    size_of)
+from ._util import (UNSET, broadcast_shape, crossed_toward, flat, like_input, scalar_or_array,
+                    shape_error, size_of)
 
 
 def _shape_with(block, names):
@@ -36,10 +37,50 @@ def _shape_with(block, names):
     return shape
 
 
-def _levels(u, *levels):
-    """Zero-crossing signals u − level for each level, flattened and concatenated."""
-    v = np.ravel(u)
-    return np.concatenate([v - np.ravel(np.broadcast_to(lv, v.shape)) for lv in levels])
+# ---- kernels (block contract point 11): pure functions of (t, u, x, d, m, *params) ------
+# A scalar mode m (a float) means the input and every parameter are floats too.
+
+def _region(v, lo, hi):
+    """+1 above hi, −1 below lo, 0 between, element-wise."""
+    return np.where(v > hi, 1.0, np.where(v < lo, -1.0, 0.0))
+
+
+def band_modes(t, u, x, d, m, lo, hi):
+    """Modes: +1 above hi, −1 below lo, 0 within, in the modes' shape."""
+    v = u[0]
+    if isinstance(m, float):
+        return 1.0 if v > hi else -1.0 if v < lo else 0.0
+    return _region(np.broadcast_to(v, m.shape), lo, hi)
+
+
+def level_crossings(t, u, x, d, m, first, second):
+    """Zero crossings: in − first, then in − second, each in the modes' shape, flattened."""
+    v = u[0]
+    if isinstance(m, float):
+        return (v - first, v - second)
+    return np.concatenate((flat(np.broadcast_to(v - first, m.shape)),
+                           flat(np.broadcast_to(v - second, m.shape))))
+
+
+def _held_or_now(t, u, x, d, m, lo, hi):
+    """The held modes, or those of the instant where they are not set yet."""
+    if isinstance(m, float):
+        return band_modes(t, u, x, d, m, lo, hi) if m == UNSET else m
+    return np.where(m == UNSET, band_modes(t, u, x, d, m, lo, hi), m)
+
+
+def saturation_outputs(t, u, x, d, m, lo, hi):
+    v, k = u[0], _held_or_now(t, u, x, d, m, lo, hi)
+    if isinstance(k, float):
+        return hi if k > 0 else lo if k < 0 else v
+    return np.where(k > 0, hi, np.where(k < 0, lo, v))
+
+
+def dead_zone_outputs(t, u, x, d, m, start, end):
+    v, k = u[0], _held_or_now(t, u, x, d, m, start, end)
+    if isinstance(k, float):
+        return v - end if k > 0 else v - start if k < 0 else 0.0 * v
+    return np.where(k > 0, v - end, np.where(k < 0, v - start, 0.0))
 
 
 class Saturation(Block):
@@ -55,35 +96,16 @@ class Saturation(Block):
                                f"{self.lower.tolist()}")
 
     def setup(self):
-        self._hi, self._lo = scalar_or_array(self.upper), scalar_or_array(self.lower)
+        hi, lo = scalar_or_array(self.upper), scalar_or_array(self.lower)
         self.add_input("in")
         shape = _shape_with(self, ["upper", "lower"])
         self.add_output("out", shape=shape)
         self.add_modes(UNSET, shape=shape)    # +1 at the upper limit, −1 at the lower, 0 within
+        self.add_kernel("modes", band_modes, lo, hi)
+        self.add_kernel("outputs", saturation_outputs, lo, hi)
         if self.detect_crossings:
             self.add_zero_crossings(lambda s: 2 * size_of(shape(s)), "either")
-
-    def modes(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float):
-            return 1.0 if v > self._hi else -1.0 if v < self._lo else 0.0
-        return _region(v, self._lo, self._hi, m)
-
-    def outputs(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float):
-            if m == UNSET:
-                m = self.modes(t, u, x, d, m)
-            return self._hi if m > 0 else self._lo if m < 0 else v
-        m = np.where(m == UNSET, _region(v, self._lo, self._hi, m), m)
-        return np.where(m > 0, self._hi, np.where(m < 0, self._lo, v))
-
-    def zero_crossings(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(v, float) and isinstance(self._hi, float) and isinstance(self._lo, float):
-            return (v - self._hi, v - self._lo)
-        return _levels(np.broadcast_to(v, np.broadcast_shapes(
-            np.shape(v), np.shape(self._hi), np.shape(self._lo))), self._hi, self._lo)
+            self.add_kernel("zero_crossings", level_crossings, hi, lo)
 
 
 class DeadZone(Block):
@@ -99,36 +121,33 @@ class DeadZone(Block):
                                f"{self.start.tolist()}")
 
     def setup(self):
-        self._s, self._e = scalar_or_array(self.start), scalar_or_array(self.end)
+        s, e = scalar_or_array(self.start), scalar_or_array(self.end)
         self.add_input("in")
         shape = _shape_with(self, ["start", "end"])
         self.add_output("out", shape=shape)
         self.add_modes(UNSET, shape=shape)    # +1 above the zone, −1 below, 0 inside
+        self.add_kernel("modes", band_modes, s, e)
+        self.add_kernel("outputs", dead_zone_outputs, s, e)
         if self.detect_crossings:
             self.add_zero_crossings(lambda s: 2 * size_of(shape(s)), "either")
+            self.add_kernel("zero_crossings", level_crossings, s, e)
 
-    def modes(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float):
-            return 1.0 if v > self._e else -1.0 if v < self._s else 0.0
-        return _region(v, self._s, self._e, m)
 
-    def outputs(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float):
-            if m == UNSET:
-                m = self.modes(t, u, x, d, m)
-            return v - self._e if m > 0 else v - self._s if m < 0 else 0.0 * v
-        m = np.where(m == UNSET, _region(v, self._s, self._e, m), m)
-        return np.where(m > 0, v - self._e, np.where(m < 0, v - self._s, 0.0))
+def rate_limiter_outputs(t, u, x, d, rising, falling):
+    v = u[0]
+    if d[0] == 0.0:
+        return v
+    dt = t - d[1]
+    if isinstance(v, float):
+        y = d[2]
+        return float(min(max(v, y + falling * dt), y + rising * dt))
+    y = d[2:].reshape(v.shape)
+    return np.clip(v, y + falling * dt, y + rising * dt)
 
-    def zero_crossings(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(v, float) and isinstance(self._s, float) and isinstance(self._e, float):
-            return (v - self._s, v - self._e)
-        v = np.broadcast_to(v, np.broadcast_shapes(np.shape(v), np.shape(self._s),
-                                                   np.shape(self._e)))
-        return _levels(v, self._s, self._e)
+
+def rate_limiter_update(t, u, x, d, rising, falling):
+    y = rate_limiter_outputs(t, u, x, d, rising, falling)
+    return np.concatenate((np.array([1.0, t]), flat(y)))
 
 
 class RateLimiter(Block):
@@ -147,35 +166,47 @@ class RateLimiter(Block):
             self.fail("falling", f"must be < 0, got {self.falling.tolist()}")
 
     def setup(self):
-        self._r, self._f = scalar_or_array(self.rising), scalar_or_array(self.falling)
+        rates = scalar_or_array(self.rising), scalar_or_array(self.falling)
         self.add_input("in")
         self.add_output("out", shape="in")
         # work state: [started, t_last, y_last ...]
         self.add_discrete_state(0.0, shape=lambda s: (2 + size_of(s["in"]),))
-
-    def outputs(self, t, u, x, d):
-        v = u[0]
-        if d[0] == 0.0:
-            return v
-        dt = t - d[1]
-        if isinstance(v, float):
-            y = d[2]
-            return float(min(max(v, y + self._f * dt), y + self._r * dt))
-        y = d[2:].reshape(np.shape(v))
-        return np.clip(v, y + self._f * dt, y + self._r * dt)
-
-    def update(self, t, u, x, d):
-        y = self.outputs(t, u, x, d)
-        return np.concatenate(([1.0, t], np.ravel(y)))
-
-
-def _region(v, lo, hi, m):
-    """+1 above hi, −1 below lo, 0 between (element-wise, in the modes' shape)."""
-    v = np.broadcast_to(v, np.shape(m))
-    return np.where(v > hi, 1.0, np.where(v < lo, -1.0, 0.0))
+        self.add_kernel("outputs", rate_limiter_outputs, *rates)
+        self.add_kernel("update", rate_limiter_update, *rates)
 
 
 CRITERIA = ("u2 >= threshold", "u2 > threshold", "u2 ~= 0")
+
+
+def _passes(c, criterion, threshold):
+    """Does the control c pass criterion CRITERIA[criterion] (element-wise)?"""
+    if criterion == 0:
+        return c >= threshold
+    if criterion == 1:
+        return c > threshold
+    return c != 0
+
+
+def switch_modes(t, u, x, d, m, criterion, threshold):
+    c = u[1]
+    if isinstance(c, float):
+        return 1.0 if _passes(c, criterion, threshold) else 0.0
+    return _passes(c, criterion, threshold).astype(np.float64)
+
+
+def switch_outputs(t, u, x, d, m, criterion, threshold):
+    a, c, b = u
+    if isinstance(m, float):
+        passes = _passes(c, criterion, threshold) if m == UNSET else m > 0
+        if isinstance(a, float):
+            if isinstance(b, float):
+                return a if passes else b
+        return np.where(passes, a, b)
+    return np.where(np.where(m == UNSET, _passes(c, criterion, threshold), m > 0), a, b)
+
+
+def switch_crossings(t, u, x, d, m, criterion, threshold):
+    return flat(u[1]) - threshold
 
 
 class Switch(Block):
@@ -189,15 +220,18 @@ class Switch(Block):
     detect_crossings = Param(Flag(), True, "locate switching instants by zero crossings")
 
     def setup(self):
-        self._c = CRITERIA.index(self.criterion)
-        self._thr = 0.0 if self._c == 2 else self.threshold
+        criterion = CRITERIA.index(self.criterion)
+        rule = criterion, 0.0 if criterion == 2 else float(self.threshold)
         self.add_input("in1")
         self.add_input("in2", doc="the control")
         self.add_input("in3")
         self.add_output("out", shape=self._out_shape)
         self.add_modes(UNSET, shape="in2")   # 1 while the control passes, else 0
+        self.add_kernel("modes", switch_modes, *rule)
+        self.add_kernel("outputs", switch_outputs, *rule)
         if self.detect_crossings:
             self.add_zero_crossings("in2", "either")
+            self.add_kernel("zero_crossings", switch_crossings, *rule)
 
     def _out_shape(self, shapes):
         try:
@@ -206,28 +240,38 @@ class Switch(Block):
             raise shape_error(self, f"inputs of shapes {shapes['in1']}, {shapes['in2']}, "
                                     f"{shapes['in3']} do not broadcast together") from None
 
-    def _passes(self, c):
-        if self._c == 0:
-            return c >= self._thr
-        if self._c == 1:
-            return c > self._thr
-        return c != 0
 
-    def modes(self, t, u, x, d, m):
-        c = u[1]
-        if isinstance(c, float):
-            return 1.0 if self._passes(c) else 0.0
-        return self._passes(np.asarray(c)).astype(float)
+def relay_modes(t, u, x, d, m, on, off, on_value, off_value):
+    """The mode after seeing the input, from the held mode m (1 on, 0 off, or UNSET)."""
+    v = u[0]
+    if isinstance(m, float):
+        if m == UNSET:
+            return 1.0 if v >= on else 0.0
+        if m:
+            return 0.0 if v <= off else 1.0
+        return 1.0 if v >= on else 0.0
+    on_now = v >= on
+    return np.where(m == UNSET, on_now,
+                    np.where(m > 0, np.logical_not(v <= off), on_now)).astype(np.float64)
 
-    def outputs(self, t, u, x, d, m):
-        a, c, b = u
-        if isinstance(m, float):
-            passes = self._passes(c) if m == UNSET else m > 0
-            return a if passes else b
-        return np.where(np.where(m == UNSET, self._passes(c), m > 0), a, b)
 
-    def zero_crossings(self, t, u, x, d, m):
-        return np.ravel(u[1]) - self._thr
+def relay_outputs(t, u, x, d, m, on, off, on_value, off_value):
+    if isinstance(m, float):
+        k = relay_modes(t, u, x, d, m, on, off, on_value, off_value) if m == UNSET else m
+        return on_value if k else off_value
+    if np.any(m == UNSET):
+        is_on = relay_modes(t, u, x, d, m, on, off, on_value, off_value) > 0
+    else:
+        is_on = m > 0
+    return np.where(is_on, on_value, off_value)
+
+
+def relay_crossings(t, u, x, d, m, on, off, on_value, off_value):
+    # off: u − on_point rises through 0 to switch on; on: off_point − u does to switch off
+    v = u[0]
+    if isinstance(m, float):
+        return (off - v if m > 0 else v - on,)
+    return flat(np.where(m > 0, off - v, v - on))
 
 
 class Relay(Block):
@@ -247,43 +291,43 @@ class Relay(Block):
                                    f"got {self.off_point.tolist()}")
 
     def setup(self):
-        self._on, self._off = scalar_or_array(self.on_point), scalar_or_array(self.off_point)
-        self._von, self._voff = scalar_or_array(self.on_value), scalar_or_array(self.off_value)
+        levels = tuple(scalar_or_array(getattr(self, name)) for name in
+                       ("on_point", "off_point", "on_value", "off_value"))
         self.add_input("in")
         shape = _shape_with(self, ["on_point", "off_point", "on_value", "off_value"])
         self.add_output("out", shape=shape)
         self.add_modes(UNSET, shape=shape)
         self.add_zero_crossings(lambda s: size_of(shape(s)), "rising")
+        self.add_kernel("modes", relay_modes, *levels)
+        self.add_kernel("outputs", relay_outputs, *levels)
+        self.add_kernel("zero_crossings", relay_crossings, *levels)
 
-    def _mode(self, v, d):
-        """The mode after seeing input v, from the stored mode d (1 on, 0 off)."""
-        if isinstance(d, float):
-            if d == UNSET:
-                return 1.0 if v >= self._on else 0.0
-            if d:
-                return 0.0 if v <= self._off else 1.0
-            return 1.0 if v >= self._on else 0.0
-        on_now = v >= self._on
-        return np.where(d == UNSET, on_now,
-                        np.where(d > 0, ~(v <= self._off), on_now)).astype(float)
 
-    def modes(self, t, u, x, d, m):
-        return self._mode(u[0], m)
+def backlash_modes(t, u, x, d, m, h):
+    """+1 while the input pushes the output up, −1 down, 0 inside the band."""
+    v = u[0]
+    if isinstance(d, float):
+        return 1.0 if v - h >= d else -1.0 if v + h <= d else 0.0
+    v = np.broadcast_to(v, d.shape)
+    return np.where(v - h >= d, 1.0, np.where(v + h <= d, -1.0, 0.0))
 
-    def outputs(self, t, u, x, d, m):
-        if isinstance(m, float):
-            if m == UNSET:
-                m = self._mode(u[0], m)
-            return self._von if m else self._voff
-        return np.where(self._mode(u[0], m) if np.any(m == UNSET) else m > 0,
-                        self._von, self._voff)
 
-    def zero_crossings(self, t, u, x, d, m):
-        # off: u − on_point rises through 0 to switch on; on: off_point − u does to switch off
-        if isinstance(m, float) and isinstance(self._on, float) and isinstance(self._off, float):
-            return (self._off - u[0] if m > 0 else u[0] - self._on,)
-        v = np.broadcast_to(u[0], np.shape(m))
-        return np.ravel(np.where(m > 0, self._off - v, v - self._on))
+def backlash_outputs(t, u, x, d, m, h):
+    v = u[0]
+    if isinstance(m, float):
+        k = backlash_modes(t, u, x, d, m, h) if m == UNSET else m
+        return v - h if k > 0 else v + h if k < 0 else d
+    k = np.where(m == UNSET, backlash_modes(t, u, x, d, m, h), m)
+    return np.where(k > 0, v - h, np.where(k < 0, v + h, d))
+
+
+def backlash_crossings(t, u, x, d, m, h):
+    # while released: the input reaching either side of the band; engaged: nothing
+    v = flat(np.broadcast_to(u[0], np.shape(d)))
+    held, k = flat(d), flat(m)
+    up = np.where(k == 0, v - h - held, -1.0)
+    down = np.where(k == 0, v + h - held, 1.0)
+    return np.concatenate((up, down))
 
 
 class Backlash(Block):
@@ -304,43 +348,40 @@ class Backlash(Block):
             self.fail("width", f"must be >= 0, got {self.width.tolist()}")
 
     def setup(self):
-        self._h = scalar_or_array(self.width / 2.0)
+        h = scalar_or_array(self.width / 2.0)
         self.add_input("in")
         shape = None if self.initial_output.ndim == 0 else self.initial_output.shape
         self.add_output("out", shape=shape or "in")
         self.add_discrete_state(self.initial_output, shape=shape or "in")
         self.add_modes(UNSET, shape=shape or "in")
+        self.add_kernel("modes", backlash_modes, h)
+        self.add_kernel("outputs", backlash_outputs, h)
+        self.add_kernel("update", backlash_outputs, h)   # the output is the held one
         if self.detect_crossings:   # engaging upward, engaging downward
             self.add_zero_crossings(lambda s: 2 * size_of(shape or s["in"]),
                                     lambda s: ["rising"] * size_of(shape or s["in"])
                                     + ["falling"] * size_of(shape or s["in"]))
+            self.add_kernel("zero_crossings", backlash_crossings, h)
 
-    def modes(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(d, float):
-            return 1.0 if v - self._h >= d else -1.0 if v + self._h <= d else 0.0
-        v = np.broadcast_to(v, np.shape(d))
-        return np.where(v - self._h >= d, 1.0, np.where(v + self._h <= d, -1.0, 0.0))
 
-    def outputs(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float):
-            if m == UNSET:
-                m = self.modes(t, u, x, d, m)
-            return v - self._h if m > 0 else v + self._h if m < 0 else d
-        m = np.where(m == UNSET, self.modes(t, u, x, d, m), m)
-        return np.where(m > 0, v - self._h, np.where(m < 0, v + self._h, d))
+def quantizer_modes(t, u, x, d, m, q):
+    """The level index k (out = k·q): in/q rounded half away from zero."""
+    v = u[0]
+    if isinstance(v, float):
+        return math.copysign(math.floor(abs(v) / q + 0.5), v)
+    return np.sign(v) * np.floor(np.abs(v) / q + 0.5)
 
-    def update(self, t, u, x, d, m):
-        return self.outputs(t, u, x, d, m)
 
-    def zero_crossings(self, t, u, x, d, m):
-        # while released: the input reaching either side of the band; engaged: nothing
-        v = np.ravel(np.broadcast_to(u[0], np.shape(d)))
-        held, k = np.ravel(d), np.ravel(m)
-        up = np.where(k == 0, v - self._h - held, -1.0)
-        down = np.where(k == 0, v + self._h - held, 1.0)
-        return np.concatenate((up, down))
+def quantizer_outputs(t, u, x, d, m, q):
+    if isinstance(m, float):
+        return q * (quantizer_modes(t, u, x, d, m, q) if m == UNSET else m)
+    return q * np.where(m == UNSET, quantizer_modes(t, u, x, d, m, q), m)
+
+
+def quantizer_crossings(t, u, x, d, m, q):
+    # the input reaching the half-way point above the level, or the one below it
+    v, k = flat(u[0]), flat(m)
+    return np.concatenate((v - (k + 0.5) * q, v - (k - 0.5) * q))
 
 
 class Quantizer(Block):
@@ -354,29 +395,38 @@ class Quantizer(Block):
     detect_crossings = Param(Flag(), True, "locate the jumps between levels by zero crossings")
 
     def setup(self):
+        q = float(self.interval)
         self.add_input("in")
         self.add_output("out", shape="in")
         self.add_modes(UNSET, shape="in")    # the level index k: out = k·interval
+        self.add_kernel("modes", quantizer_modes, q)
+        self.add_kernel("outputs", quantizer_outputs, q)
         if self.detect_crossings:
             self.add_zero_crossings(lambda s: 2 * size_of(s["in"]),
                                     lambda s: ["rising"] * size_of(s["in"])
                                     + ["falling"] * size_of(s["in"]))
+            self.add_kernel("zero_crossings", quantizer_crossings, q)
 
-    def modes(self, t, u, x, d, m):
-        q, v = self.interval, u[0]
-        if isinstance(v, float):
-            return math.copysign(math.floor(abs(v) / q + 0.5), v)
-        return np.sign(v) * np.floor(np.abs(v) / q + 0.5)
 
-    def outputs(self, t, u, x, d, m):
-        if isinstance(m, float):
-            return self.interval * (self.modes(t, u, x, d, m) if m == UNSET else m)
-        return self.interval * np.where(m == UNSET, self.modes(t, u, x, d, m), m)
+def sign_modes(t, u, x, d, m, *params):
+    """sign(in), sign(0) = 0."""
+    v = u[0]
+    if isinstance(v, float):
+        return 1.0 if v > 0 else -1.0 if v < 0 else 0.0
+    return np.sign(v)
 
-    def zero_crossings(self, t, u, x, d, m):
-        # the input reaching the half-way point above the level, or the one below it
-        q, v, k = self.interval, np.ravel(u[0]), np.ravel(m)
-        return np.concatenate((v - (k + 0.5) * q, v - (k - 0.5) * q))
+
+def friction_outputs(t, u, x, d, m, offset, gain):
+    v = u[0]
+    if isinstance(m, float):
+        k = sign_modes(t, u, x, d, m) if m == UNSET else m
+        return k * offset + gain * v
+    return np.where(m == UNSET, np.sign(v), m) * offset + gain * v
+
+
+def input_crossings(t, u, x, d, m, *params):
+    """Zero crossings: the input itself, flattened."""
+    return flat(u[0])
 
 
 class CoulombViscousFriction(Block):
@@ -389,31 +439,40 @@ class CoulombViscousFriction(Block):
     detect_crossings = Param(Flag(), True, "locate sign changes of the input")
 
     def setup(self):
-        self._c, self._k = scalar_or_array(self.offset), scalar_or_array(self.gain)
+        c, k = scalar_or_array(self.offset), scalar_or_array(self.gain)
         self.add_input("in")
         shape = _shape_with(self, ["offset", "gain"])
         self.add_output("out", shape=shape)
         self.add_modes(UNSET, shape="in")    # sign(in)
+        self.add_kernel("modes", sign_modes)
+        self.add_kernel("outputs", friction_outputs, c, k)
         if self.detect_crossings:
             self.add_zero_crossings("in", "either")
+            self.add_kernel("zero_crossings", input_crossings)
 
-    def modes(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(v, float):
-            return 1.0 if v > 0 else -1.0 if v < 0 else 0.0
-        return np.sign(v)
 
-    def outputs(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float) and np.ndim(self._c) == 0 and np.ndim(self._k) == 0:
-            if m == UNSET:
-                m = self.modes(t, u, x, d, m)
-            return m * self._c + self._k * v
-        m = np.where(m == UNSET, np.sign(v), m)
-        return m * self._c + self._k * v
+def hit_crossing_outputs(t, u, x, d, offset, direction):
+    if d.ndim == 1:
+        return float(d[0])
+    return d[..., 0].copy()
 
-    def zero_crossings(self, t, u, x, d, m):
-        return np.ravel(u[0])
+
+def hit_crossing_update(t, u, x, d, offset, direction):
+    new = d.copy()
+    now = u[0] - offset
+    new[..., 0] = 0.0
+    last = d[..., 1]
+    jumped = (last != UNSET) & (d[..., 2] == UNSET) & crossed_toward(last, now, direction)
+    new[..., 2] = np.where(jumped, t, d[..., 2])
+    new[..., 1] = now
+    return new
+
+
+def hit_crossing_crossings(t, u, x, d, offset, direction):
+    pending = flat(d[..., 2])
+    late = np.where(pending == UNSET, -1.0,
+                    t - pending - 1e-12 * np.maximum(1.0, np.abs(pending)))
+    return np.concatenate((flat(u[0]) - offset, late))
 
 
 class HitCrossing(Block):
@@ -437,29 +496,10 @@ class HitCrossing(Block):
                                 lambda s: [self.direction] * size_of(s["in"])
                                 + ["rising"] * size_of(s["in"]))
         self.set_sample_time(CONTINUOUS)      # the pulse is at the instant, not a hit
-
-    def outputs(self, t, u, x, d):
-        flag = d[..., 0]
-        return float(flag) if d.ndim == 1 else flag.copy()
-
-    def has_update(self):
-        return True
-
-    def update(self, t, u, x, d):
-        new = np.array(d, dtype=float)
-        now = np.asarray(u[0], dtype=float) - self.offset
-        new[..., 0] = 0.0
-        last = d[..., 1]
-        jumped = (last != UNSET) & (d[..., 2] == UNSET) & crossed(last, now, self.direction)
-        new[..., 2] = np.where(jumped, t, d[..., 2])
-        new[..., 1] = now
-        return new
-
-    def zero_crossings(self, t, u, x, d):
-        pending = np.ravel(d[..., 2])
-        late = np.where(pending == UNSET, -1.0,
-                        t - pending - 1e-12 * np.maximum(1.0, np.abs(pending)))
-        return np.concatenate((np.ravel(u[0]) - self.offset, late))
+        rule = float(self.offset), DIRECTIONS[self.direction]
+        self.add_kernel("outputs", hit_crossing_outputs, *rule)
+        self.add_kernel("update", hit_crossing_update, *rule)
+        self.add_kernel("zero_crossings", hit_crossing_crossings, *rule)
 
     def event(self, t, u, x, d, fired):
         n = fired.size // 2

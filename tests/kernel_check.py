@@ -2,12 +2,16 @@
 and give the Python value? The accelerated mode's equal-results rule, block by block:
 the expected value is the same function run as plain Python (the normal mode)."""
 
+import types
+
 import numba
 import numpy as np
+from numba.extending import register_jitable
 
 from blocksim.block import Kernel
 
 _compiled: dict = {}
+_registered: set = set()
 
 
 def kernels_of(block) -> dict[str, Kernel]:
@@ -21,10 +25,25 @@ def kernels_of(block) -> dict[str, Kernel]:
 
 
 def compiled(function):
-    """numba.njit(function), compiled once per test process."""
+    """numba.njit(function), compiled once per test process; the plain module-level
+    functions it calls (kernel helpers, e.g. blocks/_util.py's `flat`) become callable
+    from compiled code too."""
     if function not in _compiled:
+        register_helpers(function)
         _compiled[function] = numba.njit(function)
     return _compiled[function]
+
+
+def register_helpers(function):
+    """Make every plain Python function that `function` calls through a global name
+    (and those they call) compilable by numba from a compiled caller, once."""
+    for name in function.__code__.co_names:
+        helper = function.__globals__.get(name)
+        if (isinstance(helper, types.FunctionType) and helper not in _registered
+                and not helper.__module__.startswith(("numpy", "numba"))):
+            _registered.add(helper)
+            register_jitable(helper)
+            register_helpers(helper)
 
 
 def assert_compiled_equals_python(block, callback: str, *args, rtol: float = 1e-12):
