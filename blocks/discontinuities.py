@@ -323,7 +323,11 @@ def backlash_outputs(t, u, x, d, m, h):
 
 def backlash_crossings(t, u, x, d, m, h):
     # while released: the input reaching either side of the band; engaged: nothing
-    v = flat(np.broadcast_to(u[0], np.shape(d)))
+    if isinstance(d, float):
+        released = m == 0
+        return np.array([u[0] - h - d if released else -1.0,
+                         u[0] + h - d if released else 1.0])
+    v = flat(np.broadcast_to(u[0], d.shape))
     held, k = flat(d), flat(m)
     up = np.where(k == 0, v - h - held, -1.0)
     down = np.where(k == 0, v + h - held, 1.0)
