@@ -24,6 +24,13 @@ def flat(value):
     return np.ravel(np.asarray(value))
 
 
+def clip(value, lower, upper):
+    """np.clip for a float or an array, in a form numba compiles for both."""
+    if isinstance(value, float):
+        return min(max(value, lower), upper)
+    return np.clip(value, lower, upper)
+
+
 def first_input(t, u, x, d):
     """Kernel: out = the first input (a hold, a pass-through, a unit delay's update)."""
     return u[0]

@@ -12,9 +12,9 @@ import numpy as np
 from blocksim import REQUIRED, Array, Block, Number, Param, ParameterError, Rate, Text
 
 from ._linear import LinearBlock
-from ._util import (broadcast_params, broadcast_shape, check_state_space, like_input,
-                    proper_tf, require_discrete, scalar_or_array, shape_error,
-                    tf_to_ss)
+from ._util import (broadcast_params, broadcast_shape, check_state_space, clip, discrete_state,
+                    first_input, like_input, proper_tf, require_discrete, scalar_or_array,
+                    shape_error, tf_to_ss)
 
 
 class UnitDelay(Block):
@@ -32,12 +32,8 @@ class UnitDelay(Block):
         self.add_discrete_state(self.x0, shape=shape or "in")
         self.add_output("out", shape=shape or like_input(), feedthrough=False)
         self.set_sample_time(self.sample_time)
-
-    def outputs(self, t, u, x, d):
-        return d
-
-    def update(self, t, u, x, d):
-        return u[0]
+        self.add_kernel("outputs", discrete_state)
+        self.add_kernel("update", first_input)
 
 
 class Memory(Block):
@@ -53,12 +49,8 @@ class Memory(Block):
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_discrete_state(self.x0, shape=shape or "in")
         self.add_output("out", shape=shape or like_input(), feedthrough=False)
-
-    def outputs(self, t, u, x, d):
-        return d
-
-    def update(self, t, u, x, d):
-        return u[0]
+        self.add_kernel("outputs", discrete_state)
+        self.add_kernel("update", first_input)
 
 
 class ZeroOrderHold(Block):
@@ -73,9 +65,7 @@ class ZeroOrderHold(Block):
         self.add_input("in")
         self.add_output("out", shape="in")
         self.set_sample_time(self.sample_time)
-
-    def outputs(self, t, u, x, d):
-        return u[0]
+        self.add_kernel("outputs", first_input)
 
 
 # ---- linear systems ---------------------------------------------------------------------
@@ -200,6 +190,27 @@ METHODS = ("forward_euler", "backward_euler", "trapezoidal")
 _WEIGHTS = {"forward_euler": (0.0, 1.0), "backward_euler": (1.0, 0.0), "trapezoidal": (0.5, 0.5)}
 
 
+def discrete_integrator_outputs(t, u, x, d, kt, w0, w1, lo, hi):
+    """Work state per element (started, out[n−1], in[n−1]); w1 = 0: in[n] is not read."""
+    if d.ndim == 1:
+        if not d[0]:
+            return float(d[1])
+        inc = w0 * d[2] + (w1 * u[0] if w1 else 0.0)
+        return float(min(max(d[1] + kt * inc, lo), hi))
+    inc = w0 * d[..., 2]
+    if w1:
+        inc = inc + w1 * u[0]
+    return np.where(d[..., 0] > 0, np.clip(d[..., 1] + kt * inc, lo, hi), d[..., 1])
+
+
+def discrete_integrator_update(t, u, x, d, kt, w0, w1, lo, hi):
+    new = np.empty(d.shape)
+    new[..., 0] = 1.0
+    new[..., 1] = discrete_integrator_outputs(t, u, x, d, kt, w0, w1, lo, hi)
+    new[..., 2] = u[0]
+    return new
+
+
 class DiscreteIntegrator(Block):
     """out[n] = out[n−1] + K·Ts·(integrand): Simulink's Discrete-Time Integrator.
 
@@ -222,33 +233,79 @@ class DiscreteIntegrator(Block):
         broadcast_params(self, ["x0", "upper", "lower"])
 
     def setup(self):
-        self._kt = self.gain * self.sample_time.period
-        self._w1, self._w0 = _WEIGHTS[self.method]
-        self._lo, self._hi = scalar_or_array(self.lower), scalar_or_array(self.upper)
+        w1, w0 = _WEIGHTS[self.method]
+        rule = (float(self.gain * self.sample_time.period), w0, w1,
+                scalar_or_array(self.lower), scalar_or_array(self.upper))
         x0 = np.clip(self.x0, self.lower, self.upper)
         self.add_input("in", shape=x0.shape if x0.ndim else None)
         init = np.stack(np.broadcast_arrays(0.0, x0, 0.0), axis=-1)
         if x0.ndim:
             self.add_discrete_state(init)
-            self.add_output("out", shape=x0.shape, feedthrough=self._w1 != 0)
+            self.add_output("out", shape=x0.shape, feedthrough=w1 != 0)
         else:
             self.add_discrete_state(init, shape=lambda s: tuple(s["in"]) + (3,))
-            self.add_output("out", shape=like_input(), feedthrough=self._w1 != 0)
+            self.add_output("out", shape=like_input(), feedthrough=w1 != 0)
         self.set_sample_time(self.sample_time)
+        self.add_kernel("outputs", discrete_integrator_outputs, *rule)
+        self.add_kernel("update", discrete_integrator_update, *rule)
 
-    def outputs(self, t, u, x, d):
-        started, y, v0 = d[..., 0], d[..., 1], d[..., 2]
-        if d.ndim == 1:
-            if not started:
-                return float(y)
-            inc = self._w0 * v0 + (self._w1 * u[0] if self._w1 else 0.0)
-            return float(min(max(y + self._kt * inc, self._lo), self._hi))
-        inc = self._w0 * v0 + (self._w1 * u[0] if self._w1 else 0.0)
-        return np.where(started > 0, np.clip(y + self._kt * inc, self._lo, self._hi), y)
 
-    def update(self, t, u, x, d):
-        y = self.outputs(t, u, x, d)
-        return np.stack(np.broadcast_arrays(1.0, y, u[0]), axis=-1)
+ANTI_WINDUP = ("none", "clamping", "back_calculation")
+
+
+def _pid_step(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden):
+    """(v, I[n], f[n]) at this hit from the stored previous values (work state d)."""
+    started, i_prev, f_prev = d[..., 0], d[..., 1], d[..., 2]
+    e_prev, c_prev, gate = d[..., 3], d[..., 4], d[..., 5]
+    integ = i_prev + ts * (gate * ki * (w1 * e + w0 * e_prev) + c_prev)
+    # f[n] = (f[n-1]·(1 − w0·a) + a·(w1·e[n] + w0·e[n-1])) / (1 + w1·a), a = Ts·N
+    filt = (f_prev * (1.0 - w0 * fa) + fa * (w1 * e + w0 * e_prev)) / fden
+    integ = np.where(started > 0, integ, i_prev)
+    filt = np.where(started > 0, filt, f_prev)
+    v = kp * e + integ + kd * n * (e - filt)
+    return v, integ, filt
+
+
+def _pid_output(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
+    y = clip(_pid_step(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden)[0], lo, hi)
+    if d.ndim == 1:
+        return float(y)
+    return y
+
+
+def _pid_record(e_step, e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
+    """The new work state (started, I, f, e, c, gate); the step reads e_step."""
+    v, integ, filt = _pid_step(e_step, d, ts, w0, w1, kp, ki, kd, n, fa, fden)
+    new = np.empty(d.shape)
+    new[..., 0] = 1.0
+    new[..., 1] = integ
+    new[..., 2] = filt
+    new[..., 3] = e
+    new[..., 4] = 0.0     # the back-calculation term c
+    new[..., 5] = 1.0     # the integration gate
+    if anti_windup == 2:
+        new[..., 4] = kb * (clip(v, lo, hi) - v)
+    elif anti_windup == 1:
+        push = ki * e
+        new[..., 5] = np.where(((v >= hi) & (push > 0)) | ((v <= lo) & (push < 0)), 0.0, 1.0)
+    return new
+
+
+def pid_outputs(t, u, x, d, *rule):
+    return _pid_output(u[0], d, *rule)
+
+
+def pid_outputs_no_feedthrough(t, u, x, d, *rule):
+    """The output when it reads no input (Kp = Kd = 0, and Ki = 0 or forward Euler)."""
+    return _pid_output(0.0, d, *rule)
+
+
+def pid_update(t, u, x, d, *rule):
+    return _pid_record(u[0], u[0], d, *rule)
+
+
+def pid_update_no_feedthrough(t, u, x, d, *rule):
+    return _pid_record(0.0, u[0], d, *rule)
 
 
 class DiscretePID(Block):
@@ -268,7 +325,7 @@ class DiscretePID(Block):
     method = Param(Text(METHODS), "forward_euler", "integration method of I and the filter")
     upper = Param(Array(finite=False), np.inf, "upper output limit", unit="out")
     lower = Param(Array(finite=False), -np.inf, "lower output limit", unit="out")
-    anti_windup = Param(Text(("none", "clamping", "back_calculation")), "none",
+    anti_windup = Param(Text(ANTI_WINDUP), "none",
                         "anti-windup method while saturated")
     Kb = Param(Array(), 1.0, "back-calculation gain", unit="1/s")
     initial_integral = Param(Array(), 0.0, "initial integral term I[0], in output units",
@@ -291,18 +348,14 @@ class DiscretePID(Block):
 
     def setup(self):
         ts = self.sample_time.period
-        self._ts = ts
-        self._w1, self._w0 = _WEIGHTS[self.method]
+        w1, w0 = _WEIGHTS[self.method]
         b = {n: scalar_or_array(np.broadcast_to(getattr(self, n), self._pshape))
              for n in self._names}
-        self._kp, self._ki, self._kd, self._n = b["Kp"], b["Ki"], b["Kd"], b["N"]
-        self._hi, self._lo, self._kb = b["upper"], b["lower"], b["Kb"]
-        a = ts * self._n
-        # f[n] = (f[n-1]·(1 − w0·a) + a·(w1·e[n] + w0·e[n-1])) / (1 + w1·a)
-        self._fa, self._fden = a, 1.0 + self._w1 * a
+        a = ts * b["N"]
+        rule = (float(ts), w0, w1, b["Kp"], b["Ki"], b["Kd"], b["N"], a, 1.0 + w1 * a,
+                b["lower"], b["upper"], b["Kb"], ANTI_WINDUP.index(self.anti_windup))
         feed = bool(np.any(self.Kp != 0) or np.any(self.Kd != 0)
-                    or (self._w1 and np.any(self.Ki != 0)))
-        self._feed = feed
+                    or (w1 and np.any(self.Ki != 0)))
         zeros = np.zeros(self._pshape)
         init = np.stack([zeros, np.broadcast_to(self.initial_integral, self._pshape),
                          np.broadcast_to(self.initial_filter, self._pshape), zeros, zeros,
@@ -312,6 +365,8 @@ class DiscretePID(Block):
         self.add_output("out", shape=out, feedthrough=feed)
         self.add_discrete_state(init, shape=lambda s: tuple(out(s)) + (6,))
         self.set_sample_time(self.sample_time)
+        self.add_kernel("outputs", pid_outputs if feed else pid_outputs_no_feedthrough, *rule)
+        self.add_kernel("update", pid_update if feed else pid_update_no_feedthrough, *rule)
 
     def _out_shape(self, shapes):
         try:
@@ -319,34 +374,3 @@ class DiscretePID(Block):
         except ValueError:
             raise shape_error(self, f"gains of shape {self._pshape} do not broadcast with an "
                                     f"error of shape {shapes['in']}") from None
-
-    def _step(self, u, d):
-        """(v, I[n], f[n]) at this hit from the stored previous values."""
-        started, i_prev, f_prev, e_prev, c_prev, gate = (d[..., k] for k in range(6))
-        e = u[0] if self._feed else 0.0     # unused when there is no feedthrough
-        w1, w0 = self._w1, self._w0
-        integ = i_prev + self._ts * (gate * self._ki * (w1 * e + w0 * e_prev) + c_prev)
-        filt = (f_prev * (1.0 - w0 * self._fa) + self._fa * (w1 * e + w0 * e_prev)) / self._fden
-        integ = np.where(started > 0, integ, i_prev)
-        filt = np.where(started > 0, filt, f_prev)
-        v = self._kp * e + integ + self._kd * self._n * (e - filt)
-        return v, integ, filt
-
-    def outputs(self, t, u, x, d):
-        v = self._step(u, d)[0]
-        y = np.clip(v, self._lo, self._hi)
-        return float(y) if np.ndim(y) == 0 else y
-
-    def update(self, t, u, x, d):
-        e = u[0]
-        v, integ, filt = self._step(u, d)
-        y = np.clip(v, self._lo, self._hi)
-        c = np.zeros_like(v)
-        gate = np.ones_like(v)
-        if self.anti_windup == "back_calculation":
-            c = self._kb * (y - v)
-        elif self.anti_windup == "clamping":
-            push = self._ki * e
-            gate = np.where(((v >= self._hi) & (push > 0)) | ((v <= self._lo) & (push < 0)),
-                            0.0, 1.0)
-        return np.stack(np.broadcast_arrays(1.0, integ, filt, e, c, gate), axis=-1)
