@@ -5,12 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from blocksim import REQUIRED, Array, Block, Data, Number, Param, Rate, ShapeError, Text
+from blocksim import (REQUIRED, Array, Block, Data, Kernel, Number, Param, Rate, ShapeError,
+                      Text)
 from blocksim.diagram.builders import NAME_PATTERN
 from blocksim.limits import MAX_PORTS
 from blocksim.diagram.tags import VISIBILITIES
 
-from ._util import like_input, require_discrete, shape_error, size_of
+from ._util import (discrete_state, first_input, flat, like_input, require_discrete,
+                    shape_error, size_of)
 
 
 class Mux(Block):
@@ -45,6 +47,18 @@ def _split(value):
     raise ValueError(f"expected a count >= 1 or a list of sizes >= 1, got {value!r}")
 
 
+def select_element(t, u, x, d, index):
+    return float(flat(u[0])[index])
+
+
+def select_elements(t, u, x, d, indices):
+    return flat(u[0])[indices]
+
+
+def select_slice(t, u, x, d, start, stop):
+    return flat(u[0])[start:stop].copy()
+
+
 class Demux(Block):
     """Splits a vector into out1..outN: equal parts (a count) or given sizes (a list).
 
@@ -55,9 +69,16 @@ class Demux(Block):
 
     def setup(self):
         self.add_input("in")
-        k = self.split if isinstance(self.split, int) else len(self.split)
-        for i in range(k):
-            self.add_output(f"out{i + 1}", shape=self._part(i))
+        if isinstance(self.split, int):   # the parts' shapes wait for the input's: outputs()
+            for i in range(self.split):
+                self.add_output(f"out{i + 1}", shape=self._part(i))
+            return
+        start = 0
+        for i, m in enumerate(self.split):    # known parts: each port its own kernel
+            calc = (Kernel(select_element, start) if m == 1
+                    else Kernel(select_slice, start, start + m))
+            self.add_output(f"out{i + 1}", shape=self._part(i), calc=calc)
+            start += m
 
     def _sizes(self, n):
         if isinstance(self.split, int):
@@ -105,6 +126,10 @@ class Selector(Block):
     def setup(self):
         self.add_input("in")
         self.add_output("out", shape=self._out_shape)
+        if self._idx.ndim == 0:
+            self.add_kernel("outputs", select_element, int(self._idx))
+        else:
+            self.add_kernel("outputs", select_elements, self._idx.astype(np.int64))
 
     def _out_shape(self, shapes):
         n = size_of(shapes["in"])
@@ -112,10 +137,6 @@ class Selector(Block):
             raise shape_error(self, f"index {int(self._idx.max())} is out of range for an input "
                                     f"of {n} elements")
         return self._idx.shape
-
-    def outputs(self, t, u, x, d):
-        y = np.ravel(u[0])[self._idx]
-        return float(y) if self._idx.ndim == 0 else y
 
 
 class Concatenate(Block):
@@ -161,19 +182,13 @@ class RateTransition(Block):
         shape = None if self.x0.ndim == 0 else self.x0.shape
         if self.mode == "hold":
             self.add_output("out", shape="in")
+            self.add_kernel("outputs", first_input)
         else:
             self.add_discrete_state(self.x0, shape=shape or "in")
             self.add_output("out", shape=shape or like_input(), feedthrough=False)
+            self.add_kernel("outputs", discrete_state)
+            self.add_kernel("update", first_input)
         self.set_sample_time(self.sample_time)
-
-    def has_update(self):
-        return self.mode == "delay"
-
-    def outputs(self, t, u, x, d):
-        return u[0] if self.mode == "hold" else d
-
-    def update(self, t, u, x, d):
-        return u[0]
 
 
 def _check_tag(block):
