@@ -62,24 +62,23 @@ def level_crossings(t, u, x, d, m, first, second):
                            flat(np.broadcast_to(v - second, m.shape))))
 
 
-def _held_or_now(t, u, x, d, m, lo, hi):
-    """The held modes, or those of the instant where they are not set yet."""
-    if isinstance(m, float):
-        return band_modes(t, u, x, d, m, lo, hi) if m == UNSET else m
-    return np.where(m == UNSET, band_modes(t, u, x, d, m, lo, hi), m)
-
-
 def saturation_outputs(t, u, x, d, m, lo, hi):
-    v, k = u[0], _held_or_now(t, u, x, d, m, lo, hi)
-    if isinstance(k, float):
-        return hi if k > 0 else lo if k < 0 else v
+    v = u[0]
+    if isinstance(m, float):
+        if m == UNSET:
+            m = band_modes(t, u, x, d, m, lo, hi)
+        return hi if m > 0 else lo if m < 0 else v
+    k = np.where(m == UNSET, band_modes(t, u, x, d, m, lo, hi), m)
     return np.where(k > 0, hi, np.where(k < 0, lo, v))
 
 
 def dead_zone_outputs(t, u, x, d, m, start, end):
-    v, k = u[0], _held_or_now(t, u, x, d, m, start, end)
-    if isinstance(k, float):
-        return v - end if k > 0 else v - start if k < 0 else 0.0 * v
+    v = u[0]
+    if isinstance(m, float):
+        if m == UNSET:
+            m = band_modes(t, u, x, d, m, start, end)
+        return v - end if m > 0 else v - start if m < 0 else 0.0 * v
+    k = np.where(m == UNSET, band_modes(t, u, x, d, m, start, end), m)
     return np.where(k > 0, v - end, np.where(k < 0, v - start, 0.0))
 
 

@@ -266,13 +266,6 @@ def _pid_step(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden):
     return v, integ, filt
 
 
-def _pid_output(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
-    y = clip(_pid_step(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden)[0], lo, hi)
-    if d.ndim == 1:
-        return float(y)
-    return y
-
-
 def _pid_record(e_step, e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
     """The new work state (started, I, f, e, c, gate); the step reads e_step."""
     v, integ, filt = _pid_step(e_step, d, ts, w0, w1, kp, ki, kd, n, fa, fden)
@@ -291,13 +284,20 @@ def _pid_record(e_step, e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, a
     return new
 
 
-def pid_outputs(t, u, x, d, *rule):
-    return _pid_output(u[0], d, *rule)
+def pid_outputs(t, u, x, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
+    y = clip(_pid_step(u[0], d, ts, w0, w1, kp, ki, kd, n, fa, fden)[0], lo, hi)
+    if d.ndim == 1:
+        return float(y)
+    return y
 
 
-def pid_outputs_no_feedthrough(t, u, x, d, *rule):
+def pid_outputs_no_feedthrough(t, u, x, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb,
+                               anti_windup):
     """The output when it reads no input (Kp = Kd = 0, and Ki = 0 or forward Euler)."""
-    return _pid_output(0.0, d, *rule)
+    y = clip(_pid_step(0.0, d, ts, w0, w1, kp, ki, kd, n, fa, fden)[0], lo, hi)
+    if d.ndim == 1:
+        return float(y)
+    return y
 
 
 def pid_update(t, u, x, d, *rule):
