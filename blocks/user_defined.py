@@ -1,4 +1,8 @@
-"""User-defined functions: blocks from plain Python callables (Level-2 S-functions)."""
+"""User-defined functions: blocks from plain Python callables (Level-2 S-functions).
+
+They declare no kernels (block contract point 11): a user's functions are arbitrary
+Python, so in the accelerated mode they are called back from the compiled code, at a
+cost the run's warning names."""
 
 from __future__ import annotations
 
