@@ -27,15 +27,83 @@ from __future__ import annotations
 
 import math
 
+from blocksim import Kernel
+from blocks._jit import jitable
+
 FREE, FLOOR, RELIEF = 0.0, 1.0, 2.0
 _DIRECTIONS = ["falling"] * 2 + ["rising"] * 2 + ["rising"] * 2 + ["falling"] * 2
 
 
+# ---- the chambers' equations, shared by the blocks' kernels (contract point 11) ----------
+@jitable
+def chamber_pressures(x, d, pmin, pmax):
+    """(p1, p2) in Pa from the state x and the modes d, bounds pmin, pmax in Pa."""
+    m1, m2 = d[0], d[1]
+    p1 = pmin if m1 == FLOOR else (pmax if m1 == RELIEF else float(x[0]))
+    p2 = pmin if m2 == FLOOR else (pmax if m2 == RELIEF else float(x[1]))
+    return p1, p2
+
+
+@jitable
+def chamber_rates(d, n1, n2, v1, v2, v01, v02, beta):
+    """(ṗ1, ṗ2) in Pa/s (the state's rates) from the net inflows n (m³/s), the volumes V
+    and dead volumes V0 (m³) and the bulk modulus β (Pa)."""
+    return _rate(d[0], n1, v1, v01, beta), _rate(d[1], n2, v2, v02, beta)
+
+
+@jitable
+def _rate(mode, net, volume, v0, beta):
+    if mode == FREE:
+        return beta / volume * net
+    if mode == FLOOR:          # the state tracks −β·Vc/V0: dVc/dt = −net
+        return beta / v0 * net
+    return 0.0                 # RELIEF: the excess is relieved
+
+
+@jitable
+def chamber_crossings(x, d, n1, n2, pmin, pmax, eps):
+    """The 8 switching signals (module docstring): enter FLOOR, leave FLOOR, enter RELIEF,
+    leave RELIEF, each for chamber 1 then 2; hysteresis eps in Pa."""
+    a1, b1, c1, e1 = _crossings(float(x[0]), d[0], n1, pmin, pmax, eps)
+    a2, b2, c2, e2 = _crossings(float(x[1]), d[1], n2, pmin, pmax, eps)
+    return a1, a2, b1, b2, c1, c2, e1, e2
+
+
+@jitable
+def _crossings(xk, mode, net, pmin, pmax, eps):
+    side = -1.0 if mode == FLOOR else 1.0      # where a switched-off signal waits
+    enter_floor = xk - (pmin - eps) if mode == FREE else side           # falling
+    leave_floor = xk - (pmin + eps) if mode == FLOOR else 1.0           # rising
+    enter_relief = xk - (pmax + eps) if mode == FREE else side          # rising
+    leave_relief = net if mode == RELIEF else -1.0                      # falling
+    return enter_floor, leave_floor, enter_relief, leave_relief
+
+
+@jitable
+def chamber_cavities(x, d, pmin, v01, v02, beta):
+    """(Vc1, Vc2) in m³: the cavities of chambers at the floor, else 0."""
+    c1 = v01 / beta * (pmin - float(x[0])) if d[0] == FLOOR else 0.0
+    c2 = v02 / beta * (pmin - float(x[1])) if d[1] == FLOOR else 0.0
+    return c1, c2
+
+
+def cavity_output(t, u, x, d, pmin, v01, v02, beta):
+    return chamber_cavities(x, d, pmin, v01, v02, beta)
+
+
+def pressure_1(t, u, x, d, pmin, pmax):
+    return chamber_pressures(x, d, pmin, pmax)[0]
+
+
+def pressure_2(t, u, x, d, pmin, pmax):
+    return chamber_pressures(x, d, pmin, pmax)[1]
+
+
 class PressureBounds:
     """Mixin: `_check_bounds()` in check, `_setup_bounds(v01, v02)` in setup; the block
-    implements `net_inflows(u, x, d) -> (n1, n2, V1, V2)` (m³/s, m³) and calls
-    `_pressure_rates(u, x, d)` in derivatives and `pressures(x, d)` for its outputs.
-    The block declares min_pressure, max_pressure, p1_0 and p2_0."""
+    implements `net_inflows(u, x, d) -> (n1, n2, V1, V2)` (m³/s, m³) for its events,
+    declares its derivatives and zero crossings as kernels over the functions above, and
+    calls `pressures(x, d)`. The block declares min_pressure, max_pressure, p1_0, p2_0."""
 
     def _check_bounds(self):
         if self.max_pressure <= self.min_pressure:
@@ -57,61 +125,21 @@ class PressureBounds:
         self._v0 = (v01, v02)
         self.add_discrete_state([FREE, FREE], shape=(2,))
         self.add_zero_crossings(8, _DIRECTIONS)
-        self.add_output("cavity", (2,), feedthrough=False, calc=self._cavity_output,
+        self.add_output("cavity", (2,), feedthrough=False,
+                        calc=Kernel(cavity_output, self._pmin, v01, v02, self.bulk_modulus),
                         doc="cavity volume of each chamber (nonzero only at the floor)",
                         unit="m³")
 
     # ---- what the block reads ---------------------------------------------------------
     def pressures(self, x, d) -> tuple[float, float]:
         """(p1, p2) in Pa from the state and the modes."""
-        return self._pressure(0, x, d), self._pressure(1, x, d)
+        return chamber_pressures(x, d, self._pmin, self._pmax)
 
     def cavity_volumes(self, x, d) -> tuple[float, float]:
         """(Vc1, Vc2) in m³: the cavities of chambers at the floor, else 0."""
-        return tuple(self._beta_inv_v0(k) * (self._pmin - float(x[k])) if d[k] == FLOOR
-                     else 0.0 for k in (0, 1))
-
-    def _pressure(self, k, x, d):
-        mode = d[k]
-        if mode == FLOOR:
-            return self._pmin
-        if mode == RELIEF:
-            return self._pmax
-        return float(x[k])
-
-    def _beta_inv_v0(self, k):
-        return self._v0[k] / self.bulk_modulus
-
-    def _cavity_output(self, t, u, x, d):
-        return self.cavity_volumes(x, d)
-
-    def _pressure_rates(self, u, x, d):
-        n1, n2, v1, v2 = self.net_inflows(u, x, d)
-        return self._rate(0, n1, v1, d), self._rate(1, n2, v2, d)
-
-    def _rate(self, k, net, volume, d):
-        mode = d[k]
-        if mode == FREE:
-            return self.bulk_modulus / volume * net
-        if mode == FLOOR:          # the state tracks −β·Vc/V0: dVc/dt = −net
-            return self.bulk_modulus / self._v0[k] * net
-        return 0.0                 # RELIEF: the excess is relieved
+        return chamber_cavities(x, d, self._pmin, self._v0[0], self._v0[1], self.bulk_modulus)
 
     # ---- the mode switches ------------------------------------------------------------
-    def zero_crossings(self, t, u, x, d):
-        n1, n2, _, _ = self.net_inflows(u, x, d)
-        nets = (n1, n2)
-        g = [0.0] * 8
-        for k in (0, 1):
-            xk, mode = float(x[k]), d[k]
-            side = -1.0 if mode == FLOOR else 1.0      # where a switched-off signal waits
-            lo, hi = self._pmin - self._eps, self._pmax + self._eps
-            g[k] = xk - lo if mode == FREE else side                # enter FLOOR (falling)
-            g[2 + k] = xk - (self._pmin + self._eps) if mode == FLOOR else 1.0   # leave FLOOR
-            g[4 + k] = xk - hi if mode == FREE else side            # enter RELIEF (rising)
-            g[6 + k] = nets[k] if mode == RELIEF else -1.0          # leave RELIEF (falling)
-        return g
-
     def event(self, t, u, x, d, fired):
         """Switch the modes whose signals fired, carrying the oil across: the state is
         re-expressed so that (V − Vc)·exp(p/β) is the same on both sides. A free chamber

@@ -4,15 +4,61 @@ from __future__ import annotations
 
 import math
 
-from blocksim import Block, Number, Param
+from blocksim import Block, Kernel, Number, Param
+from blocks._jit import jitable
 
-from .chambers import PressureBounds
+from .chambers import (PressureBounds, chamber_crossings, chamber_pressures, chamber_rates,
+                       pressure_1, pressure_2)
 
 
 def cylinder_areas(bore: float, rod: float) -> tuple[float, float]:
     """(cap area A1, annulus area A2) in m² of a cylinder of bore and rod diameters in m."""
     a1 = math.pi / 4.0 * bore ** 2
     return a1, a1 - math.pi / 4.0 * rod ** 2
+
+
+@jitable
+def smooth_friction(v, c, fc, inv_vs):
+    """Viscous plus tanh-smoothed Coulomb friction c·v + Fc·tanh(v/vs) (opposes v)."""
+    f = c * v
+    if fc != 0.0:
+        f += fc * math.tanh(v * inv_vs)
+    return f
+
+
+# ---- the kernels (block contract point 11); p = HydraulicCylinder._p -------------------
+@jitable
+def cylinder_volumes(pos, a1, a2, s, v01, v02):
+    """(V1, V2) in m³ at piston position pos in m (clipped to the stroke s)."""
+    pos = 0.0 if pos < 0.0 else (s if pos > s else pos)
+    return v01 + a1 * pos, v02 + a2 * (s - pos)
+
+
+@jitable
+def cylinder_net_inflows(u, x, d, p):
+    """(n1, n2, V1, V2): net inflows in m³/s (what raises each pressure), volumes in m³."""
+    a1, a2, s, v01, v02, beta, ci, c, fc, inv_vs, pmin, pmax, eps = p
+    q1, q2, pos, vel = u
+    p1, p2 = chamber_pressures(x, d, pmin, pmax)
+    v1, v2 = cylinder_volumes(pos, a1, a2, s, v01, v02)
+    leak = ci * (p1 - p2)
+    return q1 - a1 * vel - leak, q2 + a2 * vel + leak, v1, v2
+
+
+def cylinder_force(t, u, x, d, p):
+    a1, a2, s, v01, v02, beta, ci, c, fc, inv_vs, pmin, pmax, eps = p
+    p1, p2 = chamber_pressures(x, d, pmin, pmax)
+    return p1 * a1 - p2 * a2 - smooth_friction(u[3], c, fc, inv_vs)
+
+
+def cylinder_rates(t, u, x, d, p):
+    n1, n2, v1, v2 = cylinder_net_inflows(u, x, d, p)
+    return chamber_rates(d, n1, n2, v1, v2, p[3], p[4], p[5])
+
+
+def cylinder_crossings(t, u, x, d, p):
+    n1, n2, _, _ = cylinder_net_inflows(u, x, d, p)
+    return chamber_crossings(x, d, n1, n2, p[10], p[11], p[12])
 
 
 class HydraulicCylinder(PressureBounds, Block):
@@ -76,42 +122,28 @@ class HydraulicCylinder(PressureBounds, Block):
         self.add_input("v", (), doc="piston velocity (positive extending)", unit="m/s")
         self.add_output("force", (), feedthrough=["v"], doc="force on the rod, positive extending",
                         unit="N")
-        self.add_output("p1", (), feedthrough=False, calc=self._p1_output,
+        bounds = (self.min_pressure, self.max_pressure)
+        self.add_output("p1", (), feedthrough=False, calc=Kernel(pressure_1, *bounds),
                         doc="cap-side pressure", unit="Pa")
-        self.add_output("p2", (), feedthrough=False, calc=self._p2_output,
+        self.add_output("p2", (), feedthrough=False, calc=Kernel(pressure_2, *bounds),
                         doc="rod-side pressure", unit="Pa")
         self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
         self._setup_bounds(self._v01, self._v02)
+        # every parameter the kernels read, in the order they unpack it
+        self._p = (self._a1, self._a2, self._s, self._v01, self._v02, self._beta, self._ci,
+                   self._c, self._fc, self._inv_vs, self._pmin, self._pmax, self._eps)
+        self.add_kernel("outputs", cylinder_force, self._p)
+        self.add_kernel("derivatives", cylinder_rates, self._p)
+        self.add_kernel("zero_crossings", cylinder_crossings, self._p)
 
     def friction(self, v: float) -> float:
         """Friction force in N at velocity v in m/s (opposes v)."""
-        f = self._c * v
-        if self._fc:
-            f += self._fc * math.tanh(v * self._inv_vs)
-        return f
+        return smooth_friction(v, self._c, self._fc, self._inv_vs)
 
     def volumes(self, x: float) -> tuple[float, float]:
         """(V1, V2) in m³ at piston position x in m (clipped to the stroke)."""
-        x = 0.0 if x < 0.0 else (self._s if x > self._s else x)
-        return self._v01 + self._a1 * x, self._v02 + self._a2 * (self._s - x)
-
-    def outputs(self, t, u, x, d):
-        p1, p2 = self.pressures(x, d)
-        return p1 * self._a1 - p2 * self._a2 - self.friction(u[3])
-
-    def _p1_output(self, t, u, x, d):
-        return self.pressures(x, d)[0]
-
-    def _p2_output(self, t, u, x, d):
-        return self.pressures(x, d)[1]
+        return cylinder_volumes(x, self._a1, self._a2, self._s, self._v01, self._v02)
 
     def net_inflows(self, u, x, d):
         """(n1, n2, V1, V2): net inflows in m³/s (what raises each pressure) and volumes in m³."""
-        q1, q2, pos, vel = u
-        p1, p2 = self.pressures(x, d)
-        v1, v2 = self.volumes(pos)
-        leak = self._ci * (p1 - p2)
-        return q1 - self._a1 * vel - leak, q2 + self._a2 * vel + leak, v1, v2
-
-    def derivatives(self, t, u, x, d):
-        return self._pressure_rates(u, x, d)
+        return cylinder_net_inflows(u, x, d, self._p)

@@ -4,7 +4,22 @@ from __future__ import annotations
 
 import math
 
-from blocksim import Block, Number, Param
+from blocksim import Block, Kernel, Number, Param
+
+
+# ---- the kernels (block contract point 11) ---------------------------------------------
+def linkage_motion(t, u, x, d, aa_bb, two_ab, ab, p0, lr):
+    """(L, x, v): pin-to-pin length and extension (m), extension rate (m/s); aa_bb = a² + b²,
+    two_ab = 2ab, ab (m²), p0 = φ0 (rad), lr the retracted length (m)."""
+    phi = u[0] + p0
+    length = math.sqrt(aa_bb - two_ab * math.cos(phi))
+    return length, length - lr, ab * math.sin(phi) / length * u[1]
+
+
+def linkage_torque(t, u, x, d, aa_bb, two_ab, ab, p0, lr):
+    """τ = F·dL/dθ (N·m)."""
+    phi = u[0] + p0
+    return u[2] * ab * math.sin(phi) / math.sqrt(aa_bb - two_ab * math.cos(phi))
 
 
 class CylinderLinkage(Block):
@@ -60,6 +75,9 @@ class CylinderLinkage(Block):
         a, b = self.pin_radius_a, self.pin_radius_b
         self._aa_bb, self._2ab, self._ab = a * a + b * b, 2.0 * a * b, a * b
         self._p0, self._lr = self.phi_offset, self.retracted_length
+        geometry = (self._aa_bb, self._2ab, self._ab, self._p0, self._lr)
+        self._torque = Kernel(linkage_torque, *geometry)
+        self.add_kernel("outputs", linkage_motion, *geometry)
         self.add_input("theta", (), doc="joint angle", unit="rad")
         self.add_input("theta_dot", (), doc="joint rate", unit="rad/s")
         self.add_input("force", (), doc="cylinder force, positive extending", unit="N")
@@ -80,12 +98,3 @@ class CylinderLinkage(Block):
         phi = theta + self.phi_offset
         a, b = self.pin_radius_a, self.pin_radius_b
         return a * b * math.sin(phi) / self.length(theta)
-
-    def outputs(self, t, u, x, d):
-        phi = u[0] + self._p0
-        length = math.sqrt(self._aa_bb - self._2ab * math.cos(phi))
-        return length, length - self._lr, self._ab * math.sin(phi) / length * u[1]
-
-    def _torque(self, t, u, x, d):
-        phi = u[0] + self._p0
-        return u[2] * self._ab * math.sin(phi) / math.sqrt(self._aa_bb - self._2ab * math.cos(phi))

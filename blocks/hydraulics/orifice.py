@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import math
 
+from blocks._jit import jitable
 
+
+@jitable
 def signed_sqrt(dp: float, p_cr2: float) -> float:
     """sg(Δp) in Pa^½: sign(Δp)·√|Δp| regularised with p_cr² = `p_cr2` (Pa²)."""
     return dp / math.sqrt(math.sqrt(dp * dp + p_cr2))
 
 
+@jitable
 def signed_sqrt_slope(dp: float, p_cr2: float) -> float:
     """d sg/dΔp in Pa^-½ (finite everywhere; 1/√p_cr at Δp = 0)."""
     s = dp * dp + p_cr2

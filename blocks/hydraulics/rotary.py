@@ -4,9 +4,49 @@ from __future__ import annotations
 
 import math
 
-from blocksim import Block, Number, Param, Text
+from blocksim import Block, Kernel, Number, Param, Text
+from blocks._jit import jitable
 
-from .chambers import PressureBounds
+from .chambers import (PressureBounds, chamber_crossings, chamber_pressures, chamber_rates,
+                       pressure_1, pressure_2)
+from .cylinder import smooth_friction
+
+
+# ---- the kernels (block contract point 11); p = RotaryActuator._p ----------------------
+@jitable
+def rotary_volumes(theta, vane, dis, lo, hi, v01, v02):
+    """(V1, V2) in m³ at shaft angle theta in rad (constant for a motor, vane False)."""
+    if not vane:
+        return v01, v02
+    th = lo if theta < lo else (hi if theta > hi else theta)
+    return v01 + dis * (th - lo), v02 + dis * (hi - th)
+
+
+@jitable
+def rotary_net_inflows(u, x, d, p, vane):
+    """(n1, n2, V1, V2): net inflows in m³/s (what raises each pressure), volumes in m³."""
+    dis, beta, lo, hi, v01, v02, ci, c, tc, inv_ws, pmin, pmax, eps = p
+    q1, q2, theta, w = u
+    p1, p2 = chamber_pressures(x, d, pmin, pmax)
+    v1, v2 = rotary_volumes(theta, vane, dis, lo, hi, v01, v02)
+    leak = ci * (p1 - p2)
+    return q1 - dis * w - leak, q2 + dis * w + leak, v1, v2
+
+
+def rotary_torque(t, u, x, d, p, vane):
+    dis, beta, lo, hi, v01, v02, ci, c, tc, inv_ws, pmin, pmax, eps = p
+    p1, p2 = chamber_pressures(x, d, pmin, pmax)
+    return dis * (p1 - p2) - smooth_friction(u[3], c, tc, inv_ws)
+
+
+def rotary_rates(t, u, x, d, p, vane):
+    n1, n2, v1, v2 = rotary_net_inflows(u, x, d, p, vane)
+    return chamber_rates(d, n1, n2, v1, v2, p[4], p[5], p[1])
+
+
+def rotary_crossings(t, u, x, d, p, vane):
+    n1, n2, _, _ = rotary_net_inflows(u, x, d, p, vane)
+    return chamber_crossings(x, d, n1, n2, p[10], p[11], p[12])
 
 
 class RotaryActuator(PressureBounds, Block):
@@ -71,44 +111,29 @@ class RotaryActuator(PressureBounds, Block):
         self.add_input("theta", (), doc="shaft angle", unit="rad")
         self.add_input("omega", (), doc="shaft speed", unit="rad/s")
         self.add_output("torque", (), feedthrough=["omega"], doc="torque on the shaft", unit="N·m")
-        self.add_output("p1", (), feedthrough=False, calc=self._p1_output,
+        bounds = (self.min_pressure, self.max_pressure)
+        self.add_output("p1", (), feedthrough=False, calc=Kernel(pressure_1, *bounds),
                         doc="chamber-1 pressure", unit="Pa")
-        self.add_output("p2", (), feedthrough=False, calc=self._p2_output,
+        self.add_output("p2", (), feedthrough=False, calc=Kernel(pressure_2, *bounds),
                         doc="chamber-2 pressure", unit="Pa")
         self.add_continuous_state([self.p1_0, self.p2_0], shape=(2,))
         self._setup_bounds(self._v01, self._v02)
+        # every parameter the kernels read, in the order they unpack it
+        self._p = (self._d, self._beta, self._lo, self._hi, self._v01, self._v02, self._ci,
+                   self._c, self._tc, self._inv_ws, self._pmin, self._pmax, self._eps)
+        self.add_kernel("outputs", rotary_torque, self._p, self._vane)
+        self.add_kernel("derivatives", rotary_rates, self._p, self._vane)
+        self.add_kernel("zero_crossings", rotary_crossings, self._p, self._vane)
 
     def friction(self, w: float) -> float:
         """Friction torque in N·m at speed w in rad/s (opposes w)."""
-        f = self._c * w
-        if self._tc:
-            f += self._tc * math.tanh(w * self._inv_ws)
-        return f
+        return smooth_friction(w, self._c, self._tc, self._inv_ws)
 
     def volumes(self, theta: float) -> tuple[float, float]:
         """(V1, V2) in m³ at shaft angle theta in rad."""
-        if not self._vane:
-            return self._v01, self._v02
-        th = self._lo if theta < self._lo else (self._hi if theta > self._hi else theta)
-        return self._v01 + self._d * (th - self._lo), self._v02 + self._d * (self._hi - th)
-
-    def outputs(self, t, u, x, d):
-        p1, p2 = self.pressures(x, d)
-        return self._d * (p1 - p2) - self.friction(u[3])
-
-    def _p1_output(self, t, u, x, d):
-        return self.pressures(x, d)[0]
-
-    def _p2_output(self, t, u, x, d):
-        return self.pressures(x, d)[1]
+        return rotary_volumes(theta, self._vane, self._d, self._lo, self._hi, self._v01,
+                              self._v02)
 
     def net_inflows(self, u, x, d):
         """(n1, n2, V1, V2): net inflows in m³/s (what raises each pressure) and volumes in m³."""
-        q1, q2, theta, w = u
-        p1, p2 = self.pressures(x, d)
-        v1, v2 = self.volumes(theta)
-        leak = self._ci * (p1 - p2)
-        return q1 - self._d * w - leak, q2 + self._d * w + leak, v1, v2
-
-    def derivatives(self, t, u, x, d):
-        return self._pressure_rates(u, x, d)
+        return rotary_net_inflows(u, x, d, self._p, self._vane)

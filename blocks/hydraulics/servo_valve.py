@@ -4,11 +4,83 @@ from __future__ import annotations
 
 import math
 
-from blocksim import Block, Flag, Number, Param, Text
+from blocksim import Block, Flag, Kernel, Number, Param, Text
+from blocks._jit import jitable
 
 from .orifice import signed_sqrt
 
 LPM = 1e-3 / 60.0   # one litre per minute in m³/s
+
+
+# ---- the kernels (block contract point 11) ---------------------------------------------
+@jitable
+def valve_flows(u, p1, p2, ps, pr, kv, c2, lap, cl):
+    """(Q1, Q2, Qs, Qr) in m³/s at normalised spool position u (clipped to ±1), port
+    pressures p1, p2, supply ps and return pr (Pa); flow gain kv (m³/(s·Pa^½)), p_cr²
+    c2 (Pa²), underlap lap (1) and edge leakage cl (m³/(s·Pa))."""
+    u = clip_unit(u)
+    a = u + lap            # P→A and B→T openings
+    b = lap - u            # P→B and A→T openings
+    q_pa = q_bt = q_pb = q_at = 0.0
+    if a > 0.0:
+        q_pa = kv * a * signed_sqrt(ps - p1, c2)
+        q_bt = kv * a * signed_sqrt(p2 - pr, c2)
+    if b > 0.0:
+        q_pb = kv * b * signed_sqrt(ps - p2, c2)
+        q_at = kv * b * signed_sqrt(p1 - pr, c2)
+    if cl != 0.0:
+        q_pa += cl * (ps - p1)
+        q_at += cl * (p1 - pr)
+        q_pb += cl * (ps - p2)
+        q_bt += cl * (p2 - pr)
+    return q_pa - q_at, q_pb - q_bt, q_pa + q_pb, q_at + q_bt
+
+
+@jitable
+def clip_unit(u):
+    """u clipped to [−1, 1]."""
+    return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
+
+
+def flows_first(t, u, x, d, kv, c2, lap, cl, ps, pr):
+    return valve_flows(x, u[1], u[2], ps, pr, kv, c2, lap, cl)
+
+
+def flows_second(t, u, x, d, kv, c2, lap, cl, ps, pr):
+    return valve_flows(float(x[0]), u[1], u[2], ps, pr, kv, c2, lap, cl)
+
+
+def flows_first_inputs(t, u, x, d, kv, c2, lap, cl):
+    return valve_flows(x, u[1], u[2], u[3], u[4], kv, c2, lap, cl)
+
+
+def flows_second_inputs(t, u, x, d, kv, c2, lap, cl):
+    return valve_flows(float(x[0]), u[1], u[2], u[3], u[4], kv, c2, lap, cl)
+
+
+def spool_first(t, u, x, d):
+    return clip_unit(x)
+
+
+def spool_second(t, u, x, d):
+    return clip_unit(float(x[0]))
+
+
+def spool_rate_first(t, u, x, d, inv_ir, inv_tau):
+    """τ·u̇ = c − u, c the saturated command i/i_rated."""
+    return (clip_unit(u[0] * inv_ir) - x) * inv_tau
+
+
+def spool_rate_second(t, u, x, d, inv_ir, wn2, two_zw):
+    """ü = ωn²(c − u) − 2ζωn·u̇."""
+    pos, vel = float(x[0]), float(x[1])
+    return (vel, wn2 * (clip_unit(u[0] * inv_ir) - pos) - two_zw * vel)
+
+
+def end_stop_crossings(t, u, x, d):
+    """The spool reaching u = +1 (rising) or −1 (falling)."""
+    pos = float(x[0])
+    return pos - 1.0, pos + 1.0
 
 
 class ServoValve(Block):
@@ -113,49 +185,32 @@ class ServoValve(Block):
         for name, doc in (("Q1", "flow into port A"), ("Q2", "flow into port B"),
                           ("Qs", "flow drawn from supply"), ("Qr", "flow returned to tank")):
             self.add_output(name, (), feedthrough=reads, doc=doc, unit="m³/s")
-        self.add_output("spool", (), feedthrough=False, calc=self._spool_output,
+        spool = spool_second if self._second else spool_first
+        self.add_output("spool", (), feedthrough=False, calc=Kernel(spool),
                         doc="normalised spool position, saturated at ±1", unit="1")
+        orifices = (self._kv, self._pcr2, self._lap, self._cl)
+        if self.pressure_inputs:
+            flows = flows_second_inputs if self._second else flows_first_inputs
+            self.add_kernel("outputs", flows, *orifices)
+        else:
+            flows = flows_second if self._second else flows_first
+            self.add_kernel("outputs", flows, *orifices, self._ps, self._pr)
         if self._second:
             self.add_continuous_state([self.spool_0, 0.0], shape=(2,))
             self.add_zero_crossings(2, ["rising", "falling"])   # the end stops u = ±1
+            self.add_kernel("zero_crossings", end_stop_crossings)
+            self.add_kernel("derivatives", spool_rate_second, self._inv_ir, self._wn2,
+                            self._2zw)
         else:
             self.add_continuous_state(self.spool_0)
+            self.add_kernel("derivatives", spool_rate_first, self._inv_ir, self._inv_tau)
 
     # ---- the orifice equations (also used by hydraulic_equilibrium) ------------------
     def port_flows(self, u, p1, p2, ps=None, pr=None):
         """(Q1, Q2, Qs, Qr) in m³/s at normalised spool position u and pressures in Pa."""
         ps = self._ps if ps is None else ps
         pr = self._pr if pr is None else pr
-        u = -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
-        kv, c2, lap, cl = self._kv, self._pcr2, self._lap, self._cl
-        a = u + lap            # P→A and B→T openings
-        b = lap - u            # P→B and A→T openings
-        q_pa = q_bt = q_pb = q_at = 0.0
-        if a > 0.0:
-            q_pa = kv * a * signed_sqrt(ps - p1, c2)
-            q_bt = kv * a * signed_sqrt(p2 - pr, c2)
-        if b > 0.0:
-            q_pb = kv * b * signed_sqrt(ps - p2, c2)
-            q_at = kv * b * signed_sqrt(p1 - pr, c2)
-        if cl:
-            q_pa += cl * (ps - p1)
-            q_at += cl * (p1 - pr)
-            q_pb += cl * (ps - p2)
-            q_bt += cl * (p2 - pr)
-        return q_pa - q_at, q_pb - q_bt, q_pa + q_pb, q_at + q_bt
-
-    # ---- callbacks -----------------------------------------------------------------
-    def _position(self, x):
-        u = float(x[0]) if self._second else x
-        return -1.0 if u < -1.0 else (1.0 if u > 1.0 else u)
-
-    def _spool_output(self, t, u, x, d):
-        return self._position(x)
-
-    def outputs(self, t, u, x, d):
-        if self.pressure_inputs:
-            return self.port_flows(self._position(x), u[1], u[2], u[3], u[4])
-        return self.port_flows(self._position(x), u[1], u[2])
+        return valve_flows(u, p1, p2, ps, pr, self._kv, self._pcr2, self._lap, self._cl)
 
     def rest_conditions(self, t, u, x, d):
         """For the steady-state solve (blocksim/run/trim.py): which rest state is physical.
@@ -174,20 +229,8 @@ class ServoValve(Block):
         ps, pr = (u[3], u[4]) if self.pressure_inputs else (self._ps, self._pr)
         return ((ps + pr - u[1] - u[2]) / (ps - pr),)
 
-    def zero_crossings(self, t, u, x, d):
-        pos = float(x[0])
-        return pos - 1.0, pos + 1.0
-
     def event(self, t, u, x, d, fired):
         """The spool hit an end stop: it stops there. It stays while the command is
         saturated that way (then ü = ωn²(c − u) = 0 at rest on the stop, exactly) and
         leaves as soon as |c| < 1 pulls it back, with no further event."""
         return (1.0 if fired[0] else -1.0, 0.0), None
-
-    def derivatives(self, t, u, x, d):
-        c = u[0] * self._inv_ir
-        c = -1.0 if c < -1.0 else (1.0 if c > 1.0 else c)
-        if self._second:
-            pos, vel = float(x[0]), float(x[1])
-            return (vel, self._wn2 * (c - pos) - self._2zw * vel)
-        return (c - x) * self._inv_tau

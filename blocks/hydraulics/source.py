@@ -5,6 +5,10 @@ from __future__ import annotations
 from blocksim import CONSTANT, Block, Number, Param
 
 
+def constant_pressure(t, u, x, d, pressure):
+    return pressure
+
+
 class PressureSource(Block):
     """An ideal pressure source: output `p` = pressure, whatever flow is drawn.
 
@@ -16,6 +20,4 @@ class PressureSource(Block):
     def setup(self):
         self.add_output("p", (), doc="pressure", unit="Pa")
         self.set_sample_time(CONSTANT)
-
-    def outputs(self, t, u, x, d):
-        return self.pressure
+        self.add_kernel("outputs", constant_pressure, self.pressure)
