@@ -20,21 +20,8 @@ import numpy as np
 
 from blocksim import Array, Block, Number, Param, Ref
 from blocks.robotics import SerialArm
-
+from blocks.robotics.damped_inverse import damped_solve
 from blocks.robotics.kinematics import InverseKinematicsError, inverse_kinematics
-
-
-def damped_solve(J, v, threshold, damping):
-    """J⁺_λ·v for a 3×n J (module docstring); threshold ε and damping λ in J's units."""
-    if J.shape == (3, 3):
-        # σ_min = |det J|/(σ1·σ2) >= |det J|/‖J‖_F²: when that bound clears ε no singular
-        # value is damped and J⁺_λ = J⁻¹ exactly, so skip the SVD (the common case)
-        det = np.linalg.det(J)
-        if abs(det) >= threshold * float(np.sum(J * J)):
-            return np.linalg.solve(J, v)
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    lam2 = damping * damping * np.maximum(0.0, 1.0 - (s / threshold) ** 2)
-    return Vt.T @ (s / (s * s + lam2) * (U.T @ v))
 
 
 class ResolvedRate(Block):
@@ -94,9 +81,16 @@ class ResolvedRate(Block):
                         unit="rad")
         self.add_output("tip", shape=(3,), feedthrough=False,
                         doc="tool position fkine(q_des), base frame", unit="m")
+        if self.arm.method == "symbolic":     # kernels of the arm's generated module
+            module = self.arm._impl.module
+            self.add_kernel("outputs", module.resolved_rate_outputs)
+            self.add_kernel("derivatives", module.resolved_rate_derivatives, self._eps,
+                            self._lam)
+        else:      # Python objects: no kernel, the engine calls these methods back
+            self.outputs, self.derivatives = self._numeric_outputs, self._numeric_derivatives
 
-    def outputs(self, t, u, x, d):
+    def _numeric_outputs(self, t, u, x, d):
         return x, self._fkine(x)[:3, 3]
 
-    def derivatives(self, t, u, x, d):
+    def _numeric_derivatives(self, t, u, x, d):
         return damped_solve(self._jacobian(x)[:3], u[0], self._eps, self._lam)

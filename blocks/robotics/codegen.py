@@ -1,8 +1,11 @@
 """Python source from a symbolic `Derivation`: straight-line float code, one cse per function.
 
 The generated module has only `math.sin`/`math.cos` and float arithmetic on local
-variables (fastest in CPython); arguments are sequences of Python floats, results
-tuples. The mass-matrix solve is an unrolled LDLᵀ factorization.
+variables (fastest in CPython); arguments are sequences of floats, results tuples of
+floats. The mass-matrix solve is an unrolled LDLᵀ factorization. The same code compiles
+under numba (nopython): every function is `jitable` (blocks/_jit.py), every literal a
+float, and the module ends with ManipulatorDynamics' kernels (block contract point 11),
+which unpack the block's arrays with `as_floats` (Python floats in normal mode).
 """
 
 from __future__ import annotations
@@ -23,6 +26,9 @@ class _Printer(StrPrinter):
 
     def _print_Rational(self, expr):
         return repr(expr.p / expr.q)
+
+    def _print_Integer(self, expr):     # a float, so that every value is one (numba)
+        return repr(float(expr))
 
     def _print_Pow(self, expr, rational=False):
         b, e = expr.base, expr.exp
@@ -175,7 +181,10 @@ def generate(D, key: str, description: str) -> str:
         f"{description}\n\nArguments are sequences of Python floats: q, qd, qdd, tau ({n} each),\n"
         "sea (18: [roll, pitch, yaw, heave, surge, sway], their rates, their accelerations),\n"
         'f (6: tool force then moment, base axes). Results are tuples, row-major.\n"""\n',
-        "from math import sin, cos\n",
+        "from math import sin, cos\n\nimport numpy as np\n\n"
+        "from blocks._jit import as_floats, jitable\n"
+        "from blocks.robotics.damped_inverse import damped_solve\n"
+        "from blocks.robotics.joint_stops import free_accelerations, locked_joints\n",
         f"KEY = {key!r}\nN = {n}\nCODEGEN_VERSION = {CODEGEN_VERSION}\nPAYLOAD_MASS = {mp!r}\n",
         forward("forward", True), forward("forward_still", False),
         inverse("inverse", True), inverse("inverse_still", False),
@@ -190,5 +199,80 @@ def generate(D, key: str, description: str) -> str:
         simple("fkine", ["q"], "4×4 tool pose in the base frame, row-major.", pose),
         simple("tip_velocity", ["q", "qd"], "Tool-point velocity relative to the base, base axes.",
                list(D.tipvel)),
+        _KERNELS,
+        "# every function the kernels call, made known to numba (blocks/_jit.py)\n"
+        "for _helper in (" + ", ".join(_HELPERS) + "):\n    jitable(_helper)\n",
     ]
     return "\n\n".join(parts)
+
+
+_HELPERS = ("forward", "forward_still", "inverse", "inverse_still", "load", "load_still",
+            "mass_matrix", "bias", "coriolis", "gravity", "jacobian", "fkine", "tip_velocity",
+            "_dynamics", "_at_stops")
+
+
+# ManipulatorDynamics' kernels, the same for every arm: x = [q; q̇], u = (τ, sea, f_ext);
+# then ResolvedRate's: x = q_des, u = (ẋ_cmd,)
+_KERNELS = '''def manipulator_outputs(t, u, x, d):
+    """Outputs q, q̇, tip (the tool position, m) and tip velocity (m/s), base frame."""
+    v = as_floats(x)
+    q, qd = v[:N], v[N:]
+    T = fkine(q)
+    return x[:N], x[N:], np.array((T[3], T[7], T[11])), np.array(tip_velocity(q, qd))
+
+
+def manipulator_dynamics_3(t, u, x, d):
+    """The cache entry (q̈, wrist load force) for a tool force f_ext of 3 (N)."""
+    f0, f1, f2 = as_floats(u[2])
+    return _dynamics(x, as_floats(u[0]), as_floats(u[1]), (f0, f1, f2, 0.0, 0.0, 0.0))
+
+
+def manipulator_dynamics_6(t, u, x, d):
+    """The cache entry (q̈, wrist load force) for a tool wrench f_ext of 6 (N, N·m)."""
+    f0, f1, f2, f3, f4, f5 = as_floats(u[2])
+    return _dynamics(x, as_floats(u[0]), as_floats(u[1]), (f0, f1, f2, f3, f4, f5))
+
+
+def manipulator_dynamics_3_stops(t, u, x, d, lo, hi):
+    """manipulator_dynamics_3 with joint stops at lo, hi (rad or m)."""
+    f0, f1, f2 = as_floats(u[2])
+    sea = as_floats(u[1])
+    qdd, force = _dynamics(x, as_floats(u[0]), sea, (f0, f1, f2, 0.0, 0.0, 0.0))
+    return _at_stops(x, qdd, force, sea, lo, hi)
+
+
+def manipulator_dynamics_6_stops(t, u, x, d, lo, hi):
+    """manipulator_dynamics_6 with joint stops at lo, hi (rad or m)."""
+    f0, f1, f2, f3, f4, f5 = as_floats(u[2])
+    sea = as_floats(u[1])
+    qdd, force = _dynamics(x, as_floats(u[0]), sea, (f0, f1, f2, f3, f4, f5))
+    return _at_stops(x, qdd, force, sea, lo, hi)
+
+
+def _dynamics(x, tau, sea, f):
+    v = as_floats(x)
+    a, g = forward(v[:N], v[N:], tau, sea, f)
+    return np.array(a), np.array(g)
+
+
+def _at_stops(x, qdd, force, sea, lo, hi):
+    locked = locked_joints(x[:N], x[N:], qdd, lo, hi)
+    if locked.any():
+        v = as_floats(x)
+        q, qd = v[:N], v[N:]
+        qdd = free_accelerations(np.array(mass_matrix(q)).reshape(N, N), qdd, locked)
+        force = np.array(load(q, qd, as_floats(qdd), sea))
+    return qdd, force
+
+
+def resolved_rate_outputs(t, u, x, d):
+    """Outputs q_des and the tool position fkine(q_des) (m, base frame)."""
+    T = fkine(as_floats(x))
+    return x, np.array((T[3], T[7], T[11]))
+
+
+def resolved_rate_derivatives(t, u, x, d, threshold, damping):
+    """q̇_des = J_v(q_des)⁺_λ·ẋ_cmd (blocks/control/resolved_rate.py)."""
+    J = np.array(jacobian(as_floats(x))).reshape(6, N)
+    return damped_solve(J[:3], u[0], threshold, damping)
+'''

@@ -8,16 +8,41 @@ N, or 6 with moments N·m, at the tool point in base-frame axes). Outputs `q`, `
 the base) come from the state alone; `load_force` (N, what a wrist sensor between arm
 and payload measures, base axes) feeds through from the inputs, so the arm sits in a
 loop through its state outputs without a false algebraic loop.
+
+With a symbolic arm the callbacks are kernels (block contract point 11): the outputs
+and the dynamics cache entry are functions of the arm's generated module (codegen.py),
+the derivatives, the load force and the joint stops' crossings the functions below, so
+the accelerated mode compiles them. A numeric arm (Newton–Euler over Python objects)
+runs as Python in both modes.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from blocksim import Array, Block, Number, Param, Ref
+from blocksim import Array, Block, Kernel, Number, Param, Ref
 
+from .joint_stops import free_accelerations, locked_joints
 from .kinematics import InverseKinematicsError, inverse_kinematics
 from .serial_arm import SerialArm
+
+
+def manipulator_rates(t, u, x, d, dynamics, n):
+    """d[q; q̇]/dt = [q̇; q̈], q̈ from the cache entry (q̈, load force)."""
+    out = np.empty(2 * n)
+    out[:n] = x[n:]
+    out[n:] = dynamics[0]
+    return out
+
+
+def load_output(t, u, x, d, dynamics):
+    return dynamics[1]
+
+
+def stop_crossings(t, u, x, d, lo, hi, n):
+    """q − q_max (rising: a joint reaches its upper stop), then q − q_min (falling)."""
+    q = x[:n]
+    return np.concatenate((q - hi, q - lo))
 
 
 class ManipulatorDynamics(Block):
@@ -88,56 +113,41 @@ class ManipulatorDynamics(Block):
         self.add_output("tip", shape=(3,), feedthrough=False, unit="m")
         self.add_output("tip_velocity", shape=(3,), feedthrough=False, unit="m/s")
         self.add_output("load_force", shape=(3,), feedthrough=["tau", "sea", "f_ext"],
-                        calc=self._load_force, unit="N")
+                        calc=Kernel(load_output), unit="N")
+        if self.arm.method == "symbolic":
+            module = self.arm._impl.module
+            self.add_kernel("outputs", module.manipulator_outputs)
+            name = f"manipulator_dynamics_{self.f_ext_size}"
+            dynamics = (Kernel(getattr(module, name + "_stops"), self._lo, self._hi)
+                        if self._stops else Kernel(getattr(module, name)))
+        else:      # Python objects: no kernel, the engine calls these methods back
+            self.outputs = self._numeric_outputs
+            dynamics = self._numeric_dynamics
         # q̈ (the derivative) and the load force (an output) come from one evaluation of
         # the dynamics, shared through a per-evaluation cache entry
-        self.add_cache("dynamics", self._dynamics, used_by=("load_force", "derivatives"))
+        self.add_cache("dynamics", dynamics, used_by=("load_force", "derivatives"))
+        self.add_kernel("derivatives", manipulator_rates, n)
         if self._stops:
             self.add_zero_crossings(2 * n, ["rising"] * n + ["falling"] * n)
+            self.add_kernel("zero_crossings", stop_crossings, self._lo, self._hi, n)
 
-    def outputs(self, t, u, x, d):
+    def _numeric_outputs(self, t, u, x, d):
         n = self._n
         q, qd = x[:n], x[n:]
         tip = self.arm.fkine(q)[:3, 3]
         return q, qd, tip, self.arm.tip_velocity(q, qd)
 
-    def _dynamics(self, t, u, x, d):
+    def _numeric_dynamics(self, t, u, x, d):
         """(q̈, load force) at the state and inputs: the cache entry "dynamics"."""
         n = self._n
         q, qd = x[:n], x[n:]
         qdd, load = self.arm.forward_dynamics_with_load(q, qd, u[0], u[1], u[2])
         if self._stops:
-            qdd, load = self._at_stops(q, qd, qdd, load, u)
+            locked = locked_joints(q, qd, qdd, self._lo, self._hi)
+            if locked.any():
+                qdd = free_accelerations(self.arm.mass_matrix(q), qdd, locked)
+                load = self.arm.load_force(q, qd, qdd, u[1])
         return qdd, load
-
-    def _at_stops(self, q, qd, qdd, load, u):
-        """Joints resting on a stop and pushed into it are locked: solve the others."""
-        locked = (((q >= self._hi) & (qdd > 0) & (qd >= 0))
-                  | ((q <= self._lo) & (qdd < 0) & (qd <= 0)))
-        if not locked.any():
-            return qdd, load
-        free = ~locked
-        M = self.arm.mass_matrix(q)
-        rhs = M @ qdd                        # = τ + Jᵀf − h, whatever qdd satisfied
-        qdd = np.zeros_like(qdd)
-        if free.any():
-            qdd[free] = np.linalg.solve(M[np.ix_(free, free)], rhs[free])
-        return qdd, self.arm.load_force(q, qd, qdd, u[1])
-
-    def derivatives(self, t, u, x, d, dynamics):
-        n = self._n
-        qdd = dynamics[0]
-        out = np.empty(2 * n)
-        out[:n] = x[n:]
-        out[n:] = qdd
-        return out
-
-    def _load_force(self, t, u, x, d, dynamics):
-        return dynamics[1]
-
-    def zero_crossings(self, t, u, x, d):
-        q = x[:self._n]
-        return np.concatenate([q - self._hi, q - self._lo])
 
     def event(self, t, u, x, d, fired):
         """A joint reaching a stop stops dead there (a perfectly inelastic stop)."""
