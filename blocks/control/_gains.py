@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from blocks._jit import jitable
+
 
 def vector_gain(block, name):
     """Parameter `name` of `block` as a float (scalar gain) or a (3, 3) array.
@@ -24,6 +26,15 @@ def vector_gain(block, name):
     return np.array(value)
 
 
-def apply(gain, v):
-    """gain·v for a float gain, gain @ v for a matrix."""
-    return gain * v if type(gain) is float else gain @ v
+def kernel_gain(gain) -> tuple:
+    """A gain from `vector_gain` as kernel parameters (is_matrix, scalar, matrix): the
+    kernels' `apply_gain` picks one without a type test (block contract point 11)."""
+    if type(gain) is float:
+        return False, gain, np.zeros((3, 3))
+    return True, 0.0, gain
+
+
+@jitable
+def apply_gain(is_matrix, scalar, matrix, v):
+    """scalar·v, or matrix @ v when is_matrix."""
+    return matrix @ v if is_matrix else scalar * v

@@ -5,7 +5,22 @@ import math
 
 from blocksim import Array, Block, Number, Param
 
-from ._gains import apply, vector_gain
+from ._gains import apply_gain, kernel_gain, vector_gain
+
+
+def accommodation_velocity(t, u, x, d, alpha, is_matrix, k, K, deadband, limit):
+    """ẋ_cmd = K_a·f, f = α·F_human + F_load past the deadband (N), norm limited to
+    `limit` (m/s, inf: none); K_a the gain (is_matrix, k, K) of kernel_gain."""
+    human, load = u
+    f = alpha * human + load
+    if deadband > 0.0:
+        n = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
+        f = f * (1.0 - deadband / n) if n > deadband else 0.0 * f
+    v = apply_gain(is_matrix, k, K, f)
+    s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if s > limit:
+        v = v * (limit / s)
+    return v
 
 
 class Accommodation(Block):
@@ -39,16 +54,6 @@ class Accommodation(Block):
         self.add_input("load_force", shape=(3,), doc="wrist-sensor force of the payload",
                        unit="N")
         self.add_output("velocity", shape=(3,), doc="commanded tip velocity", unit="m/s")
-
-    def outputs(self, t, u, x, d):
-        human, load = u
-        f = self._alpha * human + load
-        if self.deadband > 0.0:
-            n = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
-            f = f * (1.0 - self.deadband / n) if n > self.deadband else 0.0 * f
-        v = apply(self._ka, f)
-        if self.velocity_limit is not None:
-            s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-            if s > self.velocity_limit:
-                v = v * (self.velocity_limit / s)
-        return v
+        limit = math.inf if self.velocity_limit is None else float(self.velocity_limit)
+        self.add_kernel("outputs", accommodation_velocity, self._alpha, *kernel_gain(self._ka),
+                        float(self.deadband), limit)

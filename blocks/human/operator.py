@@ -3,7 +3,20 @@ from __future__ import annotations
 
 from blocksim import Array, Block, Flag, Param
 
-from blocks.control._gains import apply, vector_gain
+from blocks.control._gains import apply_gain, kernel_gain, vector_gain
+
+
+def hand_force(t, u, x, d, k_matrix, k, K, b_matrix, b, B):
+    """F = K_h·(x_hand − x_tip) + B_h·(ẋ_hand − ẋ_tip) (N); gains of kernel_gain."""
+    hand, hand_velocity, tip, tip_velocity = u
+    return (apply_gain(k_matrix, k, K, hand - tip)
+            + apply_gain(b_matrix, b, B, hand_velocity - tip_velocity))
+
+
+def still_hand_force(t, u, x, d, k_matrix, k, K, b_matrix, b, B):
+    """F = K_h·(x_hand − x_tip) − B_h·ẋ_tip (N), the hand still."""
+    hand, tip, tip_velocity = u
+    return apply_gain(k_matrix, k, K, hand - tip) - apply_gain(b_matrix, b, B, tip_velocity)
 
 
 class HumanOperator(Block):
@@ -32,10 +45,5 @@ class HumanOperator(Block):
         self.add_input("tip", shape=(3,), doc="tool-handle position", unit="m")
         self.add_input("tip_velocity", shape=(3,), doc="tool-handle velocity", unit="m/s")
         self.add_output("force", shape=(3,), doc="force on the handle", unit="N")
-
-    def outputs(self, t, u, x, d):
-        if self.hand_velocity_input:
-            hand, hand_velocity, tip, tip_velocity = u
-            return apply(self._k, hand - tip) + apply(self._b, hand_velocity - tip_velocity)
-        hand, tip, tip_velocity = u
-        return apply(self._k, hand - tip) - apply(self._b, tip_velocity)
+        force = hand_force if self.hand_velocity_input else still_hand_force
+        self.add_kernel("outputs", force, *kernel_gain(self._k), *kernel_gain(self._b))

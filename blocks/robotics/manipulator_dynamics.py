@@ -29,10 +29,7 @@ from .serial_arm import SerialArm
 
 def manipulator_rates(t, u, x, d, dynamics, n):
     """d[q; q̇]/dt = [q̇; q̈], q̈ from the cache entry (q̈, load force)."""
-    out = np.empty(2 * n)
-    out[:n] = x[n:]
-    out[n:] = dynamics[0]
-    return out
+    return np.concatenate((x[n:], dynamics[0]))    # (a slice assignment compiles slowly)
 
 
 def load_output(t, u, x, d, dynamics):
