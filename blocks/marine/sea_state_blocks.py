@@ -13,16 +13,55 @@ import math
 import numpy as np
 
 from blocksim import Block, FilePath, Number, Param, Text
+from blocks._jit import jitable
 
 from .encounter import knots
 from .presets import destroyer
 from .rao import TabulatedRAO
 from .signals import N_SIGNALS
 from .spectra import SPECTRA, sea_state
-from .synthesis import ShipMotion
-from .table import OUT_OF_RANGE, ShipMotionTable
+from .synthesis import ShipMotion, motion_at
+from .table import OUT_OF_RANGE, ShipMotionTable, table_value
 
 RAO_PRESETS = ("destroyer", "none")
+
+
+# ---- the kernels (block contract point 11) ---------------------------------------------
+def synthesised_motion(t, u, x, d, omega_e, cos_part, sin_part, ramp_time):
+    """The 18 signals Σ Re(c·e^{iω_e·t}) (ShipMotion.evaluate's coefficients, (18, N)),
+    faded in over ramp_time (s) by r(s) = 10s³ − 15s⁴ + 6s⁵, differentiated exactly."""
+    eta = motion_at(t, omega_e, cos_part, sin_part)
+    T = ramp_time
+    if T <= 0.0 or t >= T:
+        return eta
+    if t <= 0.0:
+        return eta * 0.0
+    # r rises from 0 to 1 with zero slope and curvature at both ends; the ramped motion
+    # r·η is differentiated by the product rule
+    s = t / T
+    r = s**3 * (10 - 15 * s + 6 * s * s)
+    r1 = 30 * s * s * (1 - s) ** 2 / T
+    r2 = 60 * s * (1 - s) * (1 - 2 * s) / (T * T)
+    p, v, a = eta[:6], eta[6:12], eta[12:]
+    return np.concatenate((r * p, r1 * p + r * v, r2 * p + 2 * r1 * v + r * a))
+
+
+def recorded_motion(t, u, x, d, knots, coef, slack, hold, first, last):
+    """The 18 signals from the table's spline (table.table_value)."""
+    value, inside = table_value(t, knots, coef, slack, hold, first, last)
+    if not inside:
+        outside_recorded_time(t, knots[0], knots[-1])
+    return value
+
+
+def _outside_compiled(t, start, end):
+    raise ValueError("SeaStateFromTable: t is outside the recorded time")
+
+
+@jitable(compiled=_outside_compiled)
+def outside_recorded_time(t, start, end):
+    raise ValueError(f"SeaStateFromTable: t = {t:g} s is outside the recorded time "
+                     f"[{start:g}, {end:g}] s (out_of_range 'error')")
 
 
 def _bare_wave():
@@ -77,26 +116,11 @@ class SeaState(Block):
         self.motion = ShipMotion(self._hs, self._t0, spectrum=self.spectrum, gamma=self.gamma,
                                  speed=self.speed, heading=self.heading, raos=raos,
                                  n_components=self.n_components, seed=self.seed)
-        self._evaluate = self.motion.evaluate
         self.add_output("out", shape=(N_SIGNALS,),
                         doc="roll, pitch, yaw, heave, surge, sway; rates; accelerations",
                         unit="rad, m; /s; /s²")
-
-    def outputs(self, t, u, x, d):
-        eta = self._evaluate(t)
-        T = self.ramp_time
-        if T <= 0.0 or t >= T:
-            return eta
-        if t <= 0.0:
-            return eta * 0.0
-        # r(s) = 10s³ − 15s⁴ + 6s⁵ rises from 0 to 1 with zero slope and curvature at both
-        # ends; the ramped motion r·η is differentiated exactly (product rule)
-        s = t / T
-        r = s**3 * (10 - 15 * s + 6 * s * s)
-        r1 = 30 * s * s * (1 - s) ** 2 / T
-        r2 = 60 * s * (1 - s) * (1 - 2 * s) / (T * T)
-        p, v, a = eta[:6], eta[6:12], eta[12:]
-        return np.concatenate([r * p, r1 * p + r * v, r2 * p + 2 * r1 * v + r * a])
+        self.add_kernel("outputs", synthesised_motion, *self.motion.kernel_params(),
+                        float(self.ramp_time))
 
 
 class SeaStateFromTable(Block):
@@ -126,10 +150,7 @@ class SeaStateFromTable(Block):
             self.fail("file", f"is not a valid ship-motion table: {exc}")
 
     def setup(self):
-        self._evaluate = self.table.evaluate
         self.add_output("out", shape=(N_SIGNALS,),
                         doc="roll, pitch, yaw, heave, surge, sway; rates; accelerations",
                         unit="rad, m; /s; /s²")
-
-    def outputs(self, t, u, x, d):
-        return self._evaluate(t)
+        self.add_kernel("outputs", recorded_motion, *self.table.kernel_params())

@@ -22,6 +22,8 @@ import numbers
 
 import numpy as np
 
+from blocks._jit import jitable
+
 from . import _checks
 from .encounter import encounter_frequency
 from .signals import DOFS, N_SIGNALS
@@ -29,6 +31,14 @@ from .spectra import SPECTRA, WaveSpectrum, sea_state
 
 BAND = (1e-4, 0.99)   # the default band: from the 0.01 % to the 99 % point of m0 (quantiles)
 _CHUNK = 4096   # times per block when evaluating arrays (bounds memory)
+
+
+@jitable
+def motion_at(t, omega_e, cos_part, sin_part):
+    """The 18 signals at a scalar t (s): Σ_k Re(c_k·e^{iω_e,k·t}) from the cosine and sine
+    coefficients (18, N) and ω_e (N,), rad/s (a kernel helper, block contract point 11)."""
+    th = omega_e * t
+    return cos_part @ np.cos(th) + sin_part @ np.sin(th)
 
 
 class ShipMotion:
@@ -138,12 +148,16 @@ class ShipMotion:
             h[DOFS.index(name)] = row
         return h
 
+    def kernel_params(self) -> tuple:
+        """(ω_e, cosine and sine coefficients (18, N)): what a kernel needs to evaluate
+        the signal at a scalar t as `evaluate` does (sea_state_blocks.py)."""
+        return self.omega_e, self._mc, self._ms
+
     def evaluate(self, t):
         """Sea-state signal at time t (s): (18,) for a scalar, (n_t, 18) for
         an array of times."""
         if type(t) is float or np.ndim(t) == 0:
-            th = self.omega_e * t
-            return self._mc @ np.cos(th) + self._ms @ np.sin(th)
+            return motion_at(t, self.omega_e, self._mc, self._ms)
         t = np.asarray(t, dtype=float)
         flat = t.ravel()
         out = np.empty((flat.size, N_SIGNALS))

@@ -9,13 +9,13 @@ column names is allowed, as are blank lines and ``#`` comment lines.
 """
 from __future__ import annotations
 
-import bisect
 import math
 import os
 
 import numpy as np
 
 from blocksim.files.file_refs import read_text
+from blocks._jit import jitable
 
 from . import _checks
 from .signals import DOFS, N_SIGNALS, SIGNALS
@@ -77,6 +77,21 @@ def _is_float(s):
         return False
 
 
+@jitable
+def table_value(t, knots, coef, slack, hold, first, last):
+    """(signal (18,), inside): the spline at t (s) over `knots` (s) with coefficients
+    `coef` (n-1, 4, 18); outside [knots[0], knots[-1]] ± slack, `first` or `last` (the
+    held ends) if `hold`, and inside False. A kernel helper (block contract point 11)."""
+    if not (knots[0] - slack <= t <= knots[-1] + slack):
+        if hold:
+            return (first if t < knots[0] else last).copy(), True
+        return first.copy(), False
+    i = min(max(np.searchsorted(knots, t, side="right") - 1, 0), knots.size - 2)
+    c = coef[i]
+    dt = t - knots[i]
+    return ((c[0] * dt + c[1]) * dt + c[2]) * dt + c[3], True
+
+
 class ShipMotionTable:
     """Ship motion replayed from a table: ``evaluate(t)`` → (18,) or (n_t, 18).
 
@@ -108,7 +123,6 @@ class ShipMotionTable:
             coef = np.concatenate([spline.c, pad(spline.derivative(1).c),
                                    pad(spline.derivative(2).c)], axis=2)
         self._coef = np.ascontiguousarray(coef.transpose(1, 0, 2))   # (n-1, 4, 18)
-        self._knots = self.time.tolist()
         self._slack = 1e-9 * (self.time[-1] - self.time[0])
         first = self._point(0, 0.0)[:6]
         last = self._point(-1, self.time[-1] - self.time[-2])[:6]
@@ -135,16 +149,17 @@ class ShipMotionTable:
         c = self._coef[i]
         return ((c[0] * dt + c[1]) * dt + c[2]) * dt + c[3]
 
+    def kernel_params(self) -> tuple:
+        """The table as `table_value`'s arrays and numbers (after t)."""
+        return (self.time, self._coef, self._slack, self.out_of_range == "hold", *self._held)
+
     def _scalar(self, t):
         t = float(t)
-        k = self._knots
-        if not (k[0] - self._slack <= t <= k[-1] + self._slack):
-            if self.out_of_range == "hold":
-                return self._held[0 if t < k[0] else 1].copy()
+        value, inside = table_value(t, *self.kernel_params())
+        if not inside:
             raise ValueError(f"ShipMotionTable({self.source}): t = {t:g} s is outside the "
-                             f"recorded time [{k[0]:g}, {k[-1]:g}] s")
-        i = min(max(bisect.bisect_right(k, t) - 1, 0), len(k) - 2)
-        return self._point(i, t - k[i])
+                             f"recorded time [{self.t_start:g}, {self.t_end:g}] s")
+        return value
 
     def evaluate(self, t):
         """Sea-state signal at t (s): (18,) for a scalar, (n_t, 18) for an array."""
