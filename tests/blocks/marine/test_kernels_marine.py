@@ -6,7 +6,6 @@ and its out-of-range error in both modes."""
 
 import os
 
-import numpy as np
 import pytest
 from kernel_check import assert_compiled_equals_python, compiled, kernels_of
 
