@@ -14,7 +14,7 @@ from pathlib import Path
 from blocksim.compiler import code_cache
 
 # Bump when the generated code changes meaning or layout: it is part of the cache key.
-CODEGEN_VERSION = 6
+CODEGEN_VERSION = 7
 
 SUBDIR = "robotics"
 

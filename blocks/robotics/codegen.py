@@ -181,7 +181,7 @@ def generate(D, key: str, description: str) -> str:
         f"{description}\n\nArguments are sequences of Python floats: q, qd, qdd, tau ({n} each),\n"
         "sea (18: [roll, pitch, yaw, heave, surge, sway], their rates, their accelerations),\n"
         'f (6: tool force then moment, base axes). Results are tuples, row-major.\n"""\n',
-        "from math import sin, cos\n\nimport numpy as np\n\n"
+        "from math import sin, cos\n\nfrom numpy import array\n\n"
         "from blocks._jit import as_floats, jitable\n"
         "from blocks.robotics.damped_inverse import damped_solve\n"
         "from blocks.robotics.joint_stops import free_accelerations, locked_joints\n",
@@ -218,7 +218,7 @@ _KERNELS = '''def manipulator_outputs(t, u, x, d):
     v = as_floats(x)
     q, qd = v[:N], v[N:]
     T = fkine(q)
-    return x[:N], x[N:], np.array((T[3], T[7], T[11])), np.array(tip_velocity(q, qd))
+    return x[:N], x[N:], array((T[3], T[7], T[11])), array(tip_velocity(q, qd))
 
 
 def manipulator_dynamics_3(t, u, x, d):
@@ -252,7 +252,7 @@ def manipulator_dynamics_6_stops(t, u, x, d, lo, hi):
 def _dynamics(x, tau, sea, f):
     v = as_floats(x)
     a, g = forward(v[:N], v[N:], tau, sea, f)
-    return np.array(a), np.array(g)
+    return array(a), array(g)
 
 
 def _at_stops(x, qdd, force, sea, lo, hi):
@@ -260,19 +260,19 @@ def _at_stops(x, qdd, force, sea, lo, hi):
     if locked.any():
         v = as_floats(x)
         q, qd = v[:N], v[N:]
-        qdd = free_accelerations(np.array(mass_matrix(q)).reshape(N, N), qdd, locked)
-        force = np.array(load(q, qd, as_floats(qdd), sea))
+        qdd = free_accelerations(array(mass_matrix(q)).reshape(N, N), qdd, locked)
+        force = array(load(q, qd, as_floats(qdd), sea))
     return qdd, force
 
 
 def resolved_rate_outputs(t, u, x, d):
     """Outputs q_des and the tool position fkine(q_des) (m, base frame)."""
     T = fkine(as_floats(x))
-    return x, np.array((T[3], T[7], T[11]))
+    return x, array((T[3], T[7], T[11]))
 
 
 def resolved_rate_derivatives(t, u, x, d, threshold, damping):
     """q̇_des = J_v(q_des)⁺_λ·ẋ_cmd (blocks/control/resolved_rate.py)."""
-    J = np.array(jacobian(as_floats(x))).reshape(6, N)
+    J = array(jacobian(as_floats(x))).reshape(6, N)
     return damped_solve(J[:3], u[0], threshold, damping)
 '''
