@@ -15,10 +15,18 @@ def damped_solve(J, v, threshold, damping):
     """J⁺_λ·v for a 3×n J; threshold ε and damping λ in J's units."""
     if J.shape == (3, 3):
         # σ_min = |det J|/(σ1·σ2) >= |det J|/‖J‖_F²: when that bound clears ε no singular
-        # value is damped and J⁺_λ = J⁻¹ exactly, so skip the SVD (the common case)
-        det = np.linalg.det(J)
+        # value is damped and J⁺_λ = J⁻¹ exactly, so skip the SVD (the common case).
+        # J⁻¹ = adj(J)/det J written out: numba compiles LAPACK's det and solve slowly
+        a, b, c = J[0, 0], J[0, 1], J[0, 2]
+        d, e, f = J[1, 0], J[1, 1], J[1, 2]
+        g, h, k = J[2, 0], J[2, 1], J[2, 2]
+        A, B, C = e * k - f * h, f * g - d * k, d * h - e * g      # cofactors of row 0
+        det = a * A + b * B + c * C
         if abs(det) >= threshold * float(np.sum(J * J)):
-            return np.linalg.solve(J, v)
+            x, y, z = v[0], v[1], v[2]
+            return np.array((A * x + (c * h - b * k) * y + (b * f - c * e) * z,
+                             B * x + (a * k - c * g) * y + (c * d - a * f) * z,
+                             C * x + (b * g - a * h) * y + (a * e - b * d) * z)) / det
     U, s, Vt = np.linalg.svd(J, full_matrices=False)
     lam2 = damping * damping * np.maximum(0.0, 1.0 - (s / threshold) ** 2)
     return Vt.T @ (s / (s * s + lam2) * (U.T @ v))

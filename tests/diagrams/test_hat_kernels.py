@@ -4,7 +4,7 @@ gives the normal mode's value (the expected value: the same function run as Pyth
 
 The domain blocks (hydraulics, robotics, marine, human, control) must all be kernels
 there: none is left to the accelerated mode's slow callback. A slow test: numba compiles
-the HAT arm's generated dynamics and ResolvedRate's LAPACK calls (30–80 s)."""
+the HAT arm's generated dynamics and ResolvedRate's SVD (about 15 s of CPU)."""
 
 import os
 

@@ -2,8 +2,7 @@
 values of the same functions in Python (the normal mode, which the other control tests
 validate): Accommodation with scalar and matrix admittance, inside and outside its
 deadband, below and above its velocity limit; ResolvedRate's outputs, and its damped
-inverse away from and at a singularity (a slow test: numba compiles LAPACK's det,
-solve and SVD, about 10 s)."""
+inverse away from a singularity (the written-out 3×3 inverse) and at one (the SVD)."""
 
 import numpy as np
 import pytest
@@ -33,7 +32,6 @@ def test_resolved_rate_outputs():
                                   None)
 
 
-@pytest.mark.slow
 def test_resolved_rate_damped_inverse():
     planner = ResolvedRate(arm=hat_arm(method="symbolic"), q0=HAT_HOME)
     v = (np.array([0.1, 0.2, -0.3]),)
