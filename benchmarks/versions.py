@@ -22,7 +22,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 THIS_TREE = os.path.dirname(HERE)
 
 # each prints the best of 3 wall times (s) of simulate(), after a first run that
-# compiles and warms every cache
+# compiles and warms every cache; the lag chain is examples/lag_chain.py's, written out
+# here because an earlier checkout may not have that file
 CASE = r"""
 import json, sys, time
 sys.path.insert(0, {tree!r} + "/examples")

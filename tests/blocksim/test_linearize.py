@@ -16,6 +16,7 @@ from blocksim import Diagram, LinearizationError, linearize, load, simulate
 HERE = os.path.dirname(__file__)
 DIAGRAMS = os.path.join(HERE, "..", "..", "diagrams")
 sys.path.insert(0, os.path.join(HERE, "..", "..", "examples"))
+from engine_helpers import first_order_lag_loop  # noqa: E402
 from msd_api import build as build_msd  # noqa: E402
 
 
@@ -402,15 +403,9 @@ def test_blocks_with_modes_are_linearised_in_the_mode_of_the_point():
 
 def test_a_time_point_before_the_files_output_grid_ends():
     # the run to the point records only its end: a file grid reaching past it (to 10 s)
-    # used to be refused. Lag x' = 1 − x from 0: x(1) = 1 − e^−1.
-    d = Diagram("lag")
-    d.add("u", blocks.Constant(1.0))
-    d.add("e", blocks.Sum("+-"))
-    d.add("x", blocks.Integrator(0.0))
-    d.connect("u", "e.in1")
-    d.connect("x", "e.in2")
-    d.connect("e", "x")
+    # used to be refused. Lag y' = 1 − y from 0: y(1) = 1 − e^−1.
+    d = first_order_lag_loop()
     d.simulation = {"t_final": 10.0, "output_times": [0.0, 5.0, 10.0]}
-    lin = linearize(d, ["u.out"], ["x.out"], at=1.0)
+    lin = linearize(d, ["u.out"], ["y.out"], at=1.0)
     assert lin.point.x[0] == pytest.approx(1.0 - math.exp(-1.0), rel=1e-5)
     np.testing.assert_allclose(lin.A, [[-1.0]])

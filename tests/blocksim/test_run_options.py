@@ -102,6 +102,13 @@ def test_impossible_settings_in_a_file_are_refused_at_their_line(tmp_path, setti
                           "positive (inf: no bound), got 0"),
     (["--dt", "abc"], "argument --dt: expected a number, got 'abc'"),
     (["--algebraic-loops", "tear"], "argument --algebraic-loops: invalid choice: 'tear'"),
+    (["--mode", "fast"], "argument --mode: invalid choice: 'fast' (choose from 'normal', "
+                         "'accelerated')"),
+    (["--zero-crossings", "maybe"], "argument --zero-crossings: zero_crossings (zero-crossing "
+                                    "location) must be on or off, got maybe"),
+    (["--max-consecutive-events", "2.5"], "argument --max-consecutive-events: "
+                                          "max_consecutive_events (a count of events) must be a "
+                                          "positive whole number, got 2.5"),
 ])
 def test_impossible_options_of_the_command_are_usage_errors(tmp_path, capsys, argv, message):
     path = tmp_path / "lag.yaml"
@@ -312,24 +319,6 @@ def test_a_files_bad_setting_is_refused_at_its_line(tmp_path, setting, line, mes
     with pytest.raises(BlocksimError) as err:
         load(path)
     assert str(err.value).startswith(f"{path}:{line}: {message}")
-
-
-@pytest.mark.parametrize("argv,message", [
-    (["--mode", "fast"], "argument --mode: invalid choice: 'fast' (choose from 'normal', "
-                         "'accelerated')"),
-    (["--zero-crossings", "maybe"], "argument --zero-crossings: zero_crossings (zero-crossing "
-                                    "location) must be on or off, got maybe"),
-    (["--max-consecutive-events", "2.5"], "argument --max-consecutive-events: "
-                                          "max_consecutive_events (a count of events) must be a "
-                                          "positive whole number, got 2.5"),
-])
-def test_impossible_new_options_of_the_command_are_usage_errors(tmp_path, capsys, argv, message):
-    path = tmp_path / "lag.yaml"
-    path.write_text(LAG_FILE.replace("SETTING", ""))
-    with pytest.raises(SystemExit) as exit_:
-        main(["run", str(path), *argv])
-    assert exit_.value.code == 2
-    assert message in capsys.readouterr().err
 
 
 def test_a_study_files_settings_are_checked_at_their_line(tmp_path):
