@@ -48,6 +48,7 @@ class _Writer:
         self.store_modes = False   # a pass that decides and stores modes
         self.modes_done: set = set()
         self.caches_done: set = set()   # cache entries already computed in this pass
+        self.compiled_calls = False     # True in the accelerated mode's writer
 
     def emit(self, text: str, indent: int = 1):
         self.lines.append("    " * indent + text)
@@ -81,7 +82,11 @@ class _Writer:
         self.call(f"m{i}", fn, self.args(cb, feedthrough), f"block {cb.label} modes", (), indent)
         if not self.store_modes:
             return
-        a = cb.m_start
+        self.store_mode(cb, indent)
+
+    def store_mode(self, cb, indent):
+        """Store the decided modes m<i> in M, noting the old ones in MC if they changed."""
+        a, i = cb.m_start, cb.index
         if cb.m_shape == ():
             self.emit(f"if m{i} != M[{a}]:", indent)
             self.emit(f"MC.append(({a}, M[{a}]))", indent + 1)
@@ -200,7 +205,12 @@ class _Writer:
             value = f"{fn}({self.args(cb, None)}{extra})"
             if len(cb.x_shape) > 1:
                 value = f"ravel({value})"
-            if checked:
+            if self.compiled_calls:   # the accelerated writer: every call through call()
+                self.call(f"dx{cb.index}", fn, self.args(cb, None) + extra,
+                          f"block {cb.label} derivatives", (), 1)
+                ravel = "ravel" if len(cb.x_shape) > 1 else ""
+                self.emit(f"{target} = {ravel}(dx{cb.index})")
+            elif checked:
                 inputs = self.inputs(cb, None)
                 self.emit("try:")
                 self.emit(f"dx{cb.index} = {value}", 2)

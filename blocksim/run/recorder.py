@@ -65,6 +65,18 @@ class Recorder:
             sc["count"] += 1
         return row
 
+    def record_rows(self, t, rows, x):
+        """Record len(t) time points whose packed rows and states are given (the
+        accelerated mode's native steps; the caller records their Scope logs)."""
+        m = len(t)
+        while self.n + m > len(self._t):
+            self._grow()
+        n = self.n
+        self._t[n:n + m] = t
+        self._rows[n:n + m] = rows
+        self._x[n:n + m] = x
+        self.n += m
+
     def result(self, final_state=None, stats=None, parameters=None, meta=None) -> Result:
         n = self.n
         logs = {}

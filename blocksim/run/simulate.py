@@ -39,7 +39,7 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
              max_step=None, output_times=None, initial_state: SimState | None = None,
              log=None, algebraic_loops=None, progress=False, first_step=None,
              jac_sparsity="auto", max_consecutive_events=None, steady_state=None,
-             output_step=None, zero_crossings=None):
+             output_step=None, zero_crossings=None, mode="normal"):
     """Simulate `model` (a Model, or a Diagram to compile) from t_start to t_final (s).
 
     solver: a fixed-step name ('euler', 'heun', 'bogacki_shampine', 'rk4',
@@ -56,6 +56,8 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
     log: signal names to record (default: every signal). progress: show a progress bar
     on long runs. zero_crossings=False: no block's crossings are located; modes are
     decided at every evaluation (default: the diagram's setting, else on).
+    mode: 'normal' (the reference) or 'accelerated' (the diagram compiled to native code
+    by numba, docs/accelerated.md); both give the same Result.
     """
     if isinstance(model, Diagram):
         caught = []
@@ -93,12 +95,23 @@ def simulate(model, t_final=None, t_start=None, solver=None, dt=None, rtol=None,
         jac_sparsity = defaults["jac_sparsity"]
     if log is None and model.diagram.log:
         log = model.diagram.log
-    run = _Run(model, opts, initial_state, log, progress, jac_sparsity)
+    run = _run_class(mode)(model, opts, initial_state, log, progress, jac_sparsity)
     try:
         return run.run()
     finally:
         for text in run.warning_summary():
             warnings.warn(BlocksimWarning(text), stacklevel=2)
+
+
+def _run_class(mode):
+    """The loop for `mode`: the normal one, or the accelerated mode's (the one place the
+    mode is dispatched)."""
+    if mode == "normal":
+        return _Run
+    if mode == "accelerated":
+        from ..accelerated.run import AcceleratedRun
+        return AcceleratedRun
+    raise BlocksimError(f"unknown mode '{mode}': 'normal' or 'accelerated'")
 
 
 class _Run:
@@ -160,6 +173,13 @@ class _Run:
         self.event_log = []     # (t, block, crossing index or -1 for a time event, direction)
 
     # ---- set-up helpers -------------------------------------------------------------
+    def _new_context(self, state=None):
+        return self.model.new_context(state)
+
+    def _fast_forward(self, t, x, S, g):
+        """(t, x, S, g) after the steps another mode takes at once (none here)."""
+        return t, x, S, g
+
     def _fixed_step(self, dt, span):
         rates = self.model.rates
         if dt is None:
@@ -223,6 +243,7 @@ class _Run:
                 if self.need_reset:
                     stepper.reset(t, x)
                     self.need_reset = False
+                t, x, S, g = self._fast_forward(t, x, S, g)
                 stop, at_hit, at_time = self._next_stop(t)
                 stepper.set_bound(stop)
                 stepper.step()
@@ -458,7 +479,7 @@ class _Run:
                 from .trim import steady_state
                 x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
                                  self.steady.get("bounds"), t=t)
-            self.ctx = ctx = model.new_context()
+            self.ctx = ctx = self._new_context()
             hits = model.hits_at(t, init=True)
         else:
             if st.x.shape != model.x0.shape or st.d.shape != model.d0.shape:
@@ -466,7 +487,7 @@ class _Run:
                                     f"discrete states; the model has {model.n_states} and "
                                     f"{model.n_discrete}")
             x = st.x.astype(float).copy()
-            self.ctx = ctx = model.new_context(st)
+            self.ctx = ctx = self._new_context(st)
             hits = model.hits_at(t)
             hits[-1] = True
             for i in model.held_signals:   # a held output never computed must be now

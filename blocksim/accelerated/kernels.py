@@ -1,0 +1,75 @@
+"""Which kernel computes a block's callback, and that kernel compiled by numba.
+
+A callback is compiled when it is a `Kernel` (an output's `calc`, a cache entry's
+`compute`) or a base-class method that calls a declared kernel (`Block.add_kernel`) and
+that the block's class does not override. Anything else (a user's method, an
+SFunction, a Fcn's expression) is called back in Python (fallback.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import marshal
+import types
+
+from ..block import KERNEL_CALLBACKS, Block, Kernel
+
+_jitted: dict = {}
+
+
+def kernel_of(callback) -> Kernel | None:
+    """The Kernel a callback computes with, or None if it must run in Python."""
+    if isinstance(callback, Kernel):
+        return callback
+    block = getattr(callback, "__self__", None)
+    name = getattr(callback, "__name__", None)
+    if not isinstance(block, Block) or name not in KERNEL_CALLBACKS:
+        return None
+    if getattr(type(block), name) is not getattr(Block, name):
+        return None   # the class computes it itself
+    return block.kernels.get(name)
+
+
+def _helpers(function) -> dict:
+    """The plain Python functions a function's body names as globals (its helpers)."""
+    found = {}
+    codes = [function.__code__]
+    while codes:
+        code = codes.pop()
+        for name in code.co_names:
+            value = function.__globals__.get(name)
+            if isinstance(value, types.FunctionType):
+                found[name] = value
+        codes += [c for c in code.co_consts if isinstance(c, types.CodeType)]
+    return found
+
+
+def jitted(function):
+    """numba.njit of `function`, its helper functions compiled with it (a kernel may
+    call plain module-level functions: each is compiled in turn). Once per process."""
+    if function in _jitted:
+        return _jitted[function]
+    import numba
+    helpers = _helpers(function)
+    _jitted[function] = None   # a helper calling back into `function`: numba refuses it
+    target = function
+    if helpers:
+        glb = dict(function.__globals__)
+        glb.update({name: jitted(f) for name, f in helpers.items() if f is not function})
+        target = types.FunctionType(function.__code__, glb, function.__name__,
+                                    function.__defaults__, function.__closure__)
+    _jitted[function] = numba.njit(target)
+    return _jitted[function]
+
+
+def fingerprint(function, seen=None) -> str:
+    """A digest of the function's code and its helpers' (the compile cache's key: a
+    changed kernel is a new entry)."""
+    seen = set() if seen is None else seen
+    seen.add(function)
+    h = hashlib.sha256(f"{function.__module__}.{function.__qualname__}".encode())
+    h.update(marshal.dumps(function.__code__))
+    for name, helper in sorted(_helpers(function).items()):
+        if helper not in seen:
+            h.update(name.encode() + fingerprint(helper, seen).encode())
+    return h.hexdigest()[:16]

@@ -1,0 +1,102 @@
+"""A Model's accelerated program: the generated module, cached on disk, compiled by numba.
+
+The module's source holds only the diagram's structure (which kernel each call site
+uses, the state and signal layout, the solver's tableau, the logged signals) and the
+kernels' fingerprints, never a parameter value: members of a study that differ in
+values share one module and its compiled code. It is written through the robotics
+code cache's safe folder (`blocksim/compiler/code_cache.py`: owner, mode and sha256 are
+checked before it is read), as `accelerated/m_<sha256>.py`, so numba's own disk cache
+(`cache=True`, in that folder's `__pycache__`, checked the same way) keeps the machine
+code: a second process loads it instead of compiling.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+import types
+from pathlib import Path
+
+from ..compiler import code_cache
+from .fixed_step import generate_segment
+from .kernels import fingerprint, jitted
+from .source import (Program, generate_crossings, generate_major, generate_minor,
+                     module_header)
+
+_loaded: dict = {}   # sha256 of a module's source -> the module (one per process)
+
+
+class AcceleratedProgram:
+    """The compiled functions of one model (and, for a fixed-step run, its segment)."""
+
+    def __init__(self, model, tableau=None, recorded=()):
+        self.model = model
+        program = Program(model)
+        parts = [generate_minor(program),
+                 generate_major(program, "major"),
+                 generate_major(program, "major_modes", modes=True)]
+        names = ["minor", "major", "major_modes"]
+        if model.n_states:
+            parts.append(generate_major(program, "major_dx", derivatives=True, modes=True))
+            names.append("major_dx")
+        if model.n_zero_crossings:
+            parts.append(generate_crossings(program))
+            names.append("crossings")
+        if tableau is not None and model.n_states:
+            parts.append(generate_segment(model, tableau, recorded))
+            names.append("segment")
+        self.program = program
+        self.params = tuple(program.params)
+        self.fallbacks = program.fallbacks
+        stamp = [f"# {name} = {f.__module__}.{f.__qualname__} {fingerprint(f)}"
+                 for f, name in program.kernels.items()]
+        self.source_body = "\n".join(
+            ["# blocksim accelerated model (generated: engine identifiers only)"] + stamp
+            + module_header() + ["", ""] + ["\n\n".join(parts)] + [""]
+            + [f"{n} = njit(cache=CACHE)({n})" for n in names]) + "\n"
+        self.names = names
+        self.sha = hashlib.sha256(self.source_body.encode()).hexdigest()
+        self.module, self.compiling = self._load()
+
+    def _load(self):
+        """(the module, whether its code is compiled afresh rather than loaded)."""
+        if self.sha in _loaded:
+            return _loaded[self.sha], False
+        kernels = {name: jitted(f) for f, name in self.program.kernels.items()}
+        folder = _folder()
+        path = None if folder is None else folder / f"m_{self.sha[:40]}.py"
+        fresh = True
+        if path is not None:
+            if code_cache.read_verified(path) == self.source_body:
+                fresh = not any((folder / "__pycache__").glob(f"{path.stem}.*.nbi"))
+            else:
+                code_cache.write_atomic(path, self.source_body)
+        module = types.ModuleType(f"blocksim_accelerated_{self.sha[:16]}")
+        module.__dict__.update(kernels)
+        module.CACHE = path is not None
+        filename = str(path) if path is not None else f"<blocksim accelerated {self.sha[:16]}>"
+        module.__file__ = filename
+        source = self.source_body if path is None else code_cache.read_verified(path)
+        if source != self.source_body:   # replaced between writing and reading: do not run it
+            module.CACHE, source = False, self.source_body
+        # numba's object-mode code (a fallback) finds its globals by the module's name
+        sys.modules[module.__name__] = module
+        exec(compile(source, filename, "exec", dont_inherit=True), module.__dict__)  # noqa: S102 - own code
+        _loaded[self.sha] = module
+        return module, fresh
+
+    def function(self, name):
+        return getattr(self.module, name)
+
+
+def _folder() -> Path | None:
+    """The cache folder for accelerated modules, with numba's `__pycache__` in it checked
+    (created private) as the folder itself is; None: compile in memory only."""
+    folder = code_cache.usable_folder("accelerated")
+    if folder is None:
+        return None
+    try:
+        code_cache._safe_dir(folder / "__pycache__", private=False)
+    except OSError:
+        return None
+    return folder

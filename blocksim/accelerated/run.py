@@ -1,0 +1,116 @@
+"""The simulation loop in the accelerated mode: the normal loop (`blocksim/run/simulate.py`)
+over compiled passes, and a fixed-step solver's plain steps taken natively.
+
+Every pass the loop calls (minor, major, crossings) is one call of compiled code; a
+fixed-step run takes its steps between sample hits, time events and anything that needs
+the loop (an event, a mode change, a non-finite value: fixed_step.py) in one native
+call per `CHUNK` steps, recording them in bulk. Initialisation, updates at sample hits,
+events and failure diagnosis stay in Python: they are rare, and the same code as in the
+normal mode.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import warnings
+
+import numpy as np
+
+from ..errors import BlocksimWarning
+from ..run.simulate import _Run
+from .context import AcceleratedContext
+from .program import AcceleratedProgram
+from .source import NotCompilable
+
+CHUNK = 4096   # native steps per call (bounds the buffers; the progress bar moves between)
+
+
+class AcceleratedRun(_Run):
+    def __init__(self, model, opts, initial_state, log, progress, jac_sparsity):
+        super().__init__(model, opts, initial_state, log, progress, jac_sparsity)
+        self.native = self.fixed and model.n_states > 0 and self.grid is None and all(
+            cb.rate.is_discrete for cb in model.update_blocks)
+        scoped = [model.signals[sc["sid"]] for sc in self.recorder.scopes]
+        recorded = list(self.recorder.chosen) + scoped
+        tableau = getattr(self.cls, "tableau", None) if self.native else None
+        self.native = tableau is not None
+        try:
+            self.program = AcceleratedProgram(model, tableau, recorded)
+        except NotCompilable as exc:
+            warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
+                                          f"the normal mode"), stacklevel=3)
+            self.program, self.native = None, False
+            return
+        labels = list(dict.fromkeys(where for where, _ in self.program.fallbacks))
+        if labels:
+            warnings.warn(BlocksimWarning(fallback_message(labels)), stacklevel=3)
+        if progress and self.program.compiling:
+            sys.stderr.write(f"blocksim: compiling '{model.name}' for the accelerated mode\n")
+        if self.native:
+            widths = [s.size for s in recorded]
+            self.buffers = (np.empty(CHUNK), np.empty((CHUNK, sum(widths))),
+                            np.empty((CHUNK, model.n_states)))
+            self.scope_columns = []
+            offset = self.recorder.width
+            for sig in scoped:
+                self.scope_columns.append((offset, sig.size, sig.shape))
+                offset += sig.size
+
+    def _new_context(self, state=None):
+        if self.program is None:
+            return super()._new_context(state)
+        model = self.model
+        if state is None:
+            return AcceleratedContext(model, self.program, model.d0, model.m0, [])
+        return AcceleratedContext.from_state(model, state, self.program)
+
+    def _fast_forward(self, t, x, S, g):
+        """The plain fixed steps from t up to the next stop the loop must take itself."""
+        if not self.native or self.zero_dir is not None:
+            return t, x, S, g
+        model, ctx, stepper = self.model, self.ctx, self.stepper
+        dt, t0 = self.dt, self.t0
+        stop = self.tf
+        for r, n in zip(model.rates, self.next_hit):
+            stop = min(stop, r.time_of(n))
+        if self.next_time_events:
+            stop = min(stop, min(self.next_time_events))
+        k = math.floor((t - t0) / dt * (1 + 1e-12) + 1e-9) + 1
+        k_end = min(k + CHUNK - 1, math.floor((stop - t0) / dt - 0.5))
+        if k_end <= k:
+            return t, x, S, g
+        f0 = stepper.f_start if stepper.f_start is not None else ctx.minor(t, x)
+        g0 = g if g is not None else np.zeros(0)
+        T, R, X = self.buffers
+        n, t_n, x_n, f_n, g_n = self.program.function("segment")(
+            t, x, f0, g0, t0, dt, k, k_end, ctx.hits_array(self.nohits), ctx.discrete,
+            ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table, T, R, X)
+        if n == 0:
+            stepper.f_start = f0
+            return t, x, S, g
+        self._record_rows(T[:n], R[:n], X[:n])
+        stepper.t, stepper.x, stepper.t_old, stepper.x_old = t_n, x_n, t_n, x_n
+        stepper.f_start = f_n
+        stepper.n_steps += n
+        stepper.n_rhs += n * (stepper.stages - 1)
+        self.t, self.x = t_n, x_n
+        return t_n, x_n, ctx.major(t_n, x_n, self.nohits), (g_n if g is not None else None)
+
+    def _record_rows(self, T, R, X):
+        recorder = self.recorder
+        recorder.record_rows(T, R[:, :recorder.width], X)
+        for sc, (a, size, shape) in zip(recorder.scopes, self.scope_columns):
+            picked = np.nonzero((sc["count"] + np.arange(len(T))) % sc["every"] == 0)[0]
+            sc["t"].extend(T[picked].tolist())
+            sc["v"].extend(R[i, a:a + size].reshape(shape).copy() for i in picked)
+            sc["count"] += len(T)
+
+
+def fallback_message(labels) -> str:
+    """The warning naming the callbacks the compiled code calls back in Python."""
+    many = len(labels) > 1
+    return (f"accelerated mode: {'; '.join(labels)} ha{'ve' if many else 's'} no kernel (block "
+            f"contract point 11): {'they run' if many else 'it runs'} in Python, called back "
+            f"from the compiled code at every evaluation, at the normal mode's cost plus "
+            f"about 2 µs a call")

@@ -1,0 +1,248 @@
+"""Write a Model's hot path as numba-compilable source (the accelerated mode).
+
+The same passes as `blocksim/compiler/codegen.py` (whose writer this extends), as
+functions of arrays instead of closures over a run context:
+
+    minor(t, x, D, M, H, P, FB) -> dx/dt
+    major(t, x, hits, D, M, H, P, FB) -> the signals (a tuple, by id)
+    major_modes(...)  (modes decided and stored in M), major_dx(...) -> (signals, dx/dt)
+    crossings(t, x, Z, D, M, H, P, FB) -> the zero-crossing signals (Z: the signals they read)
+
+D, M: the discrete/work states and modes; H: every signal's held value, flat (`layout`);
+P: the kernels' parameters, a tuple per call site, so models that differ only in values
+share the compiled code; FB: the run's fallback table (fallback.py). Each kernel is a
+global `k<n>`; a callback without one is called back through `numba.objmode`. An input
+an output does not feed through from arrives as `NA` (0.0) in a kernel.
+"""
+
+from __future__ import annotations
+
+from ..compiler.algebraic import LoopSolver
+from ..compiler.codegen import _minor_cone, _state_expr, _Writer
+from .fallback import Entry, type_name
+from .kernels import kernel_of
+
+
+class NotCompilable(Exception):
+    """The model uses something the accelerated mode cannot compile (the reason)."""
+
+
+def held_layout(model):
+    """(offsets, total size) of every signal's slot in the flat held array H."""
+    offsets, n = [], 0
+    for sig in model.signals:
+        offsets.append(n)
+        n += sig.size
+    return offsets, n
+
+
+class Program:
+    """What the writers collect for one module: the kernel globals, the parameter
+    slots (P) and the fallback entries (made per run context)."""
+
+    def __init__(self, model):
+        self.model = model   # makers receive a weak reference to the run's context
+        self.offsets, self.held_size = held_layout(model)
+        self.kernels: dict = {}          # function -> global name
+        self.params: list = []           # P, by slot
+        self.fallbacks: list = []        # (label, maker(ctx) -> Entry)
+
+    def kernel_name(self, function) -> str:
+        if function not in self.kernels:
+            self.kernels[function] = f"k{len(self.kernels)}"
+        return self.kernels[function]
+
+    def fallback_labels(self) -> list[str]:
+        return list(dict.fromkeys(label for label, _ in self.fallbacks))
+
+
+class AcceleratedWriter(_Writer):
+    def __init__(self, program: Program):
+        super().__init__(program.model, checked=False)
+        self.program = program
+        self.compiled_calls = True
+        self.missing: dict = {}   # the inputs the last u_tuple left out: index -> Unavailable
+
+    # ---- values ---------------------------------------------------------------------
+    def u_tuple(self, cb, feedthrough) -> str:
+        parts, self.missing = [], {}
+        for i, (port, sid) in enumerate(zip(cb.block.input_ports, cb.inputs)):
+            if feedthrough is None or i in feedthrough:
+                parts.append(f"s{sid}")
+            else:
+                parts.append("NA")
+                self.missing[i] = self.ns[self.const(
+                    "NA", _unavailable(f"input '{cb.path}.{port.name}'"))]
+        return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+
+    def held(self, sid) -> str:
+        """The held value of signal `sid`, read from H."""
+        return _state_expr("H", self.program.offsets[sid], self.model.signals[sid].shape, True)
+
+    def hold(self, sid, indent):
+        a = self.program.offsets[sid]
+        sig = self.model.signals[sid]
+        if sig.shape == ():
+            self.emit(f"H[{a}] = s{sid}", indent)
+        else:
+            self.emit(f"H[{a}:{a + sig.size}] = ravel(s{sid})", indent)
+
+    def store_mode(self, cb, indent):
+        a, i = cb.m_start, cb.index
+        if cb.m_shape == ():
+            self.emit(f"M[{a}] = m{i}", indent)
+        else:
+            self.emit(f"M[{a}:{a + cb.m_size}] = ravel(m{i})", indent)
+        self.emit(f"m{i} = {_state_expr('M', a, cb.m_shape, True)}", indent)
+
+    # ---- calls ------------------------------------------------------------------------
+    def call(self, targets, fn, args, where, sids, indent, inputs=""):
+        callback = self.ns[fn]
+        kernel = None if isinstance(callback, LoopSolver) else kernel_of(callback)
+        if kernel is not None:
+            name = self.program.kernel_name(kernel.function)
+            slot = len(self.program.params)
+            self.program.params.append(tuple(kernel.params))
+            extra = "".join(f", P[{slot}][{j}]" for j in range(len(kernel.params)))
+            self.emit(f"{targets} = {name}({args}{extra})", indent)
+            return
+        names = [n.strip() for n in targets.split(",") if n.strip()]
+        shapes = [self.target_shape(n) for n in names]
+        index = len(self.program.fallbacks)
+        missing = dict(self.missing)
+        if isinstance(callback, LoopSolver):
+            args = args.replace(", C", "")
+            self.program.fallbacks.append((where, lambda ctx, s=callback, sh=shapes: Entry(
+                lambda t, x, ext: s(t, x, ext, ctx()), sh)))
+        else:
+            declared = shapes[0] if "," not in targets else shapes
+            self.program.fallbacks.append((where, lambda ctx, f=callback, sh=declared, m=missing:
+                                           Entry(f, sh, m)))
+        types = ", ".join(f"{n}='{type_name(s)}'" for n, s in zip(names, shapes))
+        self.emit(f"with objmode({types}):", indent)
+        self.emit(f"{targets} = fallback(FB, {index}, {args})", indent + 1)
+
+    def target_shape(self, name):
+        """The shape of a generated local: s<signal>, m<block>, dx<block>, z<block>."""
+        if name.startswith("k"):
+            cb = self.model.blocks[int(name[1:].split("_")[0])]
+            raise NotCompilable(f"block {cb.label}: a cache entry without a kernel (the "
+                                f"compiled code cannot know its value's type)")
+        number = int(name.lstrip("sdxmz"))
+        if name.startswith("s"):
+            return self.model.signals[number].shape
+        cb = self.model.blocks[number]
+        if name.startswith("dx"):
+            return cb.x_shape
+        if name.startswith("z"):
+            return (cb.zc_size,)
+        return cb.m_shape
+
+    def derivatives(self, done):
+        self.emit(f"dx = empty({self.model.n_states})")
+        super().derivatives(done)
+
+
+def _unavailable(where):
+    from ..block import Unavailable
+    return Unavailable(where)
+
+
+def generate_minor(program):
+    w = AcceleratedWriter(program)
+    w.emit("def minor(t, x, D, M, H, P, FB):", 0)
+    cone, needed = _minor_cone(w.model)
+    computed = {s for item in cone for t in (item.tasks if hasattr(item, "torn") else [item])
+                for s in t.signals}
+    for sid in sorted(needed - computed):
+        w.emit(f"s{sid} = {w.held(sid)}")
+    done = w.reads = set()
+    for item in cone:
+        if hasattr(item, "torn"):
+            w.loop(item, 1)
+        else:
+            w.task(item, done, False, 1)
+    w.remaining_modes(needed)
+    w.derivatives(done)
+    w.emit("return dx")
+    return "\n".join(w.lines)
+
+
+def generate_major(program, name, derivatives=False, modes=False):
+    """As codegen.generate_major: `hits[r]` for discrete rate r, hits[-1] for constants."""
+    model = program.model
+    w = AcceleratedWriter(program)
+    w.store_modes = modes
+    w.emit(f"def {name}(t, x, hits, D, M, H, P, FB):", 0)
+    done = w.reads = set()
+    for item in model.order:
+        if hasattr(item, "torn"):
+            w.loop(item, 1)
+            continue
+        rate = item.rate
+        if rate.is_continuous:
+            w.task(item, done, True, 1)
+            continue
+        r = -1 if rate.is_constant else model.rate_index(rate)
+        w.emit(f"if hits[{r}]:")
+        computed = set(w.caches_done)
+        w.task(item, set(done), True, 2)
+        w.caches_done = computed
+        for sid in item.signals:
+            w.hold(sid, 2)
+        w.emit("else:")
+        for sid in item.signals:
+            w.emit(f"s{sid} = {w.held(sid)}", 2)
+    w.remaining_modes({s.id for s in model.signals})
+    signals = "(" + "".join(f"s{s.id}, " for s in model.signals) + ")"
+    if derivatives:
+        w.derivatives(done)
+        w.emit(f"return {signals}, dx")
+    else:
+        w.emit(f"return {signals}")
+    return "\n".join(w.lines)
+
+
+def crossing_inputs(model) -> list[int]:
+    """The signals the zero-crossing function reads, in the order of its Z argument."""
+    return list(dict.fromkeys(sid for cb in model.zc_blocks for sid in cb.inputs))
+
+
+def generate_crossings(program):
+    model = program.model
+    w = AcceleratedWriter(program)
+    w.emit("def crossings(t, x, Z, D, M, H, P, FB):", 0)
+    for j, sid in enumerate(crossing_inputs(model)):
+        w.emit(f"s{sid} = Z[{j}]")
+    w.emit(f"g = empty({model.n_zero_crossings})")
+    done = set()
+    for cb in model.zc_blocks:
+        w.state_reads(cb, done, True, 1)
+        fn = w.const("z", cb.block.zero_crossings)
+        a, b = cb.zc_start, cb.zc_start + cb.zc_size
+        w.call(f"z{cb.index}", fn, w.args(cb, None), f"block {cb.label} zero crossings", (), 1)
+        w.emit(f"g[{a}:{b}] = asarray(z{cb.index}, dtype=float64).ravel()")
+    w.emit("return g")
+    return "\n".join(w.lines)
+
+
+def generate_pack(signals, offsets_name="R", row="n") -> list[str]:
+    """Lines writing the chosen signals into row `row` of the 2-D array R."""
+    lines, offset = [], 0
+    for sig in signals:
+        if sig.shape == ():
+            lines.append(f"{offsets_name}[{row}, {offset}] = S[{sig.id}]")
+        else:
+            lines.append(f"{offsets_name}[{row}, {offset}:{offset + sig.size}] = "
+                         f"ravel(S[{sig.id}])")
+        offset += sig.size
+    return lines
+
+
+def module_header() -> list[str]:
+    return ["import numpy as np",
+            "from numba import njit, objmode",
+            "from numpy import empty, ravel, asarray, float64, isfinite",
+            "from blocksim.accelerated.fallback import call as fallback",
+            "NA = 0.0"]
+
