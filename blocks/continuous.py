@@ -20,6 +20,16 @@ from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space,
 RESETS = ("none", "rising", "falling", "either")
 
 
+def state_out(t, u, x, d):
+    """The state itself (an Integrator's output)."""
+    return x
+
+
+def input_rate(t, u, x, d):
+    """dx/dt = the input (an Integrator without limits)."""
+    return u[0]
+
+
 class Integrator(Block):
     """out = x0 + ∫ in dt, optionally limited to [lower, upper] and reset by a trigger.
 
@@ -88,6 +98,9 @@ class Integrator(Block):
             # last major step (n)]
             self.add_discrete_state(UNSET, shape=lambda s: (1 + 2 * size(s),))
         self._zc = [name for name, _ in zc]
+        if not self._limited:
+            self.add_kernel("outputs", state_out)
+            self.add_kernel("derivatives", input_rate)
         if zc:
             extra = 1 if self.reset != "none" else 0
             self.add_zero_crossings(
@@ -95,10 +108,10 @@ class Integrator(Block):
                 lambda s: [dirn for _, dirn in zc for _ in range(size(s))] + ["rising"] * extra)
 
     def outputs(self, t, u, x, d, m=None):
-        if self._limited:
-            return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
-                float(min(max(x, self.lower), self.upper))
-        return x
+        if not self._limited:
+            return x
+        return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
+            float(min(max(x, self.lower), self.upper))
 
     def _with_x0_check(self, shape):
         """The output-shape spec, refusing an x0 input that does not broadcast to it."""

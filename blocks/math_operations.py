@@ -29,6 +29,33 @@ def gain_matrix(t, u, x, d, k):
     return k @ u[0]
 
 
+def sum_elements(t, u, x, d, sign):
+    return sign * np.sum(np.asarray(u[0]))
+
+
+def sum_two(t, u, x, d, s):
+    return s[0] * u[0] + s[1] * u[1]
+
+
+def sum_three(t, u, x, d, s):
+    return s[0] * u[0] + s[1] * u[1] + s[2] * u[2]
+
+
+def sum_four(t, u, x, d, s):
+    return s[0] * u[0] + s[1] * u[1] + s[2] * u[2] + s[3] * u[3]
+
+
+def sum_many(t, u, x, d, s):
+    """Any number of inputs of one type (a homogeneous tuple, for the compiled code)."""
+    y = s[0] * u[0]
+    for i in range(1, len(s)):
+        y = y + s[i] * u[i]
+    return y
+
+
+SUMS = {2: sum_two, 3: sum_three, 4: sum_four}
+
+
 class Gain(Block):
     """out = gain·in, element-wise (scalar or array gain) or gain @ in (matrix)."""
 
@@ -99,6 +126,12 @@ class Sum(Block):
         for i in range(len(self._signs)):
             self.add_input(f"in{i + 1}")
         self.add_output("out", shape=self._out_shape)
+        # a sign times an input is exact (±1), so s·u + s·v is the signed sum bit for bit
+        n = len(self._signs)
+        if n == 1:
+            self.add_kernel("outputs", sum_elements, self._signs[0])
+        else:
+            self.add_kernel("outputs", SUMS.get(n, sum_many), self._signs)
 
     def _out_shape(self, shapes):
         if len(self._signs) == 1:
@@ -108,15 +141,6 @@ class Sum(Block):
         except ValueError:
             raise ShapeError("inputs of shapes " + ", ".join(map(str, shapes.values()))
                              + " cannot be added") from None
-
-    def outputs(self, t, u, x, d):
-        s = self._signs
-        if len(s) == 1:
-            return s[0] * float(np.sum(u[0]))
-        y = u[0] if s[0] > 0 else -u[0]
-        for sign, v in zip(s[1:], u[1:]):
-            y = y + v if sign > 0 else y - v
-        return y
 
     def jacobian(self, t, u, x, d):
         shapes = [np.shape(v) for v in u]

@@ -23,6 +23,54 @@ from ._util import UNSET, Table1D, broadcast_params, require_discrete, scalar_or
 NO_EDGE = math.inf
 
 
+# ---- kernels (block contract point 11) ---------------------------------------------------
+
+def constant_out(t, u, x, d, value):
+    return value
+
+
+def clock_out(t, u, x, d):
+    return t
+
+
+def sine_scalar(t, u, x, d, a, w, p, b):
+    return b + a * math.sin(w * t + p)
+
+
+def sine_array(t, u, x, d, a, w, p, b):
+    return b + a * np.sin(w * t + p)
+
+
+def chirp_scalar(t, u, x, d, a, w0, c):
+    return a * math.sin(w0 * t + c * t * t)
+
+
+def chirp_array(t, u, x, d, a, w0, c):
+    return a * np.sin(w0 * t + c * t * t)
+
+
+def edge_modes(t, u, x, d, m, at):
+    """The segment of a source with one edge at `at` (s): 0 before, 1 from it on."""
+    return 1.0 if t >= at else 0.0
+
+
+def _held_segment(t, m, at):
+    """The held segment, or the one at t before the modes are first decided."""
+    if m == UNSET:
+        return 1.0 if t >= at else 0.0
+    return m
+
+
+def step_out(t, u, x, d, m, at, before, after):
+    return after if _held_segment(t, m, at) > 0.5 else before
+
+
+def ramp_out(t, u, x, d, m, at, slope, y0):
+    if _held_segment(t, m, at) > 0.5:
+        return y0 + slope * (t - at)
+    return y0
+
+
 class Constant(Block):
     """A constant value, computed once (sample time constant)."""
 
@@ -32,9 +80,7 @@ class Constant(Block):
         self._value = scalar_or_array(self.value)
         self.add_output("out", shape=self.value.shape, doc="the constant")
         self.set_sample_time(CONSTANT)
-
-    def outputs(self, t, u, x, d):
-        return self._value
+        self.add_kernel("outputs", constant_out, self._value)
 
 
 class Clock(Block):
@@ -42,9 +88,7 @@ class Clock(Block):
 
     def setup(self):
         self.add_output("out", shape=(), doc="time", unit="s")
-
-    def outputs(self, t, u, x, d):
-        return t
+        self.add_kernel("outputs", clock_out)
 
 
 class _Segmented(Block):
@@ -87,6 +131,8 @@ class Step(_Segmented):
         self._values = (scalar_or_array(self.initial), scalar_or_array(self.final))
         self.add_output("out", shape=self.initial.shape)
         self._declare_segments()
+        self.add_kernel("modes", edge_modes, float(self.step_time))
+        self.add_kernel("outputs", step_out, float(self.step_time), *self._values)
 
     def segment(self, t):
         return 1 if t >= self.step_time else 0
@@ -111,6 +157,8 @@ class Ramp(_Segmented):
         self._y0 = scalar_or_array(np.broadcast_to(self.initial_output, shape))
         self.add_output("out", shape=shape)
         self._declare_segments()
+        self.add_kernel("modes", edge_modes, float(self.start_time))
+        self.add_kernel("outputs", ramp_out, float(self.start_time), self._k, self._y0)
 
     def segment(self, t):
         return 1 if t >= self.start_time else 0
@@ -138,11 +186,8 @@ class Sine(Block):
         self._p, self._b = scalar_or_array(self.phase), scalar_or_array(self.bias)
         self._scalar = self._shape == ()
         self.add_output("out", shape=self._shape)
-
-    def outputs(self, t, u, x, d):
-        if self._scalar:
-            return self._b + self._a * math.sin(self._w * t + self._p)
-        return self._b + self._a * np.sin(self._w * t + self._p)
+        self.add_kernel("outputs", sine_scalar if self._scalar else sine_array,
+                        self._a, self._w, self._p, self._b)
 
 
 class PulseGenerator(_Segmented):
@@ -248,10 +293,8 @@ class Chirp(Block):
         self._w0 = self.initial_frequency
         self._c = (self.target_frequency - self.initial_frequency) / (2 * self.target_time)
         self.add_output("out", shape=self.amplitude.shape)
-
-    def outputs(self, t, u, x, d):
-        phase = self._w0 * t + self._c * t * t
-        return self._a * (math.sin(phase) if np.ndim(self._a) == 0 else np.sin(phase))
+        self.add_kernel("outputs", chirp_scalar if np.ndim(self._a) == 0 else chirp_array,
+                        self._a, float(self._w0), float(self._c))
 
 
 class WhiteNoise(Block):

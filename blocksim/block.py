@@ -117,6 +117,13 @@ Contract for whoever writes a block (the engine relies on each point):
    that a parameter makes is made in `setup()` by choosing the kernel. A callback
    without a kernel still works in accelerated mode, called back from the compiled code
    at a cost the run's warning names.
+   A declared kernel is the callback in both modes: the engine calls the kernel's
+   function directly, also where the block's class defines a method of that name (a
+   block may keep one for the parameter values its kernels do not cover) — unless that
+   method is defined in another module than the kernel (a user's subclass overriding a
+   library block's callback: its method is called). In the compiled code, an input an
+   output does not feed through from arrives as 0.0 (normal mode: an `Unavailable`),
+   and `None` for a missing x or d is numba's none: test `x is None` only if needed.
 """
 
 from __future__ import annotations
@@ -181,6 +188,25 @@ class Kernel:
 
 
 KERNEL_CALLBACKS = ("outputs", "derivatives", "update", "zero_crossings", "modes")
+
+
+def callback_kernel(callback) -> Kernel | None:
+    """The Kernel that computes `callback` (a Kernel, or a block's bound callback method
+    for which the block declared one, see point 11), or None: a plain Python callback."""
+    if isinstance(callback, Kernel):
+        return callback
+    block = getattr(callback, "__self__", None)
+    name = getattr(callback, "__name__", None)
+    if not isinstance(block, Block) or name not in KERNEL_CALLBACKS:
+        return None
+    kernel = block.kernels.get(name)
+    if kernel is None:
+        return None
+    method = getattr(type(block), name)
+    if method is getattr(Block, name) or method.__module__ == \
+            getattr(kernel.function, "__module__", None):
+        return kernel
+    return None
 
 
 class InputPort:

@@ -1,8 +1,6 @@
 """Which kernel computes a block's callback, and that kernel compiled by numba.
 
-A callback is compiled when it is a `Kernel` (an output's `calc`, a cache entry's
-`compute`) or a base-class method that calls a declared kernel (`Block.add_kernel`) and
-that the block's class does not override. Anything else (a user's method, an
+A callback is compiled when a kernel computes it (`blocksim.block.callback_kernel`). Anything else (a user's method, an
 SFunction, a Fcn's expression) is called back in Python (fallback.py).
 """
 
@@ -12,22 +10,19 @@ import hashlib
 import marshal
 import types
 
-from ..block import KERNEL_CALLBACKS, Block, Kernel
+from ..block import Kernel, callback_kernel
 
 _jitted: dict = {}
 
 
 def kernel_of(callback) -> Kernel | None:
-    """The Kernel a callback computes with, or None if it must run in Python."""
-    if isinstance(callback, Kernel):
-        return callback
-    block = getattr(callback, "__self__", None)
-    name = getattr(callback, "__name__", None)
-    if not isinstance(block, Block) or name not in KERNEL_CALLBACKS:
+    """The Kernel a callback computes with, or None if it must run in Python (no kernel,
+    or a closure: its captured values would be frozen into shared compiled code)."""
+    kernel = callback_kernel(callback)
+    if kernel is None or not isinstance(kernel.function, types.FunctionType) \
+            or kernel.function.__closure__:
         return None
-    if getattr(type(block), name) is not getattr(Block, name):
-        return None   # the class computes it itself
-    return block.kernels.get(name)
+    return kernel
 
 
 def _helpers(function) -> dict:

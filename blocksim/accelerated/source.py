@@ -45,12 +45,22 @@ class Program:
         self.offsets, self.held_size = held_layout(model)
         self.kernels: dict = {}          # function -> global name
         self.params: list = []           # P, by slot
+        self.slots: dict = {}            # id(Kernel) -> its slot
+        self.bound: list = []
         self.fallbacks: list = []        # (label, maker(ctx) -> Entry)
 
     def kernel_name(self, function) -> str:
         if function not in self.kernels:
-            self.kernels[function] = f"k{len(self.kernels)}"
+            self.kernels[function] = f"K{len(self.kernels)}"
         return self.kernels[function]
+
+    def param_slot(self, kernel) -> int:
+        """The index in P of `kernel`'s parameters (one slot per Kernel, every pass)."""
+        if id(kernel) not in self.slots:
+            self.slots[id(kernel)] = len(self.params)
+            self.params.append(tuple(kernel.params))
+            self.bound.append(kernel)   # keeps id() unique while the program lives
+        return self.slots[id(kernel)]
 
     def fallback_labels(self) -> list[str]:
         return list(dict.fromkeys(label for label, _ in self.fallbacks))
@@ -62,6 +72,7 @@ class AcceleratedWriter(_Writer):
         self.program = program
         self.compiled_calls = True
         self.missing: dict = {}   # the inputs the last u_tuple left out: index -> Unavailable
+        self.fallback_names: set = set()
 
     # ---- values ---------------------------------------------------------------------
     def u_tuple(self, cb, feedthrough) -> str:
@@ -96,15 +107,21 @@ class AcceleratedWriter(_Writer):
         self.emit(f"m{i} = {_state_expr('M', a, cb.m_shape, True)}", indent)
 
     # ---- calls ------------------------------------------------------------------------
+    def callee(self, prefix, callback):
+        """A kernel: its global and its parameters from P; else a fallback (call())."""
+        kernel = kernel_of(callback)
+        if kernel is None:
+            name = self.const(prefix, callback)
+            self.fallback_names.add(name)
+            return name, ""
+        name = self.program.kernel_name(kernel.function)
+        slot = self.program.param_slot(kernel)
+        return name, "".join(f", P[{slot}][{j}]" for j in range(len(kernel.params)))
+
     def call(self, targets, fn, args, where, sids, indent, inputs=""):
-        callback = self.ns[fn]
-        kernel = None if isinstance(callback, LoopSolver) else kernel_of(callback)
-        if kernel is not None:
-            name = self.program.kernel_name(kernel.function)
-            slot = len(self.program.params)
-            self.program.params.append(tuple(kernel.params))
-            extra = "".join(f", P[{slot}][{j}]" for j in range(len(kernel.params)))
-            self.emit(f"{targets} = {name}({args}{extra})", indent)
+        callback = self.ns.get(fn)
+        if fn not in self.fallback_names and not isinstance(callback, LoopSolver):
+            self.emit(f"{targets} = {fn}({args})", indent)
             return
         names = [n.strip() for n in targets.split(",") if n.strip()]
         shapes = [self.target_shape(n) for n in names]
@@ -218,9 +235,10 @@ def generate_crossings(program):
     done = set()
     for cb in model.zc_blocks:
         w.state_reads(cb, done, True, 1)
-        fn = w.const("z", cb.block.zero_crossings)
+        fn, tail = w.callee("z", cb.block.zero_crossings)
         a, b = cb.zc_start, cb.zc_start + cb.zc_size
-        w.call(f"z{cb.index}", fn, w.args(cb, None), f"block {cb.label} zero crossings", (), 1)
+        w.call(f"z{cb.index}", fn, w.args(cb, None) + tail, f"block {cb.label} zero crossings",
+               (), 1)
         w.emit(f"g[{a}:{b}] = asarray(z{cb.index}, dtype=float64).ravel()")
     w.emit("return g")
     return "\n".join(w.lines)

@@ -24,7 +24,7 @@ import linecache
 
 import numpy as np
 
-from ..block import Unavailable
+from ..block import Unavailable, callback_kernel
 
 _counter = itertools.count()
 
@@ -58,6 +58,16 @@ class _Writer:
         self.ns[name] = value
         return name
 
+    def callee(self, prefix: str, callback) -> tuple[str, str]:
+        """(name, tail) to call `callback` as `name(<its arguments><tail>)`: a kernel's
+        function directly with its parameters as constants (no extra Python frame),
+        else the callback itself."""
+        kernel = callback_kernel(callback)
+        if kernel is None:
+            return self.const(prefix, callback), ""
+        return self.const(prefix, kernel.function), "".join(
+            ", " + self.const("p", value) for value in kernel.params)
+
     def state_reads(self, cb, done: set, copy_d: bool, indent: int):
         if cb.index in done:
             return
@@ -77,9 +87,10 @@ class _Writer:
         if not (self.store_modes or cb.modes_at_instant):
             return
         self.modes_done.add(cb.index)
-        fn = self.const("mu", cb.block.modes)
+        fn, tail = self.callee("mu", cb.block.modes)
         i = cb.index
-        self.call(f"m{i}", fn, self.args(cb, feedthrough), f"block {cb.label} modes", (), indent)
+        self.call(f"m{i}", fn, self.args(cb, feedthrough) + tail, f"block {cb.label} modes", (),
+                  indent)
         if not self.store_modes:
             return
         self.store_mode(cb, indent)
@@ -106,8 +117,8 @@ class _Writer:
             name = f"k{cb.index}_{j}"
             if name not in self.caches_done:
                 self.caches_done.add(name)
-                fn = self.const("kc", entry.compute)
-                self.call(name, fn, self.args(cb, feedthrough),
+                fn, tail = self.callee("kc", entry.compute)
+                self.call(name, fn, self.args(cb, feedthrough) + tail,
                           f"block {cb.label} cache {entry.name}", (), indent,
                           self.inputs(cb, feedthrough) if self.checked else "")
             names.append(name)
@@ -162,7 +173,7 @@ class _Writer:
         self.state_reads(cb, done, copy_d, indent)
         if task.feedthrough or not cb.inputs:
             self.mode_update(cb, task.feedthrough, indent)
-        fn = self.const("c", task.calc)
+        fn, tail = self.callee("c", task.calc)
         sids = task.signals
         targets = ", ".join(f"s{s}" for s in sids) + ("," if len(sids) > 1 else "")
         if len(sids) > 1:
@@ -170,7 +181,7 @@ class _Writer:
         ports = ", ".join(cb.block.output_ports[p].name for p in task.ports)
         extra = (self.cache_values(cb, cb.block.cache_user(task.ports), task.feedthrough, indent)
                  if cb.block.caches else "")
-        self.call(targets, fn, self.args(cb, task.feedthrough) + extra,
+        self.call(targets, fn, self.args(cb, task.feedthrough) + extra + tail,
                   f"block {cb.label} output {ports}",
                   sids, indent, self.inputs(cb, task.feedthrough) if self.checked else "")
 
@@ -198,15 +209,15 @@ class _Writer:
             if not cb.x_size:
                 continue
             self.state_reads(cb, done, False, 1)
-            fn = self.const("f", cb.block.derivatives)
+            fn, tail = self.callee("f", cb.block.derivatives)
             a, b = cb.x_start, cb.x_start + cb.x_size
             target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
             extra = self.cache_values(cb, "derivatives", None, 1) if cb.block.caches else ""
-            value = f"{fn}({self.args(cb, None)}{extra})"
+            value = f"{fn}({self.args(cb, None)}{extra}{tail})"
             if len(cb.x_shape) > 1:
                 value = f"ravel({value})"
             if self.compiled_calls:   # the accelerated writer: every call through call()
-                self.call(f"dx{cb.index}", fn, self.args(cb, None) + extra,
+                self.call(f"dx{cb.index}", fn, self.args(cb, None) + extra + tail,
                           f"block {cb.label} derivatives", (), 1)
                 ravel = "ravel" if len(cb.x_shape) > 1 else ""
                 self.emit(f"{target} = {ravel}(dx{cb.index})")
@@ -330,9 +341,9 @@ def generate_crossings(model):
     done = set()
     for cb in model.zc_blocks:
         w.state_reads(cb, done, True, 1)
-        fn = w.const("z", cb.block.zero_crossings)
+        fn, tail = w.callee("z", cb.block.zero_crossings)
         a, b = cb.zc_start, cb.zc_start + cb.zc_size
-        w.emit(f"g[{a}:{b}] = {fn}({_args_from_list(cb)})")
+        w.emit(f"g[{a}:{b}] = {fn}({_args_from_list(cb)}{tail})")
     w.emit("return g")
     return w.compile("crossings")
 
