@@ -27,7 +27,8 @@ _loaded: dict = {}   # sha256 of a module's source -> the module (one per proces
 
 
 class AcceleratedProgram:
-    """The compiled functions of one model (and, for a fixed-step run, its segment)."""
+    """The compiled passes of one model (and, for a fixed-step run, its segment: a module
+    of its own, so runs with any solver share the passes' compiled code)."""
 
     def __init__(self, model, tableau=None, recorded=()):
         self.model = model
@@ -42,51 +43,58 @@ class AcceleratedProgram:
         if model.n_zero_crossings:
             parts.append(generate_crossings(program))
             names.append("crossings")
-        if tableau is not None and model.n_states:
-            parts.append(generate_segment(model, tableau, recorded))
-            names.append("segment")
         self.program = program
         self.params = tuple(program.params)
         self.fallbacks = program.fallbacks
         stamp = [f"# {name} = {f.__module__}.{f.__qualname__} {fingerprint(f)}"
                  for f, name in program.kernels.items()]
-        self.source_body = "\n".join(
-            ["# blocksim accelerated model (generated: engine identifiers only)"] + stamp
-            + module_header() + ["", ""] + ["\n\n".join(parts)] + [""]
-            + [f"{n} = njit(cache=CACHE)({n})" for n in names]) + "\n"
-        self.names = names
-        self.sha = hashlib.sha256(self.source_body.encode()).hexdigest()
-        self.module, self.compiling = self._load()
-
-    def _load(self):
-        """(the module, whether its code is compiled afresh rather than loaded)."""
-        if self.sha in _loaded:
-            return _loaded[self.sha], False
-        kernels = {name: jitted(f) for f, name in self.program.kernels.items()}
-        folder = _folder()
-        path = None if folder is None else folder / f"m_{self.sha[:40]}.py"
-        fresh = True
-        if path is not None:
-            if code_cache.read_verified(path) == self.source_body:
-                fresh = not any((folder / "__pycache__").glob(f"{path.stem}.*.nbi"))
-            else:
-                code_cache.write_atomic(path, self.source_body)
-        module = types.ModuleType(f"blocksim_accelerated_{self.sha[:16]}")
-        module.__dict__.update(kernels)
-        module.CACHE = path is not None
-        filename = str(path) if path is not None else f"<blocksim accelerated {self.sha[:16]}>"
-        module.__file__ = filename
-        source = self.source_body if path is None else code_cache.read_verified(path)
-        if source != self.source_body:   # replaced between writing and reading: do not run it
-            module.CACHE, source = False, self.source_body
-        # numba's object-mode code (a fallback) finds its globals by the module's name
-        sys.modules[module.__name__] = module
-        exec(compile(source, filename, "exec", dont_inherit=True), module.__dict__)  # noqa: S102 - own code
-        _loaded[self.sha] = module
-        return module, fresh
+        kernels = {name: f for f, name in program.kernels.items()}
+        self.module, self.compiling = _module(stamp, parts, names, kernels)
+        self.segment_module = None
+        if tableau is not None and model.n_states:
+            passes = {n: getattr(self.module, n) for n in names}
+            self.segment_module, fresh = _module(
+                [f"# passes {self.module.__name__}"],
+                [generate_segment(model, tableau, recorded)], ["segment"], passes)
+            self.compiling = self.compiling or fresh
 
     def function(self, name):
+        if name == "segment":
+            return self.segment_module.segment
         return getattr(self.module, name)
+
+
+def _module(stamp, parts, names, functions):
+    """(the module of these generated functions, whether its code is compiled afresh
+    rather than loaded from numba's disk cache); `functions`: the globals it calls."""
+    body = "\n".join(["# blocksim accelerated model (generated: engine identifiers only)"]
+                     + stamp + module_header() + ["", ""] + ["\n\n\n".join(parts)] + [""]
+                     + [f"{n} = njit(cache=CACHE)({n})" for n in names]) + "\n"
+    sha = hashlib.sha256(body.encode()).hexdigest()
+    if sha in _loaded:
+        return _loaded[sha], False
+    folder = _folder()
+    path = None if folder is None else folder / f"m_{sha[:40]}.py"
+    fresh = True
+    if path is not None:
+        if code_cache.read_verified(path) == body:
+            fresh = not any((folder / "__pycache__").glob(f"{path.stem}.*.nbi"))
+        else:
+            code_cache.write_atomic(path, body)
+    module = types.ModuleType(f"blocksim_accelerated_{sha[:16]}")
+    module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f)
+                            for name, f in functions.items()})
+    module.CACHE = path is not None
+    filename = str(path) if path is not None else f"<blocksim accelerated {sha[:16]}>"
+    module.__file__ = filename
+    source = body if path is None else code_cache.read_verified(path)
+    if source != body:   # replaced between writing and reading: do not run it, nor cache
+        module.CACHE, source = False, body
+    # numba's object-mode code (a fallback) finds its globals by the module's name
+    sys.modules[module.__name__] = module
+    exec(compile(source, filename, "exec", dont_inherit=True), module.__dict__)  # noqa: S102 - own code
+    _loaded[sha] = module
+    return module, fresh
 
 
 def _folder() -> Path | None:

@@ -97,6 +97,16 @@ class AcceleratedRun(_Run):
         self.t, self.x = t_n, x_n
         return t_n, x_n, ctx.major(t_n, x_n, self.nohits), (g_n if g is not None else None)
 
+    def _stats(self, wall, stopped):
+        """The normal mode's statistics, and `mode` ('accelerated', or 'normal' where the
+        model could not be compiled) and `compiled` (True: compiled in this run, False:
+        loaded from the disk cache or this process)."""
+        stats = super()._stats(wall, stopped)
+        stats["mode"] = "normal" if self.program is None else "accelerated"
+        if self.program is not None:
+            stats["compiled"] = self.program.compiling
+        return stats
+
     def _record_rows(self, T, R, X):
         recorder = self.recorder
         recorder.record_rows(T, R[:, :recorder.width], X)

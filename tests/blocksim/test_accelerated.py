@@ -1,0 +1,214 @@
+"""The accelerated mode (issue 17): the same diagrams run in both modes on the same solver
+give the same Result. The expected values are the normal mode's (the reference, every
+other test checks it against analytic solutions); agreement is to 1e-10 relative for
+fixed-step runs, as the issue asks. Diagrams are small: each structure compiles once
+per machine (the disk cache), and the blocks' kernels once per process."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import blocks
+from blocksim import Block, BlocksimError, BlocksimWarning, Diagram, load, simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "examples"))
+from msd_api import build as build_msd  # noqa: E402
+
+
+def both(diagram_or_model, **options):
+    """(normal, accelerated) Results of one diagram with the same options."""
+    return (simulate(diagram_or_model, **options),
+            simulate(diagram_or_model, mode="accelerated", **options))
+
+
+def assert_same(normal, accelerated, rtol=1e-10):
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    assert accelerated.names == normal.names
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=rtol, atol=1e-300,
+                                   err_msg=name)
+    np.testing.assert_allclose(accelerated.states, normal.states, rtol=rtol, atol=1e-300)
+
+
+def test_mass_spring_damper_api_rk4():
+    normal, accelerated = both(build_msd(), t_final=5.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["steps"] == normal.stats["steps"] == 5000
+
+
+def test_mass_spring_damper_file_rk4():
+    model = load(str(ROOT / "diagrams" / "msd.yaml")).compile()
+    normal, accelerated = both(model, t_final=5.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+
+
+def test_mass_spring_damper_variable_step_same_steps():
+    # scipy's RK45 over the compiled RHS: the same steps, to rounding
+    normal, accelerated = both(build_msd(), t_final=5.0, solver="rk45", rtol=1e-8)
+    assert accelerated.stats["steps"] == normal.stats["steps"]
+    assert_same(normal, accelerated, rtol=1e-9)
+
+
+def lag_chain(n):
+    """n first-order lags x' = u − x in series after a unit step at t = 0."""
+    d = Diagram("chain")
+    d.add("u", blocks.Step(step_time=0.0))
+    src = "u"
+    for i in range(n):
+        d.add(f"e{i}", blocks.Sum("+-"))
+        d.add(f"x{i}", blocks.Integrator(0.0))
+        d.connect(src, f"e{i}.in1")
+        d.connect(f"x{i}", f"e{i}.in2")
+        d.connect(f"e{i}", f"x{i}")
+        src = f"x{i}"
+    return d
+
+
+def test_fifty_lag_chain_rk4():
+    normal, accelerated = both(lag_chain(50), t_final=1.0, solver="rk4", dt=1e-3,
+                               log=["x0.out", "x49.out"])
+    assert_same(normal, accelerated)
+    # and the physics: the first lag is 1 − e^−t (rk4's error at dt = 1 ms is ~1e-14)
+    assert accelerated["x0.out"][-1] == pytest.approx(1 - np.exp(-1.0), rel=1e-10)
+
+
+# ---- engine paths, with blocks whose kernels are written here ---------------------------
+
+def held_out(t, u, x, d):
+    return d
+
+
+def sampled_value(t, u, x, d):
+    return u[0]
+
+
+class Sampler(Block):
+    """A unit delay at 0.05 s with a kernel for its output (its update runs in Python):
+    the output is the input sampled at the hit before the last one."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=(), feedthrough=False)
+        self.add_discrete_state(0.0)
+        self.set_sample_time(0.05)
+        self.add_kernel("outputs", held_out)
+        self.add_kernel("update", sampled_value)
+
+
+def test_a_discrete_block_and_its_sample_hits():
+    d = Diagram("sampled")
+    d.add("src", blocks.Sine(frequency=3.0))
+    d.add("hold", Sampler())
+    d.add("lag", blocks.Integrator())
+    d.add("err", blocks.Sum("+-"))
+    d.connect("src", "hold")
+    d.connect("hold", "err.in1")
+    d.connect("lag", "err.in2")
+    d.connect("err", "lag")
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    # at t = 0.98 s the output is the sample the update took at the hit t = 0.90 s
+    assert accelerated["hold.out"][980] == pytest.approx(np.sin(3 * 0.90), rel=1e-12)
+
+
+def sign_modes(t, u, x, d, m):
+    return 1.0 if u[0] >= 0 else -1.0
+
+
+def sign_out(t, u, x, d, m):
+    return m
+
+
+def sign_crossing(t, u, x, d, m):
+    return np.asarray(u[0], dtype=np.float64).ravel()
+
+
+class Sign(Block):
+    """sign(in) as a mode, its switch located by a zero crossing: all three kernels."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=())
+        self.add_modes(1.0)
+        self.add_zero_crossings(1, "either")
+        self.add_kernel("modes", sign_modes)
+        self.add_kernel("outputs", sign_out)
+        self.add_kernel("zero_crossings", sign_crossing)
+
+
+def switching():
+    """y' = sign(1 − t): y = t, then 2 − t after the crossing at t = 1 s."""
+    d = Diagram("switching")
+    d.add("slope", blocks.Constant(-1.0))
+    d.add("s", blocks.Integrator(x0=1.0))
+    d.add("sign", Sign())
+    d.add("y", blocks.Integrator())
+    d.connect("slope", "s")
+    d.connect("s", "sign")
+    d.connect("sign", "y")
+    return d
+
+
+def test_a_zero_crossing_and_a_mode():
+    normal, accelerated = both(switching(), t_final=2.0, solver="rk4", dt=0.01)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == normal.stats["event_times"]
+    assert accelerated.stats["event_times"] == pytest.approx([1.0], abs=1e-9)
+    assert accelerated["y.out"][-1] == pytest.approx(0.0, abs=1e-9)   # 2 − 2
+
+
+class Doubler(Block):
+    """A user's block without a kernel: its method runs in Python in both modes."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out")
+
+    def outputs(self, t, u, x, d):
+        return 2.0 * u[0]
+
+
+def test_a_block_without_kernel_is_called_back_with_a_warning():
+    d = Diagram("user")
+    d.add("src", blocks.Sine())
+    d.add("twice", Doubler())
+    d.add("y", blocks.Integrator())
+    d.connect("src", "twice")
+    d.connect("twice", "y")
+    normal = simulate(d, t_final=1.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning) as caught:
+        accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert [str(w.message) for w in caught] == [
+        "accelerated mode: block 'twice' (Doubler) output out has no kernel (block contract "
+        "point 11): it runs in Python, called back from the compiled code at every "
+        "evaluation, at the normal mode's cost plus about 2 µs a call"]
+    assert_same(normal, accelerated)
+    # ∫ 2 sin = 2 (1 − cos t)
+    assert accelerated["y.out"][-1] == pytest.approx(2 * (1 - np.cos(1.0)), rel=1e-8)
+
+
+def test_an_unknown_mode_is_refused():
+    with pytest.raises(BlocksimError, match="^unknown mode 'fast': 'normal' or 'accelerated'$"):
+        simulate(build_msd(), t_final=1.0, mode="fast")
+
+
+def test_a_second_process_loads_the_compiled_code(tmp_path):
+    """The disk cache: the first process compiles, the second finds the module (owner,
+    mode and sha256 checked) and numba's machine code, and compiles nothing."""
+    script = ("import sys; sys.path.insert(0, 'examples'); from msd_api import build; "
+              "from blocksim import simulate; "
+              "r = simulate(build(), t_final=0.01, solver='rk4', dt=1e-3, mode='accelerated'); "
+              "print(r.stats['mode'], r.stats['compiled'])")
+    env = dict(os.environ, BLOCKSIM_CACHE=str(tmp_path))
+    runs = [subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env,
+                           capture_output=True, text=True, check=True).stdout.strip()
+            for _ in range(2)]
+    assert runs == ["accelerated True", "accelerated False"]
+    folder = tmp_path / "accelerated"
+    assert oct(folder.stat().st_mode & 0o777) == "0o700"
+    assert any((folder / "__pycache__").glob("*.nbi"))
