@@ -15,6 +15,96 @@ from blocksim import Block
 from ._util import check_state_space, like_input, proper_tf, shape_error, size_of, tf_to_ss
 
 
+# ---- kernels (block contract point 11) of a system that is not `channels` -------------
+# The state s is x (continuous) or d (discrete): one kernel of each for each callback.
+
+def _vector(v):
+    """The input as a vector (a scalar input of a one-input system is one element)."""
+    return np.asarray(v, dtype=np.float64).ravel()
+
+
+def _output(s, u, C, D, feed):
+    """C·s + D·u (the input is read only with feedthrough: `feed`)."""
+    y = C @ s
+    if feed:
+        y = y + D @ _vector(u[0])
+    return y
+
+
+def output_of_x(t, u, x, d, C, D, feed):
+    return _output(x, u, C, D, feed)
+
+
+def scalar_output_of_x(t, u, x, d, C, D, feed):
+    return float(_output(x, u, C, D, feed)[0])
+
+
+def output_of_d(t, u, x, d, C, D, feed):
+    return _output(d, u, C, D, feed)
+
+
+def scalar_output_of_d(t, u, x, d, C, D, feed):
+    return float(_output(d, u, C, D, feed)[0])
+
+
+def static_output(t, u, x, d, D):
+    """D·u: a system without states."""
+    return D @ _vector(u[0])
+
+
+def scalar_static_output(t, u, x, d, D):
+    return float(static_output(t, u, x, d, D)[0])
+
+
+def _channel_output(s, u, c, dd, feed):
+    """A `channels` system: c·s + dd·u per element (s is (n,) for a scalar input, one row
+    per element for a vector one: numba prunes the branch by s.ndim)."""
+    if s.ndim == 1:
+        y = float(c @ s)
+    else:
+        y = s @ c
+    if feed:
+        return y + dd * u[0]
+    return y
+
+
+def _channel_map(s, u, a, b):
+    v = u[0]
+    if s.ndim == 1:
+        return a @ s + b * v
+    return s @ a.T + np.expand_dims(v, -1) * b
+
+
+def channel_output_of_x(t, u, x, d, c, dd, feed):
+    return _channel_output(x, u, c, dd, feed)
+
+
+def channel_output_of_d(t, u, x, d, c, dd, feed):
+    return _channel_output(d, u, c, dd, feed)
+
+
+def channel_gain(t, u, x, d, dd):
+    return dd * u[0]
+
+
+def channel_derivatives(t, u, x, d, a, b):
+    return _channel_map(x, u, a, b)
+
+
+def channel_update(t, u, x, d, a, b):
+    return _channel_map(d, u, a, b)
+
+
+def derivatives_of_x(t, u, x, d, A, B):
+    """A·x + B·u."""
+    return A @ x + B @ _vector(u[0])
+
+
+def update_of_d(t, u, x, d, A, B):
+    """A·d + B·u."""
+    return A @ d + B @ _vector(u[0])
+
+
 class LinearBlock(Block):
     """Base of TransferFunction, StateSpace, ZeroPole and their discrete twins."""
 
@@ -38,6 +128,7 @@ class LinearBlock(Block):
             self.add_output("out", shape=like_input(), feedthrough=feed)
             if n:
                 add_state(self._x0, shape=lambda s: tuple(s["in"]) + (n,))
+            self._declare_channel_kernels(add_state)
         else:
             self._m, self._p = D.shape[1], D.shape[0]
             self.add_input("in", shape=self._check_input)
@@ -45,6 +136,33 @@ class LinearBlock(Block):
             self.add_output("out", shape=() if self._p == 1 else (self._p,), feedthrough=feed)
             if n:
                 add_state(self._x0)
+            self._declare_kernels(add_state)
+
+    def _declare_kernels(self, add_state):
+        """The outputs' kernel, and the state map's (derivatives or update)."""
+        A, B, C, D = (np.ascontiguousarray(m, dtype=float) for m in self._abcd)
+        scalar = self._p == 1
+        if not self._n:
+            self.add_kernel("outputs", scalar_static_output if scalar else static_output, D)
+        elif getattr(add_state, "__name__", "") == "add_continuous_state":
+            self.add_kernel("outputs", scalar_output_of_x if scalar else output_of_x,
+                            C, D, self._feed)
+            self.add_kernel("derivatives", derivatives_of_x, A, B)
+        else:
+            self.add_kernel("outputs", scalar_output_of_d if scalar else output_of_d,
+                            C, D, self._feed)
+            self.add_kernel("update", update_of_d, A, B)
+
+    def _declare_channel_kernels(self, add_state):
+        a, b, c = (np.ascontiguousarray(m, dtype=float) for m in (self._a, self._b, self._c))
+        if not self._n:
+            self.add_kernel("outputs", channel_gain, self._d)
+        elif getattr(add_state, "__name__", "") == "add_continuous_state":
+            self.add_kernel("outputs", channel_output_of_x, c, self._d, self._feed)
+            self.add_kernel("derivatives", channel_derivatives, a, b)
+        else:
+            self.add_kernel("outputs", channel_output_of_d, c, self._d, self._feed)
+            self.add_kernel("update", channel_update, a, b)
 
     def _check_input(self, got):
         if size_of(got) != self._m or len(got) > 1:
@@ -68,7 +186,7 @@ class LinearBlock(Block):
             return y + self._d * u[0] if self._feed else y
         y = self._abcd[2] @ s if self._n else np.zeros(self._p)
         if self._feed:
-            y = y + self._abcd[3] @ np.atleast_1d(u[0])
+            y = y + self._abcd[3] @ _vector(u[0])
         return float(y[0]) if self._p == 1 else y
 
     def _state_map(self, s, u):

@@ -290,6 +290,7 @@ class _Linear(LinearBlock):
     def setup(self):
         self._declare(self.add_continuous_state)
 
+    # a system that is not `channels` computes both by its kernels (_linear.py)
     def outputs(self, t, u, x, d):
         return self._output(x, u)
 

@@ -7,6 +7,11 @@ import numpy as np
 from blocksim import AssertionFailure, Block, Flag, Number, Param, StopSimulation, Text
 
 
+def magnitude(t, u, x, d):
+    """|in|, flat: the zero-crossing signal of Stop and Assertion (kernel, point 11)."""
+    return np.abs(np.asarray(u[0], dtype=np.float64).ravel())
+
+
 class Scope(Block):
     """Records its input in the Result under `name` (default: the block's path)."""
 
@@ -49,13 +54,11 @@ class Stop(Block):
         self.add_input("in")
         if self.detect_crossings:
             self.add_zero_crossings("in", "rising")
+            self.add_kernel("zero_crossings", magnitude)
 
     def update(self, t, u, x, d):
         if np.any(u[0] != 0):
             raise StopSimulation(f"Stop block: input nonzero at t = {t:.9g} s")
-
-    def zero_crossings(self, t, u, x, d):
-        return np.abs(np.ravel(u[0]))
 
 
 class Assertion(Block):
@@ -72,6 +75,7 @@ class Assertion(Block):
         self.add_input("in", doc="the condition: nonzero while it holds")
         if self.enabled and self.detect_crossings:
             self.add_zero_crossings("in", "falling")
+            self.add_kernel("zero_crossings", magnitude)
 
     def has_update(self):
         return self.enabled
@@ -80,6 +84,3 @@ class Assertion(Block):
         if np.any(u[0] == 0):
             raise AssertionFailure(f"Assertion: {self.message} (condition is zero at "
                                    f"t = {t:.9g} s)", time=float(t))
-
-    def zero_crossings(self, t, u, x, d):
-        return np.abs(np.ravel(u[0]))

@@ -112,7 +112,8 @@ Contract for whoever writes a block (the engine relies on each point):
    calls it, so the block writes no method of that name. An output's `calc` and a cache
    entry's `compute` may be a `Kernel` too. A kernel's body keeps to what numba compiles
    in nopython mode: numpy arrays of float64, floats, ints, bools and tuples of them;
-   no Python objects, dicts, exceptions with computed messages or `self`; every branch
+   no Python objects, dicts, exceptions with computed messages or `self` (it may call
+   plain module-level helper functions: they are compiled with it); every branch
    type-stable (a scalar signal is a float in all of them); a choice between equations
    that a parameter makes is made in `setup()` by choosing the kernel. A callback
    without a kernel still works in accelerated mode, called back from the compiled code
@@ -120,8 +121,8 @@ Contract for whoever writes a block (the engine relies on each point):
    A declared kernel is the callback in both modes: the engine calls the kernel's
    function directly, also where the block's class defines a method of that name (a
    block may keep one for the parameter values its kernels do not cover) — unless that
-   method is defined in another module than the kernel (a user's subclass overriding a
-   library block's callback: its method is called). In the compiled code, an input an
+   method is defined outside the kernel's top-level package (a user's subclass
+   overriding a library block's callback: its method is called). In the compiled code, an input an
    output does not feed through from arrives as 0.0 (normal mode: an `Unavailable`),
    and `None` for a missing x or d is numba's none: test `x is None` only if needed.
 """
@@ -203,10 +204,13 @@ def callback_kernel(callback) -> Kernel | None:
     if kernel is None:
         return None
     method = getattr(type(block), name)
-    if method is getattr(Block, name) or method.__module__ == \
-            getattr(kernel.function, "__module__", None):
+    if method is getattr(Block, name) or _package(method) == _package(kernel.function):
         return kernel
     return None
+
+
+def _package(function) -> str:
+    return (getattr(function, "__module__", None) or "").split(".")[0]
 
 
 class InputPort:

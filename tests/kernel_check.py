@@ -2,9 +2,9 @@
 and give the Python value? The accelerated mode's equal-results rule, block by block:
 the expected value is the same function run as plain Python (the normal mode)."""
 
-import numba
 import numpy as np
 
+from blocksim.accelerated.kernels import jitted
 from blocksim.block import Kernel
 
 _compiled: dict = {}
@@ -21,9 +21,10 @@ def kernels_of(block) -> dict[str, Kernel]:
 
 
 def compiled(function):
-    """numba.njit(function), compiled once per test process."""
+    """numba.njit(function) as the accelerated mode compiles it (the module-level helper
+    functions it calls compiled with it), once per test process."""
     if function not in _compiled:
-        _compiled[function] = numba.njit(function)
+        _compiled[function] = jitted(function)
     return _compiled[function]
 
 

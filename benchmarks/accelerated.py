@@ -1,0 +1,95 @@
+"""The accelerated mode's speed table (issue 17): both modes against hand-written numpy,
+all in this process, as ratios (lower is faster), and the compile time.
+
+* mass-spring-damper (examples/msd_api.py), rk4 at dt = 1 ms for 100 s, against a numpy
+  RK4 loop of the same ODE (goal: accelerated ≤ 0.2×);
+* 50-lag chain, rk4 at dt = 1 ms for 10 s, against a vectorised numpy RK4 loop (≤ 1×);
+* compile time: the first accelerated run of the MSD in a fresh process with an empty
+  cache (cold) and again with the cache filled (warm; goal ≤ 1 s), numba's import
+  included, Python's and blocksim's not.
+
+    python benchmarks/accelerated.py [--quick]
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+from engine_overhead import chain_diagram, chain_rhs, msd_diagram, msd_rhs, rk4_loop  # noqa: E402
+
+from blocksim import simulate  # noqa: E402
+
+FIRST_RUN = """
+import sys, time
+sys.path.insert(0, {examples!r})
+from msd_api import build
+from blocksim import simulate
+model = build().compile()
+start = time.perf_counter()
+r = simulate(model, t_final=0.01, solver="rk4", dt=1e-3, mode="accelerated")
+print(time.perf_counter() - start, r.stats["compiled"])
+"""
+
+
+def timed(fn):
+    start = time.perf_counter()
+    value = fn()
+    return time.perf_counter() - start, value
+
+
+def speed_row(name, diagram, rhs, y0, t_final, signal, index):
+    model = diagram.compile()
+    simulate(model, t_final=2e-3, solver="rk4", dt=1e-3, mode="accelerated")  # compile first
+    w_normal, normal = timed(lambda: simulate(model, t_final=t_final, solver="rk4", dt=1e-3))
+    w_accel, accel = timed(lambda: simulate(model, t_final=t_final, solver="rk4", dt=1e-3,
+                                            mode="accelerated"))
+    w_numpy, ref = timed(lambda: rk4_loop(rhs, y0, t_final, 1e-3))
+    diff = abs(accel[signal][-1] - normal[signal][-1])
+    err = abs(accel[signal][-1] - ref[-1, index])
+    return name, w_numpy, w_normal, w_accel, diff, err
+
+
+def first_run_seconds(cache):
+    code = FIRST_RUN.format(examples=os.path.join(HERE, "..", "examples"))
+    env = dict(os.environ, BLOCKSIM_CACHE=cache)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    return float(out[0]), out[1] == "True"
+
+
+def main(quick=False):
+    scale = 0.1 if quick else 1.0
+    rows = [speed_row("mass-spring-damper 100 s", msd_diagram(), msd_rhs, [0.0, 0.0],
+                      100.0 * scale, "x.out", 0),
+            speed_row("50-lag chain 10 s", chain_diagram(50), chain_rhs, np.zeros(50),
+                      10.0 * scale, "x9.out", 9)]
+    head = (f"{'case (rk4, dt = 1 ms)':26s} {'numpy s':>8s} {'normal s':>9s} {'accel s':>8s} "
+            f"{'normal/np':>9s} {'accel/np':>9s} {'normal/accel':>12s} {'|modes|':>8s} "
+            f"{'|np|':>8s}")
+    print(head)
+    print("-" * len(head))
+    for name, wn, wo, wa, diff, err in rows:
+        print(f"{name:26s} {wn:8.3f} {wo:9.3f} {wa:8.3f} {wo / wn:9.2f} {wa / wn:9.3f} "
+              f"{wo / wa:12.1f} {diff:8.1e} {err:8.1e}")
+    print(f"{'HAT 120 s, radau':26s} not measured here: its domain blocks' kernels come with "
+          f"the hydraulics/robotics conversion (benchmarks/hat.py)")
+    print(f"{'PathSim, MSD rk4 1 ms':26s} not measured: pathsim is not installed")
+    with tempfile.TemporaryDirectory() as cache:
+        cold, compiled = first_run_seconds(cache)
+        warm, recompiled = first_run_seconds(cache)
+    print(f"\ncompile, first accelerated MSD run in a new process: cold cache {cold:.2f} s "
+          f"(compiled: {compiled}), warm cache {warm:.2f} s (compiled: {recompiled})")
+    print("ratios: wall time over the numpy loop's (lower is faster); |modes|: final-value "
+          "difference accelerated vs normal; |np|: accelerated vs the numpy loop.")
+
+
+if __name__ == "__main__":
+    main(quick="--quick" in sys.argv)

@@ -1,0 +1,110 @@
+"""The general library's kernels (block contract point 11) compiled by numba give the
+plain Python value (tests/kernel_check.py): one test per library file, every kernel
+its blocks declare, with scalar and array signals where a block takes both. The
+expected value is the same function run as Python — the normal mode, whose values the
+blocks' own tests check against analytic ones."""
+
+import numpy as np
+
+from blocks import (Assertion, Chirp, Clock, Constant, Gain, Integrator, Ramp, Sine, StateSpace,
+                    Step, Stop, Sum, TransferFunction, ZeroPole)
+from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
+from blocks._util import UNSET
+from kernel_check import assert_compiled_equals_python, kernels_of
+
+V = np.array([0.5, -2.0, 3.0])
+
+
+def test_sources():
+    check = assert_compiled_equals_python
+    check(Constant(value=2.5), "outputs", 0.0, (), None, None)
+    check(Constant(value=[1.0, 2.0]), "outputs", 0.0, (), None, None)
+    check(Clock(), "outputs", 1.25, (), None, None)
+    check(Sine(amplitude=2.0, frequency=3.0, phase=0.1, bias=1.0), "outputs", 0.7, (), None, None)
+    check(Sine(amplitude=[1.0, 2.0], frequency=3.0), "outputs", 0.7, (), None, None)
+    check(Chirp(amplitude=1.5), "outputs", 4.0, (), None, None)
+    check(Chirp(amplitude=[1.0, 3.0]), "outputs", 4.0, (), None, None)
+    step = Step(step_time=1.0, initial=-1.0, final=2.0)
+    for t, m in ((0.5, UNSET), (1.5, UNSET), (0.5, 1.0), (1.5, 0.0)):   # held, or first decided
+        check(step, "outputs", t, (), None, None, m)
+        check(step, "modes", t, (), None, None, m)
+    check(Step(step_time=1.0, initial=[0.0, 1.0], final=[2.0, 3.0]), "outputs", 2.0, (), None,
+          None, 1.0)
+    ramp = Ramp(slope=2.0, start_time=1.0, initial_output=0.5)
+    for t, m in ((0.5, UNSET), (3.0, UNSET), (3.0, 1.0)):
+        check(ramp, "outputs", t, (), None, None, m)
+        check(ramp, "modes", t, (), None, None, m)
+    check(Ramp(slope=[1.0, -1.0], start_time=0.0), "outputs", 2.0, (), None, None, 1.0)
+
+
+def test_continuous():
+    check = assert_compiled_equals_python
+    check(Integrator(), "outputs", 0.0, (0.0,), 1.5, None)
+    check(Integrator(), "derivatives", 0.0, (-0.25,), 1.5, None)
+    check(Integrator(x0=[0.0, 1.0, 2.0]), "derivatives", 0.0, (V,), V * 0, None)
+    tf = TransferFunction(num=[1.0, 2.0], den=[1.0, 3.0, 2.0])
+    x = np.array([0.3, -0.1])
+    check(tf, "outputs", 0.0, (0.0,), x, None)          # strictly proper: no feedthrough
+    check(tf, "derivatives", 0.0, (0.7,), x, None)
+    check(TransferFunction(num=[2.0, 1.0], den=[1.0, 4.0]), "outputs", 0.0, (0.7,),
+          np.array([0.2]), None)                       # biproper: feedthrough
+    xs = np.array([[0.3, -0.1], [0.0, 1.0], [2.0, 0.5]])   # one state row per element
+    check(tf, "outputs", 0.0, (0.0,), xs, None)
+    check(tf, "derivatives", 0.0, (V,), xs, None)
+    check(TransferFunction(num=[2.0, 1.0], den=[1.0, 4.0]), "outputs", 0.0, (V,),
+          np.array([[0.2], [0.1], [-0.3]]), None)
+    check(TransferFunction(num=[3.0], den=[1.0]), "outputs", 0.0, (V,), None, None)  # a gain
+    ss = StateSpace(A=[[0.0, 1.0], [-2.0, -0.5]], B=[[0.0, 1.0], [1.0, 0.0]],
+                    C=[[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], D=[[0.0, 0.0]] * 3)
+    check(ss, "outputs", 0.0, (np.zeros(2),), x, None)
+    check(ss, "derivatives", 0.0, (np.array([1.0, -1.0]),), x, None)
+    check(StateSpace(A=np.zeros((0, 0)), B=np.zeros((0, 1)), C=np.zeros((1, 0)), D=[[3.0]]),
+          "outputs", 0.0, (2.0,), None, None)           # a static gain
+    check(ZeroPole(zeros=[-1.0], poles=[-2.0, -3.0], gain=4.0), "outputs", 0.0, (0.0,), x, None)
+
+
+def test_discrete_linear_systems_share_the_kernels():
+    check = assert_compiled_equals_python
+    d = np.array([0.4, 0.1])
+    tf = DiscreteTransferFunction(num=[1.0, 0.5], den=[1.0, -0.5, 0.06], sample_time=0.1)
+    check(tf, "outputs", 0.0, (0.0,), None, d)
+    check(tf, "update", 0.0, (0.3,), None, d)
+    ss = DiscreteStateSpace(A=[[0.5, 0.1], [0.0, 0.2]], B=[[1.0], [0.5]], C=[[1.0, -1.0]],
+                            D=[[0.25]], sample_time=0.1)
+    check(ss, "outputs", 0.0, (0.3,), None, d)
+    check(ss, "update", 0.0, (0.3,), None, d)
+
+
+def test_math_operations():
+    check = assert_compiled_equals_python
+    check(Gain(gain=-3.0), "outputs", 0.0, (2.0,), None, None)
+    check(Gain(gain=[1.0, 2.0, 3.0]), "outputs", 0.0, (V,), None, None)
+    check(Gain(gain=[[1.0, 2.0, 0.0], [3.0, 4.0, 1.0]], multiplication="matrix"), "outputs",
+          0.0, (V,), None, None)
+    check(Sum("-"), "outputs", 0.0, (V,), None, None)             # the sum of the elements
+    check(Sum("-"), "outputs", 0.0, (2.0,), None, None)
+    check(Sum("+-"), "outputs", 0.0, (1.0, 0.25), None, None)
+    check(Sum("+-"), "outputs", 0.0, (V, 1.0), None, None)         # broadcast
+    check(Sum("+--"), "outputs", 0.0, (1.0, 0.25, 4.0), None, None)
+    check(Sum("-+-+"), "outputs", 0.0, (V, V, 2 * V, 1.0), None, None)
+    check(Sum("+-+-+"), "outputs", 0.0, (1.0, 2.0, 3.0, 4.0, 5.5), None, None)
+
+
+def test_sinks():
+    check = assert_compiled_equals_python
+    for block in (Stop(), Assertion()):
+        check(block, "zero_crossings", 0.0, (-2.0,), None, None)
+        check(block, "zero_crossings", 0.0, (V,), None, None)
+
+
+def test_every_converted_block_declares_a_kernel_for_each_numeric_callback():
+    """The list the report gives: these blocks run with no fallback."""
+    names = {type(b).__name__: sorted(kernels_of(b)) for b in (
+        Constant(), Clock(), Sine(), Chirp(), Step(), Ramp(), Integrator(), Gain(), Sum(),
+        TransferFunction(num=[1.0], den=[1.0, 1.0]), Stop(), Assertion())}
+    assert names == {
+        "Constant": ["outputs"], "Clock": ["outputs"], "Sine": ["outputs"], "Chirp": ["outputs"],
+        "Step": ["modes", "outputs"], "Ramp": ["modes", "outputs"],
+        "Integrator": ["derivatives", "outputs"], "Gain": ["outputs"], "Sum": ["outputs"],
+        "TransferFunction": ["derivatives", "outputs"], "Stop": ["zero_crossings"],
+        "Assertion": ["zero_crossings"]}
