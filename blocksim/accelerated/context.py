@@ -110,6 +110,9 @@ class AcceleratedContext(Context):
 
         self.major_modes = deciding(major_modes)
         self.major_dx = deciding(program.function("major_dx")) if model.n_states else None
+        if model.n_states:
+            jacobian = program.function("jacobian")
+            self.jacobian = lambda t, x: jacobian(t, np.asarray(x, dtype=float), D, M, H, P, FB)
         self.crossings = None
         if model.n_zero_crossings:
             crossings, reads = program.function("crossings"), crossing_inputs(model)

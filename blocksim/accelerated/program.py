@@ -20,8 +20,8 @@ from pathlib import Path
 from ..compiler import code_cache
 from .fixed_step import generate_segment
 from .kernels import fingerprint, jitted
-from .source import (Program, generate_crossings, generate_major, generate_minor,
-                     module_header)
+from .source import (Program, generate_crossings, generate_jacobian, generate_major,
+                     generate_minor, module_header)
 
 _loaded: dict = {}   # sha256 of a module's source -> the module (one per process)
 
@@ -39,7 +39,8 @@ class AcceleratedProgram:
         names = ["minor", "major", "major_modes"]
         if model.n_states:
             parts.append(generate_major(program, "major_dx", derivatives=True, modes=True))
-            names.append("major_dx")
+            parts.append(generate_jacobian())
+            names += ["major_dx", "jacobian"]
         if model.n_zero_crossings:
             parts.append(generate_crossings(program))
             names.append("crossings")

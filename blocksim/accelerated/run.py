@@ -62,8 +62,13 @@ class AcceleratedRun(_Run):
             return super()._new_context(state)
         model = self.model
         if state is None:
-            return AcceleratedContext(model, self.program, model.d0, model.m0, [])
-        return AcceleratedContext.from_state(model, state, self.program)
+            ctx = AcceleratedContext(model, self.program, model.d0, model.m0, [])
+        else:
+            ctx = AcceleratedContext.from_state(model, state, self.program)
+        if getattr(self.cls, "stiff", False) and model.n_states and \
+                self.options.jac_sparsity is None:
+            self.options.jac = ctx.jacobian   # dense: one compiled call per Jacobian
+        return ctx
 
     def _fast_forward(self, t, x, S, g):
         """The plain fixed steps from t up to the next stop the loop must take itself."""

@@ -220,6 +220,24 @@ def generate_major(program, name, derivatives=False, modes=False):
     return "\n".join(w.lines)
 
 
+def generate_jacobian() -> str:
+    """d(dx/dt)/dx by forward differences over the compiled minor, in one call (steps
+    √ε·max(1, |x_j|), as scipy's own first guess)."""
+    return "\n".join([
+        "def jacobian(t, x, D, M, H, P, FB):",
+        "    f0 = minor(t, x, D, M, H, P, FB)",
+        "    n = x.size",
+        "    J = np.empty((n, n))",
+        "    xp = x.copy()",
+        "    for j in range(n):",
+        "        h = 1.4901161193847656e-08 * max(1.0, abs(x[j]))",
+        "        xp[j] = x[j] + h",
+        "        h = xp[j] - x[j]",
+        "        J[:, j] = (minor(t, xp, D, M, H, P, FB) - f0) / h",
+        "        xp[j] = x[j]",
+        "    return J"])
+
+
 def crossing_inputs(model) -> list[int]:
     """The signals the zero-crossing function reads, in the order of its Z argument."""
     return list(dict.fromkeys(sid for cb in model.zc_blocks for sid in cb.inputs))

@@ -48,6 +48,7 @@ class SolverOptions:
     first_step: float | None = None  # s
     dt: float | None = None      # s, fixed-step size
     jac_sparsity: object = None
+    jac: object = None           # a callable (t, x) -> d(dx/dt)/dx for the implicit methods
 
 
 class Stepper:

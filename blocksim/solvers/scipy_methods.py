@@ -33,7 +33,9 @@ class ScipyStepper(Stepper):
         kwargs = {"rtol": o.rtol, "atol": o.atol, "max_step": o.max_step}
         if o.first_step is not None:
             kwargs["first_step"] = min(o.first_step, max(self.t_bound - t, 1e-300))
-        if self.stiff and o.jac_sparsity is not None:
+        if self.stiff and o.jac is not None:
+            kwargs["jac"] = o.jac
+        elif self.stiff and o.jac_sparsity is not None:
             kwargs["jac_sparsity"] = o.jac_sparsity
         self._overhead += 1 if "first_step" in kwargs else 2   # f(t0), initial-step probe
         solver = self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
