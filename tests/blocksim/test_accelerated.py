@@ -206,18 +206,43 @@ def test_an_unknown_mode_is_refused():
         simulate(build_msd(), t_final=1.0, mode="fast")
 
 
+def test_the_generated_module_goes_through_the_safe_code_cache(tmp_path, monkeypatch):
+    """The module is written stamped (sha256) into a private folder, and an altered file
+    is written anew, never run (the rules of blocksim/compiler/code_cache.py)."""
+    from blocksim.accelerated import program
+    from blocksim.compiler import code_cache
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(tmp_path))
+    monkeypatch.setattr(program, "_loaded", {})
+    first = program.AcceleratedProgram(build_msd().compile())
+    folder = tmp_path / "accelerated"
+    [path] = folder.glob("m_*.py")
+    assert oct(folder.stat().st_mode & 0o777) == "0o700"
+    assert oct(path.stat().st_mode & 0o777) == "0o600"
+    assert code_cache.read_verified(path).startswith("# blocksim accelerated model")
+    assert first.compiling   # no machine code cached yet
+    path.write_text(path.read_text() + "raise SystemExit('planted')\n")
+    assert code_cache.read_verified(path) is None
+    monkeypatch.setattr(program, "_loaded", {})
+    program.AcceleratedProgram(build_msd().compile())   # does not run the planted line
+    assert "planted" not in path.read_text()
+
+
+@pytest.mark.slow
 def test_a_second_process_loads_the_compiled_code(tmp_path):
     """The disk cache: the first process compiles, the second finds the module (owner,
     mode and sha256 checked) and numba's machine code, and compiles nothing."""
     script = ("import sys; sys.path.insert(0, 'examples'); from msd_api import build; "
               "from blocksim import simulate; "
-              "r = simulate(build(), t_final=0.01, solver='rk4', dt=1e-3, mode='accelerated'); "
+              "r = simulate(build(), t_final=0.01, solver='rk4', dt=1e-3, mode='accelerated', "
+              "progress=True); "
               "print(r.stats['mode'], r.stats['compiled'])")
     env = dict(os.environ, BLOCKSIM_CACHE=str(tmp_path))
     runs = [subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env,
-                           capture_output=True, text=True, check=True).stdout.strip()
-            for _ in range(2)]
-    assert runs == ["accelerated True", "accelerated False"]
+                           capture_output=True, text=True, check=True) for _ in range(2)]
+    assert [r.stdout.strip() for r in runs] == ["accelerated True", "accelerated False"]
+    # the first run says so on the progress line; the second has nothing to compile
+    assert "blocksim: compiling 'msd' for the accelerated mode" in runs[0].stderr
+    assert "compiling" not in runs[1].stderr
     folder = tmp_path / "accelerated"
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
     assert any((folder / "__pycache__").glob("*.nbi"))
