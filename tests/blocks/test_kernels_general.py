@@ -42,6 +42,18 @@ def test_continuous():
     check(Integrator(), "outputs", 0.0, (0.0,), 1.5, None)
     check(Integrator(), "derivatives", 0.0, (-0.25,), 1.5, None)
     check(Integrator(x0=[0.0, 1.0, 2.0]), "derivatives", 0.0, (V,), V * 0, None)
+    x = np.array([0.3, -0.1])
+    ss = StateSpace(A=[[0.0, 1.0], [-2.0, -0.5]], B=[[0.0, 1.0], [1.0, 0.0]],
+                    C=[[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], D=[[0.0, 0.0]] * 3)
+    check(ss, "outputs", 0.0, (np.zeros(2),), x, None)
+    check(ss, "derivatives", 0.0, (np.array([1.0, -1.0]),), x, None)
+    check(StateSpace(A=np.zeros((0, 0)), B=np.zeros((0, 1)), C=np.zeros((1, 0)), D=[[3.0]]),
+          "outputs", 0.0, (2.0,), None, None)           # a static gain
+
+
+def test_continuous_channels():
+    """TransferFunction and ZeroPole act element-wise: one state row per element."""
+    check = assert_compiled_equals_python
     tf = TransferFunction(num=[1.0, 2.0], den=[1.0, 3.0, 2.0])
     x = np.array([0.3, -0.1])
     check(tf, "outputs", 0.0, (0.0,), x, None)          # strictly proper: no feedthrough
@@ -54,12 +66,6 @@ def test_continuous():
     check(TransferFunction(num=[2.0, 1.0], den=[1.0, 4.0]), "outputs", 0.0, (V,),
           np.array([[0.2], [0.1], [-0.3]]), None)
     check(TransferFunction(num=[3.0], den=[1.0]), "outputs", 0.0, (V,), None, None)  # a gain
-    ss = StateSpace(A=[[0.0, 1.0], [-2.0, -0.5]], B=[[0.0, 1.0], [1.0, 0.0]],
-                    C=[[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], D=[[0.0, 0.0]] * 3)
-    check(ss, "outputs", 0.0, (np.zeros(2),), x, None)
-    check(ss, "derivatives", 0.0, (np.array([1.0, -1.0]),), x, None)
-    check(StateSpace(A=np.zeros((0, 0)), B=np.zeros((0, 1)), C=np.zeros((1, 0)), D=[[3.0]]),
-          "outputs", 0.0, (2.0,), None, None)           # a static gain
     check(ZeroPole(zeros=[-1.0], poles=[-2.0, -3.0], gain=4.0), "outputs", 0.0, (0.0,), x, None)
 
 
