@@ -7,7 +7,6 @@ are stateless with direct feedthrough; Abs locates its kink by a zero crossing.
 from __future__ import annotations
 
 import bisect
-import math
 
 import numpy as np
 
@@ -17,6 +16,7 @@ from blocksim.files.expressions import Expression
 from blocksim.params import DiagramParameters
 from blocksim.limits import MAX_PORTS
 
+from . import _math_kernels as mk
 from ._util import (UNSET, Table1D, broadcast_jacobian, broadcast_shape, check_breakpoints,
                     scalar_or_array, shape_error, size_of)
 
@@ -172,6 +172,12 @@ class Product(Block):
         for i in range(len(self.ops)):
             self.add_input(f"in{i + 1}")
         self.add_output("out", shape=self._out_shape)
+        if self.multiplication == "elementwise":
+            divides = tuple(op == "/" for op in self.ops)
+            if len(divides) == 2:
+                self.add_kernel("outputs", mk.product_two, *divides)
+            else:
+                self.add_kernel("outputs", mk.product_many, divides)
 
     def _out_shape(self, shapes):
         shapes = list(shapes.values())
@@ -229,37 +235,12 @@ class Abs(Block):
         self.add_input("in")
         self.add_output("out", shape="in")
         self.add_modes(UNSET, shape="in")   # +1 where in >= 0, −1 below
+        self.add_kernel("modes", mk.abs_modes)
+        self.add_kernel("outputs", mk.abs_out)
         if self.detect_crossings:
             self.add_zero_crossings("in", "either")
+            self.add_kernel("zero_crossings", mk.abs_crossings)
 
-    def modes(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(v, float):
-            return 1.0 if v >= 0 else -1.0
-        return np.where(np.asarray(v) >= 0, 1.0, -1.0)
-
-    def outputs(self, t, u, x, d, m):
-        v = u[0]
-        if isinstance(m, float):
-            if m == UNSET:
-                return abs(v)
-            return v if m > 0 else -v
-        return np.where(m == UNSET, np.abs(v), m * v)
-
-    def zero_crossings(self, t, u, x, d, m):
-        return np.ravel(u[0])
-
-
-_UNARY = {
-    "exp": (math.exp, np.exp), "log": (math.log, np.log), "log10": (math.log10, np.log10),
-    "pow10": (lambda v: 10.0 ** v, lambda v: np.power(10.0, v)),
-    "sqrt": (math.sqrt, np.sqrt), "square": (lambda v: v * v, np.square),
-    "reciprocal": (lambda v: 1.0 / v, np.reciprocal),
-}
-_BINARY = {
-    "pow": (lambda a, b: a ** b, np.power), "mod": (lambda a, b: a % b, np.mod),
-    "rem": (math.fmod, np.fmod), "hypot": (math.hypot, np.hypot),
-}
 
 
 class MathFunction(Block):
@@ -267,62 +248,35 @@ class MathFunction(Block):
     reciprocal; with two inputs in1, in2: pow (in1^in2), mod (sign of in2, as Simulink's
     mod), rem (sign of in1), hypot."""
 
-    function = Param(Text(tuple(_UNARY) + tuple(_BINARY)), "exp", "the function")
+    function = Param(Text(mk.UNARY + mk.BINARY), "exp", "the function")
 
     def setup(self):
-        if self.function in _BINARY:
-            self._scalar_fn, self._array_fn = _BINARY[self.function]
+        if self.function in mk.BINARY:
             self.add_input("in1")
             self.add_input("in2")
             self.add_output("out", shape=_broadcast_inputs(self))
-            self._binary = True
+            self.add_kernel("outputs", mk.binary, mk.BINARY.index(self.function))
         else:
-            self._scalar_fn, self._array_fn = _UNARY[self.function]
             self.add_input("in")
             self.add_output("out", shape="in")
-            self._binary = False
-
-    def outputs(self, t, u, x, d):
-        if self._binary:
-            a, b = u
-            if isinstance(a, float) and isinstance(b, float):
-                return self._scalar_fn(a, b)
-            return self._array_fn(a, b)
-        v = u[0]
-        return self._scalar_fn(v) if isinstance(v, float) else self._array_fn(v)
-
-
-_TRIG = {"sin": (math.sin, np.sin), "cos": (math.cos, np.cos), "tan": (math.tan, np.tan),
-         "asin": (math.asin, np.arcsin), "acos": (math.acos, np.arccos),
-         "atan": (math.atan, np.arctan), "sinh": (math.sinh, np.sinh),
-         "cosh": (math.cosh, np.cosh), "tanh": (math.tanh, np.tanh),
-         "asinh": (math.asinh, np.arcsinh), "acosh": (math.acosh, np.arccosh),
-         "atanh": (math.atanh, np.arctanh), "atan2": (math.atan2, np.arctan2)}
+            self.add_kernel("outputs", mk.unary, mk.UNARY.index(self.function))
 
 
 class Trig(Block):
     """An element-wise trigonometric function of an angle in rad (atan2: in1 = y, in2 = x)."""
 
-    function = Param(Text(tuple(_TRIG)), "sin", "the function")
+    function = Param(Text(mk.TRIG + ("atan2",)), "sin", "the function")
 
     def setup(self):
-        self._scalar_fn, self._array_fn = _TRIG[self.function]
         if self.function == "atan2":
             self.add_input("in1", doc="y")
             self.add_input("in2", doc="x")
             self.add_output("out", shape=_broadcast_inputs(self), unit="rad")
+            self.add_kernel("outputs", mk.atan2)
         else:
             self.add_input("in")
             self.add_output("out", shape="in")
-
-    def outputs(self, t, u, x, d):
-        if len(u) == 2:
-            a, b = u
-            if isinstance(a, float) and isinstance(b, float):
-                return self._scalar_fn(a, b)
-            return self._array_fn(a, b)
-        v = u[0]
-        return self._scalar_fn(v) if isinstance(v, float) else self._array_fn(v)
+            self.add_kernel("outputs", mk.trig, mk.TRIG.index(self.function))
 
 
 class MinMax(Block):

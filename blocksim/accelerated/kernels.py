@@ -1,7 +1,8 @@
 """Which kernel computes a block's callback, and that kernel compiled by numba.
 
-A callback is compiled when a kernel computes it (`blocksim.block.callback_kernel`). Anything else (a user's method, an
-SFunction, a Fcn's expression) is called back in Python (fallback.py).
+A callback is compiled when a kernel computes it (`blocksim.block.callback_kernel`).
+Anything else (a user's method, an SFunction, a Fcn's expression) is called back in
+Python (fallback.py).
 """
 
 from __future__ import annotations

@@ -6,8 +6,9 @@ blocks' own tests check against analytic ones."""
 
 import numpy as np
 
-from blocks import (Assertion, Chirp, Clock, Constant, Gain, Integrator, Ramp, Sine, StateSpace,
-                    Step, Stop, Sum, TransferFunction, ZeroPole)
+from blocks import (Abs, Assertion, Chirp, Clock, Constant, Gain, Integrator, MathFunction,
+                    Product, Ramp, Sine, StateSpace, Step, Stop, Sum, TransferFunction, Trig,
+                    ZeroPole)
 from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
 from blocks._util import UNSET
 from kernel_check import assert_compiled_equals_python, kernels_of
@@ -94,6 +95,42 @@ def test_math_operations():
     check(Sum("+--"), "outputs", 0.0, (1.0, 0.25, 4.0), None, None)
     check(Sum("-+-+"), "outputs", 0.0, (V, V, 2 * V, 1.0), None, None)
     check(Sum("+-+-+"), "outputs", 0.0, (1.0, 2.0, 3.0, 4.0, 5.5), None, None)
+
+
+def test_products():
+    check = assert_compiled_equals_python
+    check(Product("*/"), "outputs", 0.0, (3.0, 4.0), None, None)
+    check(Product("/*"), "outputs", 0.0, (V, 2.0), None, None)
+    check(Product("**/"), "outputs", 0.0, (V, V, 2 * V), None, None)
+
+
+def test_abs():
+    check = assert_compiled_equals_python
+    for m in (UNSET, 1.0, -1.0):
+        check(Abs(), "outputs", 0.0, (-2.0,), None, None, m)
+    check(Abs(), "outputs", 0.0, (V,), None, None, np.array([UNSET, 1.0, -1.0]))
+    check(Abs(), "modes", 0.0, (-2.0,), None, None, UNSET)
+    check(Abs(), "modes", 0.0, (V,), None, None, np.ones(3))
+    check(Abs(), "zero_crossings", 0.0, (V,), None, None, np.ones(3))
+
+
+def test_math_functions():
+    check = assert_compiled_equals_python
+    positive = np.array([0.5, 2.0, 3.0])
+    for name in ("exp", "log", "log10", "pow10", "sqrt", "square", "reciprocal"):
+        check(MathFunction(function=name), "outputs", 0.0, (0.7,), None, None)
+        check(MathFunction(function=name), "outputs", 0.0, (positive,), None, None)
+    for name in ("pow", "mod", "rem", "hypot"):
+        check(MathFunction(function=name), "outputs", 0.0, (2.5, -0.75), None, None)
+        check(MathFunction(function=name), "outputs", 0.0, (positive, -0.75), None, None)
+    for name in ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
+                 "atanh"):
+        check(Trig(function=name), "outputs", 0.0, (0.3,), None, None)
+        check(Trig(function=name), "outputs", 0.0, (V / 4,), None, None)
+    check(Trig(function="acosh"), "outputs", 0.0, (1.5,), None, None)
+    check(Trig(function="acosh"), "outputs", 0.0, (positive + 1,), None, None)
+    check(Trig(function="atan2"), "outputs", 0.0, (1.0, -2.0), None, None)
+    check(Trig(function="atan2"), "outputs", 0.0, (V, -2.0), None, None)
 
 
 def test_sinks():
