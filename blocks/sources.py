@@ -71,6 +71,62 @@ def ramp_out(t, u, x, d, m, at, slope, y0):
     return y0
 
 
+def pulse_edge(k, delay, period, width):
+    """The time (s) segment k of a pulse train ends: even segments are off, odd on."""
+    n, r = divmod(k, 2)
+    return delay + n * period + (width if r else 0.0)
+
+
+def pulse_segment(t, delay, period, width):
+    if t < delay:
+        return 0
+    n = math.floor((t - delay) / period)
+    while pulse_edge(2 * n, delay, period, width) > t:   # correct the division's rounding
+        n -= 1
+    while pulse_edge(2 * n + 2, delay, period, width) <= t:
+        n += 1
+    return 2 * n + (2 if t >= pulse_edge(2 * n + 1, delay, period, width) else 1)
+
+
+def pulse_modes(t, u, x, d, m, delay, period, width):
+    return float(pulse_segment(t, delay, period, width))
+
+
+def pulse_out(t, u, x, d, m, delay, period, width, on, off):
+    k = pulse_segment(t, delay, period, width) if m == UNSET else int(m)
+    return on if k % 2 else off
+
+
+def wave_segment(t, piece):
+    """The piece (a half period of a square wave, a period of a sawtooth) t is in."""
+    k = math.floor(t / piece)
+    while k * piece > t:
+        k -= 1
+    while (k + 1) * piece <= t:
+        k += 1
+    return k
+
+
+def wave_modes(t, u, x, d, m, piece):
+    return float(wave_segment(t, piece))
+
+
+def square_out(t, u, x, d, m, piece, a):
+    k = wave_segment(t, piece) if m == UNSET else int(m)
+    return a if k % 2 == 0 else -a
+
+
+def sawtooth_out(t, u, x, d, m, piece, a):
+    k = wave_segment(t, piece) if m == UNSET else int(m)
+    return a * (2.0 * (t - k * piece) / piece - 1.0)
+
+
+def wave_sine(t, u, x, d, a, w):
+    if isinstance(a, float):
+        return a * math.sin(w * t)
+    return a * np.sin(w * t)
+
+
 class Constant(Block):
     """A constant value, computed once (sample time constant)."""
 
@@ -95,8 +151,8 @@ class _Segmented(Block):
     """Base of time-driven sources made of pieces: segment k runs up to edge(k).
 
     Subclasses define segment(t) (non-decreasing; consistent with edge: t >= edge(k)
-    implies segment(t) > k), edge(k) (NO_EDGE when none follows) and value(t, k), and
-    call `_declare_segments()` in setup."""
+    implies segment(t) > k), edge(k) (NO_EDGE when none follows), and value(t, k) or
+    kernels for the outputs and modes, and call `_declare_segments()` in setup."""
 
     def _declare_segments(self):
         self.add_modes(UNSET)
@@ -140,9 +196,6 @@ class Step(_Segmented):
     def edge(self, k):
         return self.step_time if k == 0 else NO_EDGE
 
-    def value(self, t, k):
-        return self._values[k]
-
 
 class Ramp(_Segmented):
     """initial_output until start_time, then rising at `slope`: y = y0 + slope·(t − t0)."""
@@ -165,9 +218,6 @@ class Ramp(_Segmented):
 
     def edge(self, k):
         return self.start_time if k == 0 else NO_EDGE
-
-    def value(self, t, k):
-        return self._y0 + self._k * (t - self.start_time) if k else self._y0
 
 
 class Sine(Block):
@@ -212,23 +262,15 @@ class PulseGenerator(_Segmented):
         self._width = self.period * self.pulse_width / 100.0
         self.add_output("out", shape=self.amplitude.shape)
         self._declare_segments()
+        self._timing = (float(self.phase_delay), float(self.period), float(self._width))
+        self.add_kernel("modes", pulse_modes, *self._timing)
+        self.add_kernel("outputs", pulse_out, *self._timing, self._on, self._off)
 
     def edge(self, k):
-        n, r = divmod(k, 2)
-        return self.phase_delay + n * self.period + (self._width if r else 0.0)
+        return pulse_edge(k, *self._timing)
 
     def segment(self, t):
-        if t < self.phase_delay:
-            return 0
-        n = math.floor((t - self.phase_delay) / self.period)
-        while self.edge(2 * n) > t:        # correct the rounding of the division
-            n -= 1
-        while self.edge(2 * n + 2) <= t:
-            n += 1
-        return 2 * n + (2 if t >= self.edge(2 * n + 1) else 1)
-
-    def value(self, t, k):
-        return self._on if k % 2 else self._off
+        return pulse_segment(t, *self._timing)
 
 
 class SignalGenerator(_Segmented):
@@ -249,30 +291,19 @@ class SignalGenerator(_Segmented):
         # square: segments are half periods; sawtooth: whole periods
         self._piece = self._period / 2 if self.waveform == "square" else self._period
         self.add_output("out", shape=self.amplitude.shape)
-        if self.waveform != "sine":
-            self._declare_segments()
+        if self.waveform == "sine":
+            self.add_kernel("outputs", wave_sine, self._a, float(self.frequency))
+            return
+        self._declare_segments()
+        self.add_kernel("modes", wave_modes, float(self._piece))
+        self.add_kernel("outputs", square_out if self.waveform == "square" else sawtooth_out,
+                        float(self._piece), self._a)
 
     def edge(self, k):
         return (k + 1) * self._piece
 
     def segment(self, t):
-        k = math.floor(t / self._piece)
-        while k * self._piece > t:
-            k -= 1
-        while (k + 1) * self._piece <= t:
-            k += 1
-        return k
-
-    def value(self, t, k):
-        if self.waveform == "square":
-            return self._a if k % 2 == 0 else -self._a
-        return self._a * (2.0 * (t - k * self._piece) / self._piece - 1.0)
-
-    def outputs(self, t, u, x, d, m=None):
-        if self.waveform == "sine":
-            return self._a * (math.sin(self.frequency * t) if np.ndim(self._a) == 0
-                              else np.sin(self.frequency * t))
-        return self.value(t, self._mode(t, m))
+        return wave_segment(t, self._piece)
 
 
 class Chirp(Block):

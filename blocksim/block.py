@@ -115,7 +115,9 @@ Contract for whoever writes a block (the engine relies on each point):
    no Python objects, dicts, exceptions with computed messages or `self` (it may call
    plain module-level helper functions: they are compiled with it); every branch
    type-stable (a scalar signal is a float in all of them); a choice between equations
-   that a parameter makes is made in `setup()` by choosing the kernel. A callback
+   that a parameter makes is made in `setup()` by choosing the kernel. One kernel may
+   serve scalar and array signals by branching on `isinstance(v, float)` or `a.ndim`:
+   numba compiles it per type and drops the branch that does not apply. A callback
    without a kernel still works in accelerated mode, called back from the compiled code
    at a cost the run's warning names.
    A declared kernel is the callback in both modes: the engine calls the kernel's

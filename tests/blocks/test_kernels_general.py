@@ -7,8 +7,8 @@ blocks' own tests check against analytic ones."""
 import numpy as np
 
 from blocks import (Abs, Assertion, Chirp, Clock, Constant, Gain, Integrator, MathFunction,
-                    Product, Ramp, Sine, StateSpace, Step, Stop, Sum, TransferFunction, Trig,
-                    ZeroPole)
+                    Product, PulseGenerator, Ramp, SignalGenerator, Sine, StateSpace, Step,
+                    Stop, Sum, TransferFunction, Trig, ZeroPole)
 from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
 from blocks._util import UNSET
 from kernel_check import assert_compiled_equals_python, kernels_of
@@ -36,6 +36,26 @@ def test_sources():
         check(ramp, "outputs", t, (), None, None, m)
         check(ramp, "modes", t, (), None, None, m)
     check(Ramp(slope=[1.0, -1.0], start_time=0.0), "outputs", 2.0, (), None, None, 1.0)
+
+
+def test_periodic_sources():
+    check = assert_compiled_equals_python
+    pulse = PulseGenerator(amplitude=2.0, period=0.5, pulse_width=30.0, phase_delay=0.1)
+    for t in (0.05, 0.1, 0.2, 0.3, 1.17, 7.61):   # before, on, in and after pulses
+        check(pulse, "modes", t, (), None, None, UNSET)
+        check(pulse, "outputs", t, (), None, None, UNSET)
+    check(pulse, "outputs", 1.0, (), None, None, 3.0)   # the held segment wins
+    check(PulseGenerator(amplitude=[1.0, 3.0]), "outputs", 0.2, (), None, None, UNSET)
+    for waveform in ("square", "sawtooth"):
+        wave = SignalGenerator(waveform=waveform, amplitude=1.5, frequency=2.0)
+        for t in (0.0, 0.9, 2.5, 10.3):
+            check(wave, "modes", t, (), None, None, UNSET)
+            check(wave, "outputs", t, (), None, None, UNSET)
+        check(wave, "outputs", 2.5, (), None, None, 1.0)
+        check(SignalGenerator(waveform=waveform, amplitude=[1.0, 2.0]), "outputs", 0.4, (),
+              None, None, UNSET)
+    check(SignalGenerator(amplitude=1.5, frequency=2.0), "outputs", 0.7, (), None, None)
+    check(SignalGenerator(amplitude=[1.5, 2.0]), "outputs", 0.7, (), None, None)
 
 
 def test_continuous():
