@@ -75,7 +75,6 @@ class AcceleratedContext(Context):
         D, M, H, P, FB = (self.discrete, self.modes, self.held_values.flat, program.params,
                           self.fallback_table)
         minor, major = program.function("minor"), program.function("major")
-        major_modes = program.function("major_modes")
         hit_arrays = {}
         mode_blocks = [(cb.m_start, cb.m_size, cb.m_shape) for cb in model.mode_blocks]
         changed = self.mode_changed
@@ -95,21 +94,18 @@ class AcceleratedContext(Context):
                     changed.append((a, float(before[a]) if shape == () else before[a:a + n]))
 
         self.minor = lambda t, x: minor(t, x, D, M, H, P, FB)
-        self.major = lambda t, x, hits: major(t, x, hits_array(hits), D, M, H, P, FB)
+        self.major = lambda t, x, hits: major(t, x, hits_array(hits), False, D, M, H, P, FB)[0]
 
-        def deciding(function):
+        def major_dx(t, x, hits):
             if not mode_blocks:
-                return lambda t, x, hits: function(t, x, hits_array(hits), D, M, H, P, FB)
+                return major(t, x, hits_array(hits), True, D, M, H, P, FB)
+            before = M.copy()
+            value = major(t, x, hits_array(hits), True, D, M, H, P, FB)
+            note_modes(before)
+            return value
 
-            def run(t, x, hits):
-                before = M.copy()
-                value = function(t, x, hits_array(hits), D, M, H, P, FB)
-                note_modes(before)
-                return value
-            return run
-
-        self.major_modes = deciding(major_modes)
-        self.major_dx = deciding(program.function("major_dx")) if model.n_states else None
+        self.major_modes = lambda t, x, hits: major_dx(t, x, hits)[0]
+        self.major_dx = major_dx if model.n_states else None
         if model.n_states:
             jacobian = program.function("jacobian")
             self.jacobian = lambda t, x: jacobian(t, np.asarray(x, dtype=float), D, M, H, P, FB)

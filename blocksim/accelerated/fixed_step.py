@@ -33,7 +33,7 @@ def generate_segment(model, tableau, recorded) -> str:
               "        if not isfinite(x_new.sum()):",
               "            break",
               "        Ms[:] = M",
-              "        S, f_new = major_dx(t_new, x_new, hits, D, M, H, P, FB)",
+              "        S, f_new = major(t_new, x_new, hits, True, D, M, H, P, FB)",
               "        if not (M == Ms).all():",
               "            M[:] = Ms",
               "            break"]

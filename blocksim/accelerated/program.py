@@ -33,14 +33,11 @@ class AcceleratedProgram:
     def __init__(self, model, tableau=None, recorded=()):
         self.model = model
         program = Program(model)
-        parts = [generate_minor(program),
-                 generate_major(program, "major"),
-                 generate_major(program, "major_modes", modes=True)]
-        names = ["minor", "major", "major_modes"]
+        parts = [generate_minor(program), generate_major(program)]
+        names = ["minor", "major"]
         if model.n_states:
-            parts.append(generate_major(program, "major_dx", derivatives=True, modes=True))
             parts.append(generate_jacobian())
-            names += ["major_dx", "jacobian"]
+            names.append("jacobian")
         if model.n_zero_crossings:
             parts.append(generate_crossings(program))
             names.append("crossings")

@@ -4,9 +4,11 @@ The same passes as `blocksim/compiler/codegen.py` (whose writer this extends), a
 functions of arrays instead of closures over a run context:
 
     minor(t, x, D, M, H, P, FB) -> dx/dt
-    major(t, x, hits, D, M, H, P, FB) -> the signals (a tuple, by id)
-    major_modes(...)  (modes decided and stored in M), major_dx(...) -> (signals, dx/dt)
+    major(t, x, hits, decide, D, M, H, P, FB) -> (the signals by id, dx/dt); with
+        `decide` the blocks' modes are decided and stored in M (one function for the
+        normal mode's three major passes: a third of the compile time)
     crossings(t, x, Z, D, M, H, P, FB) -> the zero-crossing signals (Z: the signals they read)
+    jacobian(t, x, D, M, H, P, FB) -> d(dx/dt)/dx by forward differences
 
 D, M: the discrete/work states and modes; H: every signal's held value, flat (`layout`);
 P: the kernels' parameters, a tuple per call site, so models that differ only in values
@@ -73,6 +75,7 @@ class AcceleratedWriter(_Writer):
         self.compiled_calls = True
         self.missing: dict = {}   # the inputs the last u_tuple left out: index -> Unavailable
         self.fallback_names: set = set()
+        self.runtime_decide = False
 
     # ---- values ---------------------------------------------------------------------
     def u_tuple(self, cb, feedthrough) -> str:
@@ -97,6 +100,26 @@ class AcceleratedWriter(_Writer):
             self.emit(f"H[{a}] = s{sid}", indent)
         else:
             self.emit(f"H[{a}:{a + sig.size}] = ravel(s{sid})", indent)
+
+    def mode_update(self, cb, feedthrough, indent):
+        """As the normal writer's; in `major` (runtime_decide) the pass decides and stores
+        the modes only when its argument `decide` is true, so one compiled function
+        serves the passes that hold the modes and those that decide them."""
+        if not self.runtime_decide:
+            return super().mode_update(cb, feedthrough, indent)
+        if cb.index in self.modes_done or not cb.m_size:
+            return
+        self.modes_done.add(cb.index)
+        fn, tail = self.callee("mu", cb.block.modes)
+        i, where = cb.index, f"block {cb.label} modes"
+        if cb.modes_at_instant:   # decided at every evaluation, stored at a deciding one
+            self.call(f"m{i}", fn, self.args(cb, feedthrough) + tail, where, (), indent)
+            self.emit("if decide:", indent)
+            self.store_mode(cb, indent + 1)
+            return
+        self.emit("if decide:", indent)
+        self.call(f"m{i}", fn, self.args(cb, feedthrough) + tail, where, (), indent + 1)
+        self.store_mode(cb, indent + 1)
 
     def store_mode(self, cb, indent):
         a, i = cb.m_start, cb.index
@@ -185,12 +208,14 @@ def generate_minor(program):
     return "\n".join(w.lines)
 
 
-def generate_major(program, name, derivatives=False, modes=False):
-    """As codegen.generate_major: `hits[r]` for discrete rate r, hits[-1] for constants."""
+def generate_major(program):
+    """As codegen.generate_major, all its variants in one: `hits[r]` for discrete rate r,
+    hits[-1] for constants; `decide`: decide and store the modes; returns (the signals,
+    dx/dt)."""
     model = program.model
     w = AcceleratedWriter(program)
-    w.store_modes = modes
-    w.emit(f"def {name}(t, x, hits, D, M, H, P, FB):", 0)
+    w.store_modes = w.runtime_decide = True
+    w.emit("def major(t, x, hits, decide, D, M, H, P, FB):", 0)
     done = w.reads = set()
     for item in model.order:
         if hasattr(item, "torn"):
@@ -212,11 +237,8 @@ def generate_major(program, name, derivatives=False, modes=False):
             w.emit(f"s{sid} = {w.held(sid)}", 2)
     w.remaining_modes({s.id for s in model.signals})
     signals = "(" + "".join(f"s{s.id}, " for s in model.signals) + ")"
-    if derivatives:
-        w.derivatives(done)
-        w.emit(f"return {signals}, dx")
-    else:
-        w.emit(f"return {signals}")
+    w.derivatives(done)
+    w.emit(f"return {signals}, dx")
     return "\n".join(w.lines)
 
 
