@@ -158,9 +158,14 @@ class AcceleratedWriter(_Writer):
             declared = shapes[0] if "," not in targets else shapes
             self.program.fallbacks.append((where, lambda ctx, f=callback, sh=declared, m=missing:
                                            Entry(f, sh, m)))
-        types = ", ".join(f"{n}='{type_name(s)}'" for n, s in zip(names, shapes))
+        # fresh names out of the object-mode block (numba refuses a name both read in it
+        # and annotated, as a mode is)
+        temps = [f"fb{index}_{j}" for j in range(len(names))]
+        types = ", ".join(f"{n}='{type_name(s)}'" for n, s in zip(temps, shapes))
+        unpacked = ", ".join(temps) + ("," if "," in targets and len(temps) == 1 else "")
         self.emit(f"with objmode({types}):", indent)
-        self.emit(f"{targets} = fallback(FB, {index}, {args})", indent + 1)
+        self.emit(f"{unpacked} = fallback(FB, {index}, {args})", indent + 1)
+        self.emit(f"{targets} = {unpacked}", indent)
 
     def target_shape(self, name):
         """The shape of a generated local: s<signal>, m<block>, dx<block>, z<block>."""
@@ -177,10 +182,6 @@ class AcceleratedWriter(_Writer):
         if name.startswith("z"):
             return (cb.zc_size,)
         return cb.m_shape
-
-    def derivatives(self, done):
-        self.emit(f"dx = empty({self.model.n_states})")
-        super().derivatives(done)
 
 
 def _unavailable(where):

@@ -246,3 +246,43 @@ def test_a_second_process_loads_the_compiled_code(tmp_path):
     folder = tmp_path / "accelerated"
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
     assert any((folder / "__pycache__").glob("*.nbi"))
+
+
+def test_a_limited_integrator_runs_through_the_fallback():
+    """Its modes, zero crossings, outputs and derivatives have no kernel (yet): every
+    kind of callback goes through the compiled code's call back. x' = 1 up to the limit
+    x = 1 at t = 0.5 s, then x rests there."""
+    d = Diagram("limited")
+    d.add("rate", blocks.Constant(2.0))
+    d.add("x", blocks.Integrator(upper=1.0))
+    d.connect("rate", "x")
+    normal = simulate(d, t_final=1.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: block 'x' \(Integrator\) "
+                                             r"derivatives; block 'x' \(Integrator\) output "
+                                             r"out; block 'x' \(Integrator\) modes; block 'x' "
+                                             r"\(Integrator\) zero crossings have no kernel"):
+        accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == pytest.approx([0.5], abs=1e-9)
+    assert accelerated["x.out"][-1] == 1.0
+
+
+def test_a_run_continues_from_an_accelerated_final_state():
+    """Discrete state, held outputs and the continuous state carry over: two halves
+    equal one run."""
+    d = Diagram("sampled")
+    d.add("src", blocks.Sine(frequency=3.0))
+    d.add("hold", Sampler())
+    d.add("lag", blocks.Integrator())
+    d.add("err", blocks.Sum("+-"))
+    d.connect("src", "hold")
+    d.connect("hold", "err.in1")
+    d.connect("lag", "err.in2")
+    d.connect("err", "lag")
+    model = d.compile()
+    whole = simulate(model, t_final=1.0, solver="rk4", dt=1e-3)
+    first = simulate(model, t_final=0.5, solver="rk4", dt=1e-3, mode="accelerated")
+    second = simulate(model, t_final=1.0, solver="rk4", dt=1e-3, mode="accelerated",
+                      initial_state=first.final_state)
+    assert second["lag.out"][-1] == pytest.approx(whole["lag.out"][-1], rel=1e-10)
+    assert second.final_state.d == pytest.approx(whole.final_state.d, rel=1e-12)
