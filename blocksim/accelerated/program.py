@@ -42,7 +42,7 @@ class AcceleratedProgram:
             parts.append(generate_crossings(program))
             names.append("crossings")
         self.program = program
-        self.params = tuple(program.params)
+        self.params = program.param_tuple()
         self.fallbacks = program.fallbacks
         stamp = [f"# {name} = {f.__module__}.{f.__qualname__} {fingerprint(f)}"
                  for f, name in program.kernels.items()]

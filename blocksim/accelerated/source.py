@@ -11,13 +11,16 @@ functions of arrays instead of closures over a run context:
     jacobian(t, x, D, M, H, P, FB) -> d(dx/dt)/dx by forward differences
 
 D, M: the discrete/work states and modes; H: every signal's held value, flat (`layout`);
-P: the kernels' parameters, a tuple per call site, so models that differ only in values
-share the compiled code; FB: the run's fallback table (fallback.py). Each kernel is a
-global `k<n>`; a callback without one is called back through `numba.objmode`. An input
+P: the kernels' parameters, numbers in one flat array P[0] (the code holds their
+positions, not their values), so models that differ only in values share the compiled
+code; FB: the run's fallback table (fallback.py). Each kernel is a
+global `K<n>`; a callback without one is called back through `numba.objmode`. An input
 an output does not feed through from arrives as `NA` (0.0) in a kernel.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from ..compiler.algebraic import LoopSolver
 from ..compiler.codegen import _minor_cone, _state_expr, _Writer
@@ -46,8 +49,9 @@ class Program:
         self.model = model   # makers receive a weak reference to the run's context
         self.offsets, self.held_size = held_layout(model)
         self.kernels: dict = {}          # function -> global name
-        self.params: list = []           # P, by slot
-        self.slots: dict = {}            # id(Kernel) -> its slot
+        self.flat: list = []             # P[0], the numeric parameters
+        self.params: list = []           # P[1:], the others
+        self.slots: dict = {}            # id(Kernel) -> its parameters' expressions
         self.bound: list = []
         self.fallbacks: list = []        # (label, maker(ctx) -> Entry)
 
@@ -56,13 +60,40 @@ class Program:
             self.kernels[function] = f"K{len(self.kernels)}"
         return self.kernels[function]
 
-    def param_slot(self, kernel) -> int:
-        """The index in P of `kernel`'s parameters (one slot per Kernel, every pass)."""
+    def param_exprs(self, kernel) -> list[str]:
+        """The expressions of `kernel`'s parameters in the generated code (one set per
+        Kernel, shared by every pass): numbers, bools and float arrays (and tuples of
+        them) are read from the flat array P[0] — one argument, cheap to pass in —, any
+        other value is a slot of its own, P[k]."""
         if id(kernel) not in self.slots:
-            self.slots[id(kernel)] = len(self.params)
-            self.params.append(tuple(kernel.params))
+            self.slots[id(kernel)] = [self._expr(v) for v in kernel.params]
             self.bound.append(kernel)   # keeps id() unique while the program lives
         return self.slots[id(kernel)]
+
+    def _expr(self, value) -> str:
+        flat, i = self.flat, len(self.flat)
+        if isinstance(value, tuple):
+            parts = [self._expr(v) for v in value]
+            return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+        if isinstance(value, (bool, np.bool_)):
+            flat.append(float(value))
+            return f"(P[0][{i}] != 0.0)"
+        if isinstance(value, (int, np.integer)) and abs(int(value)) < 2 ** 53:
+            flat.append(float(value))
+            return f"int(P[0][{i}])"
+        if isinstance(value, (float, np.floating)):
+            flat.append(float(value))
+            return f"P[0][{i}]"
+        if isinstance(value, np.ndarray) and value.dtype == np.float64 and value.ndim:
+            flat.extend(value.ravel().tolist())
+            view = f"P[0][{i}:{i + value.size}]"
+            return view if value.ndim == 1 else f"{view}.reshape({value.shape})"
+        self.params.append(value)
+        return f"P[{len(self.params)}]"
+
+    def param_tuple(self) -> tuple:
+        """P: the flat array, then the other values."""
+        return (np.array(self.flat, dtype=float), *self.params)
 
     def fallback_labels(self) -> list[str]:
         return list(dict.fromkeys(label for label, _ in self.fallbacks))
@@ -138,8 +169,7 @@ class AcceleratedWriter(_Writer):
             self.fallback_names.add(name)
             return name, ""
         name = self.program.kernel_name(kernel.function)
-        slot = self.program.param_slot(kernel)
-        return name, "".join(f", P[{slot}][{j}]" for j in range(len(kernel.params)))
+        return name, "".join(", " + e for e in self.program.param_exprs(kernel))
 
     def call(self, targets, fn, args, where, sids, indent, inputs=""):
         callback = self.ns.get(fn)
