@@ -286,3 +286,16 @@ def test_a_run_continues_from_an_accelerated_final_state():
                       initial_state=first.final_state)
     assert second["lag.out"][-1] == pytest.approx(whole["lag.out"][-1], rel=1e-10)
     assert second.final_state.d == pytest.approx(whole.final_state.d, rel=1e-12)
+
+
+def test_members_that_differ_in_values_share_the_compiled_code():
+    """A study's members: the generated module holds positions of parameters, not their
+    values, so another stiffness reuses the same compiled functions — and still gives
+    its own answer (the normal mode's for that stiffness)."""
+    from blocksim.accelerated.program import AcceleratedProgram
+    soft, stiff = build_msd(k=4.0).compile(), build_msd(k=9.0).compile()
+    assert AcceleratedProgram(soft).module is AcceleratedProgram(stiff).module
+    normal, accelerated = both(stiff, t_final=2.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    assert accelerated["x.out"][-1] != simulate(soft, t_final=2.0, solver="rk4", dt=1e-3,
+                                                mode="accelerated")["x.out"][-1]
