@@ -30,6 +30,45 @@ def input_rate(t, u, x, d):
     return u[0]
 
 
+def limited_state(t, u, x, d, m, lo, hi):
+    """The state within [lo, hi] (a limited Integrator's output)."""
+    if isinstance(x, float):
+        return float(min(max(x, lo), hi))
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+def limit_modes(t, u, x, d, m, lo, hi):
+    """+1 at the upper limit while the input pushes outward, −1 at the lower, else 0."""
+    v = u[0]
+    if isinstance(x, float):
+        if isinstance(v, float):
+            return 1.0 if x >= hi and v > 0 else -1.0 if x <= lo and v < 0 else 0.0
+    v = x * 0.0 + v
+    return np.where((x >= hi) & (v > 0), 1.0, np.where((x <= lo) & (v < 0), -1.0, 0.0))
+
+
+def limited_rate(t, u, x, d, m):
+    """dx/dt = the input while free, 0 at a limit."""
+    v = u[0]
+    if isinstance(m, float):
+        return v if m == 0 else 0.0 * v
+    return np.where(m == 0, v, 0.0)
+
+
+def limit_crossings(t, u, x, d, m, lo, hi):
+    """x − upper (rising), x − lower (falling), and at a limit the input turning inward
+    (rising): Integrator.zero_crossings without a reset."""
+    xs = np.asarray(x, dtype=np.float64).ravel()
+    n = xs.size
+    g = np.empty(3 * n)
+    g[:n] = xs - np.asarray(hi, dtype=np.float64).ravel()
+    g[n:2 * n] = xs - np.asarray(lo, dtype=np.float64).ravel()
+    v = xs * 0.0 + np.asarray(u[0], dtype=np.float64).ravel()
+    k = np.asarray(m, dtype=np.float64).ravel()
+    g[2 * n:] = np.where(k > 0, -v, np.where(k < 0, v, -1.0))
+    return g
+
+
 class Integrator(Block):
     """out = x0 + ∫ in dt, optionally limited to [lower, upper] and reset by a trigger.
 
@@ -101,6 +140,13 @@ class Integrator(Block):
         if not self._limited:
             self.add_kernel("outputs", state_out)
             self.add_kernel("derivatives", input_rate)
+        else:
+            limits = (scalar_or_array(self.lower), scalar_or_array(self.upper))
+            self.add_kernel("outputs", limited_state, *limits)
+            self.add_kernel("modes", limit_modes, *limits)
+            self.add_kernel("derivatives", limited_rate)
+            if self.reset == "none":
+                self.add_kernel("zero_crossings", limit_crossings, *limits)
         if zc:
             extra = 1 if self.reset != "none" else 0
             self.add_zero_crossings(

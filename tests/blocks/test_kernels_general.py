@@ -72,6 +72,22 @@ def test_continuous():
           "outputs", 0.0, (2.0,), None, None)           # a static gain
 
 
+def test_limited_integrator():
+    check = assert_compiled_equals_python
+    limited = Integrator(upper=1.0, lower=-1.0)
+    for x, v, m in ((1.0, 0.5, 0.0), (1.0, -0.5, 1.0), (-1.0, -0.5, 0.0), (0.2, 3.0, 0.0)):
+        for callback in ("outputs", "modes", "derivatives", "zero_crossings"):
+            check(limited, callback, 0.0, (v,), x, None, m)
+
+
+def test_limited_integrator_of_a_vector():
+    check = assert_compiled_equals_python
+    vector = Integrator(x0=[0.0, 0.5, 0.0], upper=[1.0, 2.0, 3.0], lower=-1.0)
+    xs, ms = np.array([1.0, 0.5, -1.0]), np.array([1.0, 0.0, -1.0])
+    for callback in ("outputs", "modes", "derivatives", "zero_crossings"):
+        check(vector, callback, 0.0, (V,), xs, None, ms)
+
+
 def test_continuous_channels():
     """TransferFunction and ZeroPole act element-wise: one state row per element."""
     check = assert_compiled_equals_python

@@ -150,12 +150,12 @@ class Sign(Block):
         self.add_kernel("zero_crossings", sign_crossing)
 
 
-def switching():
+def switching(sign=None):
     """y' = sign(1 − t): y = t, then 2 − t after the crossing at t = 1 s."""
     d = Diagram("switching")
     d.add("slope", blocks.Constant(-1.0))
     d.add("s", blocks.Integrator(x0=1.0))
-    d.add("sign", Sign())
+    d.add("sign", sign or Sign())
     d.add("y", blocks.Integrator())
     d.connect("slope", "s")
     d.connect("s", "sign")
@@ -248,23 +248,48 @@ def test_a_second_process_loads_the_compiled_code(tmp_path):
     assert any((folder / "__pycache__").glob("*.nbi"))
 
 
-def test_a_limited_integrator_runs_through_the_fallback():
-    """Its modes, zero crossings, outputs and derivatives have no kernel (yet): every
-    kind of callback goes through the compiled code's call back. x' = 1 up to the limit
-    x = 1 at t = 0.5 s, then x rests there."""
+def test_a_limited_integrator():
+    """x' = 2 up to the limit x = 1 at t = 0.5 s (a located crossing, a mode), then x
+    rests there."""
     d = Diagram("limited")
     d.add("rate", blocks.Constant(2.0))
     d.add("x", blocks.Integrator(upper=1.0))
     d.connect("rate", "x")
-    normal = simulate(d, t_final=1.0, solver="rk4", dt=0.01)
-    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: block 'x' \(Integrator\) "
-                                             r"derivatives; block 'x' \(Integrator\) output "
-                                             r"out; block 'x' \(Integrator\) modes; block 'x' "
-                                             r"\(Integrator\) zero crossings have no kernel"):
-        accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=0.01)
     assert_same(normal, accelerated)
     assert accelerated.stats["event_times"] == pytest.approx([0.5], abs=1e-9)
     assert accelerated["x.out"][-1] == 1.0
+
+
+class PythonSign(Block):
+    """Sign with its callbacks as Python methods and no kernels."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=())
+        self.add_modes(1.0)
+        self.add_zero_crossings(1, "either")
+
+    def modes(self, t, u, x, d, m):
+        return 1.0 if u[0] >= 0 else -1.0
+
+    def outputs(self, t, u, x, d, m):
+        return m
+
+    def zero_crossings(self, t, u, x, d, m):
+        return np.array([u[0]])
+
+
+def test_modes_and_crossings_through_the_fallback():
+    d = switching(PythonSign())
+    normal = simulate(d, t_final=2.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: block 'sign' \(PythonSign\) "
+                                             r"output out; block 'sign' \(PythonSign\) modes; "
+                                             r"block 'sign' \(PythonSign\) zero crossings "
+                                             r"have no kernel"):
+        accelerated = simulate(d, t_final=2.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == pytest.approx([1.0], abs=1e-9)
 
 
 def test_a_run_continues_from_an_accelerated_final_state():
