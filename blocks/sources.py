@@ -162,6 +162,8 @@ class _Segmented(Block):
         return self.segment(t) if m is None or m == UNSET else int(m)
 
     def outputs(self, t, u, x, d, m=None):
+        if "outputs" in self.kernels:   # the engine calls the kernel itself; others this
+            return self.kernels["outputs"](t, u, x, d, UNSET if m is None else m)
         return self.value(t, self._mode(t, m))
 
     def modes(self, t, u, x, d, m):

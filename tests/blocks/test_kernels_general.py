@@ -169,6 +169,18 @@ def test_math_functions():
     check(Trig(function="atan2"), "outputs", 0.0, (V, -2.0), None, None)
 
 
+def test_the_methods_others_call_give_the_kernels_values():
+    """Linearisation and loop solving call a block's bound callbacks: sources whose
+    segments are kernels answer through them (values from the definitions)."""
+    assert Step(step_time=1.0, initial=-1.0, final=2.0).outputs(0.5, (), None, None) == -1.0
+    assert Step(step_time=1.0, final=2.0).outputs(1.5, (), None, None, 1.0) == 2.0
+    pulse = PulseGenerator(amplitude=2.0, period=1.0, pulse_width=50.0)
+    assert pulse.outputs(0.25, (), None, None) == 2.0 and pulse.outputs(0.75, (), None, None) == 0
+    assert Ramp(slope=2.0, start_time=1.0).outputs(3.0, (), None, None, 1.0) == 4.0
+    square = SignalGenerator(waveform="square", amplitude=1.5, frequency=np.pi)  # period 2 s
+    assert square.outputs(1.5, (), None, None) == -1.5
+
+
 def test_sinks():
     check = assert_compiled_equals_python
     for block in (Stop(), Assertion()):
