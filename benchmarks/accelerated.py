@@ -47,7 +47,7 @@ def timed(fn):
 
 def speed_row(name, diagram, rhs, y0, t_final, signal, index):
     model = diagram.compile()
-    simulate(model, t_final=2e-3, solver="rk4", dt=1e-3, mode="accelerated")  # compile first
+    simulate(model, t_final=0.01, solver="rk4", dt=1e-3, mode="accelerated")  # compile first
     w_normal, normal = timed(lambda: simulate(model, t_final=t_final, solver="rk4", dt=1e-3))
     w_accel, accel = timed(lambda: simulate(model, t_final=t_final, solver="rk4", dt=1e-3,
                                             mode="accelerated"))

@@ -324,3 +324,20 @@ def test_members_that_differ_in_values_share_the_compiled_code():
     assert_same(normal, accelerated)
     assert accelerated["x.out"][-1] != simulate(soft, t_final=2.0, solver="rk4", dt=1e-3,
                                                 mode="accelerated")["x.out"][-1]
+
+
+def test_a_scope_records_the_same_points():
+    """Scope logs (every 3rd point) through the native steps and the loop's own."""
+    d = Diagram("scoped")
+    d.add("src", blocks.Sine(frequency=2.0))
+    d.add("y", blocks.Integrator())
+    d.add("scope", blocks.Scope(name="seen", decimation=3))
+    d.connect("src", "y")
+    d.connect("y", "scope")
+    normal, accelerated = both(d, t_final=0.5, solver="rk4", dt=0.01, log=["y.out"])
+    times, values = accelerated.logs["seen"]
+    np.testing.assert_array_equal(times, normal.logs["seen"][0])
+    np.testing.assert_allclose(values, normal.logs["seen"][1], rtol=1e-10)
+    np.testing.assert_allclose(times, np.arange(0, 51, 3) * 0.01, rtol=1e-12)  # every 3rd step
+    # ∫ sin 2t = (1 − cos 2t)/2
+    np.testing.assert_allclose(values, (1 - np.cos(2 * times)) / 2, rtol=0, atol=1e-9)
