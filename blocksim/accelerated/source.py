@@ -46,14 +46,14 @@ class Program:
     slots (P) and the fallback entries (made per run context)."""
 
     def __init__(self, model):
-        self.model = model   # makers receive a weak reference to the run's context
+        self.model = model
         self.offsets, self.held_size = held_layout(model)
         self.kernels: dict = {}          # function -> global name
         self.flat: list = []             # P[0], the numeric parameters
         self.params: list = []           # P[1:], the others
         self.slots: dict = {}            # id(Kernel) -> its parameters' expressions
         self.bound: list = []
-        self.fallbacks: list = []        # (label, maker(ctx) -> Entry)
+        self.fallbacks: list = []        # (label, maker(weakref to the context) -> Entry)
 
     def kernel_name(self, function) -> str:
         if function not in self.kernels:
