@@ -40,13 +40,29 @@ def _helpers(function) -> dict:
     return found
 
 
+def _known_to_numba(function) -> bool:
+    """Whether numba already has an implementation of `function` (a helper registered
+    with `numba.extending.register_jitable` or `overload`, as blocks/_jit.py's
+    `jitable` does through numba's extension entry point): it is then left to numba."""
+    from numba.core import entrypoints, registry
+    entrypoints.init_all()
+    context = registry.cpu_target.typing_context
+    context.refresh()
+    try:
+        context.resolve_value_type(function)
+    except Exception:   # numba: "cannot determine Numba type of <class 'function'>"
+        return False
+    return True
+
+
 def jitted(function):
     """numba.njit of `function`, its helper functions compiled with it (a kernel may
-    call plain module-level functions: each is compiled in turn). Once per process."""
+    call plain module-level functions: each is compiled in turn, unless numba knows it
+    already). Once per process."""
     if function in _jitted:
         return _jitted[function]
     import numba
-    helpers = _helpers(function)
+    helpers = {name: f for name, f in _helpers(function).items() if not _known_to_numba(f)}
     _jitted[function] = None   # a helper calling back into `function`: numba refuses it
     target = function
     if helpers:

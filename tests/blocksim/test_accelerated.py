@@ -341,3 +341,34 @@ def test_a_scope_records_the_same_points():
     np.testing.assert_allclose(times, np.arange(0, 51, 3) * 0.01, rtol=1e-12)  # every 3rd step
     # ∫ sin 2t = (1 − cos 2t)/2
     np.testing.assert_allclose(values, (1 - np.cos(2 * times)) / 2, rtol=0, atol=1e-9)
+
+
+def _plus_one(v):
+    return v + 1.0
+
+
+def _offset(v):
+    return v + 2.0 + 0.0 * len(repr(v))   # repr: numba cannot compile this body
+
+
+def _offset_compiled(v):
+    return v + 2.0
+
+
+def with_helpers(t, u, x, d):
+    return _plus_one(u[0]) + _offset(u[0])
+
+
+def test_kernel_helpers_compiled_with_it_or_left_to_numba():
+    """A plain helper is compiled with the kernel; one numba already knows (registered,
+    as blocks/_jit.py's `jitable` does) keeps numba's implementation (here the only one
+    numba can compile)."""
+    from numba.extending import overload
+
+    from blocksim.accelerated.kernels import jitted
+
+    @overload(_offset)
+    def _implementation(v):
+        return _offset_compiled
+
+    assert jitted(with_helpers)(0.0, (1.5,), None, None) == (1.5 + 1.0) + (1.5 + 2.0)
