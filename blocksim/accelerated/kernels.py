@@ -8,7 +8,9 @@ Python (fallback.py).
 from __future__ import annotations
 
 import hashlib
+import inspect
 import marshal
+import sys
 import types
 
 from ..block import Kernel, callback_kernel
@@ -55,6 +57,17 @@ def _known_to_numba(function) -> bool:
     return True
 
 
+def _importable(function) -> None:
+    """numba's cached code names the module of each function it calls, and a later
+    process imports it by that name: a kernel from a module made from source (the
+    robotics code cache's) is registered under its name, with its globals."""
+    name = getattr(function, "__module__", None)
+    if name and name not in sys.modules and inspect.getmodule(function) is None:
+        module = types.ModuleType(name)
+        module.__dict__.update(function.__globals__)
+        sys.modules[name] = module
+
+
 def jitted(function):
     """numba.njit of `function`, its helper functions compiled with it (a kernel may
     call plain module-level functions: each is compiled in turn, unless numba knows it
@@ -62,6 +75,7 @@ def jitted(function):
     if function in _jitted:
         return _jitted[function]
     import numba
+    _importable(function)
     helpers = {name: f for name, f in _helpers(function).items() if not _known_to_numba(f)}
     _jitted[function] = None   # a helper calling back into `function`: numba refuses it
     target = function

@@ -27,8 +27,8 @@ CHUNK = 4096   # native steps per call (bounds the buffers; the progress bar mov
 
 
 class AcceleratedRun(_Run):
-    def __init__(self, model, opts, initial_state, log, progress, jac_sparsity):
-        super().__init__(model, opts, initial_state, log, progress, jac_sparsity)
+    def __init__(self, model, *settings, **named):
+        super().__init__(model, *settings, **named)   # the normal loop's settings, as given
         self.native = self.fixed and model.n_states > 0 and self.grid is None and all(
             cb.rate.is_discrete for cb in model.update_blocks)
         scoped = [model.signals[sc["sid"]] for sc in self.recorder.scopes]
@@ -45,7 +45,7 @@ class AcceleratedRun(_Run):
         labels = list(dict.fromkeys(where for where, _ in self.program.fallbacks))
         if labels:
             warnings.warn(BlocksimWarning(fallback_message(labels)), stacklevel=3)
-        if progress and self.program.compiling:
+        if self.progress and self.program.compiling:
             sys.stderr.write(f"blocksim: compiling '{model.name}' for the accelerated mode\n")
         if self.native:
             widths = [s.size for s in recorded]
@@ -128,4 +128,4 @@ def fallback_message(labels) -> str:
     return (f"accelerated mode: {'; '.join(labels)} ha{'ve' if many else 's'} no kernel (block "
             f"contract point 11): {'they run' if many else 'it runs'} in Python, called back "
             f"from the compiled code at every evaluation, at the normal mode's cost plus "
-            f"about 2 µs a call")
+            f"about 5 µs a call")

@@ -195,7 +195,7 @@ def test_a_block_without_kernel_is_called_back_with_a_warning():
     assert [str(w.message) for w in caught] == [
         "accelerated mode: block 'twice' (Doubler) output out has no kernel (block contract "
         "point 11): it runs in Python, called back from the compiled code at every "
-        "evaluation, at the normal mode's cost plus about 2 µs a call"]
+        "evaluation, at the normal mode's cost plus about 5 µs a call"]
     assert_same(normal, accelerated)
     # ∫ 2 sin = 2 (1 − cos t)
     assert accelerated["y.out"][-1] == pytest.approx(2 * (1 - np.cos(1.0)), rel=1e-8)
@@ -372,3 +372,18 @@ def test_kernel_helpers_compiled_with_it_or_left_to_numba():
         return _offset_compiled
 
     assert jitted(with_helpers)(0.0, (1.5,), None, None) == (1.5 + 1.0) + (1.5 + 2.0)
+
+
+def test_a_kernel_from_a_module_made_from_source_is_importable_by_name():
+    """numba's disk cache names each callee's module; the robotics code cache makes its
+    modules from source, outside sys.modules: such a kernel's module is registered."""
+    import types as pytypes
+
+    from blocksim.accelerated.kernels import jitted
+    from blocksim.compiler.code_cache import module_from_source
+    made = module_from_source("def half(t, u, x, d):\n    return 0.5 * u[0]\n",
+                              "blocksim_test_made_from_source", "<test>")
+    assert "blocksim_test_made_from_source" not in sys.modules
+    assert jitted(made.half)(0.0, (3.0,), None, None) == 1.5
+    assert isinstance(sys.modules["blocksim_test_made_from_source"], pytypes.ModuleType)
+    assert sys.modules["blocksim_test_made_from_source"].half is made.half
