@@ -26,8 +26,14 @@ def product_two(t, u, x, d, divide_first, divide_second):
     return a / u[1] if divide_second else a * u[1]
 
 
+def product_three(t, u, x, d, divide_first, divide_second, divide_third):
+    y = product_two(t, u, x, d, divide_first, divide_second)
+    return y / u[2] if divide_third else y * u[2]
+
+
 def product_many(t, u, x, d, divides):
-    """Any number of inputs of one type (a homogeneous tuple, for the compiled code)."""
+    """One input, or more than three of one type (the compiled code indexes a
+    homogeneous tuple)."""
     y = 1.0 / u[0] if divides[0] else u[0]
     for i in range(1, len(divides)):
         y = y / u[i] if divides[i] else y * u[i]

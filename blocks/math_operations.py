@@ -45,15 +45,32 @@ def sum_four(t, u, x, d, s):
     return s[0] * u[0] + s[1] * u[1] + s[2] * u[2] + s[3] * u[3]
 
 
+def sum_five(t, u, x, d, s):
+    return s[0] * u[0] + s[1] * u[1] + s[2] * u[2] + s[3] * u[3] + s[4] * u[4]
+
+
+def sum_six(t, u, x, d, s):
+    return sum_five(t, u, x, d, s) + s[5] * u[5]
+
+
+def sum_seven(t, u, x, d, s):
+    return sum_six(t, u, x, d, s) + s[6] * u[6]
+
+
+def sum_eight(t, u, x, d, s):
+    return sum_seven(t, u, x, d, s) + s[7] * u[7]
+
+
 def sum_many(t, u, x, d, s):
-    """Any number of inputs of one type (a homogeneous tuple, for the compiled code)."""
+    """More inputs, of one type (the compiled code indexes a homogeneous tuple)."""
     y = s[0] * u[0]
     for i in range(1, len(s)):
         y = y + s[i] * u[i]
     return y
 
 
-SUMS = {2: sum_two, 3: sum_three, 4: sum_four}
+SUMS = {2: sum_two, 3: sum_three, 4: sum_four, 5: sum_five, 6: sum_six, 7: sum_seven,
+        8: sum_eight}
 
 
 class Gain(Block):
@@ -174,8 +191,9 @@ class Product(Block):
         self.add_output("out", shape=self._out_shape)
         if self.multiplication == "elementwise":
             divides = tuple(op == "/" for op in self.ops)
-            if len(divides) == 2:
-                self.add_kernel("outputs", mk.product_two, *divides)
+            if len(divides) in (2, 3):
+                self.add_kernel("outputs", mk.product_two if len(divides) == 2
+                                else mk.product_three, *divides)
             else:
                 self.add_kernel("outputs", mk.product_many, divides)
 

@@ -130,14 +130,16 @@ def test_math_operations():
     check(Sum("+-"), "outputs", 0.0, (V, 1.0), None, None)         # broadcast
     check(Sum("+--"), "outputs", 0.0, (1.0, 0.25, 4.0), None, None)
     check(Sum("-+-+"), "outputs", 0.0, (V, V, 2 * V, 1.0), None, None)
-    check(Sum("+-+-+"), "outputs", 0.0, (1.0, 2.0, 3.0, 4.0, 5.5), None, None)
+    check(Sum("+-+-+"), "outputs", 0.0, (1.0, V, 3.0, 4.0, 5.5), None, None)   # mixed types
+    check(Sum("++++++++-"), "outputs", 0.0, tuple(float(i) for i in range(9)), None, None)
 
 
 def test_products():
     check = assert_compiled_equals_python
     check(Product("*/"), "outputs", 0.0, (3.0, 4.0), None, None)
     check(Product("/*"), "outputs", 0.0, (V, 2.0), None, None)
-    check(Product("**/"), "outputs", 0.0, (V, V, 2 * V), None, None)
+    check(Product("**/"), "outputs", 0.0, (V, 1.5, 2 * V), None, None)   # mixed types
+    check(Product("*/**"), "outputs", 0.0, (V, V, 2 * V, V), None, None)
 
 
 def test_abs():
