@@ -17,7 +17,7 @@ import warnings
 
 import numpy as np
 
-from ..errors import BlocksimWarning
+from ..errors import BlocksimWarning, SimulationError
 from ..run.simulate import _Run
 from .context import AcceleratedContext
 from .program import AcceleratedProgram
@@ -29,6 +29,7 @@ CHUNK = 4096   # native steps per call (bounds the buffers; the progress bar mov
 class AcceleratedRun(_Run):
     def __init__(self, model, *settings, **named):
         super().__init__(model, *settings, **named)   # the normal loop's settings, as given
+        self.settings = (settings, named)
         self.native = self.fixed and model.n_states > 0 and self.grid is None and all(
             cb.rate.is_discrete for cb in model.update_blocks)
         scoped = [model.signals[sc["sid"]] for sc in self.recorder.scopes]
@@ -56,6 +57,24 @@ class AcceleratedRun(_Run):
             for sig in scoped:
                 self.scope_columns.append((offset, sig.size, sig.shape))
                 offset += sig.size
+
+    def run(self):
+        """The run; if numba cannot compile a kernel for the signals' types, the normal
+        mode's run instead, with a warning naming the error (nothing is lost)."""
+        try:
+            return super().run()
+        except SimulationError as err:
+            import numba.core.errors
+            if self.program is None or not isinstance(err.__cause__,
+                                                      numba.core.errors.NumbaError):
+                raise
+            first = str(err.__cause__).strip().splitlines()
+            warnings.warn(BlocksimWarning(
+                f"accelerated mode: numba could not compile '{self.model.name}' "
+                f"({first[0] if first else type(err.__cause__).__name__}); it runs in the "
+                f"normal mode"), stacklevel=4)
+            settings, named = self.settings
+            return _Run(self.model, *settings, **named).run()
 
     def _new_context(self, state=None):
         if self.program is None:

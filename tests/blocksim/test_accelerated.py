@@ -348,7 +348,7 @@ def _plus_one(v):
 
 
 def _offset(v):
-    return v + 2.0 + 0.0 * len(repr(v))   # repr: numba cannot compile this body
+    return v + 2.0 + 0.0 * (object() is None)   # object(): numba cannot compile this body
 
 
 def _offset_compiled(v):
@@ -387,3 +387,31 @@ def test_a_kernel_from_a_module_made_from_source_is_importable_by_name():
     assert jitted(made.half)(0.0, (3.0,), None, None) == 1.5
     assert isinstance(sys.modules["blocksim_test_made_from_source"], pytypes.ModuleType)
     assert sys.modules["blocksim_test_made_from_source"].half is made.half
+
+
+def labelled(t, u, x, d):
+    return u[0] + 0.0 * (object() is None)   # object(): numba cannot compile this kernel
+
+
+class Labelled(Block):
+    """A kernel numba refuses: the accelerated run falls back to the normal mode."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out")
+        self.add_kernel("outputs", labelled)
+
+
+def test_a_kernel_numba_cannot_compile_runs_the_normal_mode_instead():
+    d = Diagram("refused")
+    d.add("src", blocks.Sine())
+    d.add("same", Labelled())
+    d.add("y", blocks.Integrator())
+    d.connect("src", "same")
+    d.connect("same", "y")
+    normal = simulate(d, t_final=1.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: numba could not compile "
+                                             r"'refused' \(.+\); it runs in the normal mode$"):
+        accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert_same(normal, accelerated)
+    assert accelerated["y.out"][-1] == pytest.approx(1 - np.cos(1.0), rel=1e-8)   # ∫ sin
