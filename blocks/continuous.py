@@ -13,11 +13,60 @@ from blocksim import (REQUIRED, Array, Block, Data, Flag, Number, Param, Paramet
                       SimulationError, Text)
 
 from ._linear import LinearBlock
-from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, crossed,
+from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, clip, crossed,
                     like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
                     size_of, tf_to_ss)
 
 RESETS = ("none", "rising", "falling", "either")
+
+
+def state_out(t, u, x, d):
+    """The state itself (an Integrator's output)."""
+    return x
+
+
+def input_rate(t, u, x, d):
+    """dx/dt = the input (an Integrator without limits)."""
+    return u[0]
+
+
+def limited_state(t, u, x, d, m, lo, hi):
+    """The state within [lo, hi] (a limited Integrator's output)."""
+    if isinstance(x, float):
+        return float(min(max(x, lo), hi))
+    return np.minimum(np.maximum(x, lo), hi)
+
+
+def limit_modes(t, u, x, d, m, lo, hi):
+    """+1 at the upper limit while the input pushes outward, −1 at the lower, else 0."""
+    v = u[0]
+    if isinstance(x, float):
+        if isinstance(v, float):
+            return 1.0 if x >= hi and v > 0 else -1.0 if x <= lo and v < 0 else 0.0
+    v = x * 0.0 + v
+    return np.where((x >= hi) & (v > 0), 1.0, np.where((x <= lo) & (v < 0), -1.0, 0.0))
+
+
+def limited_rate(t, u, x, d, m):
+    """dx/dt = the input while free, 0 at a limit."""
+    v = u[0]
+    if isinstance(m, float):
+        return v if m == 0 else 0.0 * v
+    return np.where(m == 0, v, 0.0)
+
+
+def limit_crossings(t, u, x, d, m, lo, hi):
+    """x − upper (rising), x − lower (falling), and at a limit the input turning inward
+    (rising): Integrator.zero_crossings without a reset."""
+    xs = np.asarray(x, dtype=np.float64).ravel()
+    n = xs.size
+    g = np.empty(3 * n)
+    g[:n] = xs - np.asarray(hi, dtype=np.float64).ravel()
+    g[n:2 * n] = xs - np.asarray(lo, dtype=np.float64).ravel()
+    v = xs * 0.0 + np.asarray(u[0], dtype=np.float64).ravel()
+    k = np.asarray(m, dtype=np.float64).ravel()
+    g[2 * n:] = np.where(k > 0, -v, np.where(k < 0, v, -1.0))
+    return g
 
 
 class Integrator(Block):
@@ -88,6 +137,16 @@ class Integrator(Block):
             # last major step (n)]
             self.add_discrete_state(UNSET, shape=lambda s: (1 + 2 * size(s),))
         self._zc = [name for name, _ in zc]
+        if not self._limited:
+            self.add_kernel("outputs", state_out)
+            self.add_kernel("derivatives", input_rate)
+        else:
+            limits = (scalar_or_array(self.lower), scalar_or_array(self.upper))
+            self.add_kernel("outputs", limited_state, *limits)
+            self.add_kernel("modes", limit_modes, *limits)
+            self.add_kernel("derivatives", limited_rate)
+            if self.reset == "none":
+                self.add_kernel("zero_crossings", limit_crossings, *limits)
         if zc:
             extra = 1 if self.reset != "none" else 0
             self.add_zero_crossings(
@@ -95,10 +154,10 @@ class Integrator(Block):
                 lambda s: [dirn for _, dirn in zc for _ in range(size(s))] + ["rising"] * extra)
 
     def outputs(self, t, u, x, d, m=None):
-        if self._limited:
-            return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
-                float(min(max(x, self.lower), self.upper))
-        return x
+        if not self._limited:
+            return x
+        return np.clip(x, self.lower, self.upper) if np.ndim(x) else \
+            float(min(max(x, self.lower), self.upper))
 
     def _with_x0_check(self, shape):
         """The output-shape spec, refusing an x0 input that does not broadcast to it."""
@@ -277,6 +336,7 @@ class _Linear(LinearBlock):
     def setup(self):
         self._declare(self.add_continuous_state)
 
+    # a system that is not `channels` computes both by its kernels (_linear.py)
     def outputs(self, t, u, x, d):
         return self._output(x, u)
 
@@ -468,6 +528,83 @@ class TransportDelay(Block):
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 
 
+# PID kernels: x is the state [I, f] on its last axis; a scalar controller's x is 1-d
+def pid_sum(e, x, kp, kd, n, filtered):
+    """v = Kp·e + I + Kd·N·(e − f), before the limits."""
+    if x.ndim == 1:
+        return kp * e + x[0] + (kd * n * (e - x[1]) if filtered else 0.0)
+    v = kp * e + x[..., 0]
+    return v + kd * n * (e - x[..., 1]) if filtered else v
+
+
+def pid_saturation(v, lo, hi):
+    """+1 at or above the upper limit, −1 at or below the lower, 0 within."""
+    if isinstance(v, float):
+        return 1.0 if v >= hi else (-1.0 if v <= lo else 0.0)
+    return np.where(v >= hi, 1.0, np.where(v <= lo, -1.0, 0.0))
+
+
+def pid_outputs(t, u, x, d, kp, kd, n, lo, hi, filtered):
+    return clip(pid_sum(u[0], x, kp, kd, n, filtered), lo, hi)
+
+
+def pid_integral_outputs(t, u, x, d, lo, hi):
+    """No feedthrough (Kp = Kd = 0): out = the integral term alone, limited."""
+    if x.ndim == 1:
+        return min(max(x[0], lo), hi)
+    return np.clip(x[..., 0], lo, hi)
+
+
+def pid_rates(e, x, i_dot, n, filtered):
+    """[I', f'] stacked on the state's last axis."""
+    if x.ndim == 1:
+        return np.array((i_dot, n * (e - x[1]))) if filtered else np.array((i_dot,))
+    zero = np.zeros(x.shape[:-1])     # a scalar gain's or input's term to every element
+    if filtered:
+        return np.stack((i_dot + zero, n * (e - x[..., 1]) + zero), axis=-1)
+    return (i_dot + zero).reshape(x.shape)
+
+
+def pid_derivatives(t, u, x, d, kp, ki, kd, n, lo, hi, kb, filtered, back_calculation):
+    e = u[0]
+    i_dot = ki * e
+    if back_calculation:    # Kb·(out − v) while saturated
+        v = pid_sum(e, x, kp, kd, n, filtered)
+        i_dot = i_dot + kb * (clip(v, lo, hi) - v)
+    return pid_rates(e, x, i_dot, n, filtered)
+
+
+def pid_clamped_derivatives(t, u, x, d, kp, ki, kd, n, lo, hi, filtered):
+    """Clamping: I' = 0 while the saturation mode d (UNSET: not decided yet) and Ki·e
+    point the same way."""
+    e = u[0]
+    i_dot = ki * e
+    v = pid_sum(e, x, kp, kd, n, filtered)
+    if x.ndim == 1:
+        mode = d if d != UNSET else pid_saturation(v, lo, hi)
+        if (mode > 0.0 and i_dot > 0.0) or (mode < 0.0 and i_dot < 0.0):
+            i_dot = 0.0
+        return pid_rates(e, x, i_dot, n, filtered)
+    mode = np.where(d == UNSET, pid_saturation(v, lo, hi), d)
+    i_dot = i_dot + np.zeros(x.shape[:-1])
+    i_dot = np.where(((mode > 0.0) & (i_dot > 0.0)) | ((mode < 0.0) & (i_dot < 0.0)), 0.0, i_dot)
+    return pid_rates(e, x, i_dot, n, filtered)
+
+
+def pid_crossings(t, u, x, d, kp, kd, n, lo, hi, filtered):
+    """v − upper and v − lower, every element's upper ones first."""
+    v = pid_sum(u[0], x, kp, kd, n, filtered)
+    if x.ndim == 1:
+        return np.array((v - hi, v - lo))
+    v = np.ravel(v + np.zeros(x.shape[:-1]))
+    return np.concatenate((v - np.ravel(hi + 0.0 * v), v - np.ravel(lo + 0.0 * v)))
+
+
+def pid_saturation_update(t, u, x, d, kp, kd, n, lo, hi, filtered):
+    """Clamping's saturation mode at a major step."""
+    return pid_saturation(pid_sum(u[0], x, kp, kd, n, filtered), lo, hi)
+
+
 class PID(Block):
     """A parallel PID controller Kp + Ki/s + Kd·N·s/(s + N) on the error `in`.
 
@@ -511,7 +648,6 @@ class PID(Block):
     def setup(self):
         self._filter = bool(np.any(self.Kd != 0))
         self._limited = bool(np.any(np.isfinite(self.upper)) or np.any(np.isfinite(self.lower)))
-        self._scalar = self._pshape == ()
         b = {n: scalar_or_array(np.broadcast_to(getattr(self, n), self._pshape))
              for n in self._names}
         self._kp, self._ki, self._kd, self._n = b["Kp"], b["Ki"], b["Kd"], b["N"]
@@ -536,6 +672,20 @@ class PID(Block):
             self.add_zero_crossings(lambda s: 2 * size_of(out(s)), dirs)
         if self._clamp:     # saturation mode: +1 upper, −1 lower, 0 within
             self.add_discrete_state(UNSET, shape=out)
+        kp, ki, kd, n = self._kp, self._ki, self._kd, self._n
+        lo, hi, kb, f = self._lo, self._hi, self._kb, self._filter
+        if feed:
+            self.add_kernel("outputs", pid_outputs, kp, kd, n, lo, hi, f)
+        else:
+            self.add_kernel("outputs", pid_integral_outputs, lo, hi)
+        if self._clamp:
+            self.add_kernel("derivatives", pid_clamped_derivatives, kp, ki, kd, n, lo, hi, f)
+            self.add_kernel("update", pid_saturation_update, kp, kd, n, lo, hi, f)
+        else:
+            back = self._aw == "back_calculation" and self._limited
+            self.add_kernel("derivatives", pid_derivatives, kp, ki, kd, n, lo, hi, kb, f, back)
+        if self._limited:
+            self.add_kernel("zero_crossings", pid_crossings, kp, kd, n, lo, hi, f)
 
     def _out_shape(self, shapes):
         try:
@@ -544,14 +694,8 @@ class PID(Block):
             raise shape_error(self, f"gains of shape {self._pshape} do not broadcast with an "
                                     f"error of shape {shapes['in']}") from None
 
-    def _saturation(self, v):
-        return np.where(v >= self._hi, 1.0, np.where(v <= self._lo, -1.0, 0.0))
-
     def has_update(self):
         return self._clamp
-
-    def update(self, t, u, x, d):
-        return self._saturation(self._sum(u[0], x))
 
     def event(self, t, u, x, d, fired):
         if not self._clamp:
@@ -561,52 +705,3 @@ class PID(Block):
         up, low = fired[:n].reshape(shape), fired[n:].reshape(shape)
         mode = np.where(up, 1.0, np.where(low, -1.0, d))
         return None, float(mode) if shape == () else mode
-
-    def _sum(self, e, x):
-        """v = Kp·e + I + D (before saturation)."""
-        if self._filter:
-            return self._kp * e + x[..., 0] + self._kd * self._n * (e - x[..., 1])
-        return self._kp * e + x[..., 0]
-
-    def outputs(self, t, u, x, d):
-        v = self._sum(u[0], x) if self._feed else x[..., 0]   # no feedthrough: I alone
-        if np.ndim(v) == 0:
-            return float(min(max(v, self._lo), self._hi))
-        return np.clip(v, self._lo, self._hi)
-
-    def derivatives(self, t, u, x, d):
-        e = u[0]
-        if self._scalar and isinstance(e, float):
-            return self._scalar_derivatives(e, x, d)
-        di = self._ki * e
-        if self._clamp:
-            mode = np.where(d == UNSET, self._saturation(self._sum(e, x)), d)
-            di = np.where(((mode > 0) & (di > 0)) | ((mode < 0) & (di < 0)), 0.0, di)
-        elif self._aw == "back_calculation" and self._limited:
-            v = self._sum(e, x)
-            di = di + self._kb * (np.clip(v, self._lo, self._hi) - v)
-        if self._filter:
-            return np.stack(np.broadcast_arrays(di, self._n * (e - x[..., 1])), axis=-1)
-        return np.reshape(np.broadcast_to(di, np.shape(x)[:-1]), np.shape(x))
-
-    def _scalar_derivatives(self, e, x, d):
-        i_dot = self._ki * e
-        xf = float(x[1]) if self._filter else 0.0
-        if self._clamp:
-            mode = d if d != UNSET else float(self._saturation(self._sum(e, x)))
-            if (mode > 0 and i_dot > 0) or (mode < 0 and i_dot < 0):
-                i_dot = 0.0
-        elif self._aw == "back_calculation" and self._limited:
-            v = self._kp * e + float(x[0]) + self._kd * self._n * (e - xf)
-            i_dot += self._kb * (min(max(v, self._lo), self._hi) - v)
-        if self._filter:
-            return np.array((i_dot, self._n * (e - xf)))
-        return np.array((i_dot,))
-
-    def zero_crossings(self, t, u, x, d):
-        if self._scalar and isinstance(u[0], float):
-            v = float(self._sum(u[0], x))
-            return (v - self._hi, v - self._lo)
-        v = np.ravel(self._sum(u[0], x))
-        return np.concatenate((v - np.ravel(np.broadcast_to(self._hi, v.shape)),
-                               v - np.ravel(np.broadcast_to(self._lo, v.shape))))

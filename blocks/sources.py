@@ -23,6 +23,110 @@ from ._util import UNSET, Table1D, broadcast_params, require_discrete, scalar_or
 NO_EDGE = math.inf
 
 
+# ---- kernels (block contract point 11) ---------------------------------------------------
+
+def constant_out(t, u, x, d, value):
+    return value
+
+
+def clock_out(t, u, x, d):
+    return t
+
+
+def sine_scalar(t, u, x, d, a, w, p, b):
+    return b + a * math.sin(w * t + p)
+
+
+def sine_array(t, u, x, d, a, w, p, b):
+    return b + a * np.sin(w * t + p)
+
+
+def chirp_scalar(t, u, x, d, a, w0, c):
+    return a * math.sin(w0 * t + c * t * t)
+
+
+def chirp_array(t, u, x, d, a, w0, c):
+    return a * np.sin(w0 * t + c * t * t)
+
+
+def edge_modes(t, u, x, d, m, at):
+    """The segment of a source with one edge at `at` (s): 0 before, 1 from it on."""
+    return 1.0 if t >= at else 0.0
+
+
+def _held_segment(t, m, at):
+    """The held segment, or the one at t before the modes are first decided."""
+    if m == UNSET:
+        return 1.0 if t >= at else 0.0
+    return m
+
+
+def step_out(t, u, x, d, m, at, before, after):
+    return after if _held_segment(t, m, at) > 0.5 else before
+
+
+def ramp_out(t, u, x, d, m, at, slope, y0):
+    if _held_segment(t, m, at) > 0.5:
+        return y0 + slope * (t - at)
+    return y0
+
+
+def pulse_edge(k, delay, period, width):
+    """The time (s) segment k of a pulse train ends: even segments are off, odd on."""
+    n, r = divmod(k, 2)
+    return delay + n * period + (width if r else 0.0)
+
+
+def pulse_segment(t, delay, period, width):
+    if t < delay:
+        return 0
+    n = math.floor((t - delay) / period)
+    while pulse_edge(2 * n, delay, period, width) > t:   # correct the division's rounding
+        n -= 1
+    while pulse_edge(2 * n + 2, delay, period, width) <= t:
+        n += 1
+    return 2 * n + (2 if t >= pulse_edge(2 * n + 1, delay, period, width) else 1)
+
+
+def pulse_modes(t, u, x, d, m, delay, period, width):
+    return float(pulse_segment(t, delay, period, width))
+
+
+def pulse_out(t, u, x, d, m, delay, period, width, on, off):
+    k = pulse_segment(t, delay, period, width) if m == UNSET else int(m)
+    return on if k % 2 else off
+
+
+def wave_segment(t, piece):
+    """The piece (a half period of a square wave, a period of a sawtooth) t is in."""
+    k = math.floor(t / piece)
+    while k * piece > t:
+        k -= 1
+    while (k + 1) * piece <= t:
+        k += 1
+    return k
+
+
+def wave_modes(t, u, x, d, m, piece):
+    return float(wave_segment(t, piece))
+
+
+def square_out(t, u, x, d, m, piece, a):
+    k = wave_segment(t, piece) if m == UNSET else int(m)
+    return a if k % 2 == 0 else -a
+
+
+def sawtooth_out(t, u, x, d, m, piece, a):
+    k = wave_segment(t, piece) if m == UNSET else int(m)
+    return a * (2.0 * (t - k * piece) / piece - 1.0)
+
+
+def wave_sine(t, u, x, d, a, w):
+    if isinstance(a, float):
+        return a * math.sin(w * t)
+    return a * np.sin(w * t)
+
+
 class Constant(Block):
     """A constant value, computed once (sample time constant)."""
 
@@ -32,9 +136,7 @@ class Constant(Block):
         self._value = scalar_or_array(self.value)
         self.add_output("out", shape=self.value.shape, doc="the constant")
         self.set_sample_time(CONSTANT)
-
-    def outputs(self, t, u, x, d):
-        return self._value
+        self.add_kernel("outputs", constant_out, self._value)
 
 
 class Clock(Block):
@@ -42,17 +144,15 @@ class Clock(Block):
 
     def setup(self):
         self.add_output("out", shape=(), doc="time", unit="s")
-
-    def outputs(self, t, u, x, d):
-        return t
+        self.add_kernel("outputs", clock_out)
 
 
 class _Segmented(Block):
     """Base of time-driven sources made of pieces: segment k runs up to edge(k).
 
     Subclasses define segment(t) (non-decreasing; consistent with edge: t >= edge(k)
-    implies segment(t) > k), edge(k) (NO_EDGE when none follows) and value(t, k), and
-    call `_declare_segments()` in setup."""
+    implies segment(t) > k), edge(k) (NO_EDGE when none follows), and value(t, k) or
+    kernels for the outputs and modes, and call `_declare_segments()` in setup."""
 
     def _declare_segments(self):
         self.add_modes(UNSET)
@@ -62,6 +162,8 @@ class _Segmented(Block):
         return self.segment(t) if m is None or m == UNSET else int(m)
 
     def outputs(self, t, u, x, d, m=None):
+        if "outputs" in self.kernels:   # the engine calls the kernel itself; others this
+            return self.kernels["outputs"](t, u, x, d, UNSET if m is None else m)
         return self.value(t, self._mode(t, m))
 
     def modes(self, t, u, x, d, m):
@@ -87,15 +189,14 @@ class Step(_Segmented):
         self._values = (scalar_or_array(self.initial), scalar_or_array(self.final))
         self.add_output("out", shape=self.initial.shape)
         self._declare_segments()
+        self.add_kernel("modes", edge_modes, float(self.step_time))
+        self.add_kernel("outputs", step_out, float(self.step_time), *self._values)
 
     def segment(self, t):
         return 1 if t >= self.step_time else 0
 
     def edge(self, k):
         return self.step_time if k == 0 else NO_EDGE
-
-    def value(self, t, k):
-        return self._values[k]
 
 
 class Ramp(_Segmented):
@@ -111,15 +212,14 @@ class Ramp(_Segmented):
         self._y0 = scalar_or_array(np.broadcast_to(self.initial_output, shape))
         self.add_output("out", shape=shape)
         self._declare_segments()
+        self.add_kernel("modes", edge_modes, float(self.start_time))
+        self.add_kernel("outputs", ramp_out, float(self.start_time), self._k, self._y0)
 
     def segment(self, t):
         return 1 if t >= self.start_time else 0
 
     def edge(self, k):
         return self.start_time if k == 0 else NO_EDGE
-
-    def value(self, t, k):
-        return self._y0 + self._k * (t - self.start_time) if k else self._y0
 
 
 class Sine(Block):
@@ -138,11 +238,8 @@ class Sine(Block):
         self._p, self._b = scalar_or_array(self.phase), scalar_or_array(self.bias)
         self._scalar = self._shape == ()
         self.add_output("out", shape=self._shape)
-
-    def outputs(self, t, u, x, d):
-        if self._scalar:
-            return self._b + self._a * math.sin(self._w * t + self._p)
-        return self._b + self._a * np.sin(self._w * t + self._p)
+        self.add_kernel("outputs", sine_scalar if self._scalar else sine_array,
+                        self._a, self._w, self._p, self._b)
 
 
 class PulseGenerator(_Segmented):
@@ -167,23 +264,15 @@ class PulseGenerator(_Segmented):
         self._width = self.period * self.pulse_width / 100.0
         self.add_output("out", shape=self.amplitude.shape)
         self._declare_segments()
+        self._timing = (float(self.phase_delay), float(self.period), float(self._width))
+        self.add_kernel("modes", pulse_modes, *self._timing)
+        self.add_kernel("outputs", pulse_out, *self._timing, self._on, self._off)
 
     def edge(self, k):
-        n, r = divmod(k, 2)
-        return self.phase_delay + n * self.period + (self._width if r else 0.0)
+        return pulse_edge(k, *self._timing)
 
     def segment(self, t):
-        if t < self.phase_delay:
-            return 0
-        n = math.floor((t - self.phase_delay) / self.period)
-        while self.edge(2 * n) > t:        # correct the rounding of the division
-            n -= 1
-        while self.edge(2 * n + 2) <= t:
-            n += 1
-        return 2 * n + (2 if t >= self.edge(2 * n + 1) else 1)
-
-    def value(self, t, k):
-        return self._on if k % 2 else self._off
+        return pulse_segment(t, *self._timing)
 
 
 class SignalGenerator(_Segmented):
@@ -204,30 +293,19 @@ class SignalGenerator(_Segmented):
         # square: segments are half periods; sawtooth: whole periods
         self._piece = self._period / 2 if self.waveform == "square" else self._period
         self.add_output("out", shape=self.amplitude.shape)
-        if self.waveform != "sine":
-            self._declare_segments()
+        if self.waveform == "sine":
+            self.add_kernel("outputs", wave_sine, self._a, float(self.frequency))
+            return
+        self._declare_segments()
+        self.add_kernel("modes", wave_modes, float(self._piece))
+        self.add_kernel("outputs", square_out if self.waveform == "square" else sawtooth_out,
+                        float(self._piece), self._a)
 
     def edge(self, k):
         return (k + 1) * self._piece
 
     def segment(self, t):
-        k = math.floor(t / self._piece)
-        while k * self._piece > t:
-            k -= 1
-        while (k + 1) * self._piece <= t:
-            k += 1
-        return k
-
-    def value(self, t, k):
-        if self.waveform == "square":
-            return self._a if k % 2 == 0 else -self._a
-        return self._a * (2.0 * (t - k * self._piece) / self._piece - 1.0)
-
-    def outputs(self, t, u, x, d, m=None):
-        if self.waveform == "sine":
-            return self._a * (math.sin(self.frequency * t) if np.ndim(self._a) == 0
-                              else np.sin(self.frequency * t))
-        return self.value(t, self._mode(t, m))
+        return wave_segment(t, self._piece)
 
 
 class Chirp(Block):
@@ -248,10 +326,8 @@ class Chirp(Block):
         self._w0 = self.initial_frequency
         self._c = (self.target_frequency - self.initial_frequency) / (2 * self.target_time)
         self.add_output("out", shape=self.amplitude.shape)
-
-    def outputs(self, t, u, x, d):
-        phase = self._w0 * t + self._c * t * t
-        return self._a * (math.sin(phase) if np.ndim(self._a) == 0 else np.sin(phase))
+        self.add_kernel("outputs", chirp_scalar if np.ndim(self._a) == 0 else chirp_array,
+                        self._a, float(self._w0), float(self._c))
 
 
 class WhiteNoise(Block):

@@ -72,7 +72,7 @@ def simulate(model: Model | Diagram, options: RunOptions | None = None, *,
         raise BlocksimError(f"this model was compiled with zero crossings "
                             f"{'on' if model.zero_crossings_enabled else 'off'}; compile it with "
                             f"zero_crossings={bool(changes['zero_crossings'])} instead")
-    run = _Run(model, options, initial_state)
+    run = _run_class(options.mode)(model, options, initial_state)
     try:
         return run.run()
     finally:
@@ -95,6 +95,15 @@ def run_options(model: Model | Diagram, options: RunOptions | None = None,
                           f"{type(options).__name__} (give t_final=... as a keyword)")
     given = {k: v for k, v in changes.items() if v is not None or k == "jac_sparsity"}
     return options.replace(**given) if given else options
+
+
+def _run_class(mode):
+    """The loop for `mode` (RunOptions checked it): the normal one, or the accelerated
+    mode's. The one place the mode is dispatched."""
+    if mode == "accelerated":
+        from ..accelerated.run import AcceleratedRun
+        return AcceleratedRun
+    return _Run
 
 
 class _Run:
@@ -142,6 +151,13 @@ class _Run:
         self.event_log = []     # (t, block, crossing index or -1 for a time event, direction)
 
     # ---- set-up helpers -------------------------------------------------------------
+    def _new_context(self, state=None):
+        return self.model.new_context(state)
+
+    def _fast_forward(self, t, x, S, g):
+        """(t, x, S, g) after the steps another mode takes at once (none here)."""
+        return t, x, S, g
+
     def _fixed_step(self, dt, span):
         rates = self.model.rates
         if dt is None:
@@ -205,6 +221,7 @@ class _Run:
                 if self.need_reset:
                     stepper.reset(t, x)
                     self.need_reset = False
+                t, x, S, g = self._fast_forward(t, x, S, g)
                 stop, at_hit, at_time = self._next_stop(t)
                 stepper.set_bound(stop)
                 stepper.step()
@@ -440,7 +457,7 @@ class _Run:
                 from .trim import steady_state
                 x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
                                  self.steady.get("bounds"), t=t)
-            self.ctx = ctx = model.new_context()
+            self.ctx = ctx = self._new_context()
             hits = model.hits_at(t, init=True)
         else:
             if st.x.shape != model.x0.shape or st.d.shape != model.d0.shape:
@@ -448,7 +465,7 @@ class _Run:
                                     f"discrete states; the model has {model.n_states} and "
                                     f"{model.n_discrete}")
             x = st.x.astype(float).copy()
-            self.ctx = ctx = model.new_context(st)
+            self.ctx = ctx = self._new_context(st)
             hits = model.hits_at(t)
             hits[-1] = True
             for i in model.held_signals:   # a held output never computed must be now

@@ -1,0 +1,101 @@
+"""Which kernel computes a block's callback, and that kernel compiled by numba.
+
+A callback is compiled when a kernel computes it (`blocksim.block.callback_kernel`).
+Anything else (a user's method, an SFunction, a Fcn's expression) is called back in
+Python (fallback.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import inspect
+import marshal
+import sys
+import types
+
+from ..block import Kernel, callback_kernel
+
+_jitted: dict = {}
+
+
+def kernel_of(callback) -> Kernel | None:
+    """The Kernel a callback computes with, or None if it must run in Python (no kernel,
+    or a closure: its captured values would be frozen into shared compiled code)."""
+    kernel = callback_kernel(callback)
+    if kernel is None or not isinstance(kernel.function, types.FunctionType) \
+            or kernel.function.__closure__:
+        return None
+    return kernel
+
+
+def _helpers(function) -> dict:
+    """The plain Python functions a function's body names as globals (its helpers)."""
+    found = {}
+    codes = [function.__code__]
+    while codes:
+        code = codes.pop()
+        for name in code.co_names:
+            value = function.__globals__.get(name)
+            if isinstance(value, types.FunctionType):
+                found[name] = value
+        codes += [c for c in code.co_consts if isinstance(c, types.CodeType)]
+    return found
+
+
+def _known_to_numba(function) -> bool:
+    """Whether numba already has an implementation of `function` (a helper registered
+    with `numba.extending.register_jitable` or `overload`, as blocks/_jit.py's
+    `jitable` does through numba's extension entry point): it is then left to numba."""
+    from numba.core import entrypoints, registry
+    entrypoints.init_all()
+    context = registry.cpu_target.typing_context
+    context.refresh()
+    try:
+        context.resolve_value_type(function)
+    except Exception:   # numba: "cannot determine Numba type of <class 'function'>"
+        return False
+    return True
+
+
+def _importable(function) -> None:
+    """numba's cached code names the module of each function it calls, and a later
+    process imports it by that name: a kernel from a module made from source (the
+    robotics code cache's) is registered under its name, with its globals."""
+    name = getattr(function, "__module__", None)
+    if name and name not in sys.modules and inspect.getmodule(function) is None:
+        module = types.ModuleType(name)
+        module.__dict__.update(function.__globals__)
+        sys.modules[name] = module
+
+
+def jitted(function):
+    """numba.njit of `function`, its helper functions compiled with it (a kernel may
+    call plain module-level functions: each is compiled in turn, unless numba knows it
+    already). Once per process."""
+    if function in _jitted:
+        return _jitted[function]
+    import numba
+    _importable(function)
+    helpers = {name: f for name, f in _helpers(function).items() if not _known_to_numba(f)}
+    _jitted[function] = None   # a helper calling back into `function`: numba refuses it
+    target = function
+    if helpers:
+        glb = dict(function.__globals__)
+        glb.update({name: jitted(f) for name, f in helpers.items() if f is not function})
+        target = types.FunctionType(function.__code__, glb, function.__name__,
+                                    function.__defaults__, function.__closure__)
+    _jitted[function] = numba.njit(target)
+    return _jitted[function]
+
+
+def fingerprint(function, seen=None) -> str:
+    """A digest of the function's code and its helpers' (the compile cache's key: a
+    changed kernel is a new entry)."""
+    seen = set() if seen is None else seen
+    seen.add(function)
+    h = hashlib.sha256(f"{function.__module__}.{function.__qualname__}".encode())
+    h.update(marshal.dumps(function.__code__))
+    for name, helper in sorted(_helpers(function).items()):
+        if helper not in seen:
+            h.update(name.encode() + fingerprint(helper, seen).encode())
+    return h.hexdigest()[:16]

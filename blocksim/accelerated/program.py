@@ -1,0 +1,108 @@
+"""A Model's accelerated program: the generated module, cached on disk, compiled by numba.
+
+The module's source holds only the diagram's structure (which kernel each call site
+uses, the state and signal layout, the solver's tableau, the logged signals) and the
+kernels' fingerprints, never a parameter value: members of a study that differ in
+values share one module and its compiled code. It is written through the robotics
+code cache's safe folder (`blocksim/compiler/code_cache.py`: owner, mode and sha256 are
+checked before it is read), as `accelerated/m_<sha256>.py`, so numba's own disk cache
+(`cache=True`, in that folder's `__pycache__`, checked the same way) keeps the machine
+code: a second process loads it instead of compiling.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+import types
+from pathlib import Path
+
+from ..compiler import code_cache
+from .fixed_step import generate_segment
+from .kernels import fingerprint, jitted
+from .source import (Program, generate_crossings, generate_jacobian, generate_major,
+                     generate_minor, module_header)
+
+_loaded: dict = {}   # sha256 of a module's source -> the module (one per process)
+
+
+class AcceleratedProgram:
+    """The compiled passes of one model (and, for a fixed-step run, its segment: a module
+    of its own, so runs with any solver share the passes' compiled code)."""
+
+    def __init__(self, model, tableau=None, recorded=()):
+        self.model = model
+        program = Program(model)
+        parts = [generate_minor(program), generate_major(program)]
+        names = ["minor", "major"]
+        if model.n_states:
+            parts.append(generate_jacobian())
+            names.append("jacobian")
+        if model.n_zero_crossings:
+            parts.append(generate_crossings(program))
+            names.append("crossings")
+        self.program = program
+        self.params = program.param_tuple()
+        self.fallbacks = program.fallbacks
+        stamp = [f"# {name} = {f.__module__}.{f.__qualname__} {fingerprint(f)}"
+                 for f, name in program.kernels.items()]
+        kernels = {name: f for f, name in program.kernels.items()}
+        self.module, self.compiling = _module(stamp, parts, names, kernels)
+        self.segment_module = None
+        if tableau is not None and model.n_states:
+            passes = {n: getattr(self.module, n) for n in names}
+            self.segment_module, fresh = _module(
+                [f"# passes {self.module.__name__}"],
+                [generate_segment(model, tableau, recorded)], ["segment"], passes)
+            self.compiling = self.compiling or fresh
+
+    def function(self, name):
+        if name == "segment":
+            return self.segment_module.segment
+        return getattr(self.module, name)
+
+
+def _module(stamp, parts, names, functions):
+    """(the module of these generated functions, whether its code is compiled afresh
+    rather than loaded from numba's disk cache); `functions`: the globals it calls."""
+    body = "\n".join(["# blocksim accelerated model (generated: engine identifiers only)"]
+                     + stamp + module_header() + ["", ""] + ["\n\n\n".join(parts)] + [""]
+                     + [f"{n} = njit(cache=CACHE)({n})" for n in names]) + "\n"
+    sha = hashlib.sha256(body.encode()).hexdigest()
+    if sha in _loaded:
+        return _loaded[sha], False
+    folder = _folder()
+    path = None if folder is None else folder / f"m_{sha[:40]}.py"
+    fresh = True
+    if path is not None:
+        if code_cache.read_verified(path) == body:
+            fresh = not any((folder / "__pycache__").glob(f"{path.stem}.*.nbi"))
+        else:
+            code_cache.write_atomic(path, body)
+    module = types.ModuleType(f"blocksim_accelerated_{sha[:16]}")
+    module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f)
+                            for name, f in functions.items()})
+    module.CACHE = path is not None
+    filename = str(path) if path is not None else f"<blocksim accelerated {sha[:16]}>"
+    module.__file__ = filename
+    source = body if path is None else code_cache.read_verified(path)
+    if source != body:   # replaced between writing and reading: do not run it, nor cache
+        module.CACHE, source = False, body
+    # numba's object-mode code (a fallback) finds its globals by the module's name
+    sys.modules[module.__name__] = module
+    exec(compile(source, filename, "exec", dont_inherit=True), module.__dict__)  # noqa: S102 - own code
+    _loaded[sha] = module
+    return module, fresh
+
+
+def _folder() -> Path | None:
+    """The cache folder for accelerated modules, with numba's `__pycache__` in it checked
+    (created private) as the folder itself is; None: compile in memory only."""
+    folder = code_cache.usable_folder("accelerated")
+    if folder is None:
+        return None
+    try:
+        code_cache._safe_dir(folder / "__pycache__", private=False)
+    except OSError:
+        return None
+    return folder

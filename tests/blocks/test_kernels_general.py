@@ -1,0 +1,230 @@
+"""The general library's kernels (block contract point 11) compiled by numba give the
+plain Python value (tests/kernel_check.py): one test per library file, every kernel
+its blocks declare, with scalar and array signals where a block takes both. The
+expected value is the same function run as Python — the normal mode, whose values the
+blocks' own tests check against analytic ones."""
+
+import numpy as np
+
+from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, Gain, Integrator, MathFunction,
+                    Product, PulseGenerator, Ramp, SignalGenerator, Sine, StateSpace, Step,
+                    Stop, Sum, TransferFunction, Trig, ZeroPole)
+from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
+from blocks._util import UNSET
+from kernel_check import assert_compiled_equals_python, kernels_of
+
+V = np.array([0.5, -2.0, 3.0])
+
+
+def test_sources():
+    check = assert_compiled_equals_python
+    check(Constant(value=2.5), "outputs", 0.0, (), None, None)
+    check(Constant(value=[1.0, 2.0]), "outputs", 0.0, (), None, None)
+    check(Clock(), "outputs", 1.25, (), None, None)
+    check(Sine(amplitude=2.0, frequency=3.0, phase=0.1, bias=1.0), "outputs", 0.7, (), None, None)
+    check(Sine(amplitude=[1.0, 2.0], frequency=3.0), "outputs", 0.7, (), None, None)
+    check(Chirp(amplitude=1.5), "outputs", 4.0, (), None, None)
+    check(Chirp(amplitude=[1.0, 3.0]), "outputs", 4.0, (), None, None)
+    step = Step(step_time=1.0, initial=-1.0, final=2.0)
+    for t, m in ((0.5, UNSET), (1.5, UNSET), (0.5, 1.0), (1.5, 0.0)):   # held, or first decided
+        check(step, "outputs", t, (), None, None, m)
+        check(step, "modes", t, (), None, None, m)
+    check(Step(step_time=1.0, initial=[0.0, 1.0], final=[2.0, 3.0]), "outputs", 2.0, (), None,
+          None, 1.0)
+    ramp = Ramp(slope=2.0, start_time=1.0, initial_output=0.5)
+    for t, m in ((0.5, UNSET), (3.0, UNSET), (3.0, 1.0)):
+        check(ramp, "outputs", t, (), None, None, m)
+        check(ramp, "modes", t, (), None, None, m)
+    check(Ramp(slope=[1.0, -1.0], start_time=0.0), "outputs", 2.0, (), None, None, 1.0)
+
+
+def test_periodic_sources():
+    check = assert_compiled_equals_python
+    pulse = PulseGenerator(amplitude=2.0, period=0.5, pulse_width=30.0, phase_delay=0.1)
+    for t in (0.05, 0.1, 0.2, 0.3, 1.17, 7.61):   # before, on, in and after pulses
+        check(pulse, "modes", t, (), None, None, UNSET)
+        check(pulse, "outputs", t, (), None, None, UNSET)
+    check(pulse, "outputs", 1.0, (), None, None, 3.0)   # the held segment wins
+    check(PulseGenerator(amplitude=[1.0, 3.0]), "outputs", 0.2, (), None, None, UNSET)
+    for waveform in ("square", "sawtooth"):
+        wave = SignalGenerator(waveform=waveform, amplitude=1.5, frequency=2.0)
+        for t in (0.0, 0.9, 2.5, 10.3):
+            check(wave, "modes", t, (), None, None, UNSET)
+            check(wave, "outputs", t, (), None, None, UNSET)
+        check(wave, "outputs", 2.5, (), None, None, 1.0)
+        check(SignalGenerator(waveform=waveform, amplitude=[1.0, 2.0]), "outputs", 0.4, (),
+              None, None, UNSET)
+    check(SignalGenerator(amplitude=1.5, frequency=2.0), "outputs", 0.7, (), None, None)
+    check(SignalGenerator(amplitude=[1.5, 2.0]), "outputs", 0.7, (), None, None)
+
+
+def test_continuous():
+    check = assert_compiled_equals_python
+    check(Integrator(), "outputs", 0.0, (0.0,), 1.5, None)
+    check(Integrator(), "derivatives", 0.0, (-0.25,), 1.5, None)
+    check(Integrator(x0=[0.0, 1.0, 2.0]), "derivatives", 0.0, (V,), V * 0, None)
+    x = np.array([0.3, -0.1])
+    ss = StateSpace(A=[[0.0, 1.0], [-2.0, -0.5]], B=[[0.0, 1.0], [1.0, 0.0]],
+                    C=[[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]], D=[[0.0, 0.0]] * 3)
+    check(ss, "outputs", 0.0, (np.zeros(2),), x, None)
+    check(ss, "derivatives", 0.0, (np.array([1.0, -1.0]),), x, None)
+    check(StateSpace(A=np.zeros((0, 0)), B=np.zeros((0, 1)), C=np.zeros((1, 0)), D=[[3.0]]),
+          "outputs", 0.0, (2.0,), None, None)           # a static gain
+
+
+def test_limited_integrator():
+    check = assert_compiled_equals_python
+    limited = Integrator(upper=1.0, lower=-1.0)
+    for x, v, m in ((1.0, 0.5, 0.0), (1.0, -0.5, 1.0), (-1.0, -0.5, 0.0), (0.2, 3.0, 0.0)):
+        for callback in ("outputs", "modes", "derivatives", "zero_crossings"):
+            check(limited, callback, 0.0, (v,), x, None, m)
+
+
+def test_limited_integrator_of_a_vector():
+    check = assert_compiled_equals_python
+    vector = Integrator(x0=[0.0, 0.5, 0.0], upper=[1.0, 2.0, 3.0], lower=-1.0)
+    xs, ms = np.array([1.0, 0.5, -1.0]), np.array([1.0, 0.0, -1.0])
+    for callback in ("outputs", "modes", "derivatives", "zero_crossings"):
+        check(vector, callback, 0.0, (V,), xs, None, ms)
+
+
+def test_continuous_channels():
+    """TransferFunction and ZeroPole act element-wise: one state row per element."""
+    check = assert_compiled_equals_python
+    tf = TransferFunction(num=[1.0, 2.0], den=[1.0, 3.0, 2.0])
+    x = np.array([0.3, -0.1])
+    check(tf, "outputs", 0.0, (0.0,), x, None)          # strictly proper: no feedthrough
+    check(tf, "derivatives", 0.0, (0.7,), x, None)
+    check(TransferFunction(num=[2.0, 1.0], den=[1.0, 4.0]), "outputs", 0.0, (0.7,),
+          np.array([0.2]), None)                       # biproper: feedthrough
+    xs = np.array([[0.3, -0.1], [0.0, 1.0], [2.0, 0.5]])   # one state row per element
+    check(tf, "outputs", 0.0, (0.0,), xs, None)
+    check(tf, "derivatives", 0.0, (V,), xs, None)
+    check(TransferFunction(num=[2.0, 1.0], den=[1.0, 4.0]), "outputs", 0.0, (V,),
+          np.array([[0.2], [0.1], [-0.3]]), None)
+    check(TransferFunction(num=[3.0], den=[1.0]), "outputs", 0.0, (V,), None, None)  # a gain
+    check(ZeroPole(zeros=[-1.0], poles=[-2.0, -3.0], gain=4.0), "outputs", 0.0, (0.0,), x, None)
+
+
+def test_discrete_linear_systems_share_the_kernels():
+    check = assert_compiled_equals_python
+    d = np.array([0.4, 0.1])
+    tf = DiscreteTransferFunction(num=[1.0, 0.5], den=[1.0, -0.5, 0.06], sample_time=0.1)
+    check(tf, "outputs", 0.0, (0.0,), None, d)
+    check(tf, "update", 0.0, (0.3,), None, d)
+    ss = DiscreteStateSpace(A=[[0.5, 0.1], [0.0, 0.2]], B=[[1.0], [0.5]], C=[[1.0, -1.0]],
+                            D=[[0.25]], sample_time=0.1)
+    check(ss, "outputs", 0.0, (0.3,), None, d)
+    check(ss, "update", 0.0, (0.3,), None, d)
+
+
+def test_math_operations():
+    check = assert_compiled_equals_python
+    check(Gain(gain=-3.0), "outputs", 0.0, (2.0,), None, None)
+    check(Gain(gain=[1.0, 2.0, 3.0]), "outputs", 0.0, (V,), None, None)
+    check(Gain(gain=[[1.0, 2.0, 0.0], [3.0, 4.0, 1.0]], multiplication="matrix"), "outputs",
+          0.0, (V,), None, None)
+    check(Sum("-"), "outputs", 0.0, (V,), None, None)             # the sum of the elements
+    check(Sum("-"), "outputs", 0.0, (2.0,), None, None)
+    check(Sum("+-"), "outputs", 0.0, (1.0, 0.25), None, None)
+    check(Sum("+-"), "outputs", 0.0, (V, 1.0), None, None)         # broadcast
+    check(Sum("+--"), "outputs", 0.0, (1.0, 0.25, 4.0), None, None)
+    check(Sum("-+-+"), "outputs", 0.0, (V, V, 2 * V, 1.0), None, None)
+    check(Sum("+-+-+"), "outputs", 0.0, (1.0, V, 3.0, 4.0, 5.5), None, None)   # mixed types
+    check(Sum("++++++++-"), "outputs", 0.0, tuple(float(i) for i in range(9)), None, None)
+
+
+def test_products():
+    check = assert_compiled_equals_python
+    check(Product("*/"), "outputs", 0.0, (3.0, 4.0), None, None)
+    check(Product("/*"), "outputs", 0.0, (V, 2.0), None, None)
+    check(Product("**/"), "outputs", 0.0, (V, 1.5, 2 * V), None, None)   # mixed types
+    check(Product("*/**"), "outputs", 0.0, (V, V, 2 * V, V), None, None)
+
+
+def test_abs():
+    check = assert_compiled_equals_python
+    for m in (UNSET, 1.0, -1.0):
+        check(Abs(), "outputs", 0.0, (-2.0,), None, None, m)
+    check(Abs(), "outputs", 0.0, (V,), None, None, np.array([UNSET, 1.0, -1.0]))
+    check(Abs(), "modes", 0.0, (-2.0,), None, None, UNSET)
+    check(Abs(), "modes", 0.0, (V,), None, None, np.ones(3))
+    check(Abs(), "zero_crossings", 0.0, (V,), None, None, np.ones(3))
+
+
+def test_math_functions():
+    check = assert_compiled_equals_python
+    positive = np.array([0.5, 2.0, 3.0])
+    for name in ("exp", "log", "log10", "pow10", "sqrt", "square", "reciprocal"):
+        check(MathFunction(function=name), "outputs", 0.0, (0.7,), None, None)
+        check(MathFunction(function=name), "outputs", 0.0, (positive,), None, None)
+    for name in ("pow", "mod", "rem", "hypot"):
+        check(MathFunction(function=name), "outputs", 0.0, (2.5, -0.75), None, None)
+        check(MathFunction(function=name), "outputs", 0.0, (positive, -0.75), None, None)
+    for name in ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
+                 "atanh"):
+        check(Trig(function=name), "outputs", 0.0, (0.3,), None, None)
+        check(Trig(function=name), "outputs", 0.0, (V / 4,), None, None)
+    check(Trig(function="acosh"), "outputs", 0.0, (1.5,), None, None)
+    check(Trig(function="acosh"), "outputs", 0.0, (positive + 1,), None, None)
+    check(Trig(function="atan2"), "outputs", 0.0, (1.0, -2.0), None, None)
+    check(Trig(function="atan2"), "outputs", 0.0, (V, -2.0), None, None)
+
+
+def test_the_methods_others_call_give_the_kernels_values():
+    """Linearisation and loop solving call a block's bound callbacks: sources whose
+    segments are kernels answer through them (values from the definitions)."""
+    assert Step(step_time=1.0, initial=-1.0, final=2.0).outputs(0.5, (), None, None) == -1.0
+    assert Step(step_time=1.0, final=2.0).outputs(1.5, (), None, None, 1.0) == 2.0
+    pulse = PulseGenerator(amplitude=2.0, period=1.0, pulse_width=50.0)
+    assert pulse.outputs(0.25, (), None, None) == 2.0 and pulse.outputs(0.75, (), None, None) == 0
+    assert Ramp(slope=2.0, start_time=1.0).outputs(3.0, (), None, None, 1.0) == 4.0
+    square = SignalGenerator(waveform="square", amplitude=1.5, frequency=np.pi)  # period 2 s
+    assert square.outputs(1.5, (), None, None) == -1.5
+
+
+def test_sinks():
+    check = assert_compiled_equals_python
+    for block in (Stop(), Assertion()):
+        check(block, "zero_crossings", 0.0, (-2.0,), None, None)
+        check(block, "zero_crossings", 0.0, (V,), None, None)
+
+
+def test_every_converted_block_declares_a_kernel_for_each_numeric_callback():
+    """The list the report gives: these blocks run with no fallback."""
+    names = {type(b).__name__: sorted(kernels_of(b)) for b in (
+        Constant(), Clock(), Sine(), Chirp(), Step(), Ramp(), Integrator(), Gain(), Sum(),
+        TransferFunction(num=[1.0], den=[1.0, 1.0]), Stop(), Assertion())}
+    assert names == {
+        "Constant": ["outputs"], "Clock": ["outputs"], "Sine": ["outputs"], "Chirp": ["outputs"],
+        "Step": ["modes", "outputs"], "Ramp": ["modes", "outputs"],
+        "Integrator": ["derivatives", "outputs"], "Gain": ["outputs"], "Sum": ["outputs"],
+        "TransferFunction": ["derivatives", "outputs"], "Stop": ["zero_crossings"],
+        "Assertion": ["zero_crossings"]}
+
+
+def test_pid():
+    """Every anti-windup variant, scalar and vector, the clamping mode undecided (UNSET)
+    and held. The hand value: Kp·e + I + Kd·N·(e − f) = 2·0.5 + 0.1 + 0.3·10·(0.5 − 0.2)
+    = 2.0 is within ±5, so out = 2.0; I' = Ki·e = 0.5, f' = N·(e − f) = 3.0."""
+    check = assert_compiled_equals_python
+    x = np.array([0.1, 0.2])
+    limited = PID(Kp=2.0, Ki=1.0, Kd=0.3, N=10.0, upper=5.0, lower=-5.0)
+    assert check(limited, "outputs", 0.0, (0.5,), x, None) == 2.0
+    np.testing.assert_allclose(check(limited, "derivatives", 0.0, (0.5,), x, None), [0.5, 3.0])
+    for e in (0.5, 4.0, -4.0):   # inside, above and below the limits
+        check(limited, "zero_crossings", 0.0, (e,), x, None)
+        check(PID(Kp=2.0, Ki=1.0, upper=1.0, anti_windup="back_calculation", Kb=2.0),
+              "derivatives", 0.0, (e,), x[:1], None)
+        clamped = PID(Kp=2.0, Ki=1.0, upper=1.0, lower=-1.0, anti_windup="clamping")
+        for mode in (UNSET, 1.0, -1.0, 0.0):
+            check(clamped, "derivatives", 0.0, (e,), x[:1], mode)
+        check(clamped, "update", 0.0, (e,), x[:1], UNSET)
+    check(PID(Kp=0.0, Ki=2.0, upper=0.05), "outputs", 0.0, (0.5,), x[:1], None)  # I alone
+    X = np.array([[0.1, 0.2], [0.3, -0.1], [0.0, 0.5]])
+    vector = PID(Kp=[1.0, 2.0, 3.0], Ki=0.5, Kd=0.1, upper=[1.0, 2.0, 3.0], lower=-1.0)
+    check(vector, "outputs", 0.0, (V,), X, None)
+    check(vector, "derivatives", 0.0, (V,), X, None)
+    check(vector, "zero_crossings", 0.0, (V,), X, None)
+    scalar_gain = PID(Kp=2.0, Ki=1.0, upper=1.0, lower=-1.0, anti_windup="clamping")
+    check(scalar_gain, "derivatives", 0.0, (V,), X[:, :1], np.array([UNSET, 1.0, -1.0]))

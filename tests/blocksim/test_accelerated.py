@@ -1,0 +1,418 @@
+"""The accelerated mode (issue 17): the same diagrams run in both modes on the same solver
+give the same Result. The expected values are the normal mode's (the reference, every
+other test checks it against analytic solutions); agreement is to 1e-10 relative for
+fixed-step runs, as the issue asks. Diagrams are small: each structure compiles once
+per machine (the disk cache), and the blocks' kernels once per process."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import blocks
+from blocksim import Block, BlocksimError, BlocksimWarning, Diagram, load, simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "examples"))
+from msd_api import build as build_msd  # noqa: E402
+
+
+def both(diagram_or_model, **options):
+    """(normal, accelerated) Results of one diagram with the same options."""
+    return (simulate(diagram_or_model, **options),
+            simulate(diagram_or_model, mode="accelerated", **options))
+
+
+def assert_same(normal, accelerated, rtol=1e-10):
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    assert accelerated.names == normal.names
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=rtol, atol=1e-300,
+                                   err_msg=name)
+    np.testing.assert_allclose(accelerated.states, normal.states, rtol=rtol, atol=1e-300)
+
+
+def test_mass_spring_damper_api_rk4():
+    normal, accelerated = both(build_msd(), t_final=5.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["steps"] == normal.stats["steps"] == 5000
+
+
+def test_mass_spring_damper_file_rk4():
+    model = load(str(ROOT / "diagrams" / "msd.yaml")).compile()
+    normal, accelerated = both(model, t_final=5.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+
+
+def test_mass_spring_damper_variable_step_same_steps():
+    # scipy's RK45 over the compiled RHS: the same steps, to rounding
+    normal, accelerated = both(build_msd(), t_final=5.0, solver="rk45", rtol=1e-8)
+    assert accelerated.stats["steps"] == normal.stats["steps"]
+    assert_same(normal, accelerated, rtol=1e-9)
+
+
+def test_mass_spring_damper_radau_with_the_compiled_jacobian():
+    # the Jacobian by compiled differences instead of scipy's: another Newton matrix,
+    # the same solution to well within the tolerance
+    normal, accelerated = both(build_msd(), t_final=10.0, solver="radau", rtol=1e-8,
+                               atol=1e-10, output_step=0.5)
+    assert accelerated.stats["jacobian_evaluations"] >= 1
+    np.testing.assert_allclose(accelerated["x.out"], normal["x.out"], rtol=0, atol=1e-8)
+
+
+def lag_chain(n):
+    """n first-order lags x' = u − x in series after a unit step at t = 0."""
+    d = Diagram("chain")
+    d.add("u", blocks.Step(step_time=0.0))
+    src = "u"
+    for i in range(n):
+        d.add(f"e{i}", blocks.Sum("+-"))
+        d.add(f"x{i}", blocks.Integrator(0.0))
+        d.connect(src, f"e{i}.in1")
+        d.connect(f"x{i}", f"e{i}.in2")
+        d.connect(f"e{i}", f"x{i}")
+        src = f"x{i}"
+    return d
+
+
+def test_fifty_lag_chain_rk4():
+    normal, accelerated = both(lag_chain(50), t_final=1.0, solver="rk4", dt=1e-3,
+                               log=["x0.out", "x49.out"])
+    assert_same(normal, accelerated)
+    # and the physics: the first lag is 1 − e^−t (rk4's error at dt = 1 ms is ~1e-14)
+    assert accelerated["x0.out"][-1] == pytest.approx(1 - np.exp(-1.0), rel=1e-10)
+
+
+# ---- engine paths, with blocks whose kernels are written here ---------------------------
+
+def held_out(t, u, x, d):
+    return d
+
+
+def sampled_value(t, u, x, d):
+    return u[0]
+
+
+class Sampler(Block):
+    """A unit delay at 0.05 s with a kernel for its output (its update runs in Python):
+    the output is the input sampled at the hit before the last one."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=(), feedthrough=False)
+        self.add_discrete_state(0.0)
+        self.set_sample_time(0.05)
+        self.add_kernel("outputs", held_out)
+        self.add_kernel("update", sampled_value)
+
+
+def test_a_discrete_block_and_its_sample_hits():
+    d = Diagram("sampled")
+    d.add("src", blocks.Sine(frequency=3.0))
+    d.add("hold", Sampler())
+    d.add("lag", blocks.Integrator())
+    d.add("err", blocks.Sum("+-"))
+    d.connect("src", "hold")
+    d.connect("hold", "err.in1")
+    d.connect("lag", "err.in2")
+    d.connect("err", "lag")
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    # at t = 0.98 s the output is the sample the update took at the hit t = 0.90 s
+    assert accelerated["hold.out"][980] == pytest.approx(np.sin(3 * 0.90), rel=1e-12)
+
+
+def sign_modes(t, u, x, d, m):
+    return 1.0 if u[0] >= 0 else -1.0
+
+
+def sign_out(t, u, x, d, m):
+    return m
+
+
+def sign_crossing(t, u, x, d, m):
+    return np.asarray(u[0], dtype=np.float64).ravel()
+
+
+class Sign(Block):
+    """sign(in) as a mode, its switch located by a zero crossing: all three kernels."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=())
+        self.add_modes(1.0)
+        self.add_zero_crossings(1, "either")
+        self.add_kernel("modes", sign_modes)
+        self.add_kernel("outputs", sign_out)
+        self.add_kernel("zero_crossings", sign_crossing)
+
+
+def switching(sign=None):
+    """y' = sign(1 − t): y = t, then 2 − t after the crossing at t = 1 s."""
+    d = Diagram("switching")
+    d.add("slope", blocks.Constant(-1.0))
+    d.add("s", blocks.Integrator(x0=1.0))
+    d.add("sign", sign or Sign())
+    d.add("y", blocks.Integrator())
+    d.connect("slope", "s")
+    d.connect("s", "sign")
+    d.connect("sign", "y")
+    return d
+
+
+def test_a_zero_crossing_and_a_mode():
+    normal, accelerated = both(switching(), t_final=2.0, solver="rk4", dt=0.01)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == normal.stats["event_times"]
+    assert accelerated.stats["event_times"] == pytest.approx([1.0], abs=1e-9)
+    assert accelerated["y.out"][-1] == pytest.approx(0.0, abs=1e-9)   # 2 − 2
+
+
+class Doubler(Block):
+    """A user's block without a kernel: its method runs in Python in both modes."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out")
+
+    def outputs(self, t, u, x, d):
+        return 2.0 * u[0]
+
+
+def test_a_block_without_kernel_is_called_back_with_a_warning():
+    d = Diagram("user")
+    d.add("src", blocks.Sine())
+    d.add("twice", Doubler())
+    d.add("y", blocks.Integrator())
+    d.connect("src", "twice")
+    d.connect("twice", "y")
+    normal = simulate(d, t_final=1.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning) as caught:
+        accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert [str(w.message) for w in caught] == [
+        "accelerated mode: block 'twice' (Doubler) output out has no kernel (block contract "
+        "point 11): it runs in Python, called back from the compiled code at every "
+        "evaluation, at the normal mode's cost plus about 5 µs a call"]
+    assert_same(normal, accelerated)
+    # ∫ 2 sin = 2 (1 − cos t)
+    assert accelerated["y.out"][-1] == pytest.approx(2 * (1 - np.cos(1.0)), rel=1e-8)
+
+
+def test_an_unknown_mode_is_refused():
+    with pytest.raises(BlocksimError, match=r"^mode \(the execution mode\) must be 'normal' or "
+                                            r"'accelerated', got 'fast'$"):
+        simulate(build_msd(), t_final=1.0, mode="fast")
+
+
+def test_the_generated_module_goes_through_the_safe_code_cache(tmp_path, monkeypatch):
+    """The module is written stamped (sha256) into a private folder, and an altered file
+    is written anew, never run (the rules of blocksim/compiler/code_cache.py)."""
+    from blocksim.accelerated import program
+    from blocksim.compiler import code_cache
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(tmp_path))
+    monkeypatch.setattr(program, "_loaded", {})
+    first = program.AcceleratedProgram(build_msd().compile())
+    folder = tmp_path / "accelerated"
+    [path] = folder.glob("m_*.py")
+    assert oct(folder.stat().st_mode & 0o777) == "0o700"
+    assert oct(path.stat().st_mode & 0o777) == "0o600"
+    assert code_cache.read_verified(path).startswith("# blocksim accelerated model")
+    assert first.compiling   # no machine code cached yet
+    path.write_text(path.read_text() + "raise SystemExit('planted')\n")
+    assert code_cache.read_verified(path) is None
+    monkeypatch.setattr(program, "_loaded", {})
+    program.AcceleratedProgram(build_msd().compile())   # does not run the planted line
+    assert "planted" not in path.read_text()
+
+
+@pytest.mark.slow
+def test_a_second_process_loads_the_compiled_code(tmp_path):
+    """The disk cache: the first process compiles, the second finds the module (owner,
+    mode and sha256 checked) and numba's machine code, and compiles nothing."""
+    script = ("import sys; sys.path.insert(0, 'examples'); from msd_api import build; "
+              "from blocksim import simulate; "
+              "r = simulate(build(), t_final=0.01, solver='rk4', dt=1e-3, mode='accelerated', "
+              "progress=True); "
+              "print(r.stats['mode'], r.stats['compiled'])")
+    env = dict(os.environ, BLOCKSIM_CACHE=str(tmp_path))
+    runs = [subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env,
+                           capture_output=True, text=True, check=True) for _ in range(2)]
+    assert [r.stdout.strip() for r in runs] == ["accelerated True", "accelerated False"]
+    # the first run says so on the progress line; the second has nothing to compile
+    assert "blocksim: compiling 'msd' for the accelerated mode" in runs[0].stderr
+    assert "compiling" not in runs[1].stderr
+    folder = tmp_path / "accelerated"
+    assert oct(folder.stat().st_mode & 0o777) == "0o700"
+    assert any((folder / "__pycache__").glob("*.nbi"))
+
+
+def test_a_limited_integrator():
+    """x' = 2 up to the limit x = 1 at t = 0.5 s (a located crossing, a mode), then x
+    rests there."""
+    d = Diagram("limited")
+    d.add("rate", blocks.Constant(2.0))
+    d.add("x", blocks.Integrator(upper=1.0))
+    d.connect("rate", "x")
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=0.01)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == pytest.approx([0.5], abs=1e-9)
+    assert accelerated["x.out"][-1] == 1.0
+
+
+class PythonSign(Block):
+    """Sign with its callbacks as Python methods and no kernels."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=())
+        self.add_modes(1.0)
+        self.add_zero_crossings(1, "either")
+
+    def modes(self, t, u, x, d, m):
+        return 1.0 if u[0] >= 0 else -1.0
+
+    def outputs(self, t, u, x, d, m):
+        return m
+
+    def zero_crossings(self, t, u, x, d, m):
+        return np.array([u[0]])
+
+
+def test_modes_and_crossings_through_the_fallback():
+    d = switching(PythonSign())
+    normal = simulate(d, t_final=2.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: block 'sign' \(PythonSign\) "
+                                             r"output out; block 'sign' \(PythonSign\) modes; "
+                                             r"block 'sign' \(PythonSign\) zero crossings "
+                                             r"have no kernel"):
+        accelerated = simulate(d, t_final=2.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == pytest.approx([1.0], abs=1e-9)
+
+
+def test_a_run_continues_from_an_accelerated_final_state():
+    """Discrete state, held outputs and the continuous state carry over: two halves
+    equal one run."""
+    d = Diagram("sampled")
+    d.add("src", blocks.Sine(frequency=3.0))
+    d.add("hold", Sampler())
+    d.add("lag", blocks.Integrator())
+    d.add("err", blocks.Sum("+-"))
+    d.connect("src", "hold")
+    d.connect("hold", "err.in1")
+    d.connect("lag", "err.in2")
+    d.connect("err", "lag")
+    model = d.compile()
+    whole = simulate(model, t_final=1.0, solver="rk4", dt=1e-3)
+    first = simulate(model, t_final=0.5, solver="rk4", dt=1e-3, mode="accelerated")
+    second = simulate(model, t_final=1.0, solver="rk4", dt=1e-3, mode="accelerated",
+                      initial_state=first.final_state)
+    assert second["lag.out"][-1] == pytest.approx(whole["lag.out"][-1], rel=1e-10)
+    assert second.final_state.d == pytest.approx(whole.final_state.d, rel=1e-12)
+
+
+def test_members_that_differ_in_values_share_the_compiled_code():
+    """A study's members: the generated module holds positions of parameters, not their
+    values, so another stiffness reuses the same compiled functions — and still gives
+    its own answer (the normal mode's for that stiffness)."""
+    from blocksim.accelerated.program import AcceleratedProgram
+    soft, stiff = build_msd(k=4.0).compile(), build_msd(k=9.0).compile()
+    assert AcceleratedProgram(soft).module is AcceleratedProgram(stiff).module
+    normal, accelerated = both(stiff, t_final=2.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    assert accelerated["x.out"][-1] != simulate(soft, t_final=2.0, solver="rk4", dt=1e-3,
+                                                mode="accelerated")["x.out"][-1]
+
+
+def test_a_scope_records_the_same_points():
+    """Scope logs (every 3rd point) through the native steps and the loop's own."""
+    d = Diagram("scoped")
+    d.add("src", blocks.Sine(frequency=2.0))
+    d.add("y", blocks.Integrator())
+    d.add("scope", blocks.Scope(name="seen", decimation=3))
+    d.connect("src", "y")
+    d.connect("y", "scope")
+    normal, accelerated = both(d, t_final=0.5, solver="rk4", dt=0.01, log=["y.out"])
+    times, values = accelerated.logs["seen"]
+    np.testing.assert_array_equal(times, normal.logs["seen"][0])
+    np.testing.assert_allclose(values, normal.logs["seen"][1], rtol=1e-10)
+    np.testing.assert_allclose(times, np.arange(0, 51, 3) * 0.01, rtol=1e-12)  # every 3rd step
+    # ∫ sin 2t = (1 − cos 2t)/2
+    np.testing.assert_allclose(values, (1 - np.cos(2 * times)) / 2, rtol=0, atol=1e-9)
+
+
+def _plus_one(v):
+    return v + 1.0
+
+
+def _offset(v):
+    return v + 2.0 + 0.0 * (object() is None)   # object(): numba cannot compile this body
+
+
+def _offset_compiled(v):
+    return v + 2.0
+
+
+def with_helpers(t, u, x, d):
+    return _plus_one(u[0]) + _offset(u[0])
+
+
+def test_kernel_helpers_compiled_with_it_or_left_to_numba():
+    """A plain helper is compiled with the kernel; one numba already knows (registered,
+    as blocks/_jit.py's `jitable` does) keeps numba's implementation (here the only one
+    numba can compile)."""
+    from numba.extending import overload
+
+    from blocksim.accelerated.kernels import jitted
+
+    @overload(_offset)
+    def _implementation(v):
+        return _offset_compiled
+
+    assert jitted(with_helpers)(0.0, (1.5,), None, None) == (1.5 + 1.0) + (1.5 + 2.0)
+
+
+def test_a_kernel_from_a_module_made_from_source_is_importable_by_name():
+    """numba's disk cache names each callee's module; the robotics code cache makes its
+    modules from source, outside sys.modules: such a kernel's module is registered."""
+    import types as pytypes
+
+    from blocksim.accelerated.kernels import jitted
+    from blocksim.compiler.code_cache import module_from_source
+    made = module_from_source("def half(t, u, x, d):\n    return 0.5 * u[0]\n",
+                              "blocksim_test_made_from_source", "<test>")
+    assert "blocksim_test_made_from_source" not in sys.modules
+    assert jitted(made.half)(0.0, (3.0,), None, None) == 1.5
+    assert isinstance(sys.modules["blocksim_test_made_from_source"], pytypes.ModuleType)
+    assert sys.modules["blocksim_test_made_from_source"].half is made.half
+
+
+def labelled(t, u, x, d):
+    return u[0] + 0.0 * (object() is None)   # object(): numba cannot compile this kernel
+
+
+class Labelled(Block):
+    """A kernel numba refuses: the accelerated run falls back to the normal mode."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out")
+        self.add_kernel("outputs", labelled)
+
+
+def test_a_kernel_numba_cannot_compile_runs_the_normal_mode_instead():
+    d = Diagram("refused")
+    d.add("src", blocks.Sine())
+    d.add("same", Labelled())
+    d.add("y", blocks.Integrator())
+    d.connect("src", "same")
+    d.connect("same", "y")
+    normal = simulate(d, t_final=1.0, solver="rk4", dt=0.01)
+    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: numba could not compile "
+                                             r"'refused' \(.+\); it runs in the normal mode$"):
+        accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert_same(normal, accelerated)
+    assert accelerated["y.out"][-1] == pytest.approx(1 - np.cos(1.0), rel=1e-8)   # ∫ sin
