@@ -334,10 +334,11 @@ def describe(name: str) -> str:
 
 
 # ---- the command line ---------------------------------------------------------------
-def add_arguments(parser) -> None:
-    """`blocksim run`'s run options (--t-final T, --rtol R, ...), each checked as it is
-    parsed: an impossible value is a usage error."""
-    for name in CLI_OPTIONS:
+def add_arguments(parser, names: Sequence[str] = ()) -> None:
+    """The run options `names` (default: all of `blocksim run`'s: --t-final T, --rtol R,
+    ...) as command-line options, each checked as it is parsed: an impossible value is a
+    usage error."""
+    for name in names or CLI_OPTIONS:
         metavar = _FIELDS[name].metadata["cli"]
         flag = "--" + name.replace("_", "-")
         if "|" in metavar and _FIELDS[name].metadata["check"] is not _on_off:

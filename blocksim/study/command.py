@@ -23,9 +23,8 @@ def add_parser(sub, common, overrides):
     p.add_argument("--seed", type=int, help="seed of the draws")
     p.add_argument("--metric", action="append", default=[], metavar="NAME=EXPR",
                    help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
-    from ..run.options import cli_type
-    p.add_argument("--t-final", type=cli_type("t_final"), metavar="T",
-                   help="final time of each member, s")
+    from ..run.options import add_arguments
+    add_arguments(p, ("t_final", "mode"))   # of every member
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes "
                    "(default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
@@ -55,6 +54,7 @@ def _grid_value(text):
 
 def settings(args) -> dict:
     """sweep() keyword arguments from a study or diagram file and the options."""
+    from ..run.options import cli_changes
     from .study_file import is_study_file, read_study
     if is_study_file(args.file):
         spec = read_study(args.file)
@@ -66,8 +66,7 @@ def settings(args) -> dict:
     for key in ("n", "seed"):
         if getattr(args, key) is not None:
             spec[key] = getattr(args, key)
-    if args.t_final is not None:
-        spec["options"]["t_final"] = args.t_final
+    spec["options"].update(cli_changes(args))
     if not spec["metrics"]:
         raise BlocksimError("a study needs at least one metric (--metric NAME=EXPR, or "
                             "metrics: in a study file)")

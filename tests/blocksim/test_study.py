@@ -248,3 +248,18 @@ def test_a_real_scheduler_and_two_workers_by_address(tmp_path):
             except subprocess.TimeoutExpired:
                 p.kill()
     assert all(p.returncode is not None for p in procs)
+
+
+def test_blocksim_sweep_takes_the_run_options_t_final_and_mode(capsys):
+    """`--t-final` and `--mode` are RunOptions' own options: the same checks and help
+    as `blocksim run`'s, passed to every member."""
+    from blocksim.cli import _parser, main
+    from blocksim.study.command import settings
+    args = _parser().parse_args(["sweep", MSD, "--metric", "x_max=max(x.out)",
+                                 "--t-final", "2", "--mode", "accelerated"])
+    assert settings(args)["options"] == {"t_final": 2.0, "mode": "accelerated"}
+    with pytest.raises(SystemExit) as exit_:
+        main(["sweep", MSD, "--metric", "x_max=max(x.out)", "--mode", "fast"])
+    assert exit_.value.code == 2
+    assert ("argument --mode: invalid choice: 'fast' (choose from 'normal', 'accelerated')"
+            in capsys.readouterr().err)
