@@ -79,8 +79,8 @@ def main(quick=False):
     for name, wn, wo, wa, diff, err in rows:
         print(f"{name:26s} {wn:8.3f} {wo:9.3f} {wa:8.3f} {wo / wn:9.2f} {wa / wn:9.3f} "
               f"{wo / wa:12.1f} {diff:8.1e} {err:8.1e}")
-    print(f"{'HAT 120 s, radau':26s} not measured here: its domain blocks' kernels come with "
-          f"the hydraulics/robotics conversion (benchmarks/hat.py)")
+    print(f"{'HAT 120 s, radau':26s} in benchmarks/hat.py (row 'blocksim radau rtol=1e-6 "
+          f"accel', beside the hand-written model)")
     print(f"{'PathSim, MSD rk4 1 ms':26s} not measured: pathsim is not installed")
     with tempfile.TemporaryDirectory() as cache:
         cold, compiled = first_run_seconds(cache)

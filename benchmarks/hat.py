@@ -15,6 +15,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+import warnings
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -52,25 +53,33 @@ def main(quick=False):
         err = np.max(np.abs(ref.tip(sol.y.T) - tight["arm.tip"]))
         rows.append((f"hand-written {method}", wall, None, calls[0], None, err))
     cases = [("bdf", {"rtol": 1e-6, "atol": 1e-6}), ("radau", {"rtol": 1e-6, "atol": 1e-6}),
-             ("lsoda", {"rtol": 1e-6, "atol": 1e-6}), ("rk4", {"dt": 4e-3})]
+             ("lsoda", {"rtol": 1e-6, "atol": 1e-6}), ("rk4", {"dt": 4e-3}),
+             ("radau", {"rtol": 1e-6, "atol": 1e-6, "mode": "accelerated"})]
+    with warnings.catch_warnings():   # the fallbacks' warning; compiled (or loaded) first
+        warnings.simplefilter("ignore")
+        blocksim.simulate(model, t_final=0.1, solver="radau", mode="accelerated")
     for solver, opts in cases:
         start = time.perf_counter()
-        r = blocksim.simulate(model, t_final=t_final, solver=solver, output_times=grid, **opts)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            r = blocksim.simulate(model, t_final=t_final, solver=solver, output_times=grid,
+                                  **opts)
         wall = time.perf_counter() - start
         err = np.max(np.abs(r["arm.tip"] - tight["arm.tip"]))
-        rows.append((f"blocksim {solver}" + (" dt=4ms" if solver == "rk4" else " rtol=1e-6"),
+        label = " dt=4ms" if solver == "rk4" else " rtol=1e-6"
+        rows.append((f"blocksim {solver}{label}" + (" accel" if "mode" in opts else ""),
                      wall, r.stats["steps"], r.stats["rhs_evaluations"],
                      wall / baseline[solver] if solver in baseline else None, err))
     print(f"HAT flagship, {t_final:g} s simulated (sea state 5 and hand motion), "
           f"{model.n_states} states, {len(model.blocks)} blocks")
-    head = (f"{'run':26s} {'wall s':>7s} {'steps':>7s} {'RHS evals':>10s} {'µs/eval':>8s} "
+    head = (f"{'run':32s} {'wall s':>7s} {'steps':>7s} {'RHS evals':>10s} {'µs/eval':>8s} "
             f"{'× hand-written':>15s} {'max |tip - ref| m':>18s}")
     print(head)
     print("-" * len(head))
     for name, wall, steps, evals, ratio, err in rows:
         ratio_text = f"{ratio:15.2f}" if ratio is not None else f"{'':15s}"
         steps_text = f"{steps:7d}" if steps is not None else f"{'-':>7s}"
-        print(f"{name:26s} {wall:7.2f} {steps_text} {evals:10d} {wall / evals * 1e6:8.0f} "
+        print(f"{name:32s} {wall:7.2f} {steps_text} {evals:10d} {wall / evals * 1e6:8.0f} "
               f"{ratio_text} {err:18.1e}")
     print("\n× hand-written: wall time over the hand-written model's under the same scipy "
           "method (solve_ivp does not count its steps).\nref: a blocksim radau run at rtol 1e-9; "

@@ -21,12 +21,18 @@ import blocksim  # noqa: E402
 from plot_hat import PUBLISHED_TIP, STATIC_FORCE, plot_hat  # noqa: E402
 
 DIAGRAM = os.path.join(HERE, "..", "diagrams", "hat.yaml")
+# measured (benchmarks/accelerated.py, docs/accelerated.md): on this diagram the
+# accelerated mode is not yet faster end to end, so the demo and the studies run normal
+WHY_NORMAL = ("mode: normal. The accelerated mode is not faster on this diagram yet: its 6 "
+              "Mux/Demux blocks have no kernels and run as callbacks from the compiled code, "
+              "and the first compile takes about a minute (docs/accelerated.md)")
 
 
 def main(out_dir="out"):
     os.makedirs(out_dir, exist_ok=True)
     diagram = blocksim.load(DIAGRAM)
     print(f"running {os.path.relpath(DIAGRAM)}: {diagram.description}")
+    print(WHY_NORMAL)
     result = blocksim.simulate(diagram, progress=True)
     result.save(os.path.join(out_dir, "hat.npz"))
     s = result.stats

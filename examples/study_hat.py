@@ -18,6 +18,7 @@ import numpy as np
 
 import blocksim
 from blocksim.study.command import settings
+from demo import WHY_NORMAL
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..")
@@ -33,6 +34,7 @@ def run(name, out, short):
         sample, metric, n, seed = [], [], None, None
         t_final = 20.0 if short else None
     spec = settings(Args)
+    print(f"study {name}: {WHY_NORMAL}")
     options = spec.pop("options")
     folder = os.path.join(out, name + ("_short" if short else ""))
     print(f"study {name}: {folder}")
