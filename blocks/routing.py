@@ -25,11 +25,26 @@ class Mux(Block):
             self.add_input(f"in{i + 1}")
         self.add_output("out", shape=lambda s: (sum(size_of(v) for v in s.values()),))
 
+    def shape_kernels(self, input_shapes):
+        if all(s == () for s in input_shapes):
+            return {"outputs": Kernel(mux_scalars)}      # the common case
+        if all(len(s) == 1 for s in input_shapes):
+            return {"outputs": Kernel(mux_vectors)}
+        return {}    # a mix of scalars and arrays: the method below, in Python
+
     def outputs(self, t, u, x, d):
-        for v in u:
-            if not isinstance(v, float):
-                return np.concatenate([np.ravel(v) for v in u])
-        return np.array(u)    # all scalars (the common case): one call
+        kernel = self.shape_kernels(tuple(np.shape(v) for v in u)).get("outputs")
+        if kernel is not None:
+            return kernel(t, u, x, d)
+        return np.concatenate([np.ravel(v) for v in u])
+
+
+def mux_scalars(t, u, x, d):
+    return np.array(u)
+
+
+def mux_vectors(t, u, x, d):
+    return np.concatenate(u)
 
 
 def _split(value):
@@ -69,16 +84,27 @@ class Demux(Block):
 
     def setup(self):
         self.add_input("in")
-        if isinstance(self.split, int):   # the parts' shapes wait for the input's: outputs()
+        if isinstance(self.split, int):   # the parts wait for the input's shape: shape_kernels
             for i in range(self.split):
                 self.add_output(f"out{i + 1}", shape=self._part(i))
             return
-        start = 0
-        for i, m in enumerate(self.split):    # known parts: each port its own kernel
-            calc = (Kernel(select_element, start) if m == 1
-                    else Kernel(select_slice, start, start + m))
+        for i, calc in enumerate(self._part_kernels(self.split)):   # each port its own kernel
             self.add_output(f"out{i + 1}", shape=self._part(i), calc=calc)
+
+    @staticmethod
+    def _part_kernels(sizes):
+        kernels, start = [], 0
+        for m in sizes:
+            kernels.append(Kernel(select_element, start) if m == 1
+                           else Kernel(select_slice, start, start + m))
             start += m
+        return kernels
+
+    def shape_kernels(self, input_shapes):
+        if not isinstance(self.split, int):
+            return {}
+        kernels = self._part_kernels(self._sizes(size_of(input_shapes[0])))
+        return {f"out{i + 1}": k for i, k in enumerate(kernels)}
 
     def _sizes(self, n):
         if isinstance(self.split, int):
@@ -98,14 +124,8 @@ class Demux(Block):
         return shape
 
     def outputs(self, t, u, x, d):
-        v = np.ravel(u[0])
-        if self.split == v.size:      # every part a scalar (the common case)
-            return tuple(v.tolist()) if v.size > 1 else float(v[0])
-        sizes = self._sizes(v.size)
-        parts, start = [], 0
-        for m in sizes:
-            parts.append(float(v[start]) if m == 1 else v[start:start + m].copy())
-            start += m
+        """Every part (for callers outside the generated code, which calls the kernels)."""
+        parts = [k(t, u, x, d) for k in self._part_kernels(self._sizes(np.size(u[0])))]
         return tuple(parts) if len(parts) > 1 else parts[0]
 
 

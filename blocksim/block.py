@@ -124,6 +124,10 @@ Contract for whoever writes a block (the engine relies on each point):
    numba compiles it per type and drops the branch that does not apply. A callback
    without a kernel still works in accelerated mode, called back from the compiled code
    at a cost the run's warning names.
+   Where the input shapes decide the kernels' types (a Mux of scalars or of vectors, a
+   Demux into equal parts), `shape_kernels(input_shapes)` returns them once the compiler
+   knows the shapes: {"outputs": Kernel} for the outputs, or {port name: Kernel} for
+   ports each computed by its own kernel, as with `calc`.
    A declared kernel is the callback in both modes: the engine calls the kernel's
    function directly, also where the block's class defines a method of that name (a
    block may keep one for the parameter values its kernels do not cover) — unless that
@@ -475,6 +479,13 @@ class Block:
         if "modes" in self.kernels:
             return self.kernels["modes"](t, u, x, d, m)
         return m
+
+    def shape_kernels(self, input_shapes: tuple) -> dict[str, Kernel]:
+        """Kernels that depend on the input shapes (point 11), for a block whose equations
+        do not fix its kernels' types at setup (a Mux of scalars or of vectors): "outputs"
+        for the outputs, or an output port's name for a port computed by its own kernel.
+        The compiler asks once the shapes are known; default none."""
+        return {}
 
     def next_time_event(self, t: float) -> float:
         """The first known switching instant strictly after t (s); inf if none."""

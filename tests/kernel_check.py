@@ -31,7 +31,9 @@ def compiled(function):
 def assert_compiled_equals_python(block, callback: str, *args, rtol: float = 1e-12):
     """The kernel of `callback` called with `args` (t, u, x, d[, m][, cache values]):
     compiled and plain Python agree to `rtol`, in shape and kind (a float stays a float)."""
-    kernel = kernels_of(block)[callback]
+    kernels = kernels_of(block)   # and those the inputs' shapes choose (shape_kernels)
+    kernels.update(block.shape_kernels(tuple(np.shape(v) for v in args[1])))
+    kernel = kernels[callback]
     expected = kernel(*args)
     got = compiled(kernel.function)(*args, *kernel.params)
     _assert_same(got, expected, rtol, f"{type(block).__name__}.{callback}")

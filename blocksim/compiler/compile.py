@@ -338,13 +338,17 @@ def _make_tasks(blocks):
     tasks = []
     for cb in blocks:
         ports = cb.block.output_ports
-        default = [p for p, port in enumerate(ports) if port.calc is None]
+        # kernels the input shapes choose (contract point 11): "outputs", or a port's own
+        shaped = cb.block.shape_kernels(tuple(cb.input_shapes))
+        calcs = [shaped.get(port.name, port.calc) for port in ports]
+        default = [p for p, calc in enumerate(calcs) if calc is None]
         if default:
             ft = frozenset().union(*(_feedthrough(ports[p], cb.block) for p in default))
-            tasks.append(Task(len(tasks), cb, default, cb.block.outputs, ft))
-        for p, port in enumerate(ports):
-            if port.calc is not None:
-                tasks.append(Task(len(tasks), cb, [p], port.calc, _feedthrough(port, cb.block)))
+            tasks.append(Task(len(tasks), cb, default, shaped.get("outputs", cb.block.outputs),
+                              ft))
+        for p, (port, calc) in enumerate(zip(ports, calcs)):
+            if calc is not None:
+                tasks.append(Task(len(tasks), cb, [p], calc, _feedthrough(port, cb.block)))
     return tasks
 
 

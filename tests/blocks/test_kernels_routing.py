@@ -1,12 +1,12 @@
 """The routing blocks' kernels (block contract point 11) compiled by numba give the values
 of the same functions run as plain Python (the normal mode). The spot values are the
 blocks' definitions (row-major flattening, 0-based indices; Simulink's Signal Routing
-library). Mux, Concatenate and a Demux split by a count have no kernel: their outputs'
-types depend on the input shapes, known only when the diagram is compiled."""
+library). A Mux and a Demux split by a count choose their kernels by the input shapes
+(`shape_kernels`); Concatenate has none yet."""
 
 import numpy as np
 
-from blocks import Demux, RateTransition, Selector
+from blocks import Demux, Mux, RateTransition, Selector
 from tests.kernel_check import assert_compiled_equals_python as check, kernels_of
 
 A = np.array
@@ -26,7 +26,28 @@ def test_demux_by_sizes_gives_each_part_its_kernel():
     assert check(demux, "out1", 0.0, (v,), None, None) == 1.0
     np.testing.assert_array_equal(check(demux, "out2", 0.0, (v,), None, None), [2.0, 3.0, 4.0])
     np.testing.assert_array_equal(check(demux, "out3", 0.0, (v,), None, None), [5.0, 6.0])
-    assert "outputs" not in kernels_of(Demux(split=3))     # a count: Python, by shapes
+    assert "outputs" not in kernels_of(Demux(split=3))     # a count: by the input's shape
+
+
+def test_demux_by_a_count_takes_its_kernels_from_the_input_shape():
+    v = M.ravel()
+    for i in range(6):     # six scalars, as split=[1]*6 would give
+        assert check(Demux(split=6), f"out{i + 1}", 0.0, (v,), None, None) == v[i]
+    np.testing.assert_array_equal(check(Demux(split=2), "out2", 0.0, (v,), None, None),
+                                  [4.0, 5.0, 6.0])
+    assert Demux(split=2).outputs(0.0, (v,), None, None)[0].tolist() == [1.0, 2.0, 3.0]
+    assert Demux(split=[1, 2]).shape_kernels(((3,),)) == {}     # sizes: kernels at setup
+
+
+def test_mux_of_scalars_or_of_vectors_is_a_kernel_a_mix_is_python():
+    np.testing.assert_array_equal(check(Mux(inputs=3), "outputs", 0.0, (1.0, 2.0, 3.0),
+                                        None, None), [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(check(Mux(inputs=2), "outputs", 0.0, (A([1.0, 2.0]),
+                                                                        A([3.0])), None, None),
+                                  [1.0, 2.0, 3.0])
+    assert Mux(inputs=2).shape_kernels(((), (2,))) == {}
+    np.testing.assert_array_equal(Mux(inputs=2).outputs(0.0, (1.0, A([2.0, 3.0])), None, None),
+                                  [1.0, 2.0, 3.0])
 
 
 def test_rate_transition_hold_and_delay():

@@ -17,6 +17,7 @@ from blocksim import Block, BlocksimError, BlocksimWarning, Diagram, load, simul
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "examples"))
+from lag_chain import build as lag_chain  # noqa: E402
 from msd_api import build as build_msd  # noqa: E402
 
 
@@ -63,27 +64,36 @@ def test_mass_spring_damper_radau_with_the_compiled_jacobian():
     np.testing.assert_allclose(accelerated["x.out"], normal["x.out"], rtol=0, atol=1e-8)
 
 
-def lag_chain(n):
-    """n first-order lags x' = u − x in series after a unit step at t = 0."""
-    d = Diagram("chain")
-    d.add("u", blocks.Step(step_time=0.0))
-    src = "u"
-    for i in range(n):
-        d.add(f"e{i}", blocks.Sum("+-"))
-        d.add(f"x{i}", blocks.Integrator(0.0))
-        d.connect(src, f"e{i}.in1")
-        d.connect(f"x{i}", f"e{i}.in2")
-        d.connect(f"e{i}", f"x{i}")
-        src = f"x{i}"
-    return d
-
-
 def test_fifty_lag_chain_rk4():
     normal, accelerated = both(lag_chain(50), t_final=1.0, solver="rk4", dt=1e-3,
                                log=["x0.out", "x49.out"])
     assert_same(normal, accelerated)
     # and the physics: the first lag is 1 − e^−t (rk4's error at dt = 1 ms is ~1e-14)
     assert accelerated["x0.out"][-1] == pytest.approx(1 - np.exp(-1.0), rel=1e-10)
+
+
+def test_mux_and_demux_kernels_chosen_by_the_shapes_at_a_sample_rate(recwarn):
+    # Sine → ZOH (50 ms) → Demux(3) → Mux(3) → Gain: every block compiled (no fallback
+    # warning), the sampled vector through unchanged: out = 2·(sin t, 2 sin t, 3 sin t)
+    d = Diagram("routes")
+    d.add("s", blocks.Sine(amplitude=[1.0, 2.0, 3.0], frequency=1.0))
+    d.add("zoh", blocks.ZeroOrderHold(sample_time=0.05))
+    d.add("split", blocks.Demux(split=3))
+    d.add("join", blocks.Mux(inputs=3))
+    d.add("g", blocks.Gain(2.0))
+    d.connect("s", "zoh")
+    d.connect("zoh", "split")
+    for i in (1, 2, 3):
+        d.connect(f"split.out{i}", f"join.in{i}")
+    d.connect("join", "g")
+    d.add("i", blocks.Integrator(0.0))    # a continuous state, for the native steps
+    d.connect("s", "i")
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated)
+    assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
+    t_hit = np.floor(accelerated.t[-1] / 0.05 + 1e-9) * 0.05
+    np.testing.assert_allclose(accelerated["g.out"][-1], 2 * np.sin(t_hit) * np.array([1, 2, 3]),
+                               rtol=1e-12)
 
 
 # ---- engine paths, with blocks whose kernels are written here ---------------------------
