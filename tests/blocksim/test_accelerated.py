@@ -426,3 +426,13 @@ def test_a_kernel_numba_cannot_compile_runs_the_normal_mode_instead():
         accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
     assert_same(normal, accelerated)
     assert accelerated["y.out"][-1] == pytest.approx(1 - np.cos(1.0), rel=1e-8)   # ∫ sin
+
+
+@pytest.mark.slow
+def test_the_flagship_runs_compiled_with_no_callback(recwarn):
+    # diagrams/hat.yaml on rk4: every block has kernels (no fallback warning) and the
+    # compiled run equals the normal one to 1e-10 (the rule for fixed steps)
+    model = load(str(ROOT / "diagrams" / "hat.yaml")).compile()
+    normal, accelerated = both(model, t_final=0.2, solver="rk4", dt=1e-3)
+    assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
+    assert_same(normal, accelerated)
