@@ -5,6 +5,7 @@ expected value is the same function run as Python — the normal mode, whose val
 blocks' own tests check against analytic ones."""
 
 import numpy as np
+import pytest
 
 from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, Gain, Integrator, MathFunction,
                     Product, PulseGenerator, Ramp, SignalGenerator, Sine, StateSpace, Step,
@@ -221,6 +222,12 @@ def test_pid():
             check(clamped, "derivatives", 0.0, (e,), x[:1], mode)
         check(clamped, "update", 0.0, (e,), x[:1], UNSET)
     check(PID(Kp=0.0, Ki=2.0, upper=0.05), "outputs", 0.0, (0.5,), x[:1], None)  # I alone
+
+
+@pytest.mark.slow
+def test_pid_of_a_vector():
+    """Vector gains and a vector error (numba compiles each array signature anew)."""
+    check = assert_compiled_equals_python
     X = np.array([[0.1, 0.2], [0.3, -0.1], [0.0, 0.5]])
     vector = PID(Kp=[1.0, 2.0, 3.0], Ki=0.5, Kd=0.1, upper=[1.0, 2.0, 3.0], lower=-1.0)
     check(vector, "outputs", 0.0, (V,), X, None)

@@ -64,9 +64,11 @@ def test_mass_spring_damper_radau_with_the_compiled_jacobian():
     np.testing.assert_allclose(accelerated["x.out"], normal["x.out"], rtol=0, atol=1e-8)
 
 
-def test_fifty_lag_chain_rk4():
-    normal, accelerated = both(lag_chain(50), t_final=1.0, solver="rk4", dt=1e-3,
-                               log=["x0.out", "x49.out"])
+def test_lag_chain_rk4():
+    # 10 lags (21 blocks; each call site costs numba ~40 ms to compile: the benchmark
+    # runs the 50-lag chain)
+    normal, accelerated = both(lag_chain(10), t_final=1.0, solver="rk4", dt=1e-3,
+                               log=["x0.out", "x9.out"])
     assert_same(normal, accelerated)
     # and the physics: the first lag is 1 − e^−t (rk4's error at dt = 1 ms is ~1e-14)
     assert accelerated["x0.out"][-1] == pytest.approx(1 - np.exp(-1.0), rel=1e-10)
