@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..compiler.algebraic import LoopSolver
-from ..compiler.codegen import _minor_cone, _state_expr, _Writer
+from ..compiler.codegen import _state_expr, _Writer, write_minor
 from .fallback import Entry, type_name
 from .kernels import kernel_of
 
@@ -221,21 +221,7 @@ def _unavailable(where):
 
 def generate_minor(program):
     w = AcceleratedWriter(program)
-    w.emit("def minor(t, x, D, M, H, P, FB):", 0)
-    cone, needed = _minor_cone(w.model)
-    computed = {s for item in cone for t in (item.tasks if hasattr(item, "torn") else [item])
-                for s in t.signals}
-    for sid in sorted(needed - computed):
-        w.emit(f"s{sid} = {w.held(sid)}")
-    done = w.reads = set()
-    for item in cone:
-        if hasattr(item, "torn"):
-            w.loop(item, 1)
-        else:
-            w.task(item, done, False, 1)
-    w.remaining_modes(needed)
-    w.derivatives(done)
-    w.emit("return dx")
+    write_minor(w, "def minor(t, x, D, M, H, P, FB):")
     return "\n".join(w.lines)
 
 

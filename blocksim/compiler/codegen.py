@@ -50,6 +50,10 @@ class _Writer:
         self.caches_done: set = set()   # cache entries already computed in this pass
         self.compiled_calls = False     # True in the accelerated mode's writer
 
+    def held(self, sid) -> str:
+        """How the generated code reads signal `sid`'s held value."""
+        return f"H[{sid}]"
+
     def emit(self, text: str, indent: int = 1):
         self.lines.append("    " * indent + text)
 
@@ -273,14 +277,15 @@ def _minor_cone(model):
     return chosen, needed
 
 
-def generate_minor(model, checked: bool = False):
-    w = _Writer(model, checked)
-    w.emit("def minor(t, x):", 0)
-    cone, needed = _minor_cone(model)
+def write_minor(w, header: str) -> None:
+    """The minor pass's body into writer `w` (this module's, or the accelerated mode's,
+    which says how a held signal is read: `w.held(sid)`)."""
+    w.emit(header, 0)
+    cone, needed = _minor_cone(w.model)
     computed = {s for item in cone for t in (item.tasks if hasattr(item, "torn") else [item])
                 for s in t.signals}
     for sid in sorted(needed - computed):
-        w.emit(f"s{sid} = H[{sid}]")
+        w.emit(f"s{sid} = {w.held(sid)}")
     done = w.reads = set()
     for item in cone:
         if hasattr(item, "torn"):
@@ -290,6 +295,11 @@ def generate_minor(model, checked: bool = False):
     w.remaining_modes(needed)
     w.derivatives(done)
     w.emit("return dx")
+
+
+def generate_minor(model, checked: bool = False):
+    w = _Writer(model, checked)
+    write_minor(w, "def minor(t, x):")
     return w.compile("minor")
 
 

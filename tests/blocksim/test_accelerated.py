@@ -121,7 +121,8 @@ class Sampler(Block):
         self.add_kernel("update", sampled_value)
 
 
-def test_a_discrete_block_and_its_sample_hits():
+def sampled_lag():
+    """A lag following a sampled sine: discrete state, held outputs, sample hits."""
     d = Diagram("sampled")
     d.add("src", blocks.Sine(frequency=3.0))
     d.add("hold", Sampler())
@@ -131,6 +132,11 @@ def test_a_discrete_block_and_its_sample_hits():
     d.connect("hold", "err.in1")
     d.connect("lag", "err.in2")
     d.connect("err", "lag")
+    return d
+
+
+def test_a_discrete_block_and_its_sample_hits():
+    d = sampled_lag()
     normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=1e-3)
     assert_same(normal, accelerated)
     # at t = 0.98 s the output is the sample the update took at the hit t = 0.90 s
@@ -308,16 +314,7 @@ def test_modes_and_crossings_through_the_fallback():
 def test_a_run_continues_from_an_accelerated_final_state():
     """Discrete state, held outputs and the continuous state carry over: two halves
     equal one run."""
-    d = Diagram("sampled")
-    d.add("src", blocks.Sine(frequency=3.0))
-    d.add("hold", Sampler())
-    d.add("lag", blocks.Integrator())
-    d.add("err", blocks.Sum("+-"))
-    d.connect("src", "hold")
-    d.connect("hold", "err.in1")
-    d.connect("lag", "err.in2")
-    d.connect("err", "lag")
-    model = d.compile()
+    model = sampled_lag().compile()
     whole = simulate(model, t_final=1.0, solver="rk4", dt=1e-3)
     first = simulate(model, t_final=0.5, solver="rk4", dt=1e-3, mode="accelerated")
     second = simulate(model, t_final=1.0, solver="rk4", dt=1e-3, mode="accelerated",
