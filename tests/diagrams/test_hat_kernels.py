@@ -21,7 +21,8 @@ DOMAINS = ("blocks.hydraulics", "blocks.robotics", "blocks.marine", "blocks.huma
 
 @pytest.mark.slow
 def test_every_domain_kernel_of_the_flagship_compiles_and_agrees():
-    model = blocksim.load(HAT).compile()
+    diagram = blocksim.load(HAT)
+    model = diagram.compile()
     domain = [cb.block for cb in model.blocks
               if type(cb.block).__module__.startswith(DOMAINS)]
     assert {type(b).__name__ for b in domain} >= {
@@ -31,7 +32,8 @@ def test_every_domain_kernel_of_the_flagship_compiles_and_agrees():
     for block in domain:
         for name, kernel in kernels_of(block).items():
             kernel.function = _recording(kernel.function, seen, (id(block), name))
-    blocksim.simulate(model, t_final=0.01, solver="rk4", dt=1e-3)
+    # compiled anew: the generated code binds each kernel's function when it is made
+    blocksim.simulate(diagram.compile(), t_final=0.01, solver="rk4", dt=1e-3)
     for block in domain:
         kernels = kernels_of(block)
         # an input an output does not feed through from reaches it as a placeholder;
