@@ -30,7 +30,7 @@ class AcceleratedRun(_Run):
     def __init__(self, model, *settings, **named):
         super().__init__(model, *settings, **named)   # the normal loop's settings, as given
         self.settings = (settings, named)
-        self.native = self.fixed and model.n_states > 0 and self.grid is None and all(
+        self.native = self.fixed and model.n_states > 0 and self._grid_on_steps() and all(
             cb.rate.is_discrete for cb in model.update_blocks)
         scoped = [model.signals[sc["sid"]] for sc in self.recorder.scopes]
         recorded = list(self.recorder.chosen) + scoped
@@ -131,9 +131,37 @@ class AcceleratedRun(_Run):
             stats["compiled"] = self.program.compiling
         return stats
 
+    def _grid_on_steps(self) -> bool:
+        """No output grid, or every grid time at a step end t0 + k·dt (as the loop's
+        `_record` matches them): the native steps' rows then hold the grid's rows."""
+        grid = self.grid
+        if grid is None:
+            return True
+        k = np.round((grid - self.t0) / self.dt)
+        ends = np.minimum(self.t0 + k * self.dt, self.tf)
+        return bool(np.all(np.abs(ends - grid) <= 1e-12 * np.maximum(1.0, np.abs(grid))))
+
+    def _grid_rows(self, T):
+        """(rows of T at the next grid times, those grid times): the rows the normal loop's
+        `_record` keeps on an output grid; the others were only checked (finite)."""
+        grid, i = self.grid, self.grid_next
+        rows, times = [], []
+        for j, t in enumerate(T.tolist()):
+            if i < len(grid) and abs(grid[i] - t) <= 1e-12 * max(1.0, abs(t)):
+                rows.append(j)
+                times.append(grid[i])
+                i += 1
+        self.grid_next = i
+        return rows, np.array(times)
+
     def _record_rows(self, T, R, X):
         recorder = self.recorder
-        recorder.record_rows(T, R[:, :recorder.width], X)
+        if self.grid is None:
+            recorder.record_rows(T, R[:, :recorder.width], X)
+        else:
+            rows, times = self._grid_rows(T)
+            if rows:
+                recorder.record_rows(times, R[rows, :recorder.width], X[rows])
         for sc, (a, size, shape) in zip(recorder.scopes, self.scope_columns):
             picked = np.nonzero((sc["count"] + np.arange(len(T))) % sc["every"] == 0)[0]
             sc["t"].extend(T[picked].tolist())

@@ -4,6 +4,7 @@ other test checks it against analytic solutions); agreement is to 1e-10 relative
 fixed-step runs, as the issue asks. Diagrams are small: each structure compiles once
 per machine (the disk cache), and the blocks' kernels once per process."""
 
+import math
 import os
 import subprocess
 import sys
@@ -435,3 +436,20 @@ def test_the_flagship_runs_compiled_with_no_callback(recwarn):
     normal, accelerated = both(model, t_final=0.2, solver="rk4", dt=1e-3)
     assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
     assert_same(normal, accelerated)
+
+
+@pytest.mark.parametrize("output_step,native", [(0.01, True), (0.0015, False)])
+def test_an_output_grid_on_the_steps_keeps_the_native_loop(monkeypatch, output_step, native):
+    # a grid whose times are step ends (10 ms on 1 ms steps) is recorded from the native
+    # steps' rows; one between steps (1.5 ms) is interpolated by the Python loop. Both
+    # give the normal mode's rows.
+    from blocksim.accelerated.run import AcceleratedRun
+    calls = []
+    real = AcceleratedRun._record_rows
+    monkeypatch.setattr(AcceleratedRun, "_record_rows",
+                        lambda self, *rows: calls.append(len(rows[0])) or real(self, *rows))
+    normal, accelerated = both(build_msd(), t_final=1.0, solver="rk4", dt=1e-3,
+                               output_step=output_step)
+    assert_same(normal, accelerated)
+    assert len(accelerated.t) == math.floor(1.0 / output_step + 1e-9) + 1 + (not native)
+    assert (sum(calls) > 900) == native        # nearly all 1000 steps taken natively
