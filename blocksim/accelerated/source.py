@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..compiler.algebraic import LoopSolver
-from ..compiler.codegen import _state_expr, _Writer, write_minor
+from ..compiler.codegen import _state_expr, _Writer, write_major, write_minor
 from .fallback import Entry, type_name
 from .kernels import kernel_of
 
@@ -232,27 +232,7 @@ def generate_major(program):
     model = program.model
     w = AcceleratedWriter(program)
     w.store_modes = w.runtime_decide = True
-    w.emit("def major(t, x, hits, decide, D, M, H, P, FB):", 0)
-    done = w.reads = set()
-    for item in model.order:
-        if hasattr(item, "torn"):
-            w.loop(item, 1)
-            continue
-        rate = item.rate
-        if rate.is_continuous:
-            w.task(item, done, True, 1)
-            continue
-        r = -1 if rate.is_constant else model.rate_index(rate)
-        w.emit(f"if hits[{r}]:")
-        computed = set(w.caches_done)
-        w.task(item, set(done), True, 2)
-        w.caches_done = computed
-        for sid in item.signals:
-            w.hold(sid, 2)
-        w.emit("else:")
-        for sid in item.signals:
-            w.emit(f"s{sid} = {w.held(sid)}", 2)
-    w.remaining_modes({s.id for s in model.signals})
+    done = write_major(w, "def major(t, x, hits, decide, D, M, H, P, FB):")
     signals = "(" + "".join(f"s{s.id}, " for s in model.signals) + ")"
     w.derivatives(done)
     w.emit(f"return {signals}, dx")

@@ -54,6 +54,10 @@ class _Writer:
         """How the generated code reads signal `sid`'s held value."""
         return f"H[{sid}]"
 
+    def hold(self, sid, indent: int) -> None:
+        """Keep signal `sid`'s value as its held one (a discrete output at its hit)."""
+        self.emit(f"H[{sid}] = array(s{sid}, dtype=float)", indent)
+
     def emit(self, text: str, indent: int = 1):
         self.lines.append("    " * indent + text)
 
@@ -303,15 +307,12 @@ def generate_minor(model, checked: bool = False):
     return w.compile("minor")
 
 
-def generate_major(model, checked: bool = False, derivatives: bool = False,
-                   modes: bool = False):
-    """major(t, x, hits): all signals as a list; hits[r] for discrete rate r, hits[-1]
-    for constants (True at initialisation). With `derivatives`, (signals, dx/dt): one
-    pass where a fixed-step run needs both. With `modes`, each block's modes are decided
-    before its outputs and stored (a major step's pass); else they are held."""
-    w = _Writer(model, checked)
-    w.store_modes = modes
-    w.emit("def major(t, x, hits):", 0)
+def write_major(w, header: str) -> set:
+    """The major pass's outputs into writer `w` (this module's, or the accelerated mode's:
+    `w.held(sid)` reads a held signal, `w.hold(sid, indent)` keeps one): discrete tasks at
+    their hits, held values between; returns the blocks whose states it read."""
+    model = w.model
+    w.emit(header, 0)
     done = w.reads = set()
     for item in model.order:
         if hasattr(item, "torn"):
@@ -327,11 +328,23 @@ def generate_major(model, checked: bool = False, derivatives: bool = False,
         w.task(item, set(done), True, 2)
         w.caches_done = computed
         for sid in item.signals:
-            w.emit(f"H[{sid}] = array(s{sid}, dtype=float)", 2)
+            w.hold(sid, 2)
         w.emit("else:")
         for sid in item.signals:
-            w.emit(f"s{sid} = H[{sid}]", 2)
+            w.emit(f"s{sid} = {w.held(sid)}", 2)
     w.remaining_modes({s.id for s in model.signals})
+    return done
+
+
+def generate_major(model, checked: bool = False, derivatives: bool = False,
+                   modes: bool = False):
+    """major(t, x, hits): all signals as a list; hits[r] for discrete rate r, hits[-1]
+    for constants (True at initialisation). With `derivatives`, (signals, dx/dt): one
+    pass where a fixed-step run needs both. With `modes`, each block's modes are decided
+    before its outputs and stored (a major step's pass); else they are held."""
+    w = _Writer(model, checked)
+    w.store_modes = modes
+    done = write_major(w, "def major(t, x, hits):")
     signals = "[" + ", ".join(f"s{s.id}" for s in model.signals) + "]"
     if derivatives:
         w.derivatives(done)
