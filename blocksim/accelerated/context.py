@@ -54,7 +54,8 @@ class HeldValues:
 
 
 class AcceleratedContext(Context):
-    """A Context whose minor, major, major_modes, major_dx and crossings are compiled."""
+    """A Context whose minor, major, major_modes, major_dx and crossings are compiled, with
+    `minor_columns` (t, X) -> dx/dt at each column of X (n × k)."""
 
     def __init__(self, model, program, discrete, modes, held_values, loop_guesses=None):
         self.model, self.program = model, program
@@ -107,8 +108,8 @@ class AcceleratedContext(Context):
         self.major_modes = lambda t, x, hits: major_dx(t, x, hits)[0]
         self.major_dx = major_dx if model.n_states else None
         if model.n_states:
-            jacobian = program.function("jacobian")
-            self.jacobian = lambda t, x: jacobian(t, np.asarray(x, dtype=float), D, M, H, P, FB)
+            columns = program.function("minor_columns")
+            self.minor_columns = lambda t, X: columns(t, X, D, M, H, P, FB)
         self.crossings = None
         if model.n_zero_crossings:
             crossings, reads = program.function("crossings"), crossing_inputs(model)

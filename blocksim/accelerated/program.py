@@ -18,26 +18,28 @@ import types
 from pathlib import Path
 
 from ..compiler import code_cache
+from .dense_rows import generate_dense_rows
 from .fixed_step import generate_segment
 from .kernels import fingerprint, jitted
-from .source import (Program, generate_crossings, generate_jacobian, generate_major,
-                     generate_minor, module_header)
+from .source import (Program, generate_crossings, generate_major, generate_minor,
+                     generate_minor_columns, module_header)
 
 _loaded: dict = {}   # sha256 of a module's source -> the module (one per process)
 
 
 class AcceleratedProgram:
-    """The compiled passes of one model (and, for a fixed-step run, its segment: a module
-    of its own, so runs with any solver share the passes' compiled code)."""
+    """The compiled passes of one model (and, for a fixed-step run, its segment, or for a
+    variable-step run on an output grid, its dense rows: a module of its own, so runs with
+    any solver share the passes' compiled code)."""
 
-    def __init__(self, model, tableau=None, recorded=()):
+    def __init__(self, model, tableau=None, recorded=(), dense_rows=False):
         self.model = model
         program = Program(model)
         parts = [generate_minor(program), generate_major(program)]
         names = ["minor", "major"]
         if model.n_states:
-            parts.append(generate_jacobian())
-            names.append("jacobian")
+            parts.append(generate_minor_columns())
+            names.append("minor_columns")
         if model.n_zero_crossings:
             parts.append(generate_crossings(program))
             names.append("crossings")
@@ -48,17 +50,21 @@ class AcceleratedProgram:
                  for f, name in program.kernels.items()]
         kernels = {name: f for f, name in program.kernels.items()}
         self.module, self.compiling = _module(stamp, parts, names, kernels)
-        self.segment_module = None
-        if tableau is not None and model.n_states:
+        # the run's own pass, over the logged signals: a fixed-step solver's native
+        # segment, or a variable-step solver's rows at output-grid times
+        self.run_module = None
+        if model.n_states and (tableau is not None or dense_rows):
             passes = {n: getattr(self.module, n) for n in names}
-            self.segment_module, fresh = _module(
-                [f"# passes {self.module.__name__}"],
-                [generate_segment(model, tableau, recorded)], ["segment"], passes)
+            name, source = (("segment", generate_segment(model, tableau, recorded))
+                            if tableau is not None else
+                            ("dense_rows", generate_dense_rows(recorded)))
+            self.run_module, fresh = _module([f"# passes {self.module.__name__}"],
+                                             [source], [name], passes)
             self.compiling = self.compiling or fresh
 
     def function(self, name):
-        if name == "segment":
-            return self.segment_module.segment
+        if name in ("segment", "dense_rows"):
+            return getattr(self.run_module, name)
         return getattr(self.module, name)
 
 

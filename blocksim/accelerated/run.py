@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import BlocksimWarning, SimulationError
 from ..run.simulate import _Run
 from .context import AcceleratedContext
+from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
 from .source import NotCompilable
 
@@ -37,7 +38,8 @@ class AcceleratedRun(_Run):
         tableau = getattr(self.cls, "tableau", None) if self.native else None
         self.native = tableau is not None
         try:
-            self.program = AcceleratedProgram(model, tableau, recorded)
+            self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
+                                              and self.grid is not None)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
@@ -48,15 +50,15 @@ class AcceleratedRun(_Run):
             warnings.warn(BlocksimWarning(fallback_message(labels)), stacklevel=3)
         if self.progress and self.program.compiling:
             sys.stderr.write(f"blocksim: compiling '{model.name}' for the accelerated mode\n")
+        self.row_width = sum(s.size for s in recorded)
         if self.native:
-            widths = [s.size for s in recorded]
-            self.buffers = (np.empty(CHUNK), np.empty((CHUNK, sum(widths))),
+            self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
                             np.empty((CHUNK, model.n_states)))
-            self.scope_columns = []
-            offset = self.recorder.width
-            for sig in scoped:
-                self.scope_columns.append((offset, sig.size, sig.shape))
-                offset += sig.size
+        self.scope_columns = []
+        offset = self.recorder.width
+        for sig in scoped:
+            self.scope_columns.append((offset, sig.size, sig.shape))
+            offset += sig.size
 
     def run(self):
         """The run; if numba cannot compile a kernel for the signals' types, the normal
@@ -84,9 +86,9 @@ class AcceleratedRun(_Run):
             ctx = AcceleratedContext(model, self.program, model.d0, model.m0, [])
         else:
             ctx = AcceleratedContext.from_state(model, state, self.program)
-        if getattr(self.cls, "stiff", False) and model.n_states and \
-                self.options.jac_sparsity is None:
-            self.options.jac = ctx.jacobian   # dense: one compiled call per Jacobian
+        if model.n_states:   # an implicit method's Jacobian columns in one call
+            self.options.fun_columns = ctx.minor_columns
+            self.options.solve_lu = solve_lu_compiled
         return ctx
 
     def _fast_forward(self, t, x, S, g):
@@ -154,14 +156,38 @@ class AcceleratedRun(_Run):
         self.grid_next = i
         return rows, np.array(times)
 
+    def _record_dense(self, times, dense):
+        """The output grid's rows within a variable step: the interpolant's states at
+        `times` in one call of it, their rows in one compiled call (dense_rows.py)."""
+        if self.program is None or self.program.run_module is None:
+            return super()._record_dense(times, dense)
+        ctx = self.ctx
+        T = np.array(times, dtype=float)
+        X = np.array(np.asarray(dense(T), dtype=float).T, order="C")
+        R = self.program.function("dense_rows")(
+            T, X, ctx.hits_array(self.nohits), ctx.discrete, ctx.modes, ctx.held_values.flat,
+            self.program.params, ctx.fallback_table, np.empty((len(T), self.row_width)))
+        bad = ~np.isfinite(R[:, :self.recorder.width].sum(axis=1))
+        if bad.any():   # as the normal loop: the rows up to the first bad one, then its error
+            k = int(np.argmax(bad))
+            self._store_rows(T[:k + 1], R[:k + 1], X[:k + 1])
+            self._non_finite_output(T[k], X[k], None)
+        self._store_rows(T, R, X)
+
     def _record_rows(self, T, R, X):
-        recorder = self.recorder
+        """Record a native segment's rows: all, or on an output grid the grid's."""
         if self.grid is None:
-            recorder.record_rows(T, R[:, :recorder.width], X)
+            self._store_rows(T, R, X)
         else:
             rows, times = self._grid_rows(T)
             if rows:
-                recorder.record_rows(times, R[rows, :recorder.width], X[rows])
+                self._store_rows(times, R[rows], X[rows])
+
+    def _store_rows(self, T, R, X):
+        """Record rows T, R, X, and each Scope's log of its input at its decimation (as
+        the normal loop's Recorder.record at every recorded row)."""
+        recorder = self.recorder
+        recorder.record_rows(T, R[:, :recorder.width], X)
         for sc, (a, size, shape) in zip(recorder.scopes, self.scope_columns):
             picked = np.nonzero((sc["count"] + np.arange(len(T))) % sc["every"] == 0)[0]
             sc["t"].extend(T[picked].tolist())

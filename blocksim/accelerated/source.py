@@ -8,7 +8,7 @@ functions of arrays instead of closures over a run context:
         `decide` the blocks' modes are decided and stored in M (one function for the
         normal mode's three major passes: a third of the compile time)
     crossings(t, x, Z, D, M, H, P, FB) -> the zero-crossing signals (Z: the signals they read)
-    jacobian(t, x, D, M, H, P, FB) -> d(dx/dt)/dx by forward differences
+    minor_columns(t, X, D, M, H, P, FB) -> dx/dt at each column of X
 
 D, M: the discrete/work states and modes; H: every signal's held value, flat (`layout`);
 P: the kernels' parameters, numbers in one flat array P[0] (the code holds their
@@ -239,22 +239,16 @@ def generate_major(program):
     return "\n".join(w.lines)
 
 
-def generate_jacobian() -> str:
-    """d(dx/dt)/dx by forward differences over the compiled minor, in one call (steps
-    √ε·max(1, |x_j|), as scipy's own first guess)."""
+def generate_minor_columns() -> str:
+    """dx/dt at each column of X (n × k), in one call: scipy's vectorised RHS, through
+    which its implicit methods take their finite-difference Jacobian (num_jac, as in the
+    normal mode, so both modes step alike)."""
     return "\n".join([
-        "def jacobian(t, x, D, M, H, P, FB):",
-        "    f0 = minor(t, x, D, M, H, P, FB)",
-        "    n = x.size",
-        "    J = np.empty((n, n))",
-        "    xp = x.copy()",
-        "    for j in range(n):",
-        "        h = 1.4901161193847656e-08 * max(1.0, abs(x[j]))",
-        "        xp[j] = x[j] + h",
-        "        h = xp[j] - x[j]",
-        "        J[:, j] = (minor(t, xp, D, M, H, P, FB) - f0) / h",
-        "        xp[j] = x[j]",
-        "    return J"])
+        "def minor_columns(t, X, D, M, H, P, FB):",
+        "    F = np.empty_like(X)",
+        "    for j in range(X.shape[1]):",
+        "        F[:, j] = minor(t, X[:, j].copy(), D, M, H, P, FB)",
+        "    return F"])
 
 
 def crossing_inputs(model) -> list[int]:

@@ -456,7 +456,7 @@ class _Run:
             if self.steady is not None:
                 from .trim import steady_state
                 x = steady_state(model, self.steady.get("hold", ()), self.steady.get("moving", ()),
-                                 self.steady.get("bounds"), t=t)
+                                 self.steady.get("bounds"), t=t, context=self._new_context())
             self.ctx = ctx = self._new_context()
             hits = model.hits_at(t, init=True)
         else:
@@ -542,14 +542,19 @@ class _Run:
         limit = t_end - 1e-12 * max(1.0, abs(t_end))
         if grid is None or i >= len(grid) or grid[i] >= limit:
             return
-        dense = self.stepper.dense()   # one interpolant per step
-        while i < len(grid) and grid[i] < limit:
-            xi = np.array(dense(grid[i]), dtype=float)
-            S = self.ctx.major(grid[i], xi, self.nohits)
-            if not math.isfinite(self.recorder.record(grid[i], S, xi).sum()):
-                self._non_finite_output(grid[i], xi, None)
-            i += 1
-        self.grid_next = i
+        j = i
+        while j < len(grid) and grid[j] < limit:
+            j += 1
+        self._record_dense(grid[i:j], self.stepper.dense())   # one interpolant per step
+        self.grid_next = j
+
+    def _record_dense(self, times, dense):
+        """Record the output grid's `times` (s, within the last step) from its interpolant."""
+        for t in times:
+            xi = np.array(dense(t), dtype=float)
+            S = self.ctx.major(t, xi, self.nohits)
+            if not math.isfinite(self.recorder.record(t, S, xi).sum()):
+                self._non_finite_output(t, xi, None)
 
     def _locate(self, t_a, t_b, g_a, fired, leave_zero):
         """Bisect [t_a, t_b] to the earliest crossing: (t just before it, t just after it,

@@ -53,10 +53,13 @@ def _bounds(model, bounds, free):
     return lo[free], hi[free]
 
 
-def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-10):
+def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-10,
+                 context=None):
     """The continuous state (array) with zero derivatives, `hold` blocks kept at x0.
 
-    bounds: {block path or state name: [low, high]} for the solved states.
+    bounds: {block path or state name: [low, high]} for the solved states. context: a
+    fresh run context to evaluate the model in (default: a normal one; the accelerated
+    mode passes its compiled one).
     Raises SimulationError, naming the worst states, if no such state is found within
     `tol` (relative to each derivative's size at x0, or its state's size per second).
     """
@@ -67,7 +70,7 @@ def steady_state(model, hold=(), moving=(), bounds=None, t=0.0, x0=None, tol=1e-
     rows = np.setdiff1d(np.arange(model.n_states), ignored)
     if not free.size:
         return x0
-    ctx = model.new_context()   # this solve's own run state
+    ctx = model.new_context() if context is None else context   # this solve's own run state
     minor_checked, major_checked = ctx.checked()
     major_checked(t, x0, model.hits_at(t, init=True))   # fill held outputs
     f0 = minor_checked(t, x0)

@@ -52,6 +52,11 @@ class SolverOptions:
     dt: float | None = None      # s, fixed-step size
     jac_sparsity: object = None
     jac: object = None           # a callable (t, x) -> d(dx/dt)/dx for the implicit methods
+    # a callable (t, X) -> dx/dt at each column of X (n × k): the implicit methods' finite-
+    # difference Jacobian in one call (scipy's `vectorized`)
+    fun_columns: object = None
+    # a callable (lu_factor's factors, b) -> x for dense implicit methods' plain solves
+    solve_lu: object = None
 
 
 class Stepper:

@@ -31,9 +31,10 @@ def solve_lu_plain(factors, b):
     return x
 
 
-def use_plain_solves(solver):
-    """Make a dense scipy Radau or BDF solver's linear solves thread-independent."""
+def use_plain_solves(solver, solve=None):
+    """Make a dense scipy Radau or BDF solver's linear solves thread-independent, with
+    `solve` (factors, b) -> x (default solve_lu_plain)."""
     if solver.n <= PLAIN_SOLVE_MAX_STATES and not hasattr(solver.J, "tocsc"):
-        solver.solve_lu = solve_lu_plain
+        solver.solve_lu = solve or solve_lu_plain
     return solver
 

@@ -33,13 +33,20 @@ class ScipyStepper(Stepper):
         kwargs = {"rtol": o.rtol, "atol": o.atol, "max_step": o.max_step}
         if o.first_step is not None:
             kwargs["first_step"] = min(o.first_step, max(self.t_bound - t, 1e-300))
+        fun = self.fun
         if self.stiff and o.jac is not None:
             kwargs["jac"] = o.jac
-        elif self.stiff and o.jac_sparsity is not None:
-            kwargs["jac_sparsity"] = o.jac_sparsity
+        else:
+            if self.stiff and o.jac_sparsity is not None:
+                kwargs["jac_sparsity"] = o.jac_sparsity
+            if self.stiff and o.fun_columns is not None:
+                kwargs["vectorized"] = True
+                fun = _by_columns(self.fun, o.fun_columns, self)
         self._overhead += 1 if "first_step" in kwargs else 2   # f(t0), initial-step probe
-        solver = self.method(self.fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
-        return use_plain_solves(solver) if self.stiff and self.method is not LSODA else solver
+        solver = self.method(fun, t, x, max(self.t_bound, np.nextafter(t, np.inf)), **kwargs)
+        if self.stiff and self.method is not LSODA:
+            return use_plain_solves(solver, o.solve_lu)
+        return solver
 
     def _step_impl(self):
         if self.solver is None:
@@ -90,6 +97,17 @@ def _counted(fun, stepper):
         stepper.n_rhs += 1
         return fun(t, x)
     return counted
+
+
+def _by_columns(single, columns, stepper):
+    """scipy's vectorised fun: a state (n × 1) through `single` (counted there), the
+    Jacobian's columns (n × k) through `columns` in one call, counted as k evaluations."""
+    def vectorised(t, X):
+        if X.shape[1] == 1:
+            return single(t, X[:, 0])[:, None]
+        stepper.n_rhs += X.shape[1]
+        return columns(t, X)
+    return vectorised
 
 
 class ScipyRK23(ScipyStepper):

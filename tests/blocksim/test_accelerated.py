@@ -56,15 +56,6 @@ def test_mass_spring_damper_variable_step_same_steps():
     assert_same(normal, accelerated, rtol=1e-9)
 
 
-def test_mass_spring_damper_radau_with_the_compiled_jacobian():
-    # the Jacobian by compiled differences instead of scipy's: another Newton matrix,
-    # the same solution to well within the tolerance
-    normal, accelerated = both(build_msd(), t_final=10.0, solver="radau", rtol=1e-8,
-                               atol=1e-10, output_step=0.5)
-    assert accelerated.stats["jacobian_evaluations"] >= 1
-    np.testing.assert_allclose(accelerated["x.out"], normal["x.out"], rtol=0, atol=1e-8)
-
-
 def test_lag_chain_rk4():
     # 10 lags (21 blocks; each call site costs numba ~40 ms to compile: the benchmark
     # runs the 50-lag chain)
