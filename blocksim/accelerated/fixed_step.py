@@ -1,13 +1,18 @@
 """The native stepping loop of a fixed-step solver: the tableau's stages as compiled code.
 
-`segment(...)` takes the fixed steps k..k_end (t_k = t0 + k·dt) from (t, x), recording
-each step's logged signals into preallocated rows, exactly as the Python loop does them:
-the stages from the same tableau in the same order, then the step end's major pass with
-the modes decided, whose dx/dt is the next step's first stage. It stops before
+`segment(...)` takes the fixed steps k..k_end (t_k = t0 + k·dt) from (t, x), writing the
+rows the Python loop would record into preallocated arrays, exactly as that loop makes
+them: the stages from the same tableau in the same order, then the step end's major pass
+with the modes decided, whose dx/dt is the next step's first stage. With an output grid
+(`gridded`), the grid times inside a step come first, each from the step's cubic Hermite
+(the solver's dense output, `solvers/base.py::Hermite`, its end slope one more minor
+pass) and a major pass there with the modes held (`run/simulate.py::_record_grid`);
+the step end is a row only if it is the next grid time (`_record`). It stops before
 committing a step at which anything the Python loop must handle happens — a mode
-changes, a zero-crossing signal changes sign, a state or logged value is not finite —
-and returns how many steps it took; the Python loop then takes that step itself.
-Sample hits and time events are never inside a segment (the caller ends it before them).
+changes, a zero-crossing signal changes sign, a state or logged value is not finite, the
+rows would not fit — and returns how many steps it took; the Python loop then takes
+that step itself. Sample hits and time events are never inside a segment (the caller
+ends it before them).
 """
 
 from __future__ import annotations
@@ -15,13 +20,25 @@ from __future__ import annotations
 from ..solvers.explicit_rk import _stage_expr
 from .source import crossing_inputs, generate_pack
 
+# as the Python loop: a grid time within this (relative, at least absolute) of a step end
+# is that step end
+GRID_TOL = 1e-12
+
 
 def generate_segment(model, tableau, recorded) -> str:
-    """The segment function for `tableau` (A, b, c, order) recording signals `recorded`."""
+    """The segment function for `tableau` (A, b, c, order) recording signals `recorded`.
+
+    segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, G, gi, gridded, T, R, X)
+    -> (steps taken, rows written, next grid index, minor passes for the grid, t, x,
+    dx/dt at t, crossings at t); G: the output grid (s), gi its next time's index."""
     A, b, c, _ = tableau
-    lines = ["def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, T, R, X):",
+    lines = ["def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, G, gi, gridded,",
+             "            T, R, X):",
              "    n = 0",
+             "    m = 0",
+             "    n_dense = 0",
              "    Ms = M.copy()",
+             "    row = empty(R.shape[1])",
              "    while k <= k_end:",
              "        t_new = t0 + k * dt",
              "        h = t_new - t",
@@ -42,14 +59,53 @@ def generate_segment(model, tableau, recorded) -> str:
         lines += [f"        g_new = crossings(t_new, x_new, ({z}), D, M, H, P, FB)",
                   "        if ((g < 0) != (g_new < 0)).any() or ((g > 0) != (g_new > 0)).any():",
                   "            break"]
-    lines += ["        " + line for line in generate_pack(recorded)]
-    lines += ["        if not isfinite(R[n].sum()):",
+    lines += ["        " + line for line in generate_pack(recorded, "row")]
+    lines += ["        if not isfinite(row.sum()):",
               "            break",
-              "        T[n] = t_new",
-              "        X[n] = x_new",
+              "        j = m",
+              "        if gridded:",
+              f"            near = {GRID_TOL!r} * max(1.0, abs(t_new))",
+              "            inside = gi < G.size and G[gi] < t_new - near",
+              "            if inside:",
+              "                f_end = minor(t_new, x_new, D, M, H, P, FB)",
+              "            while gi < G.size and G[gi] < t_new - near and j < T.size:",
+              "                s = (G[gi] - t) / h",
+              "                xi = ((1 + 2 * s) * (1 - s) ** 2 * x + s * (1 - s) ** 2 * h * f0",
+              "                      + s * s * (3 - 2 * s) * x_new + s * s * (s - 1) * h * f_end)",
+              "                S, _ = major(G[gi], xi, hits, False, D, M, H, P, FB)"]
+    lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
+    lines += ["                if not isfinite(R[j].sum()):",
+              "                    break",
+              "                T[j] = G[gi]",
+              "                X[j] = xi",
+              "                j += 1",
+              "                gi += 1",
+              "            if gi < G.size and G[gi] < t_new - near:",
+              "                gi -= j - m   # a grid row failed or did not fit: not this step",
+              "                break",
+              "            at_grid = gi < G.size and abs(G[gi] - t_new) <= near",
+              "            if at_grid and j == T.size:",
+              "                gi -= j - m",
+              "                break",
+              "            if inside:",
+              "                n_dense += 1",
+              "            if at_grid:",
+              "                T[j] = G[gi]",
+              "                R[j] = row",
+              "                X[j] = x_new",
+              "                j += 1",
+              "                gi += 1",
+              "        else:",
+              "            if j == T.size:",
+              "                break",
+              "            T[j] = t_new",
+              "            R[j] = row",
+              "            X[j] = x_new",
+              "            j += 1",
+              "        m = j",
               "        t, x, f0 = t_new, x_new, f_new",
               *(["        g = g_new"] if model.n_zero_crossings else []),
               "        n += 1",
               "        k += 1",
-              "    return n, t, x, f0, g"]
+              "    return n, m, gi, n_dense, t, x, f0, g"]
     return "\n".join(lines)

@@ -30,8 +30,9 @@ class AcceleratedRun(_Run):
     def __init__(self, model, *settings, **named):
         super().__init__(model, *settings, **named)   # the normal loop's settings, as given
         self.settings = (settings, named)
-        self.native = self.fixed and model.n_states > 0 and self._grid_on_steps() and all(
+        self.native = self.fixed and model.n_states > 0 and all(
             cb.rate.is_discrete for cb in model.update_blocks)
+        self.native_steps = 0   # of the steps, those taken in native segments
         scoped = [model.signals[sc["sid"]] for sc in self.recorder.scopes]
         recorded = list(self.recorder.chosen) + scoped
         tableau = getattr(self.cls, "tableau", None) if self.native else None
@@ -52,6 +53,7 @@ class AcceleratedRun(_Run):
             widths = [s.size for s in recorded]
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, sum(widths))),
                             np.empty((CHUNK, model.n_states)))
+            self.native_grid = self.grid if self.grid is not None else np.zeros(0)
             self.scope_columns = []
             offset = self.recorder.width
             for sig in scoped:
@@ -104,20 +106,25 @@ class AcceleratedRun(_Run):
         k_end = min(k + CHUNK - 1, math.floor((stop - t0) / dt - 0.5))
         if k_end <= k:
             return t, x, S, g
-        f0 = stepper.f_start if stepper.f_start is not None else ctx.minor(t, x)
+        f0 = stepper.f_start
+        if f0 is None:   # the first stage, as the stepper would evaluate (and count) it
+            f0 = ctx.minor(t, x)
+            stepper.n_rhs += 1
         g0 = g if g is not None else np.zeros(0)
         T, R, X = self.buffers
-        n, t_n, x_n, f_n, g_n = self.program.function("segment")(
+        n, m, self.grid_next, n_dense, t_n, x_n, f_n, g_n = self.program.function("segment")(
             t, x, f0, g0, t0, dt, k, k_end, ctx.hits_array(self.nohits), ctx.discrete,
-            ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table, T, R, X)
+            ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table,
+            self.native_grid, self.grid_next, self.grid is not None, T, R, X)
         if n == 0:
             stepper.f_start = f0
             return t, x, S, g
-        self._record_rows(T[:n], R[:n], X[:n])
+        self._record_rows(T[:m], R[:m], X[:m])
         stepper.t, stepper.x, stepper.t_old, stepper.x_old = t_n, x_n, t_n, x_n
         stepper.f_start = f_n
         stepper.n_steps += n
-        stepper.n_rhs += n * (stepper.stages - 1)
+        stepper.n_rhs += n * (stepper.stages - 1) + n_dense
+        self.native_steps += n
         self.t, self.x = t_n, x_n
         return t_n, x_n, ctx.major(t_n, x_n, self.nohits), (g_n if g is not None else None)
 
@@ -129,39 +136,15 @@ class AcceleratedRun(_Run):
         stats["mode"] = "normal" if self.program is None else "accelerated"
         if self.program is not None:
             stats["compiled"] = self.program.compiling
+            stats["native_steps"] = self.native_steps
         return stats
 
-    def _grid_on_steps(self) -> bool:
-        """No output grid, or every grid time at a step end t0 + k·dt (as the loop's
-        `_record` matches them): the native steps' rows then hold the grid's rows."""
-        grid = self.grid
-        if grid is None:
-            return True
-        k = np.round((grid - self.t0) / self.dt)
-        ends = np.minimum(self.t0 + k * self.dt, self.tf)
-        return bool(np.all(np.abs(ends - grid) <= 1e-12 * np.maximum(1.0, np.abs(grid))))
-
-    def _grid_rows(self, T):
-        """(rows of T at the next grid times, those grid times): the rows the normal loop's
-        `_record` keeps on an output grid; the others were only checked (finite)."""
-        grid, i = self.grid, self.grid_next
-        rows, times = [], []
-        for j, t in enumerate(T.tolist()):
-            if i < len(grid) and abs(grid[i] - t) <= 1e-12 * max(1.0, abs(t)):
-                rows.append(j)
-                times.append(grid[i])
-                i += 1
-        self.grid_next = i
-        return rows, np.array(times)
-
     def _record_rows(self, T, R, X):
+        """Record the rows a segment wrote (the loop's `_record` and `_record_grid` rows),
+        and the Scope logs' share of them (every `every`-th recorded row, as
+        Recorder.record keeps them)."""
         recorder = self.recorder
-        if self.grid is None:
-            recorder.record_rows(T, R[:, :recorder.width], X)
-        else:
-            rows, times = self._grid_rows(T)
-            if rows:
-                recorder.record_rows(times, R[rows, :recorder.width], X[rows])
+        recorder.record_rows(T, R[:, :recorder.width], X)
         for sc, (a, size, shape) in zip(recorder.scopes, self.scope_columns):
             picked = np.nonzero((sc["count"] + np.arange(len(T))) % sc["every"] == 0)[0]
             sc["t"].extend(T[picked].tolist())

@@ -281,15 +281,16 @@ def generate_crossings(program):
     return "\n".join(w.lines)
 
 
-def generate_pack(signals, offsets_name="R", row="n") -> list[str]:
-    """Lines writing the chosen signals into row `row` of the 2-D array R."""
+def generate_pack(signals, target="R", row=None) -> list[str]:
+    """Lines writing the chosen signals S[id] into the 1-D array `target`, or into its
+    row `row` (an expression) if it is 2-D."""
     lines, offset = [], 0
+    at = f"{target}[" if row is None else f"{target}[{row}, "
     for sig in signals:
         if sig.shape == ():
-            lines.append(f"{offsets_name}[{row}, {offset}] = S[{sig.id}]")
+            lines.append(f"{at}{offset}] = S[{sig.id}]")
         else:
-            lines.append(f"{offsets_name}[{row}, {offset}:{offset + sig.size}] = "
-                         f"ravel(S[{sig.id}])")
+            lines.append(f"{at}{offset}:{offset + sig.size}] = ravel(S[{sig.id}])")
         offset += sig.size
     return lines
 

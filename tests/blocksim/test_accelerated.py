@@ -438,18 +438,14 @@ def test_the_flagship_runs_compiled_with_no_callback(recwarn):
     assert_same(normal, accelerated)
 
 
-@pytest.mark.parametrize("output_step,native", [(0.01, True), (0.0015, False)])
-def test_an_output_grid_on_the_steps_keeps_the_native_loop(monkeypatch, output_step, native):
-    # a grid whose times are step ends (10 ms on 1 ms steps) is recorded from the native
-    # steps' rows; one between steps (1.5 ms) is interpolated by the Python loop. Both
-    # give the normal mode's rows.
-    from blocksim.accelerated.run import AcceleratedRun
-    calls = []
-    real = AcceleratedRun._record_rows
-    monkeypatch.setattr(AcceleratedRun, "_record_rows",
-                        lambda self, *rows: calls.append(len(rows[0])) or real(self, *rows))
+@pytest.mark.parametrize("output_step", [0.01, 0.0015])
+def test_an_output_grid_keeps_the_native_loop(output_step):
+    # a grid whose times are step ends (10 ms on 1 ms steps) and one between steps
+    # (1.5 ms): both give the normal mode's rows, the native loop taking every step but
+    # the last (onto t_final; more in tests/blocksim/test_accelerated_grid.py)
     normal, accelerated = both(build_msd(), t_final=1.0, solver="rk4", dt=1e-3,
                                output_step=output_step)
     assert_same(normal, accelerated)
-    assert len(accelerated.t) == math.floor(1.0 / output_step + 1e-9) + 1 + (not native)
-    assert (sum(calls) > 900) == native        # nearly all 1000 steps taken natively
+    # 0, h, 2h, … and t_final itself where h does not divide 1 s
+    assert len(accelerated.t) == math.floor(1.0 / output_step + 1e-9) + 1 + (output_step == 0.0015)
+    assert accelerated.stats["native_steps"] == 999

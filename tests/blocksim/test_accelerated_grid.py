@@ -1,0 +1,151 @@
+"""The accelerated mode's native fixed-step loop with an output grid (issue 17).
+
+The grid's rows between steps are made inside the native segment, as the normal loop's
+`_record_grid` makes them: the step's cubic Hermite at the grid time, then a major pass
+there. Expected values: the normal mode's rows (the reference; its grid is checked
+against analytic solutions in test_output_grid.py), to 1e-10 relative as the issue asks
+for fixed steps, and an analytic solution where one is at hand. That the native loop
+took the steps is read from `stats["native_steps"]` (the steps taken in native
+segments): the Python loop takes only the step onto each sample hit and the final
+time, and a step at which something happens (a zero crossing, a mode change, a full
+buffer).
+"""
+
+import numpy as np
+import pytest
+
+import blocks
+from blocksim import Diagram, simulate
+
+
+def both(diagram, **options):
+    """(normal, accelerated) Results of one diagram with the same options."""
+    return simulate(diagram, **options), simulate(diagram, mode="accelerated", **options)
+
+
+def assert_same(normal, accelerated, rtol=1e-10):
+    """The same rows, times and step counts (the dense output's minor passes included)."""
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    assert accelerated.names == normal.names
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=rtol, atol=1e-300,
+                                   err_msg=name)
+    np.testing.assert_allclose(accelerated.states, normal.states, rtol=rtol, atol=1e-300)
+    for key in ("steps", "rhs_evaluations", "events"):
+        assert accelerated.stats[key] == normal.stats[key], key
+
+
+def integrated_sine(scope=False):
+    """y' = sin t, y(0) = 0: y = 1 − cos t."""
+    d = Diagram("sine_integral")
+    d.add("src", blocks.Sine())
+    d.add("y", blocks.Integrator())
+    d.connect("src", "y")
+    if scope:
+        d.add("scope", blocks.Scope(name="seen", decimation=3))
+        d.connect("y", "scope")
+    return d
+
+
+def test_a_grid_between_the_steps_is_recorded_natively():
+    # 1.5 ms on 1 ms steps: two steps in three hold a grid time inside
+    normal, accelerated = both(integrated_sine(), t_final=1.0, solver="rk4", dt=1e-3,
+                               output_step=0.0015)
+    assert_same(normal, accelerated)
+    expected_t = np.append(np.arange(667) * 0.0015, 1.0)   # 0, 1.5 ms, … 0.999 s, t_final
+    np.testing.assert_allclose(accelerated.t, expected_t, rtol=0, atol=1e-15)
+    # rk4 at 1 ms and its Hermite: errors ~1e-13; y = 1 − cos t
+    np.testing.assert_allclose(accelerated["y.out"], 1 - np.cos(expected_t), rtol=0, atol=1e-11)
+    # steps 1..999 natively, the last one (onto t_final) by the Python loop
+    assert accelerated.stats["steps"] == 1000
+    assert accelerated.stats["native_steps"] == 999
+
+
+def test_irregular_output_times():
+    # output_times: some between steps, some on step ends (0.5 s, 0.8 s, t_final), one
+    # right after the start and two in one step
+    times = [0.0, 0.0003, 0.1, 0.1234567, 0.12349, 0.5, 0.77777, 0.8, 0.9995, 1.0]
+    normal, accelerated = both(integrated_sine(), t_final=1.0, solver="rk4", dt=1e-3,
+                               output_times=times)
+    assert_same(normal, accelerated)
+    np.testing.assert_array_equal(accelerated.t, times)
+    np.testing.assert_allclose(accelerated["y.out"], 1 - np.cos(times), rtol=0, atol=1e-11)
+    assert accelerated.stats["native_steps"] == 999
+
+
+def test_a_grid_whose_rows_overfill_the_buffers(monkeypatch):
+    # 0.25 ms on 1 ms steps: 4 rows a step (3 inside, the step end). With 16-row buffers
+    # a segment holds 4 steps and stops before the 5th, which the Python loop takes:
+    # 200 cycles of 4 native steps + 1 Python step (the last Python one onto t_final)
+    from blocksim.accelerated import run
+    monkeypatch.setattr(run, "CHUNK", 16)
+    normal, accelerated = both(integrated_sine(), t_final=1.0, solver="rk4", dt=1e-3,
+                               output_step=0.00025)
+    assert_same(normal, accelerated)
+    assert len(accelerated.t) == 4001
+    assert accelerated.stats["native_steps"] == 800
+
+
+def sampled_lag():
+    """A lag following a sine sampled every 50 ms: x' = zoh(sin 3t) − x."""
+    d = Diagram("sampled_lag")
+    d.add("src", blocks.Sine(frequency=3.0))
+    d.add("zoh", blocks.ZeroOrderHold(sample_time=0.05))
+    d.add("err", blocks.Sum("+-"))
+    d.add("lag", blocks.Integrator())
+    d.connect("src", "zoh")
+    d.connect("zoh", "err.in1")
+    d.connect("lag", "err.in2")
+    d.connect("err", "lag")
+    return d
+
+
+def test_a_grid_with_a_sample_rate_block():
+    # 12 ms on 5 ms steps, hits every 50 ms: the Python loop takes the step onto each of
+    # the 20 hits (the last one is t_final), the native loop the 180 others
+    normal, accelerated = both(sampled_lag(), t_final=1.0, solver="rk4", dt=5e-3,
+                               output_step=0.012)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["steps"] == 200
+    assert accelerated.stats["native_steps"] == 180
+    # the held value at a grid time is the sine at the last hit (on a hit: that hit's)
+    t = accelerated.t
+    last_hit = np.floor(t / 0.05 + 1e-9) * 0.05
+    np.testing.assert_allclose(accelerated["zoh.out"], np.sin(3 * last_hit), rtol=0, atol=1e-14)
+
+
+def test_a_grid_with_zero_crossings_and_modes():
+    # 2 sin 2πt through a saturation at ±1: its limits, crossed at t = 1/12, 5/12, 7/12
+    # and 11/12 s (sin 2πt = ±1/2), are events of the Python loop; between them the
+    # native loop takes the steps and their grid rows
+    d = Diagram("saturated")
+    d.add("src", blocks.Sine(amplitude=2.0, frequency=2 * np.pi))
+    d.add("sat", blocks.Saturation(upper=1.0, lower=-1.0))
+    d.add("y", blocks.Integrator())
+    d.connect("src", "sat")
+    d.connect("sat", "y")
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=1e-3, output_step=0.0015)
+    assert_same(normal, accelerated)
+    assert accelerated.stats["event_times"] == normal.stats["event_times"]
+    assert accelerated.stats["event_times"] == pytest.approx([1 / 12, 5 / 12, 7 / 12, 11 / 12],
+                                                             abs=1e-9)
+    # each crossing stops a segment: the Python loop takes the step that crosses, the
+    # step it integrates afresh up to just before the crossing (_state_after) and, at
+    # the end, the step onto t_final; the native loop takes the rest, the remainders of
+    # the crossed steps included (1000 + 4 + 4 steps in all)
+    assert accelerated.stats["steps"] == 1008
+    assert accelerated.stats["native_steps"] == 1008 - 2 * 4 - 1
+
+
+def test_a_scope_on_a_grid_logs_every_nth_recorded_row():
+    # a Scope's decimation counts the recorded rows (Recorder.record), on a grid the
+    # grid's rows, not the solver's steps
+    normal, accelerated = both(integrated_sine(scope=True), t_final=0.5, solver="rk4",
+                               dt=0.01, output_step=0.015, log=["y.out"])
+    times, values = accelerated.logs["seen"]
+    np.testing.assert_array_equal(times, normal.logs["seen"][0])
+    np.testing.assert_allclose(values, normal.logs["seen"][1], rtol=1e-10)
+    np.testing.assert_allclose(times, accelerated.t[::3], rtol=0, atol=0)
+    assert accelerated.stats["native_steps"] == 49
+    # rk4 at 10 ms and its Hermite: errors ~1e-9; y = 1 − cos t
+    np.testing.assert_allclose(values, 1 - np.cos(times), rtol=0, atol=1e-8)
