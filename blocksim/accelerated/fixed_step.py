@@ -38,6 +38,11 @@ def generate_segment(model, tableau, recorded) -> str:
              "    m = 0",
              "    n_dense = 0",
              "    Ms = M.copy()",
+             "    # `decide` as a plain bool: a literal True or False would make numba compile",
+             "    # `major` anew for each (as long as `major` itself) instead of reusing the",
+             "    # version the Python loop calls",
+             "    hold = k < 0",
+             "    decide = not hold",
              "    row = empty(R.shape[1])",
              "    while k <= k_end:",
              "        t_new = t0 + k * dt",
@@ -50,7 +55,7 @@ def generate_segment(model, tableau, recorded) -> str:
               "        if not isfinite(x_new.sum()):",
               "            break",
               "        Ms[:] = M",
-              "        S, f_new = major(t_new, x_new, hits, True, D, M, H, P, FB)",
+              "        S, f_new = major(t_new, x_new, hits, decide, D, M, H, P, FB)",
               "        if not (M == Ms).all():",
               "            M[:] = Ms",
               "            break"]
@@ -72,7 +77,7 @@ def generate_segment(model, tableau, recorded) -> str:
               "                s = (G[gi] - t) / h",
               "                xi = ((1 + 2 * s) * (1 - s) ** 2 * x + s * (1 - s) ** 2 * h * f0",
               "                      + s * s * (3 - 2 * s) * x_new + s * s * (s - 1) * h * f_end)",
-              "                S, _ = major(G[gi], xi, hits, False, D, M, H, P, FB)"]
+              "                S, _ = major(G[gi], xi, hits, hold, D, M, H, P, FB)"]
     lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
     lines += ["                if not isfinite(R[j].sum()):",
               "                    break",

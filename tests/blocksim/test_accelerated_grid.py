@@ -149,3 +149,30 @@ def test_a_scope_on_a_grid_logs_every_nth_recorded_row():
     assert accelerated.stats["native_steps"] == 49
     # rk4 at 10 ms and its Hermite: errors ~1e-9; y = 1 − cos t
     np.testing.assert_allclose(values, 1 - np.cos(times), rtol=0, atol=1e-8)
+
+
+@pytest.mark.slow
+def test_the_flagship_120_s_on_rk4_in_both_modes():
+    # diagrams/hat.yaml, its 50-ms grid (between the 4-ms steps), 120 s: every trace of
+    # the accelerated run within 1e-10 of that trace's own scale (its largest magnitude
+    # in the normal run; a pointwise relative measure is meaningless where a velocity
+    # passes through 0) and the tip within 1e-9 m — the rule for fixed steps.
+    # The two differ only by rounding (numba's order of operations), which the run
+    # carries along: ~1e-11 of the scale over 20 s.
+    from pathlib import Path
+    from blocksim import load
+    model = load(str(Path(__file__).resolve().parents[2] / "diagrams" / "hat.yaml")).compile()
+    normal, accelerated = both(model, t_final=120.0, solver="rk4", dt=4e-3)
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    assert len(normal.t) == 2401                       # the diagram's output_step: 50 ms
+    assert accelerated.stats["native_steps"] == 30000 - 1
+    for name in normal.names:
+        a = np.asarray(accelerated[name]).reshape(len(normal.t), -1)
+        n = np.asarray(normal[name]).reshape(len(normal.t), -1)
+        for j in range(n.shape[1]):
+            scale = np.max(np.abs(n[:, j]))
+            np.testing.assert_allclose(a[:, j], n[:, j], rtol=0, atol=1e-10 * scale,
+                                       err_msg=f"{name}[{j}]")
+    scale = np.max(np.abs(normal.states), axis=0)
+    assert np.all(np.abs(accelerated.states - normal.states) <= 1e-10 * scale)
+    np.testing.assert_allclose(accelerated["arm.tip"], normal["arm.tip"], rtol=0, atol=1e-9)
