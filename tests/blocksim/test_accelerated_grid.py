@@ -165,7 +165,11 @@ def test_the_flagship_120_s_on_rk4_in_both_modes():
     normal, accelerated = both(model, t_final=120.0, solver="rk4", dt=4e-3)
     np.testing.assert_array_equal(accelerated.t, normal.t)
     assert len(normal.t) == 2401                       # the diagram's output_step: 50 ms
-    assert accelerated.stats["native_steps"] == 30000 - 1
+    # the Python loop takes the step after each full segment of CHUNK native steps and
+    # the step onto t_final: 30000 − 7 − 1 with CHUNK = 4096
+    from blocksim.accelerated.run import CHUNK
+    full_segments = (30000 - 1) // (CHUNK + 1)
+    assert accelerated.stats["native_steps"] == 30000 - full_segments - 1
     for name in normal.names:
         a = np.asarray(accelerated[name]).reshape(len(normal.t), -1)
         n = np.asarray(normal[name]).reshape(len(normal.t), -1)
