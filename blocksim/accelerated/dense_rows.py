@@ -13,6 +13,6 @@ def generate_dense_rows(recorded) -> str:
     lines = ["def dense_rows(T, X, hits, D, M, H, P, FB, R):",
              "    for n in range(T.size):",
              "        S = major(T[n], X[n], hits, False, D, M, H, P, FB)[0]"]
-    lines += ["        " + line for line in generate_pack(recorded)]
+    lines += ["        " + line for line in generate_pack(recorded, row="n")]
     lines += ["    return R"]
     return "\n".join(lines)
