@@ -12,13 +12,16 @@ committing a step at which anything the Python loop must handle happens — a mo
 changes, a zero-crossing signal changes sign, a state or logged value is not finite, the
 rows would not fit — and returns how many steps it took; the Python loop then takes
 that step itself. Sample hits and time events are never inside a segment (the caller
-ends it before them).
+ends it before them). After each step the blocks that update at every major step do
+(updates.py); a changed work state makes the next step's first stage and the crossings
+anew, as in the Python loop.
 """
 
 from __future__ import annotations
 
 from ..solvers.explicit_rk import _stage_expr
 from .source import crossing_inputs, generate_pack
+from .updates import step_updaters
 
 # as the Python loop: a grid time within this (relative, at least absolute) of a step end
 # is that step end
@@ -29,8 +32,8 @@ def generate_segment(model, tableau, recorded) -> str:
     """The segment function for `tableau` (A, b, c, order) recording signals `recorded`.
 
     segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, G, gi, gridded, T, R, X)
-    -> (steps taken, rows written, next grid index, minor passes for the grid, t, x,
-    dx/dt at t, crossings at t); G: the output grid (s), gi its next time's index."""
+    -> (steps taken, rows written, next grid index, minor passes besides the stages', t,
+    x, dx/dt at t, crossings at t); G: the output grid (s), gi its next time's index."""
     A, b, c, _ = tableau
     lines = ["def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, G, gi, gridded,",
              "            T, R, X):",
@@ -58,7 +61,8 @@ def generate_segment(model, tableau, recorded) -> str:
               "        S, f_new = major(t_new, x_new, hits, decide, D, M, H, P, FB)",
               "        if not (M == Ms).all():",
               "            M[:] = Ms",
-              "            break"]
+              "            break",
+              "        S_end = S"]
     if model.n_zero_crossings:
         z = "".join(f"S[{sid}], " for sid in crossing_inputs(model))
         lines += [f"        g_new = crossings(t_new, x_new, ({z}), D, M, H, P, FB)",
@@ -109,9 +113,26 @@ def generate_segment(model, tableau, recorded) -> str:
               "            X[j] = x_new",
               "            j += 1",
               "        m = j",
+              *_updates(model),
               "        t, x, f0 = t_new, x_new, f_new",
               *(["        g = g_new"] if model.n_zero_crossings else []),
               "        n += 1",
               "        k += 1",
               "    return n, m, gi, n_dense, t, x, f0, g"]
     return "\n".join(lines)
+
+
+def _updates(model) -> list[str]:
+    """The per-step updates after a committed step (the Python loop's `run_updates` at
+    the top of its next pass): a changed work state changes dx/dt, and may move a
+    crossing signal."""
+    if not step_updaters(model):
+        return []
+    lines = ["        if updates(t_new, x_new, S_end, D, M, H, P, FB):",
+             "            f_new = minor(t_new, x_new, D, M, H, P, FB)",
+             "            n_dense += 1"]
+    if model.n_zero_crossings:
+        z = "".join(f"S[{sid}], " for sid in crossing_inputs(model))
+        lines += ["            S, _ = major(t_new, x_new, hits, hold, D, M, H, P, FB)",
+                  f"            g_new = crossings(t_new, x_new, ({z}), D, M, H, P, FB)"]
+    return lines

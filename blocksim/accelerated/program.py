@@ -23,6 +23,7 @@ from .fixed_step import generate_segment
 from .kernels import fingerprint, jitted
 from .source import (Program, generate_crossings, generate_major, generate_minor,
                      generate_minor_columns, module_header)
+from .updates import compilable, generate_updates, step_updaters
 
 _loaded: dict = {}   # sha256 of a module's source -> the module (one per process)
 
@@ -43,6 +44,9 @@ class AcceleratedProgram:
         if model.n_zero_crossings:
             parts.append(generate_crossings(program))
             names.append("crossings")
+        if model.n_states and step_updaters(model) and compilable(model):
+            parts.append(generate_updates(program))
+            names.append("updates")
         self.program = program
         self.params = program.param_tuple()
         self.fallbacks = program.fallbacks

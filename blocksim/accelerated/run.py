@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import BlocksimWarning, SimulationError
 from ..run.simulate import _Run
 from .context import AcceleratedContext
+from . import updates
 from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
 from .source import NotCompilable
@@ -31,8 +32,7 @@ class AcceleratedRun(_Run):
     def __init__(self, model, *settings, **named):
         super().__init__(model, *settings, **named)   # the normal loop's settings, as given
         self.settings = (settings, named)
-        self.native = self.fixed and model.n_states > 0 and all(
-            cb.rate.is_discrete for cb in model.update_blocks)
+        self.native = self.fixed and model.n_states > 0 and updates.compilable(model)
         self.native_steps = 0   # of the steps, those taken in native segments
         scoped = [model.signals[sc["sid"]] for sc in self.recorder.scopes]
         recorded = list(self.recorder.chosen) + scoped
@@ -161,8 +161,8 @@ class AcceleratedRun(_Run):
 
     def _record_rows(self, T, R, X):
         """Record rows compiled code wrote (a segment's: the loop's `_record` and
-        `_record_grid` rows; or dense rows), and the Scope logs' share of them (every `every`-th recorded row, as
-        Recorder.record keeps them)."""
+        `_record_grid` rows; or dense rows), and the Scope logs' share of them (every
+        `every`-th recorded row, as Recorder.record keeps them)."""
         recorder = self.recorder
         recorder.record_rows(T, R[:, :recorder.width], X)
         for sc, (a, size, shape) in zip(recorder.scopes, self.scope_columns):

@@ -1,0 +1,46 @@
+"""Blocks that update their work state at every major step (a continuous rate) inside
+the accelerated mode's native fixed-step segment (issue 17): the same rows as the
+normal mode's loop, which runs the updates in Python (the reference), to 1e-10."""
+
+import numpy as np
+
+import blocks
+from blocksim import Diagram, simulate
+
+
+def rate_limited_lag():
+    """A square wave (period 1 s) through a RateLimiter (±2/s) into a lag y' = r − y, with a
+    Backlash (play 0.2) on the lag and a Memory of it: work states updated at every
+    major step, one of them with modes and zero crossings."""
+    d = Diagram("rate_limited")
+    d.add("src", blocks.SignalGenerator(waveform="square", amplitude=1.0,
+                                          frequency=2 * np.pi))
+    d.add("limit", blocks.RateLimiter(rising=2.0, falling=-2.0))
+    d.add("lag", blocks.TransferFunction(num=[1.0], den=[0.1, 1.0]))
+    d.add("play", blocks.Backlash(width=0.2))
+    d.add("memory", blocks.Memory())
+    d.connect("src", "limit")
+    d.connect("limit", "lag")
+    d.connect("lag", "play")
+    d.connect("play", "memory")
+    return d
+
+
+def test_per_step_updates_run_in_the_native_segment():
+    options = dict(t_final=2.0, solver="rk4", dt=1e-3)
+    normal = simulate(rate_limited_lag(), **options)
+    accelerated = simulate(rate_limited_lag(), mode="accelerated", **options)
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-12,
+                                   err_msg=name)
+    for key in ("steps", "rhs_evaluations", "events"):
+        assert accelerated.stats[key] == normal.stats[key], key
+    # most steps native: the Python loop takes those at the square wave's edges (time
+    # events), the backlash's engagements (crossings) and the step after each of them
+    assert accelerated.stats["native_steps"] > 0.9 * normal.stats["steps"]
+    # the limiter: the square wave is +1 until 0.5 s, then −1; the output falls from +1
+    # at 2/s until the wave turns back at 1 s: r = 1 − 2(t − 0.5) on [0.5, 1]
+    t, r = accelerated.t, accelerated["limit.out"]
+    ramp = (t > 0.5) & (t <= 1.0)
+    np.testing.assert_allclose(r[ramp], 1 - 2 * (t[ramp] - 0.5), rtol=0, atol=1e-9)
