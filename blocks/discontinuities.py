@@ -177,34 +177,57 @@ class RateLimiter(Block):
 CRITERIA = ("u2 >= threshold", "u2 > threshold", "u2 ~= 0")
 
 
-def _passes(c, criterion, threshold):
-    """Does the control c pass criterion CRITERIA[criterion] (element-wise)?"""
-    if criterion == 0:
-        return c >= threshold
-    if criterion == 1:
-        return c > threshold
-    return c != 0
-
-
-def switch_modes(t, u, x, d, m, criterion, threshold):
-    c = u[1]
+def _mode(c, passes):
+    """The mode (1.0 while the control passes, else 0.0) from the test's result."""
     if isinstance(c, float):
-        return 1.0 if _passes(c, criterion, threshold) else 0.0
-    return _passes(c, criterion, threshold).astype(np.float64)
+        return 1.0 if passes else 0.0
+    return passes.astype(np.float64)
 
 
-def switch_outputs(t, u, x, d, m, criterion, threshold):
+def _switch(u, m, passes):
+    """in1 where the held mode (or, undecided, the test's result) passes, else in3."""
     a, c, b = u
     if isinstance(m, float):
-        passes = _passes(c, criterion, threshold) if m == UNSET else m > 0
+        if m != UNSET:
+            passes = m > 0
         if isinstance(a, float):
             if isinstance(b, float):
                 return a if passes else b
         return np.where(passes, a, b)
-    return np.where(np.where(m == UNSET, _passes(c, criterion, threshold), m > 0), a, b)
+    return np.where(np.where(m == UNSET, passes, m > 0), a, b)
 
 
-def switch_crossings(t, u, x, d, m, criterion, threshold):
+# one kernel per criterion (CRITERIA), the test written out in each
+def switch_modes_at_least(t, u, x, d, m, threshold):
+    return _mode(u[1], u[1] >= threshold)
+
+
+def switch_modes_above(t, u, x, d, m, threshold):
+    return _mode(u[1], u[1] > threshold)
+
+
+def switch_modes_nonzero(t, u, x, d, m, threshold):
+    return _mode(u[1], u[1] != 0)
+
+
+def switch_outputs_at_least(t, u, x, d, m, threshold):
+    return _switch(u, m, u[1] >= threshold)
+
+
+def switch_outputs_above(t, u, x, d, m, threshold):
+    return _switch(u, m, u[1] > threshold)
+
+
+def switch_outputs_nonzero(t, u, x, d, m, threshold):
+    return _switch(u, m, u[1] != 0)
+
+
+SWITCH_KERNELS = {"u2 >= threshold": (switch_modes_at_least, switch_outputs_at_least),
+                  "u2 > threshold": (switch_modes_above, switch_outputs_above),
+                  "u2 ~= 0": (switch_modes_nonzero, switch_outputs_nonzero)}
+
+
+def switch_crossings(t, u, x, d, m, threshold):
     return flat(u[1]) - threshold
 
 
@@ -219,18 +242,18 @@ class Switch(Block):
     detect_crossings = Param(Flag(), True, "locate switching instants by zero crossings")
 
     def setup(self):
-        criterion = CRITERIA.index(self.criterion)
-        rule = criterion, 0.0 if criterion == 2 else float(self.threshold)
+        threshold = 0.0 if self.criterion == "u2 ~= 0" else float(self.threshold)
+        modes, outputs = SWITCH_KERNELS[self.criterion]
         self.add_input("in1")
         self.add_input("in2", doc="the control")
         self.add_input("in3")
         self.add_output("out", shape=self._out_shape)
         self.add_modes(UNSET, shape="in2")   # 1 while the control passes, else 0
-        self.add_kernel("modes", switch_modes, *rule)
-        self.add_kernel("outputs", switch_outputs, *rule)
+        self.add_kernel("modes", modes, threshold)
+        self.add_kernel("outputs", outputs, threshold)
         if self.detect_crossings:
             self.add_zero_crossings("in2", "either")
-            self.add_kernel("zero_crossings", switch_crossings, *rule)
+            self.add_kernel("zero_crossings", switch_crossings, threshold)
 
     def _out_shape(self, shapes):
         try:

@@ -253,8 +253,10 @@ class DiscreteIntegrator(Block):
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 
 
-def _pid_step(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden):
-    """(v, I[n], f[n]) at this hit from the stored previous values (work state d)."""
+def _pid_step(e, d, step):
+    """(v, I[n], f[n]) at this hit from the stored previous values (work state d);
+    step = (Ts, w0, w1, Kp, Ki, Kd, N, a, 1 + w1·a)."""
+    ts, w0, w1, kp, ki, kd, n, fa, fden = step
     started, i_prev, f_prev = d[..., 0], d[..., 1], d[..., 2]
     e_prev, c_prev, gate = d[..., 3], d[..., 4], d[..., 5]
     integ = i_prev + ts * (gate * ki * (w1 * e + w0 * e_prev) + c_prev)
@@ -266,9 +268,10 @@ def _pid_step(e, d, ts, w0, w1, kp, ki, kd, n, fa, fden):
     return v, integ, filt
 
 
-def _pid_record(e_step, e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
-    """The new work state (started, I, f, e, c, gate); the step reads e_step."""
-    v, integ, filt = _pid_step(e_step, d, ts, w0, w1, kp, ki, kd, n, fa, fden)
+def _pid_record(e_step, e, d, step):
+    """(the new work state (started, I, f, e, c, gate) without anti-windup, the
+    unlimited output v); the step reads e_step."""
+    v, integ, filt = _pid_step(e_step, d, step)
     new = np.empty(d.shape)
     new[..., 0] = 1.0
     new[..., 1] = integ
@@ -276,36 +279,75 @@ def _pid_record(e_step, e, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, a
     new[..., 3] = e
     new[..., 4] = 0.0     # the back-calculation term c
     new[..., 5] = 1.0     # the integration gate
-    if anti_windup == 2:
-        new[..., 4] = kb * (clip(v, lo, hi) - v)
-    elif anti_windup == 1:
-        push = ki * e
-        new[..., 5] = np.where(((v >= hi) & (push > 0)) | ((v <= lo) & (push < 0)), 0.0, 1.0)
+    return new, v
+
+
+def _clamped(new, v, e, step, limits):
+    """Clamping: the integration stops while saturated and Ki·e pushes further."""
+    lo, hi, kb = limits
+    push = step[4] * e
+    new[..., 5] = np.where(((v >= hi) & (push > 0)) | ((v <= lo) & (push < 0)), 0.0, 1.0)
     return new
 
 
-def pid_outputs(t, u, x, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb, anti_windup):
-    y = clip(_pid_step(u[0], d, ts, w0, w1, kp, ki, kd, n, fa, fden)[0], lo, hi)
+def _back_calculated(new, v, limits):
+    """Back-calculation: c = Kb·(y − v) feeds the integral."""
+    lo, hi, kb = limits
+    new[..., 4] = kb * (clip(v, lo, hi) - v)
+    return new
+
+
+def pid_outputs(t, u, x, d, step, limits):
+    y = clip(_pid_step(u[0], d, step)[0], limits[0], limits[1])
     if d.ndim == 1:
         return float(y)
     return y
 
 
-def pid_outputs_no_feedthrough(t, u, x, d, ts, w0, w1, kp, ki, kd, n, fa, fden, lo, hi, kb,
-                               anti_windup):
+def pid_outputs_no_feedthrough(t, u, x, d, step, limits):
     """The output when it reads no input (Kp = Kd = 0, and Ki = 0 or forward Euler)."""
-    y = clip(_pid_step(0.0, d, ts, w0, w1, kp, ki, kd, n, fa, fden)[0], lo, hi)
+    y = clip(_pid_step(0.0, d, step)[0], limits[0], limits[1])
     if d.ndim == 1:
         return float(y)
     return y
 
 
-def pid_update(t, u, x, d, *rule):
-    return _pid_record(u[0], u[0], d, *rule)
+# the updates, one per anti-windup method (ANTI_WINDUP), with feedthrough or without
+# (the step then reads no input: 0.0)
+def pid_update(t, u, x, d, step, limits):
+    return _pid_record(u[0], u[0], d, step)[0]
 
 
-def pid_update_no_feedthrough(t, u, x, d, *rule):
-    return _pid_record(0.0, u[0], d, *rule)
+def pid_update_clamping(t, u, x, d, step, limits):
+    new, v = _pid_record(u[0], u[0], d, step)
+    return _clamped(new, v, u[0], step, limits)
+
+
+def pid_update_back_calculation(t, u, x, d, step, limits):
+    new, v = _pid_record(u[0], u[0], d, step)
+    return _back_calculated(new, v, limits)
+
+
+def pid_update_no_feedthrough(t, u, x, d, step, limits):
+    return _pid_record(0.0, u[0], d, step)[0]
+
+
+def pid_update_no_feedthrough_clamping(t, u, x, d, step, limits):
+    new, v = _pid_record(0.0, u[0], d, step)
+    return _clamped(new, v, u[0], step, limits)
+
+
+def pid_update_no_feedthrough_back_calculation(t, u, x, d, step, limits):
+    new, v = _pid_record(0.0, u[0], d, step)
+    return _back_calculated(new, v, limits)
+
+
+PID_UPDATES = {  # (anti_windup, feedthrough) -> update kernel
+    ("none", True): pid_update, ("clamping", True): pid_update_clamping,
+    ("back_calculation", True): pid_update_back_calculation,
+    ("none", False): pid_update_no_feedthrough,
+    ("clamping", False): pid_update_no_feedthrough_clamping,
+    ("back_calculation", False): pid_update_no_feedthrough_back_calculation}
 
 
 class DiscretePID(Block):
@@ -352,8 +394,8 @@ class DiscretePID(Block):
         b = {n: scalar_or_array(np.broadcast_to(getattr(self, n), self._pshape))
              for n in self._names}
         a = ts * b["N"]
-        rule = (float(ts), w0, w1, b["Kp"], b["Ki"], b["Kd"], b["N"], a, 1.0 + w1 * a,
-                b["lower"], b["upper"], b["Kb"], ANTI_WINDUP.index(self.anti_windup))
+        step = (float(ts), w0, w1, b["Kp"], b["Ki"], b["Kd"], b["N"], a, 1.0 + w1 * a)
+        limits = (b["lower"], b["upper"], b["Kb"])
         feed = bool(np.any(self.Kp != 0) or np.any(self.Kd != 0)
                     or (w1 and np.any(self.Ki != 0)))
         zeros = np.zeros(self._pshape)
@@ -365,8 +407,9 @@ class DiscretePID(Block):
         self.add_output("out", shape=out, feedthrough=feed)
         self.add_discrete_state(init, shape=lambda s: tuple(out(s)) + (6,))
         self.set_sample_time(self.sample_time)
-        self.add_kernel("outputs", pid_outputs if feed else pid_outputs_no_feedthrough, *rule)
-        self.add_kernel("update", pid_update if feed else pid_update_no_feedthrough, *rule)
+        self.add_kernel("outputs", pid_outputs if feed else pid_outputs_no_feedthrough,
+                        step, limits)
+        self.add_kernel("update", PID_UPDATES[self.anti_windup, feed], step, limits)
 
     def _out_shape(self, shapes):
         try:

@@ -6,18 +6,18 @@ are stateless with direct feedthrough; Abs locates its kink by a zero crossing.
 
 from __future__ import annotations
 
-import bisect
-
 import numpy as np
 
-from blocksim import (CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Number,
-                      Param, ShapeError, Text)
+from blocksim import (CONTINUOUS, REQUIRED, Array, Block, Data, ExpressionError, Flag, Kernel,
+                      Number, Param, ShapeError, Text)
 from blocksim.files.expressions import Expression
 from blocksim.params import DiagramParameters
 from blocksim.limits import MAX_PORTS
 
 from . import _math_kernels as mk
-from ._util import (UNSET, Table1D, broadcast_jacobian, broadcast_shape, check_breakpoints,
+from . import _minmax as minmax
+from . import _tables as tables
+from ._util import (UNSET, broadcast_jacobian, broadcast_shape, check_breakpoints, flat,
                     scalar_or_array, shape_error, size_of)
 
 
@@ -27,6 +27,52 @@ def gain_elementwise(t, u, x, d, k):
 
 def gain_matrix(t, u, x, d, k):
     return k @ u[0]
+
+
+def inverse(v):
+    """inv(v) of a matrix (a '/' input of a matrix Product; a vector is refused at compile)."""
+    if isinstance(v, float):
+        return 1.0 / v
+    if v.ndim == 2:
+        return np.ascontiguousarray(np.linalg.inv(v))
+    return v
+
+
+def _factor(v, invert):
+    return inverse(v) if invert else v
+
+
+def product_matrix_one(t, u, x, d, invert):
+    return _factor(u[0], invert)
+
+
+def product_matrix_two(t, u, x, d, invert_first, invert_second):
+    return _factor(u[0], invert_first) @ _factor(u[1], invert_second)
+
+
+def product_matrix_three(t, u, x, d, invert_first, invert_second, invert_third):
+    y = product_matrix_two(t, u, x, d, invert_first, invert_second)
+    return y @ _factor(u[2], invert_third)
+
+
+def product_matrix_many(t, u, x, d, inverts):
+    """More than three inputs, of one type (square matrices)."""
+    y = _factor(u[0], inverts[0])
+    for i in range(1, len(inverts)):
+        y = y @ _factor(u[i], inverts[i])
+    return y
+
+
+def dot_product(t, u, x, d):
+    a, b = u[0], u[1]
+    if isinstance(a, float):
+        return a * b
+    return float(np.vdot(flat(a), flat(b)))
+
+
+def matrix_multiply(t, u, x, d):
+    """u[0] @ u[1] of vectors and matrices (a vector·vector product is a float)."""
+    return u[0] @ u[1]
 
 
 def sum_elements(t, u, x, d, sign):
@@ -196,6 +242,13 @@ class Product(Block):
                                 else mk.product_three, *divides)
             else:
                 self.add_kernel("outputs", mk.product_many, divides)
+            return
+        inverts = tuple(op == "/" for op in self.ops)
+        kernels = {1: product_matrix_one, 2: product_matrix_two, 3: product_matrix_three}
+        if len(inverts) in kernels:
+            self.add_kernel("outputs", kernels[len(inverts)], *inverts)
+        else:
+            self.add_kernel("outputs", product_matrix_many, inverts)
 
     def _out_shape(self, shapes):
         shapes = list(shapes.values())
@@ -205,30 +258,19 @@ class Product(Block):
             except ValueError:
                 raise ShapeError("inputs of shapes " + ", ".join(map(str, shapes))
                                  + " cannot be multiplied element-wise") from None
-        dummy = [np.zeros(s) for s in shapes]
         try:
-            return np.shape(self._matrix(dummy, probe=True))
+            return np.shape(self._probe([np.zeros(s) for s in shapes]))
         except (ValueError, np.linalg.LinAlgError):
             raise ShapeError("inputs of shapes " + ", ".join(map(str, shapes))
                              + f" cannot be matrix-multiplied as {self.ops!r}") from None
 
-    def _matrix(self, u, probe=False):
+    def _probe(self, u):
+        """The matrix product of inputs `u` (zeros of the inputs' shapes), '/' by pinv."""
         y = None
         for op, v in zip(self.ops, u):
             if op == "/":
-                v = np.linalg.pinv(v) if probe else np.linalg.inv(v)
+                v = np.linalg.pinv(v)
             y = v if y is None else y @ v
-        return y
-
-    def outputs(self, t, u, x, d):
-        if self.multiplication == "matrix":
-            return self._matrix(u)
-        y = None
-        for op, v in zip(self.ops, u):
-            if y is None:
-                y = v if op == "*" else 1.0 / v
-            else:
-                y = y * v if op == "*" else y / v
         return y
 
 
@@ -309,8 +351,7 @@ class MinMax(Block):
     detect_crossings = Param(Flag(), True, "locate changes of the selected input")
 
     def setup(self):
-        self._max = self.function == "max"
-        self._pick = np.argmax if self._max else np.argmin
+        s = 1.0 if self.function == "max" else -1.0
         if self.inputs == 1:
             self.add_input("in")
             self.add_output("out", shape=())
@@ -323,48 +364,14 @@ class MinMax(Block):
             self.add_output("out", shape=out)
             self.add_modes(UNSET, shape=out)         # the selected input, per element
             count = lambda s: self.inputs * size_of(out(s))   # noqa: E731
+        modes, outputs, crossings = minmax.KERNELS.get(self.inputs, minmax.MANY)
+        self.add_kernel("modes", modes, s)
+        self.add_kernel("outputs", outputs, s)
         if self.detect_crossings:
             # each other candidate minus the selected one (max; the reverse for min)
             # rises through 0 when it overtakes
             self.add_zero_crossings(count, "rising")
-
-    def _stack(self, u):
-        if len(u) == 1:
-            return np.ravel(u[0])
-        return np.stack(np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in u]))
-
-    def modes(self, t, u, x, d, m):
-        if len(u) > 1 and all(isinstance(v, float) for v in u):
-            return float(u.index(max(u) if self._max else min(u)))
-        k = self._pick(self._stack(u), axis=0)
-        return float(k) if np.ndim(k) == 0 else k.astype(float)
-
-    def outputs(self, t, u, x, d, m):
-        if np.any(m == UNSET):
-            m = self.modes(t, u, x, d, m)
-        if isinstance(m, float):
-            if len(u) == 1:
-                return float(np.ravel(u[0])[int(m)])
-            return float(u[int(m)]) if all(isinstance(v, float) for v in u) else \
-                self._stack(u)[int(m)]
-        stack = self._stack(u)
-        return np.take_along_axis(stack, m.astype(int)[None], axis=0)[0]
-
-    def zero_crossings(self, t, u, x, d, m):
-        stack = self._stack(u)
-        if stack.ndim == 1 and len(u) > 1:
-            stack = stack.reshape(len(u), 1)
-        if len(u) == 1:
-            stack = stack.reshape(-1, 1)   # candidates are the elements
-        k = np.ravel(np.asarray(m)).astype(int)
-        k = np.where(k < 0, 0, k)
-        selected = np.take_along_axis(stack.reshape(stack.shape[0], -1), k[None], axis=0)
-        diff = stack.reshape(stack.shape[0], -1) - selected
-        if not self._max:
-            diff = -diff
-        rows = np.arange(stack.shape[0])[:, None]
-        diff = np.where(rows == k[None], -1.0, diff)   # the selected one watches nothing
-        return np.ravel(diff)
+            self.add_kernel("zero_crossings", crossings, s)
 
 
 def _constants(value):
@@ -467,15 +474,22 @@ class Lookup1D(Block):
         if self.table.shape != bp.shape:
             self.fail("table", f"must have one value per breakpoint ({bp.size}), got shape "
                                f"{self.table.shape}")
-        self._table = Table1D(bp, self.table, self.method, self.extrapolation == "clip")
 
     def setup(self):
         self.add_input("in")
         self.add_output("out", shape="in")
-
-    def outputs(self, t, u, x, d):
-        v = u[0]
-        return self._table.at(v) if isinstance(v, float) else self._table.many(v)
+        xp, fp = self.breakpoints.astype(float), self.table.astype(float)
+        clip = self.extrapolation == "clip"
+        if self.method == "nearest":      # holds the end values either way
+            self.add_kernel("outputs", tables.lookup_nearest, (xp[:-1] + xp[1:]) / 2, fp)
+        elif self.method == "cubic":
+            from scipy.interpolate import CubicSpline
+            c = np.ascontiguousarray(CubicSpline(xp, fp, extrapolate=True).c)
+            lo, hi = (xp[0], xp[-1]) if clip else (-np.inf, np.inf)
+            self.add_kernel("outputs", tables.lookup_cubic, xp, c, float(lo), float(hi))
+        else:
+            self.add_kernel("outputs", tables.lookup_linear_held if clip
+                            else tables.lookup_linear, xp, fp)
 
 
 def _breakpoint_list(value):
@@ -524,31 +538,29 @@ class LookupND(Block):
             fill_value=None)
         self._lo = np.array([bp[0] for bp in self.breakpoints])
         self._hi = np.array([bp[-1] for bp in self.breakpoints])
-        self._bpl = [bp.tolist() for bp in self.breakpoints]
         self._clip = self.extrapolation == "clip"
 
     def setup(self):
         for k in range(len(self.breakpoints)):
             self.add_input(f"in{k + 1}")
         self.add_output("out", shape=_broadcast_inputs(self))
+        sizes = [bp.size for bp in self.breakpoints]
+        table = np.ascontiguousarray(self.table, dtype=float)
+        strides = np.array(table.strides, dtype=np.int64) // table.itemsize
+        inf = np.full(len(sizes), np.inf)
+        # the kernel's arrays: breakpoints, their starts, the table's strides, the table
+        self._grid = (np.concatenate(self.breakpoints), np.cumsum([0] + sizes, dtype=np.int64),
+                      strides, table.ravel(),
+                      self._lo if self._clip else -inf, self._hi if self._clip else inf)
 
-    def _linear(self, u):
-        """Multilinear interpolation at one point (the fast path for scalar inputs)."""
-        corner, weights = [], []
-        for v, bp in zip(u, self._bpl):
-            if self._clip:
-                v = min(max(v, bp[0]), bp[-1])
-            i = min(max(bisect.bisect_right(bp, v) - 1, 0), len(bp) - 2)
-            corner.append(i)
-            weights.append((v - bp[i]) / (bp[i + 1] - bp[i]))
-        cell = self.table[tuple(slice(i, i + 2) for i in corner)]
-        for w in weights:
-            cell = cell[0] + w * (cell[1] - cell[0])
-        return float(cell)
+    def shape_kernels(self, input_shapes):
+        if self.method == "linear" and all(s == () for s in input_shapes):
+            return {"outputs": Kernel(tables.grid_linear, *self._grid)}
+        return {}   # arrays, nearest and cubic: scipy's RegularGridInterpolator, below
 
     def outputs(self, t, u, x, d):
         if self.method == "linear" and all(isinstance(v, float) for v in u):
-            return self._linear(u)
+            return tables.grid_linear(t, u, x, d, *self._grid)
         arrays = np.broadcast_arrays(*[np.asarray(v, dtype=float) for v in u])
         pts = np.stack(arrays, axis=-1)
         if self._clip:
@@ -564,16 +576,13 @@ class DotProduct(Block):
         self.add_input("in1")
         self.add_input("in2")
         self.add_output("out", shape=self._out_shape)
+        self.add_kernel("outputs", dot_product)
 
     def _out_shape(self, shapes):
         if shapes["in1"] != shapes["in2"]:
             raise shape_error(self, f"inputs must have one shape, got {shapes['in1']} and "
                                     f"{shapes['in2']}")
         return ()
-
-    def outputs(self, t, u, x, d):
-        a, b = u
-        return a * b if isinstance(a, float) else float(np.vdot(a, b))
 
 
 class MatrixMultiply(Block):
@@ -590,6 +599,11 @@ class MatrixMultiply(Block):
             return np.matmul(np.zeros(a), np.zeros(b)).shape
         except ValueError:
             raise shape_error(self, f"cannot multiply shapes {a} @ {b}") from None
+
+    def shape_kernels(self, input_shapes):
+        if all(len(s) <= 2 for s in input_shapes):
+            return {"outputs": Kernel(matrix_multiply)}
+        return {}    # stacks of matrices (numba's @ takes vectors and matrices): below
 
     def outputs(self, t, u, x, d):
         y = u[0] @ u[1]

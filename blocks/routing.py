@@ -26,17 +26,25 @@ class Mux(Block):
         self.add_output("out", shape=lambda s: (sum(size_of(v) for v in s.values()),))
 
     def shape_kernels(self, input_shapes):
-        if all(s == () for s in input_shapes):
-            return {"outputs": Kernel(mux_scalars)}      # the common case
-        if all(len(s) == 1 for s in input_shapes):
-            return {"outputs": Kernel(mux_vectors)}
-        return {}    # a mix of scalars and arrays: the method below, in Python
+        kernel = join_kernel(input_shapes)
+        return {} if kernel is None else {"outputs": kernel}
 
     def outputs(self, t, u, x, d):
-        kernel = self.shape_kernels(tuple(np.shape(v) for v in u)).get("outputs")
-        if kernel is not None:
-            return kernel(t, u, x, d)
-        return np.concatenate([np.ravel(v) for v in u])
+        return (join_kernel(tuple(np.shape(v) for v in u)) or Kernel(join_flat))(t, u, x, d)
+
+
+def join_kernel(input_shapes) -> Kernel | None:
+    """The kernel joining inputs of these shapes, flattened, into one vector; None for
+    more than six of mixed dimensions (numba cannot index them: Python's join_flat)."""
+    if all(s == () for s in input_shapes):
+        return Kernel(mux_scalars)      # the common case
+    if all(len(s) == 1 for s in input_shapes):
+        return Kernel(mux_vectors)
+    if len(input_shapes) in JOINS:
+        return Kernel(JOINS[len(input_shapes)])
+    if len({len(s) for s in input_shapes}) == 1:
+        return Kernel(join_flat)
+    return None
 
 
 def mux_scalars(t, u, x, d):
@@ -45,6 +53,47 @@ def mux_scalars(t, u, x, d):
 
 def mux_vectors(t, u, x, d):
     return np.concatenate(u)
+
+
+# a mix of scalars and arrays: numba unpacks a tuple of mixed types by constant indices
+def join_two(t, u, x, d):
+    return np.concatenate((flat(u[0]), flat(u[1])))
+
+
+def join_three(t, u, x, d):
+    return np.concatenate((flat(u[0]), flat(u[1]), flat(u[2])))
+
+
+def join_four(t, u, x, d):
+    return np.concatenate((flat(u[0]), flat(u[1]), flat(u[2]), flat(u[3])))
+
+
+def join_five(t, u, x, d):
+    return np.concatenate((join_four(t, u, x, d), flat(u[4])))
+
+
+def join_six(t, u, x, d):
+    return np.concatenate((join_four(t, u, x, d), flat(u[4]), flat(u[5])))
+
+
+def join_flat(t, u, x, d):
+    """Any inputs; compiled, arrays of one type (numba loops over a tuple only then)."""
+    n = 0
+    for v in u:
+        n += flat(v).size
+    out, i = np.empty(n), 0
+    for v in u:
+        part = flat(v)
+        out[i:i + part.size] = part
+        i += part.size
+    return out
+
+
+JOINS = {2: join_two, 3: join_three, 4: join_four, 5: join_five, 6: join_six}
+
+
+def concatenate_along(t, u, x, d, axis):
+    return np.concatenate(u, axis=axis)
 
 
 def _split(value):
@@ -178,8 +227,15 @@ class Concatenate(Block):
             raise shape_error(self, f"inputs of shapes {list(shapes.values())} cannot be "
                                     f"joined along axis {self.axis}") from None
 
+    def shape_kernels(self, input_shapes):
+        if all(len(s) <= 1 for s in input_shapes):   # (scalars count as vectors: axis 0)
+            kernel = join_kernel(input_shapes)
+            return {} if kernel is None else {"outputs": kernel}
+        return {"outputs": Kernel(concatenate_along, int(self.axis))}   # one ndim >= 2
+
     def outputs(self, t, u, x, d):
-        return np.concatenate([np.atleast_1d(v) for v in u], axis=self.axis)
+        kernel = self.shape_kernels(tuple(np.shape(v) for v in u)).get("outputs")
+        return (kernel or Kernel(join_flat))(t, u, x, d)
 
 
 class RateTransition(Block):

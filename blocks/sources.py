@@ -18,7 +18,8 @@ import numpy as np
 
 from blocksim import CONSTANT, Array, Block, Flag, Number, Param, Rate, Text
 
-from ._util import UNSET, Table1D, broadcast_params, require_discrete, scalar_or_array
+from . import _tables as tables
+from ._util import UNSET, broadcast_params, require_discrete, scalar_or_array
 
 NO_EDGE = math.inf
 
@@ -151,20 +152,20 @@ class _Segmented(Block):
     """Base of time-driven sources made of pieces: segment k runs up to edge(k).
 
     Subclasses define segment(t) (non-decreasing; consistent with edge: t >= edge(k)
-    implies segment(t) > k), edge(k) (NO_EDGE when none follows), and value(t, k) or
-    kernels for the outputs and modes, and call `_declare_segments()` in setup."""
+    implies segment(t) > k), edge(k) (NO_EDGE when none follows), and kernels for the
+    outputs and modes, and call `_declare_segments()` in setup (the outputs kernel then
+    takes the segment as its mode m)."""
 
     def _declare_segments(self):
         self.add_modes(UNSET)
         self.add_time_events()
 
-    def _mode(self, t, m):
-        return self.segment(t) if m is None or m == UNSET else int(m)
-
     def outputs(self, t, u, x, d, m=None):
-        if "outputs" in self.kernels:   # the engine calls the kernel itself; others this
+        """The outputs kernel's value (the engine calls the kernel itself; linearisation
+        and loop solving call this, with the segment undecided when m is not given)."""
+        if self.has_modes():
             return self.kernels["outputs"](t, u, x, d, UNSET if m is None else m)
-        return self.value(t, self._mode(t, m))
+        return self.kernels["outputs"](t, u, x, d)
 
     def modes(self, t, u, x, d, m):
         return float(self.segment(t))
@@ -330,13 +331,29 @@ class Chirp(Block):
                         self._a, float(self._w0), float(self._c))
 
 
+def noise_scalar(t, u, x, d):
+    """The sample the work state holds (see WhiteNoise): before t = d[1] the start's."""
+    return d[3] if t > d[1] else d[2]
+
+
+def noise_array(t, u, x, d, shape):
+    size = (d.size - 2) // 2
+    start = 2 + size if t > d[1] else 2
+    return d[start:start + size].copy().reshape(shape)
+
+
 class WhiteNoise(Block):
     """Band-limited white noise: a normal sample of variance power/sample_time per hit.
 
     Simulink's Band-Limited White Noise: `power` is the height of the noise's power
     spectral density. Sample n (the hit index, t = n·Ts + offset) is drawn from a
     generator seeded with (seed, n), so a run is reproducible, a continued run gives
-    the same samples as an uninterrupted one, and the index is the only memory."""
+    the same samples as an uninterrupted one, and the index is the only memory.
+
+    The samples are drawn in Python, at the start and in `update` at each hit, into the
+    work state (n, t_start, the start's sample, sample n): the output is a kernel that
+    reads it (sample n from the first hit on; the start's before it, as hit index
+    round((t − offset)/Ts) gives it)."""
 
     power = Param(Array(), 0.1, "noise power (height of the PSD)", unit="any²·s")
     sample_time = Param(Rate(), 0.1, "sample period, or [period, offset]", unit="s")
@@ -350,12 +367,14 @@ class WhiteNoise(Block):
     def setup(self):
         self._std = scalar_or_array(np.sqrt(self.power / self.sample_time.period))
         self._shape = self.power.shape
+        self._size = int(self.power.size)
         self.add_output("out", shape=self._shape, feedthrough=False)
-        self.add_discrete_state(UNSET)
+        self.add_discrete_state(self._state(0, 0.0, 0, 0))   # a start at hit 0
         self.set_sample_time(self.sample_time)
-
-    def _index(self, t, d):
-        return round(self.sample_time.hit_index(t)) if d == UNSET else int(d)
+        if self._shape == ():
+            self.add_kernel("outputs", noise_scalar)
+        else:
+            self.add_kernel("outputs", noise_array, tuple(int(n) for n in self._shape))
 
     def sample(self, n: int):
         """Sample n of the sequence (seed, n) → N(0, power/Ts)."""
@@ -365,11 +384,25 @@ class WhiteNoise(Block):
             return self._std * float(rng.standard_normal())
         return self._std * rng.standard_normal(self._shape)
 
-    def outputs(self, t, u, x, d):
-        return self.sample(self._index(t, d))
+    def _state(self, n, t_start, n_start, n_sample, start=None):
+        """The work state (n, t_start, sample n_start (or `start`), sample n_sample): the
+        output is sample n_sample after t_start, and update draws sample n + 1."""
+        first = self.sample(n_start) if start is None else start
+        return np.concatenate([[float(n), t_start], np.ravel(first),
+                               np.ravel(self.sample(n_sample))])
+
+    def initial_conditions(self, t, u, x, d):
+        """The samples at the start t: hit index round((t − offset)/Ts) there, the next
+        hit's (at or after t) from that hit on."""
+        rate = self.sample_time
+        here, first = round(rate.hit_index(t)), rate.next_index(t)
+        if here == first == 0:
+            return None, None        # as declared
+        return None, self._state(first, t, here, first)
 
     def update(self, t, u, x, d):
-        return float(self._index(t, d) + 1)
+        n = int(d[0]) + 1
+        return self._state(n, d[1], 0, n, start=d[2:2 + self._size])
 
 
 class FromTable(_Segmented):
@@ -433,21 +466,24 @@ class FromTable(_Segmented):
     def setup(self):
         self._n = self._t.size
         self._tl = self._t.tolist()
-        self._zoh = self.interpolation == "zero_order" or self._n == 1
-        self._rows = [scalar_or_array(r) for r in self._v]
-        if not self._zoh:
-            self._table = Table1D(self._t, self._v, "linear", clip=self.after_end == "hold")
+        if self.interpolation == "zero_order" or self._n == 1:
+            kernels = tables.table_hold, tables.table_hold_unlocated
+        elif self.after_end == "hold":
+            kernels = tables.table_linear_held, tables.table_linear_held_unlocated
+        else:
+            kernels = tables.table_linear, tables.table_linear_unlocated
+        xp = np.array(self._t, dtype=float)
+        fp = np.ascontiguousarray(self._v, dtype=float)
         self.add_output("out", shape=self._v.shape[1:])
         if self.locate_breakpoints:
             self._declare_segments()
+            self.add_kernel("modes", tables.table_modes, xp, fp)
+            self.add_kernel("outputs", kernels[0], xp, fp)
+        else:
+            self.add_kernel("outputs", kernels[1], xp, fp)
 
     def segment(self, t):
         return bisect.bisect_right(self._tl, t)
 
     def edge(self, k):
         return self._tl[k] if k < self._n else NO_EDGE
-
-    def value(self, t, k):
-        if self._zoh:
-            return self._rows[k - 1 if k else 0]
-        return self._table.at(t, k)

@@ -39,15 +39,23 @@ def test_demux_by_a_count_takes_its_kernels_from_the_input_shape():
     assert Demux(split=[1, 2]).shape_kernels(((3,),)) == {}     # sizes: kernels at setup
 
 
-def test_mux_of_scalars_or_of_vectors_is_a_kernel_a_mix_is_python():
+def test_mux_of_scalars_of_vectors_or_of_a_mix_is_a_kernel():
     np.testing.assert_array_equal(check(Mux(inputs=3), "outputs", 0.0, (1.0, 2.0, 3.0),
                                         None, None), [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(check(Mux(inputs=2), "outputs", 0.0, (A([1.0, 2.0]),
                                                                         A([3.0])), None, None),
                                   [1.0, 2.0, 3.0])
-    assert Mux(inputs=2).shape_kernels(((), (2,))) == {}
+    # a mix of scalars, vectors and matrices, flattened row-major in port order
+    np.testing.assert_array_equal(check(Mux(inputs=3), "outputs", 0.0, (1.0, A([2.0, 3.0]), M),
+                                        None, None), [1.0, 2.0, 3.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
     np.testing.assert_array_equal(Mux(inputs=2).outputs(0.0, (1.0, A([2.0, 3.0])), None, None),
                                   [1.0, 2.0, 3.0])
+    # more than six of mixed dimensions: Python (numba indexes such a tuple by constants only)
+    seven = ((),) * 6 + ((2,),)
+    assert Mux(inputs=7).shape_kernels(seven) == {}
+    np.testing.assert_array_equal(
+        Mux(inputs=7).outputs(0.0, (0.0,) * 6 + (A([1.0, 2.0]),), None, None),
+        [0.0] * 6 + [1.0, 2.0])
 
 
 def test_rate_transition_hold_and_delay():
