@@ -53,10 +53,15 @@ def stack_three(u):
     return rows, ref
 
 
-def stack_many(u):
+def _broadcast_zeros(u):
     ref = _zeros(u[0])
     for i in range(1, len(u)):
         ref = ref + _zeros(u[i])
+    return ref
+
+
+def stack_many(u):
+    ref = _broadcast_zeros(u)    # (a name assigned once: numba prunes the branch below)
     if isinstance(ref, float):
         rows = np.empty((len(u), 1))
         for i in range(len(u)):
@@ -68,11 +73,26 @@ def stack_many(u):
     return rows, ref
 
 
+def _best(rows, j, s):
+    """np.argmax(s·rows[:, j]) (the first NaN, else the first largest), written out:
+    numba compiles loops of scalars several times faster than array expressions."""
+    k, best = 0, s * rows[0, j]
+    if best != best:
+        return 0
+    for r in range(1, rows.shape[0]):
+        v = s * rows[r, j]
+        if v != v:
+            return r
+        if v > best:
+            k, best = r, v
+    return k
+
+
 def _selected(rows, s):
     """The selected row of each column (an int array)."""
     k = np.empty(rows.shape[1], dtype=np.int64)
     for j in range(rows.shape[1]):
-        k[j] = np.argmax(s * rows[:, j])
+        k[j] = _best(rows, j, s)
     return k
 
 
@@ -95,25 +115,30 @@ def _crossings(rows, s, m):
     g = np.empty(rows.shape)
     for j in range(rows.shape[1]):
         i = int(k[j]) if k[j] >= 0 else 0
-        g[:, j] = s * (rows[:, j] - rows[i, j])
+        for r in range(rows.shape[0]):
+            g[r, j] = s * (rows[r, j] - rows[i, j])
         g[i, j] = -1.0
     return g.ravel()
 
 
 # ---- one input: its elements ----------------------------------------------------------------
 
+def _elements(u):
+    return flat(u[0]).reshape(-1, 1)    # one row per element
+
+
 def elements_modes(t, u, x, d, m, s):
-    return float(np.argmax(s * flat(u[0])))
+    return float(_best(_elements(u), 0, s))
 
 
 def elements_out(t, u, x, d, m, s):
-    v = flat(u[0])
-    k = np.argmax(s * v) if m == UNSET else int(m)
-    return float(v[k])
+    rows = _elements(u)
+    k = _best(rows, 0, s) if m == UNSET else int(m)
+    return float(rows[k, 0])
 
 
 def elements_crossings(t, u, x, d, m, s):
-    return _crossings(flat(u[0]).reshape(-1, 1), s, m)
+    return _crossings(_elements(u), s, m)
 
 
 # ---- several inputs, element-wise: one kernel per way of stacking them -------------------

@@ -15,8 +15,16 @@ from ._util import UNSET, flat
 
 
 def segment(x, xp):
-    """The number of breakpoints at or below x (0 .. n)."""
-    return np.searchsorted(xp, x, side="right")
+    """The number of breakpoints at or below scalar x (0 .. n; bisect_right, as
+    np.searchsorted(xp, x, "right"), written out: numba compiles it several times faster)."""
+    lo, hi = 0, xp.size
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if x < xp[mid]:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
 
 
 def interpolate(x, k, xp, fp):
@@ -46,7 +54,7 @@ def interpolate_many(v, xp, fp):
 
 def spline_at(x, xp, c):
     """The cubic spline's value at scalar x (its end polynomials extend outside)."""
-    i = min(max(np.searchsorted(xp, x, side="right") - 1, 0), xp.size - 2)
+    i = min(max(segment(x, xp) - 1, 0), xp.size - 2)
     z = x - xp[i]
     y, power = 0.0, 1.0
     for j in range(4):
@@ -55,39 +63,55 @@ def spline_at(x, xp, c):
     return y
 
 
-# ---- Lookup1D's kernels: out = table(in), element-wise --------------------------------------
+# ---- Lookup1D's kernels: out = table(in), a scalar or element-wise -------------------------
+# (a kernel for each: numba would type the other's branch before dropping it, seconds)
 
 def lookup_linear(t, u, x, d, xp, fp):
-    v = u[0]
-    if isinstance(v, float):
-        return interpolate(v, segment(v, xp), xp, fp)
-    return interpolate_many(v, xp, fp)
+    return interpolate(u[0], segment(u[0], xp), xp, fp)
+
+
+def lookup_linear_many(t, u, x, d, xp, fp):
+    return interpolate_many(u[0], xp, fp)
 
 
 def lookup_linear_held(t, u, x, d, xp, fp):
-    v = u[0]
-    if isinstance(v, float):
-        return interpolate_held(v, segment(v, xp), xp, fp)
-    return interpolate_many(np.clip(v, xp[0], xp[-1]), xp, fp)
+    return interpolate_held(u[0], segment(u[0], xp), xp, fp)
+
+
+def lookup_linear_held_many(t, u, x, d, xp, fp):
+    return interpolate_many(np.clip(u[0], xp[0], xp[-1]), xp, fp)
 
 
 def lookup_nearest(t, u, x, d, mid, fp):
+    return fp[segment(u[0], mid)]
+
+
+def lookup_nearest_many(t, u, x, d, mid, fp):
     v = u[0]
-    if isinstance(v, float):
-        return fp[segment(v, mid)]
-    return fp[segment(flat(v), mid)].reshape(np.shape(v))
+    return fp[np.searchsorted(mid, flat(v), side="right")].reshape(v.shape)
 
 
 def lookup_cubic(t, u, x, d, xp, c, lo, hi):
     """lo, hi: the input's clip range (±inf: extrapolate)."""
+    return spline_at(min(max(u[0], lo), hi), xp, c)
+
+
+def lookup_cubic_many(t, u, x, d, xp, c, lo, hi):
     v = u[0]
-    if isinstance(v, float):
-        return spline_at(min(max(v, lo), hi), xp, c)
     values = flat(np.clip(v, lo, hi))
     y = np.empty(values.size)
     for j in range(values.size):
         y[j] = spline_at(values[j], xp, c)
-    return y.reshape(np.shape(v))
+    return y.reshape(v.shape)
+
+
+LOOKUPS = {  # (method, clip) -> (scalar kernel, array kernel)
+    ("linear", True): (lookup_linear_held, lookup_linear_held_many),
+    ("linear", False): (lookup_linear, lookup_linear_many),
+    ("nearest", True): (lookup_nearest, lookup_nearest_many),
+    ("nearest", False): (lookup_nearest, lookup_nearest_many),
+    ("cubic", True): (lookup_cubic, lookup_cubic_many),
+    ("cubic", False): (lookup_cubic, lookup_cubic_many)}
 
 
 # ---- FromTable's kernels: out = table(t), the segment held as a mode (or not) --------------
@@ -137,7 +161,7 @@ def grid_linear(t, u, x, d, bp, starts, strides, table, lo, hi):
     for k in range(n):
         v = min(max(u[k], lo[k]), hi[k])
         g = bp[starts[k]:starts[k + 1]]
-        i = min(max(np.searchsorted(g, v, side="right") - 1, 0), g.size - 2)
+        i = min(max(segment(v, g) - 1, 0), g.size - 2)
         w[k] = (v - g[i]) / (g[i + 1] - g[i])
         base += i * strides[k]
     size = 2 ** n

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import bisect
-
 import numpy as np
 
 from blocksim import ShapeError
@@ -213,63 +211,3 @@ def check_breakpoints(block, name, bp):
     if np.any(np.diff(bp) <= 0):
         block.fail(name, f"must be strictly increasing, got {bp.tolist()[:10]}")
     return bp
-
-
-class Table1D:
-    """y(x) from breakpoints `xp` (n,) and values `fp` (n, *shape).
-
-    method: 'linear', 'nearest' or 'cubic' (not-a-knot spline); clip: hold the end
-    values outside [xp[0], xp[-1]] (else extrapolate; 'nearest' always holds)."""
-
-    def __init__(self, xp, fp, method="linear", clip=True):
-        self.xp, self.fp = np.asarray(xp, dtype=float), np.asarray(fp, dtype=float)
-        self.method, self.clip = method, clip
-        self.n = self.xp.size
-        self._xl = self.xp.tolist()
-        self._mid = ((self.xp[:-1] + self.xp[1:]) / 2).tolist()
-        self._scalar = self.fp.ndim == 1
-        self._fl = self.fp.tolist() if self._scalar else None
-        if method == "cubic":
-            from scipy.interpolate import CubicSpline
-            self._spline = CubicSpline(self.xp, self.fp, axis=0, extrapolate=True)
-
-    def segment(self, x: float) -> int:
-        """Number of breakpoints at or below x (0 .. n)."""
-        return bisect.bisect_right(self._xl, x)
-
-    def at(self, x: float, k: int | None = None):
-        """The value at scalar x, evaluated on segment k (default: x's own segment)."""
-        if self.method == "nearest":
-            i = bisect.bisect_right(self._mid, x)
-            return self._fl[i] if self._scalar else self.fp[i]
-        if self.method == "cubic":
-            xc = min(max(x, self._xl[0]), self._xl[-1]) if self.clip else x
-            v = self._spline(xc)
-            return float(v) if self._scalar else v
-        if k is None:
-            k = bisect.bisect_right(self._xl, x)
-        if self.clip and (k == 0 or k == self.n):
-            i = 0 if k == 0 else self.n - 1
-            return self._fl[i] if self._scalar else self.fp[i]
-        i = min(max(k - 1, 0), self.n - 2)
-        x0, x1 = self._xl[i], self._xl[i + 1]
-        w = (x - x0) / (x1 - x0)
-        if self._scalar:
-            f0 = self._fl[i]
-            return f0 + w * (self._fl[i + 1] - f0)
-        return self.fp[i] + w * (self.fp[i + 1] - self.fp[i])
-
-    def many(self, x: np.ndarray) -> np.ndarray:
-        """Element-wise values for an array x (scalar-valued tables only)."""
-        x = np.asarray(x, dtype=float)
-        if self.method == "nearest":
-            i = np.searchsorted(self._mid, x, side="right")
-            return self.fp[i]
-        if self.clip:
-            x = np.clip(x, self.xp[0], self.xp[-1])
-        if self.method == "cubic":
-            return self._spline(x)
-        i = np.clip(np.searchsorted(self.xp, x, side="right") - 1, 0, self.n - 2)
-        x0, x1 = self.xp[i], self.xp[i + 1]
-        f0, f1 = self.fp[i], self.fp[i + 1]
-        return f0 + (x - x0) / (x1 - x0) * (f1 - f0)

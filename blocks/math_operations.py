@@ -481,15 +481,22 @@ class Lookup1D(Block):
         xp, fp = self.breakpoints.astype(float), self.table.astype(float)
         clip = self.extrapolation == "clip"
         if self.method == "nearest":      # holds the end values either way
-            self.add_kernel("outputs", tables.lookup_nearest, (xp[:-1] + xp[1:]) / 2, fp)
+            params = ((xp[:-1] + xp[1:]) / 2, fp)
         elif self.method == "cubic":
             from scipy.interpolate import CubicSpline
             c = np.ascontiguousarray(CubicSpline(xp, fp, extrapolate=True).c)
             lo, hi = (xp[0], xp[-1]) if clip else (-np.inf, np.inf)
-            self.add_kernel("outputs", tables.lookup_cubic, xp, c, float(lo), float(hi))
+            params = (xp, c, float(lo), float(hi))
         else:
-            self.add_kernel("outputs", tables.lookup_linear_held if clip
-                            else tables.lookup_linear, xp, fp)
+            params = (xp, fp)
+        self._kernels = [Kernel(f, *params) for f in tables.LOOKUPS[self.method, clip]]
+
+    def shape_kernels(self, input_shapes):
+        """The scalar or the element-wise kernel."""
+        return {"outputs": self._kernels[input_shapes[0] != ()]}
+
+    def outputs(self, t, u, x, d):
+        return self._kernels[not isinstance(u[0], float)](t, u, x, d)
 
 
 def _breakpoint_list(value):

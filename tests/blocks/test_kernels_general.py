@@ -7,12 +7,15 @@ blocks' own tests check against analytic ones."""
 import numpy as np
 import pytest
 
-from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, Gain, Integrator, MathFunction,
+from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, DotProduct, FromTable, Gain,
+                    Integrator, Lookup1D, LookupND, MathFunction, MatrixMultiply, MinMax,
                     Product, PulseGenerator, Ramp, SignalGenerator, Sine, StateSpace, Step,
-                    Stop, Sum, TransferFunction, Trig, ZeroPole)
+                    Stop, Sum, TransferFunction, Trig, WhiteNoise, ZeroPole)
 from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
 from blocks._util import UNSET
 from kernel_check import assert_compiled_equals_python, kernels_of
+
+check = assert_compiled_equals_python
 
 V = np.array([0.5, -2.0, 3.0])
 
@@ -170,6 +173,182 @@ def test_math_functions():
     check(Trig(function="acosh"), "outputs", 0.0, (positive + 1,), None, None)
     check(Trig(function="atan2"), "outputs", 0.0, (1.0, -2.0), None, None)
     check(Trig(function="atan2"), "outputs", 0.0, (V, -2.0), None, None)
+
+
+# ---- lookup tables, MinMax, matrix products, FromTable, WhiteNoise ---------------------------
+
+BP, TAB = [0.0, 1.0, 2.0, 4.0], [0.0, 1.0, 4.0, 2.0]
+BELOW_INSIDE_ABOVE = (-1.0, 0.0, 0.5, 1.0, 3.0, 4.0, 6.0)   # and on the breakpoints
+
+
+def test_lookup_1d_linear_below_inside_and_above_the_table():
+    """Spot values from the table's definition: linear between breakpoints, held (clip)
+    or the end segment continued (extrapolate) outside."""
+    clip = Lookup1D(breakpoints=BP, table=TAB)
+    ext = Lookup1D(breakpoints=BP, table=TAB, extrapolation="extrapolate")
+    for v in BELOW_INSIDE_ABOVE:
+        check(clip, "outputs", 0.0, (v,), None, None)
+        check(ext, "outputs", 0.0, (v,), None, None)
+    assert [clip.outputs(0.0, (v,), None, None) for v in (-1.0, 0.5, 3.0, 6.0)] == [
+        0.0, 0.5, 3.0, 2.0]
+    assert ext.outputs(0.0, (-1.0,), None, None) == -1.0 and \
+        ext.outputs(0.0, (6.0,), None, None) == 0.0
+
+
+@pytest.mark.slow
+def test_lookup_1d_nearest_and_cubic():
+    """nearest: the closest breakpoint's value; cubic: scipy's not-a-knot CubicSpline,
+    which the kernel evaluates bit for bit, at the clipped input or beyond."""
+    from scipy.interpolate import CubicSpline
+    spline = CubicSpline(BP, TAB)
+    for extrapolation in ("clip", "extrapolate"):
+        nearest = Lookup1D(breakpoints=BP, table=TAB, method="nearest",
+                           extrapolation=extrapolation)
+        cubic = Lookup1D(breakpoints=BP, table=TAB, method="cubic", extrapolation=extrapolation)
+        for v in BELOW_INSIDE_ABOVE:
+            check(nearest, "outputs", 0.0, (v,), None, None)
+            at = min(max(v, 0.0), 4.0) if extrapolation == "clip" else v
+            assert check(cubic, "outputs", 0.0, (v,), None, None) == float(spline(at))
+        assert nearest.outputs(0.0, (2.9,), None, None) == 4.0
+
+
+@pytest.mark.slow
+def test_lookup_1d_arrays():
+    v = np.array([[-1.0, 0.5, 1.0], [3.0, 4.0, 6.0]])
+    for extrapolation in ("clip", "extrapolate"):
+        for method in ("linear", "nearest", "cubic"):
+            check(Lookup1D(breakpoints=BP, table=TAB, method=method,
+                           extrapolation=extrapolation), "outputs", 0.0, (v,), None, None)
+
+
+def test_lookup_nd_linear_of_scalars_is_a_kernel():
+    """Bilinear on a 2×3 grid: at (0.5, 1.5) the mean of the cell's corners 1, 2, 2, 3 is
+    2.0; clipped outside the grid, or the edge cells continued (extrapolate)."""
+    grid = dict(breakpoints=[[0.0, 1.0], [0.0, 1.0, 2.0]],
+                table=[[0.0, 1.0, 2.0], [1.0, 2.0, 3.0]])
+    clip, ext = LookupND(**grid), LookupND(**grid, extrapolation="extrapolate")
+    assert check(clip, "outputs", 0.0, (0.5, 1.5), None, None) == 2.0
+    assert check(clip, "outputs", 0.0, (-1.0, 5.0), None, None) == 2.0    # held at (0, 2)
+    assert check(ext, "outputs", 0.0, (-1.0, 5.0), None, None) == 4.0     # −1 + 5
+    assert check(ext, "outputs", 0.0, (2.0, 0.25), None, None) == 2.25
+    assert LookupND(**grid, method="nearest").shape_kernels(((), ())) == {}   # scipy's
+
+
+def test_minmax_each_function_of_one_input():
+    """The selected element (a mode) and its value; each other element's zero-crossing
+    signal is how far it is from overtaking (−1 for the selected one). min and max share
+    the kernels (a sign)."""
+    for function, best, pick in (("max", 2, 3.0), ("min", 1, -2.0)):
+        one = MinMax(function=function)
+        assert check(one, "modes", 0.0, (V,), None, None, UNSET) == best
+        for m in (UNSET, float(best), 0.0):        # undecided, decided, held elsewhere
+            check(one, "outputs", 0.0, (V,), None, None, m)
+            check(one, "zero_crossings", 0.0, (V,), None, None, m)
+        assert check(one, "outputs", 0.0, (V,), None, None, UNSET) == pick
+    np.testing.assert_array_equal(
+        check(MinMax(function="max"), "zero_crossings", 0.0, (V,), None, None, 2.0),
+        [-2.5, -5.0, -1.0])
+
+
+@pytest.mark.slow
+def test_minmax_of_two_scalars():
+    for function in ("max", "min"):
+        two = MinMax(function=function, inputs=2)
+        assert check(two, "modes", 0.0, (1.0, -2.0), None, None, UNSET) == (
+            0.0 if function == "max" else 1.0)
+        for m in (UNSET, 0.0, 1.0):
+            check(two, "outputs", 0.0, (1.0, -2.0), None, None, m)
+            check(two, "zero_crossings", 0.0, (1.0, -2.0), None, None, m)
+        assert check(MinMax(function=function), "outputs", 0.0, (-4.0,), None, None,
+                     UNSET) == -4.0
+
+
+@pytest.mark.slow
+def test_minmax_of_mixed_and_many_inputs():
+    M = np.array([[1.0, -1.0, 0.0], [2.0, 5.0, -3.0]])
+    for function in ("max", "min"):
+        for n, u in ((2, (V, 1.0)), (3, (0.5, M, V)), (4, (1.0, 3.0, -1.0, 2.0))):
+            block = MinMax(function=function, inputs=n)
+            shape = np.broadcast_shapes(*(np.shape(v) for v in u))
+            m = check(block, "modes", 0.0, u, None, None,
+                      np.full(shape, UNSET) if shape else UNSET)
+            for held in (m, np.zeros(np.shape(m)) if np.ndim(m) else 0.0):
+                check(block, "outputs", 0.0, u, None, None, held)
+                check(block, "zero_crossings", 0.0, u, None, None, held)
+
+
+def test_dot_product():
+    assert check(DotProduct(), "outputs", 0.0, (V, V), None, None) == 13.25   # Σ v·v
+
+
+@pytest.mark.slow
+def test_matrix_products():
+    """M⁻¹·v solves M·y = v; v·v and M @ v by the definitions."""
+    M, v = np.array([[2.0, 1.0], [0.5, 3.0]]), np.array([1.0, 2.0])
+    y = check(Product("/*", multiplication="matrix"), "outputs", 0.0, (M, v), None, None)
+    np.testing.assert_allclose(M @ y, v, rtol=1e-14)
+    assert check(DotProduct(), "outputs", 0.0, (2.0, 3.0), None, None) == 6.0
+    np.testing.assert_array_equal(check(MatrixMultiply(), "outputs", 0.0, (M, v), None, None),
+                                  [4.0, 6.5])
+    assert MatrixMultiply().shape_kernels(((2, 2, 2), (2, 2))) == {}   # stacks: numpy's
+    check(Product("*", multiplication="matrix"), "outputs", 0.0, (M,), None, None)
+    check(Product("/", multiplication="matrix"), "outputs", 0.0, (M,), None, None)
+    check(Product("**/", multiplication="matrix"), "outputs", 0.0, (M, M, M), None, None)
+    check(Product("*//*", multiplication="matrix"), "outputs", 0.0, (M, M, M, M), None, None)
+    check(Product("**", multiplication="matrix"), "outputs", 0.0, (v, M), None, None)
+    check(MatrixMultiply(), "outputs", 0.0, (v, v), None, None)
+    check(MatrixMultiply(), "outputs", 0.0, (M, M), None, None)
+    check(DotProduct(), "outputs", 0.0, (M, M), None, None)
+
+
+T3, V3 = [0.0, 1.0, 3.0], [1.0, 3.0, 2.0]
+
+
+def test_from_table_below_inside_and_after_the_samples():
+    """Linear between samples (2.5 at t = 0.75), the last sample held or the last segment
+    continued (extrapolate: 2 − 0.5·(t − 3)), zero-order: the last sample at or before t."""
+    held = FromTable(T3, V3)
+    ext = FromTable(T3, V3, after_end="extrapolate")
+    zoh = FromTable(T3, V3, interpolation="zero_order")
+    for t in (-0.5, 0.0, 0.75, 1.0, 2.0, 3.0, 5.0):
+        for block in (held, ext, zoh):
+            check(block, "modes", t, (), None, None, UNSET)
+            check(block, "outputs", t, (), None, None, UNSET)
+    assert check(held, "outputs", 0.75, (), None, None, UNSET) == 2.5
+    assert check(held, "outputs", 5.0, (), None, None, UNSET) == 2.0
+    assert check(ext, "outputs", 5.0, (), None, None, UNSET) == 1.0
+    assert check(zoh, "outputs", 2.0, (), None, None, UNSET) == 3.0
+    assert check(zoh, "outputs", 2.0, (), None, None, 1.0) == 1.0          # the held segment
+    assert check(held, "outputs", 3.5, (), None, None, 2.0) == 1.75        # segment 2 continued
+
+
+@pytest.mark.slow
+def test_from_table_unlocated_and_of_vectors():
+    for kind in ({}, {"after_end": "extrapolate"}, {"interpolation": "zero_order"}):
+        unlocated = FromTable(T3, V3, locate_breakpoints=False, **kind)
+        rows = FromTable(T3, [[1.0, 0.0], [3.0, 1.0], [2.0, 2.0]], **kind)
+        for t in (-0.5, 0.75, 2.0, 5.0):
+            check(unlocated, "outputs", t, (), None, None)
+            check(rows, "outputs", t, (), None, None, UNSET)
+
+
+def test_white_noise_reads_the_samples_drawn_at_the_hits():
+    """The kernel gives the work state's sample: the start's before t_start, sample n from
+    it on; the samples themselves are the seeded sequence (drawn in Python)."""
+    noise = WhiteNoise(power=0.02, sample_time=0.01, seed=5)
+    d = np.array([3.0, 0.02, noise.sample(2), noise.sample(3)])
+    assert check(noise, "outputs", 0.02, (), None, d) == noise.sample(2)
+    assert check(noise, "outputs", 0.03, (), None, d) == noise.sample(3)
+    assert "update" not in kernels_of(noise)                 # it draws: Python
+    np.testing.assert_array_equal(noise.update(0.03, (), None, d),
+                                  [4.0, 0.02, noise.sample(2), noise.sample(4)])
+
+
+@pytest.mark.slow
+def test_white_noise_vector():
+    noise = WhiteNoise(power=[0.01, 0.04], sample_time=0.5, seed=9)
+    d = np.concatenate([[1.0, 0.0], noise.sample(0), noise.sample(1)])
+    np.testing.assert_array_equal(check(noise, "outputs", 0.5, (), None, d), noise.sample(1))
 
 
 def test_the_methods_others_call_give_the_kernels_values():
