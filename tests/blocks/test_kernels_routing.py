@@ -1,12 +1,14 @@
 """The routing blocks' kernels (block contract point 11) compiled by numba give the values
 of the same functions run as plain Python (the normal mode). The spot values are the
 blocks' definitions (row-major flattening, 0-based indices; Simulink's Signal Routing
-library). A Mux and a Demux split by a count choose their kernels by the input shapes
-(`shape_kernels`); Concatenate has none yet."""
+library). A Mux, a Concatenate and a Demux split by a count choose their kernels by the
+input shapes (`shape_kernels`)."""
 
 import numpy as np
 
-from blocks import Demux, Mux, RateTransition, Selector
+import pytest
+
+from blocks import Concatenate, Demux, Mux, RateTransition, Selector
 from tests.kernel_check import assert_compiled_equals_python as check, kernels_of
 
 A = np.array
@@ -66,3 +68,27 @@ def test_rate_transition_hold_and_delay():
     assert check(delay, "outputs", 0.0, (2.0,), None, 1.0) == 1.0      # the held sample
     assert check(delay, "update", 0.0, (2.0,), None, 1.0) == 2.0
     assert delay.has_update()
+
+
+def test_concatenate_joins_vectors_and_scalars_or_matrices_along_an_axis():
+    """numpy's concatenate (scalars as 1-element vectors): the definitions' values."""
+    np.testing.assert_array_equal(
+        check(Concatenate(inputs=3), "outputs", 0.0, (A([1.0, 2.0]), 3.0, A([4.0])), None,
+              None), [1.0, 2.0, 3.0, 4.0])
+    np.testing.assert_array_equal(
+        check(Concatenate(inputs=2, axis=1), "outputs", 0.0, (M, M), None, None),
+        [[1.0, 2.0, 3.0, 1.0, 2.0, 3.0], [4.0, 5.0, 6.0, 4.0, 5.0, 6.0]])
+
+
+@pytest.mark.slow
+def test_concatenate_other_shapes():
+    check(Concatenate(inputs=2), "outputs", 0.0, (M, M), None, None)          # axis 0
+    check(Concatenate(inputs=1), "outputs", 0.0, (2.0,), None, None)
+    check(Concatenate(inputs=2), "outputs", 0.0, (A([1.0]), A([2.0, 3.0])), None, None)
+    many = tuple(float(i) for i in range(7)) + (A([7.0, 8.0]),)
+    assert Concatenate(inputs=8).shape_kernels(tuple(np.shape(v) for v in many)) == {}
+    np.testing.assert_array_equal(Concatenate(inputs=8).outputs(0.0, many, None, None),
+                                  np.arange(9.0))
+    for n in (4, 5, 6):
+        check(Mux(inputs=n), "outputs", 0.0, (1.0,) * (n - 1) + (A([2.0, 3.0]),), None, None)
+    check(Mux(inputs=7), "outputs", 0.0, (M,) * 7, None, None)     # one type: a loop
