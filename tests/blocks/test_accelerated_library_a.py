@@ -1,0 +1,62 @@
+"""Blocks converted to kernels (block contract point 11) run compiled end to end: a small
+diagram of them gives the same Result accelerated as in the normal mode (the reference,
+whose blocks' values their own tests check against definitions), on rk4 to 1e-10
+relative (issue 17), with no fallback warning (every callback compiled)."""
+
+import numpy as np
+
+import blocks
+from blocksim import BlocksimWarning, Diagram, simulate
+
+
+def library_a():
+    """A table-driven reference r(t) (FromTable, its breakpoints scheduled), shaped by a
+    Lookup1D, switched against seeded noise (WhiteNoise at 50 ms) by a Sine control;
+    a mixed Mux (scalar and vector) feeds a MinMax (its kink located) and a DotProduct;
+    a discrete PID with clamping drives an integrator (continuous state: native steps)."""
+    d = Diagram("library_a")
+    d.add("r", blocks.FromTable([0.0, 0.3, 0.6, 1.0], [0.0, 1.0, -0.5, 0.25]))
+    d.add("shape", blocks.Lookup1D(breakpoints=[-1.0, 0.0, 0.5, 1.0],
+                                   table=[-2.0, 0.0, 0.25, 1.5]))
+    d.add("noise", blocks.WhiteNoise(power=1e-3, sample_time=0.05, seed=7))
+    d.add("control", blocks.Sine(frequency=9.0))
+    d.add("switch", blocks.Switch(threshold=0.2, criterion="u2 > threshold"))
+    d.add("c", blocks.Constant([0.5, -0.25]))
+    d.add("mux", blocks.Mux(inputs=2))
+    d.add("peak", blocks.MinMax(function="max"))
+    d.add("w", blocks.Constant([1.0, 2.0, -1.0]))
+    d.add("dot", blocks.DotProduct())
+    d.add("pid", blocks.DiscretePID(Kp=2.0, Ki=5.0, upper=0.8, lower=-0.8,
+                                    anti_windup="clamping", sample_time=0.01))
+    d.add("plant", blocks.Integrator())
+    d.connect("r", "shape")
+    d.connect("shape", "switch.in1")
+    d.connect("control", "switch.in2")
+    d.connect("noise", "switch.in3")
+    d.connect("switch", "mux.in1")
+    d.connect("c", "mux.in2")
+    d.connect("mux", "peak")
+    d.connect("mux", "dot.in1")
+    d.connect("w", "dot.in2")
+    d.connect("dot", "pid")
+    d.connect("pid", "plant")
+    return d
+
+
+def test_library_a_runs_compiled_with_no_fallback(recwarn):
+    options = dict(t_final=1.0, solver="rk4", dt=1e-3)
+    normal = simulate(library_a(), **options)
+    accelerated = simulate(library_a(), mode="accelerated", **options)
+    assert accelerated.stats["mode"] == "accelerated"
+    assert not [str(w.message) for w in recwarn if issubclass(w.category, BlocksimWarning)]
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    assert accelerated.names == normal.names
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-300,
+                                   err_msg=name)
+    np.testing.assert_allclose(accelerated.states, normal.states, rtol=1e-10, atol=1e-300)
+    # the noise is the seeded sequence in both modes: sample n held from n·50 ms on
+    noise = blocks.WhiteNoise(power=1e-3, sample_time=0.05, seed=7)
+    at = np.searchsorted(accelerated.t, [0.0, 0.5, 0.95])
+    np.testing.assert_array_equal(accelerated["noise.out"][at],
+                                  [noise.sample(0), noise.sample(10), noise.sample(19)])
