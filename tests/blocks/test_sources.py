@@ -222,3 +222,14 @@ def test_white_noise_needs_a_discrete_sample_time():
     with pytest.raises(ParameterError, match=r"WhiteNoise: parameter 'sample_time' must be > 0 "
                                              r"\(discrete\).*got period -0.1"):
         blocks.WhiteNoise(sample_time=-0.1)
+
+
+def test_white_noise_with_an_offset_starts_with_the_hit_index_of_the_start():
+    """Before the first hit the output is sample round((t0 − offset)/Ts) (here −1: t0 is
+    0.8 periods before the first hit), from hit k at k·Ts + offset on sample k: the
+    sequence's definition, drawn into the work state at the start and at each hit."""
+    noise = blocks.WhiteNoise(power=0.02, sample_time=[0.05, 0.04], seed=3)
+    r = run({"n": noise}, [], 0.2, solver="rk4", dt=0.01)
+    expect = [noise.sample(-1 if t < 0.04 - 1e-9 else int(np.floor((t - 0.04) / 0.05 + 1e-9)))
+              for t in r.t]
+    np.testing.assert_array_equal(r["n.out"], expect)
