@@ -97,7 +97,7 @@ def _selected(rows, s):
 
 
 def _decided(rows, s, m):
-    """The held selection, or the one decided now if any is unset (as a float array)."""
+    """The held selection, or the one decided now if any is unset (an int array)."""
     if np.any(flat(m) == UNSET):
         return _selected(rows, s)
     return flat(m).astype(np.int64)

@@ -103,3 +103,19 @@ def test_pid_arrays():
     d = np.stack([STARTED, STARTED])
     np.testing.assert_allclose(check(pid, "outputs", 0.0, (3.0,), None, d), [3.0, 3.0])
     check(pid, "update", 0.0, (A([3.0, -1.0]),), None, d)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("anti_windup", ["none", "clamping", "back_calculation"])
+def test_pid_anti_windup_kernels_without_feedthrough(anti_windup):
+    """Each anti-windup method has its own update kernel (chosen in setup), with and
+    without feedthrough. Without (Ki alone, forward Euler): out = I = 0.5 + 0.1·2·1 =
+    0.7, above upper = 0.6: clamping stops integrating (Ki·e > 0), back-calculation
+    stores Kb·(0.6 − 0.7)."""
+    pid = DiscretePID(Kp=0.0, Ki=2.0, upper=0.6, anti_windup=anti_windup, sample_time=0.1)
+    assert not pid.output_ports[0].feedthrough
+    assert check(pid, "outputs", 0.0, (0.0,), None, STARTED) == 0.6
+    new = check(pid, "update", 0.0, (3.0,), None, STARTED)
+    c, gate = {"none": (0.0, 1.0), "clamping": (0.0, 0.0),
+               "back_calculation": (-0.1, 1.0)}[anti_windup]
+    assert new[4] == pytest.approx(c, abs=1e-14) and new[5] == gate
