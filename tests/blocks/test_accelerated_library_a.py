@@ -13,7 +13,8 @@ def library_a():
     """A table-driven reference r(t) (FromTable, its breakpoints scheduled), shaped by a
     Lookup1D, switched against seeded noise (WhiteNoise at 50 ms) by a Sine control;
     a mixed Mux (scalar and vector) feeds a MinMax (its kink located) and a DotProduct;
-    a discrete PID with clamping drives an integrator (continuous state: native steps)."""
+    a discrete PID with clamping drives an integrator (continuous state: native steps);
+    a LookupND reads r and the control, a Concatenate joins it to the vector constant."""
     d = Diagram("library_a")
     d.add("r", blocks.FromTable([0.0, 0.3, 0.6, 1.0], [0.0, 1.0, -0.5, 0.25]))
     d.add("shape", blocks.Lookup1D(breakpoints=[-1.0, 0.0, 0.5, 1.0],
@@ -40,6 +41,13 @@ def library_a():
     d.connect("w", "dot.in2")
     d.connect("dot", "pid")
     d.connect("pid", "plant")
+    d.add("grid", blocks.LookupND(breakpoints=[[0.0, 1.0], [-1.0, 0.0, 1.0]],
+                                  table=[[0.0, 1.0, 3.0], [2.0, -1.0, 0.5]]))
+    d.add("join", blocks.Concatenate(inputs=2))
+    d.connect("r", "grid.in1")
+    d.connect("control", "grid.in2")
+    d.connect("grid", "join.in1")
+    d.connect("c", "join.in2")
     return d
 
 
