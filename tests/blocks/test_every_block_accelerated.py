@@ -32,8 +32,10 @@ from blocks.marine import SeaState, SeaStateFromTable
 from blocks.robotics import Link, ManipulatorDynamics, SerialArm
 from blocks.robotics.presets import HAT_HOME, hat_arm
 from blocksim import Diagram
+from blocksim.accelerated.kernels import kernel_of
 from blocksim.accelerated.source import (NotCompilable, Program, generate_crossings,
                                          generate_major, generate_minor)
+from blocksim.accelerated.updates import compilable, generate_updates, step_updaters
 from blocksim.registry import block_types
 from blocksim.testing import BlockHarness
 
@@ -441,24 +443,23 @@ for _method in ("symbolic", "numeric"):
 # shrinks this as the converting branches land: test_still_in_python_lists_only_... fails
 # for an entry that compiles now.
 NOT_CONVERTED_YET = {
-    ("WhiteNoise", "output out"),
-    ("FromTable", "modes"), ("FromTable", "output out"),
     ("TransportDelay", "output out"), ("TransportDelay", "zero crossings"),
-    ("Derivative", "output out"),
+    ("TransportDelay", "update"),
+    ("Derivative", "output out"), ("Derivative", "update"),
     # an Integrator's reset crossings (the limits' and the plain ones are kernels)
     *{(name, "zero crossings") for name in (
         "Integrator[reset rising]", "Integrator[reset falling]", "Integrator[reset either]",
         "Integrator[reset, vector]", "Integrator[reset, limits]",
         "Integrator[reset, external x0, state port]")},
+    *{(name, "update") for name in (
+        "Integrator[reset rising]", "Integrator[reset falling]", "Integrator[reset either]",
+        "Integrator[reset, vector]", "Integrator[reset, limits]",
+        "Integrator[reset, external x0, state port]")},
     ("Integrator[reset, external x0, state port]", "output state"),   # its calc
-    *{(name, "output out") for name in (
-        "Product[matrix]", "Product[matrix, inverse]", "Product[matrix, vector]")},
-    ("MinMax", "modes"), ("MinMax", "output out"), ("MinMax", "zero crossings"),
-    ("Lookup1D", "output out"), ("LookupND", "output out"),
-    ("DotProduct", "output out"), ("MatrixMultiply", "output out"),
-    ("Concatenate", "output out"),
-    ("Mux[mixed]", "output out"),           # scalars with vectors: no shape kernel yet
-    ("InverseKinematics", "output q"),
+    # LookupND: linear interpolation of scalars is a kernel; arrays, nearest and cubic
+    # keep scipy's RegularGridInterpolator (the normal mode's reference rounding)
+    ("LookupND", "output out"),
+    ("InverseKinematics", "output q"), ("InverseKinematics", "update"),
     # a numeric arm (Python objects): its dynamics cache has no kernel, so the model
     # cannot be compiled at all; the resolved-rate planner calls the arm back
     *{(f"ManipulatorDynamics[numeric{variant}]",
@@ -469,11 +470,11 @@ NOT_CONVERTED_YET = {
 }
 
 # By design: a user's SFunction runs its Python callbacks (the run's warning names them
-# and their cost). The sinks (Scope, ToWorkspace, Terminator) have no hot callback;
-# Stop's and Assertion's crossings are kernels, their updates run in Python as every
-# block's do.
+# and their cost). The sinks (Scope, ToWorkspace, Terminator) have no hot callback.
+# Stop's and Assertion's crossings are kernels; their updates end or fail the run by
+# raising in Python, so a diagram with one takes its fixed steps in the Python loop.
 BY_DESIGN = {("SFunction", "output out1"), ("SFunction", "derivatives"),
-             ("SFunction", "zero crossings")}
+             ("SFunction", "zero crossings"), ("Stop", "update"), ("Assertion", "update")}
 
 STILL_IN_PYTHON = NOT_CONVERTED_YET | BY_DESIGN
 
@@ -511,12 +512,15 @@ def fallbacks(name) -> set:
         generate_major(program)
         if model.n_zero_crossings:
             generate_crossings(program)
+        if compilable(model):   # per-step updates, compiled into a fixed step's segment
+            generate_updates(program)
     except NotCompilable as exc:   # the whole model then runs in the normal mode
         reason = str(exc)
         for label in labels:
             reason = reason.removeprefix(f"block {label}: ")
         return {f"not compilable: {reason}"}
-    found = set()
+    found = {"update" for cb in step_updaters(model)
+             if cb.label in labels and kernel_of(cb.block.update) is None}
     for where, _ in program.fallbacks:
         for label in labels:
             if where.startswith(f"block {label} "):
