@@ -14,7 +14,7 @@ from blocksim import (REQUIRED, Array, Block, Data, Flag, Number, Param, Paramet
 
 from ._linear import LinearBlock
 from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, clip, crossed,
-                    like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
+                    flat, like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
                     size_of, tf_to_ss)
 
 RESETS = ("none", "rising", "falling", "either")
@@ -58,15 +58,25 @@ def limited_rate(t, u, x, d, m):
 def limit_crossings(t, u, x, d, m, lo, hi):
     """x − upper (rising), x − lower (falling), and at a limit the input turning inward
     (rising): Integrator.zero_crossings without a reset."""
-    xs = np.asarray(x, dtype=np.float64).ravel()
-    n = xs.size
-    g = np.empty(3 * n)
-    g[:n] = xs - np.asarray(hi, dtype=np.float64).ravel()
-    g[n:2 * n] = xs - np.asarray(lo, dtype=np.float64).ravel()
-    v = xs * 0.0 + np.asarray(u[0], dtype=np.float64).ravel()
-    k = np.asarray(m, dtype=np.float64).ravel()
-    g[2 * n:] = np.where(k > 0, -v, np.where(k < 0, v, -1.0))
-    return g
+    xs = flat(x)
+    v = xs * 0.0 + flat(u[0])
+    k = flat(m)
+    leave = np.empty(xs.size)   # a loop and one concatenate: numba compiles np.where and
+    for i in range(xs.size):    # slice assignments several times slower
+        leave[i] = -v[i] if k[i] > 0 else (v[i] if k[i] < 0 else -1.0)
+    return np.concatenate((xs - flat(hi), xs - flat(lo), leave))
+
+
+def reset_crossings(t, u, x, d):
+    """The reset input (one per state element; it crosses 0 in the reset's direction),
+    then the pending reset's signal (rises just after an instant update() noticed)."""
+    trigger = flat(u[1]) * np.ones(flat(x).size)   # (a slice assignment compiles slowly)
+    return np.concatenate((trigger, np.array((pending_signal(t, d[0]),))))
+
+
+def limited_reset_crossings(t, u, x, d, m, lo, hi):
+    """A limited Integrator's crossings (limit_crossings), then the reset's."""
+    return np.concatenate((limit_crossings(t, u, x, d, m, lo, hi), reset_crossings(t, u, x, d)))
 
 
 class Integrator(Block):
@@ -145,8 +155,10 @@ class Integrator(Block):
             self.add_kernel("outputs", limited_state, *limits)
             self.add_kernel("modes", limit_modes, *limits)
             self.add_kernel("derivatives", limited_rate)
-            if self.reset == "none":
-                self.add_kernel("zero_crossings", limit_crossings, *limits)
+            self.add_kernel("zero_crossings", limit_crossings if self.reset == "none"
+                            else limited_reset_crossings, *limits)
+        if self.reset != "none" and not self._limited:
+            self.add_kernel("zero_crossings", reset_crossings)
         if zc:
             extra = 1 if self.reset != "none" else 0
             self.add_zero_crossings(
@@ -233,23 +245,6 @@ class Integrator(Block):
                 new[0], new[1:1 + n] = t, jumped
         return new
 
-    def zero_crossings(self, t, u, x, d, m=None):
-        parts = []
-        for name in self._zc:
-            if name == "upper":
-                parts.append(np.ravel(x - self.upper))
-            elif name == "lower":
-                parts.append(np.ravel(x - self.lower))
-            elif name == "leave":   # at a limit: the input turning inward rises through 0
-                v = np.ravel(np.broadcast_to(u[0], np.shape(x)))
-                k = np.ravel(m)
-                parts.append(np.where(k > 0, -v, np.where(k < 0, v, -1.0)))
-            else:
-                parts.append(self._reset_signal(u, x))
-        if self.reset != "none":
-            parts.append([pending_signal(t, d[0])])
-        return np.concatenate(parts)
-
     def event(self, t, u, x, d, *m_fired):
         fired = m_fired[-1]
         n = np.size(x)
@@ -276,6 +271,29 @@ class Integrator(Block):
 
 # ---- Derivative --------------------------------------------------------------------------
 
+def derivative_outputs(t, u, x, d):
+    """(u − u_last)/(t − t_last); 0 before the first major step, the last value when t
+    equals t_last. d = [major steps so far, t_last, u_last (m), y_last (m)]."""
+    v = u[0]
+    same = t - d[1] <= 1e-15 * max(1.0, abs(t))
+    if isinstance(v, float):
+        if d[0] == 0.0:
+            return 0.0
+        return float(d[3]) if same else (v - d[2]) / (t - d[1])
+    if d[0] == 0.0:
+        return np.zeros(v.shape)
+    m = (d.size - 2) // 2
+    if same:
+        return d[2 + m:].reshape(v.shape).copy()
+    return (v - d[2:2 + m].reshape(v.shape)) / (t - d[1])
+
+
+def derivative_update(t, u, x, d):
+    """The work state at a major step: its count, time, input and output."""
+    y = derivative_outputs(t, u, x, d)
+    return np.concatenate((np.array((d[0] + 1.0, t)), flat(u[0]), flat(y)))
+
+
 class Derivative(Block):
     """out ≈ du/dt, Simulink-style: (u(t) − u_last)/(t − t_last) from the last major step.
 
@@ -286,22 +304,8 @@ class Derivative(Block):
         self.add_input("in")
         self.add_output("out", shape="in", unit="in/s")
         self.add_discrete_state(0.0, shape=lambda s: (2 + 2 * size_of(s["in"]),))
-
-    def outputs(self, t, u, x, d):
-        v = u[0]
-        if d[0] == 0.0:
-            return 0.0 if isinstance(v, float) else np.zeros(np.shape(v))
-        m = (d.size - 2) // 2
-        dt = t - d[1]
-        if isinstance(v, float):
-            return float(d[3]) if dt <= 1e-15 * max(1.0, abs(t)) else (v - d[2]) / dt
-        if dt <= 1e-15 * max(1.0, abs(t)):
-            return d[2 + m:].reshape(np.shape(v)).copy()
-        return (v - d[2:2 + m].reshape(np.shape(v))) / dt
-
-    def update(self, t, u, x, d):
-        y = self.outputs(t, u, x, d)
-        return np.concatenate(([d[0] + 1.0, t], np.ravel(u[0]), np.ravel(y)))
+        self.add_kernel("outputs", derivative_outputs)
+        self.add_kernel("update", derivative_update)
 
 
 # ---- linear systems ---------------------------------------------------------------------
@@ -440,6 +444,35 @@ class ZeroPole(_Linear):
 
 # ---- TransportDelay ----------------------------------------------------------------------
 
+def delay_outputs(t, u, x, d, delay, initial, shape, N):
+    """in(t − delay) from the history in d = [count n, started, t_first, times (N),
+    values (N × m)]: initial (a float or an array of the signal's shape) until started,
+    else interpolated linearly (extrapolated beyond the last point from the last two)."""
+    if d[1] == 0.0:
+        return initial
+    n = int(d[0])
+    m = (d.size - 3) // N - 1
+    times = d[3:3 + n]
+    vals = d[3 + N:3 + N + n * m].reshape(n, m)
+    s = t - delay
+    if n == 1 or s <= times[0]:
+        y = vals[0]
+    else:   # interpolate, or extrapolate from the last two points beyond the last
+        i = min(int(np.searchsorted(times, s, side="right")) - 1, n - 2)
+        t0, t1 = times[i], times[i + 1]
+        y = vals[i] + (s - t0) / (t1 - t0) * (vals[i + 1] - vals[i])
+    if isinstance(initial, float):
+        return float(y[0])
+    return y.reshape(shape)
+
+
+def delay_crossings(t, u, x, d, delay):
+    """Rises through 0 when t − delay reaches the first stored time (d[2]), until then."""
+    if d[1] != 0.0 or d[0] == 0.0:
+        return (-1.0,)
+    return (t - delay - d[2],)
+
+
 class TransportDelay(Block):
     """out(t) = in(t − delay), from a history of the input at major steps (work state).
 
@@ -466,24 +499,12 @@ class TransportDelay(Block):
         # work state: [count, started, t_first, times (N), values (N × m)]
         self.add_discrete_state(np.zeros(3 + N * (1 + m)))
         self.add_zero_crossings(1, "rising")
+        self.add_kernel("outputs", delay_outputs, float(self.delay), self._init, self._shape, N)
+        self.add_kernel("zero_crossings", delay_crossings, float(self.delay))
 
     def _history(self, d):
         n, N = int(d[0]), self._N
         return d[3:3 + n], d[3 + N:3 + N + n * self._m].reshape(n, self._m)
-
-    def outputs(self, t, u, x, d):
-        if d[1] == 0.0:
-            return self._init
-        times, vals = self._history(d)
-        s = t - self.delay
-        n = times.size
-        if n == 1 or s <= times[0]:
-            y = vals[0]
-        else:   # interpolate, or extrapolate from the last two points beyond the last
-            i = min(int(np.searchsorted(times, s, side="right")) - 1, n - 2)
-            t0, t1 = times[i], times[i + 1]
-            y = vals[i] + (s - t0) / (t1 - t0) * (vals[i + 1] - vals[i])
-        return float(y[0]) if self._shape == () else y.reshape(self._shape)
 
     def update(self, t, u, x, d):
         N, m = self._N, self._m
@@ -511,11 +532,6 @@ class TransportDelay(Block):
 
     def linear_delay(self):
         return self.delay
-
-    def zero_crossings(self, t, u, x, d):
-        if d[1] or d[0] == 0:
-            return (-1.0,)
-        return (t - self.delay - d[2],)
 
     def event(self, t, u, x, d, fired):
         new = np.array(d, dtype=float)

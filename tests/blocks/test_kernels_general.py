@@ -7,9 +7,10 @@ blocks' own tests check against analytic ones."""
 import numpy as np
 import pytest
 
-from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, Gain, Integrator, MathFunction,
-                    Product, PulseGenerator, Ramp, SignalGenerator, Sine, StateSpace, Step,
-                    Stop, Sum, TransferFunction, Trig, ZeroPole)
+from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, Derivative, Gain, Integrator,
+                    MathFunction, Product, PulseGenerator, Ramp, SignalGenerator, Sine,
+                    StateSpace, Step, Stop, Sum, TransferFunction, TransportDelay, Trig,
+                    ZeroPole)
 from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
 from blocks._util import UNSET
 from kernel_check import assert_compiled_equals_python, kernels_of
@@ -87,6 +88,91 @@ def test_limited_integrator_of_a_vector():
     xs, ms = np.array([1.0, 0.5, -1.0]), np.array([1.0, 0.0, -1.0])
     for callback in ("outputs", "modes", "derivatives", "zero_crossings"):
         check(vector, callback, 0.0, (V,), xs, None, ms)
+
+
+def test_reset_integrator_crossings():
+    """The reset input's crossing signal (one per element) and the pending reset's, after
+    the limits' ones when limited; the pending one rises just after d[0] (pending_signal)."""
+    check = assert_compiled_equals_python
+    reset = Integrator(reset="rising")
+    for d in (np.array([UNSET, 0.0, -0.5]), np.array([0.25, 1.0, 0.5])):   # none or pending
+        check(reset, "zero_crossings", 0.5, (1.0, -0.5), 0.3, d)
+    limited = Integrator(upper=1.0, lower=-1.0, reset="falling")
+    for x, m in ((1.0, 1.0), (0.2, 0.0)):
+        check(limited, "zero_crossings", 0.5, (0.5, -0.25), x, np.array([0.1, 1.0, 0.0]), m)
+
+
+@pytest.mark.slow
+def test_reset_integrator_crossings_of_a_vector():
+    check = assert_compiled_equals_python
+    vector = Integrator(x0=[0.0, 1.0, 2.0], reset="either")
+    check(vector, "zero_crossings", 0.5, (V, 0.5), V, np.full(7, UNSET))      # a scalar trigger
+    check(vector, "zero_crossings", 0.5, (V, V), V, np.full(7, UNSET))        # one per element
+    limited = Integrator(x0=[0.0, 0.5, 0.0], upper=1.0, lower=-1.0, reset="rising")
+    check(limited, "zero_crossings", 0.5, (V, V), np.array([1.0, 0.5, -1.0]), np.full(7, UNSET),
+          np.array([1.0, 0.0, -1.0]))
+
+
+def test_derivative():
+    """Before the first major step (0), between steps, and at the last step's instant
+    (the last value), for a scalar and a vector; the update's work state after it."""
+    check = assert_compiled_equals_python
+    block = Derivative()
+    for d in (np.zeros(4), np.array([2.0, 0.5, 1.0, -3.0])):
+        for t in (0.5, 0.75):
+            check(block, "outputs", t, (1.5,), None, d)
+            check(block, "update", t, (1.5,), None, d)
+
+
+@pytest.mark.slow
+def test_derivative_of_a_vector():
+    check = assert_compiled_equals_python
+    block = Derivative()
+    dv = np.concatenate(([3.0, 0.5], V, -V))
+    for d in (np.zeros(8), dv):
+        for t in (0.5, 0.75):
+            check(block, "outputs", t, (2 * V,), None, d)
+            check(block, "update", t, (2 * V,), None, d)
+
+
+def delay_history(block, times, signal):
+    """TransportDelay's work state after major steps at `times` (its own update)."""
+    d = np.zeros(3 + block.buffer_size * (1 + block.initial_output.size))
+    for t in times:
+        d = block.update(t, (signal(t),), None, d)
+    return d
+
+
+def test_transport_delay():
+    """Before the start (initial_output), interpolated, extrapolated beyond the history,
+    and with one stored point; the crossing before and after the start."""
+    check = assert_compiled_equals_python
+    block = TransportDelay(delay=0.5, initial_output=-1.0, buffer_size=8)
+    empty = np.zeros(3 + 8 * 2)
+    check(block, "outputs", 0.2, (0.0,), None, empty)
+    check(block, "zero_crossings", 0.2, (0.0,), None, empty)
+    one = delay_history(block, [0.0], np.sin)
+    check(block, "zero_crossings", 0.2, (0.0,), None, one)
+    history = delay_history(block, [0.0, 0.2, 0.4, 0.6], np.sin)
+    for t in (0.55, 0.8, 1.05, 1.3):     # at the first point, between, beyond the last
+        check(block, "outputs", t, (0.0,), None, history)
+    check(block, "zero_crossings", 0.7, (0.0,), None, history)
+    one[1] = 1.0        # started on a single point (a delay shorter than the first step)
+    check(block, "outputs", 0.7, (0.0,), None, one)
+
+
+@pytest.mark.slow
+def test_transport_delay_of_a_vector():
+    check = assert_compiled_equals_python
+    block = TransportDelay(delay=0.5, initial_output=[1.0, 2.0, 3.0], buffer_size=8)
+    check(block, "outputs", 0.2, (V,), None, np.zeros(3 + 8 * 4))
+    history = delay_history(block, [0.0, 0.2, 0.4, 0.6], lambda t: V * t)
+    for t in (0.55, 0.8, 1.3):
+        check(block, "outputs", t, (V,), None, history)
+    matrix = TransportDelay(delay=0.5, initial_output=[[1.0, 2.0], [3.0, 4.0]], buffer_size=4)
+    check(matrix, "outputs", 0.2, (np.ones((2, 2)),), None, np.zeros(3 + 4 * 5))
+    check(matrix, "outputs", 0.8, (np.ones((2, 2)),), None,
+          delay_history(matrix, [0.0, 0.4], lambda t: np.eye(2) * t))
 
 
 def test_continuous_channels():
