@@ -17,6 +17,7 @@ from blocksim.params import DiagramParameters
 from blocksim.limits import MAX_PORTS
 
 from . import _math_kernels as mk
+from ._fcn_kernel import fcn_kernel
 from ._util import (UNSET, Table1D, broadcast_jacobian, broadcast_shape, check_breakpoints,
                     scalar_or_array, shape_error, size_of)
 
@@ -437,6 +438,36 @@ class Fcn(Block):
             return np.shape(out)
         raise shape_error(self, f"cannot evaluate {self.expression!r} for an input of shape "
                                 f"{shapes['in']}: {first}") from None
+
+    def shape_kernels(self, input_shapes):
+        """The expression translated into a kernel (blocks/_fcn_kernel.py), if the
+        translation covers it and gives the evaluator's values at the probe inputs;
+        else none, and the evaluator computes the output (outputs below)."""
+        made = fcn_kernel(self._expr, input_shapes[0], self._constants)
+        if made is None or not self._agrees(*made, input_shapes[0]):
+            return {}
+        return {"outputs": made[0]}
+
+    def _agrees(self, kernel, translated, shape):
+        """Whether the translation gives outputs()'s values, in shape and kind, where
+        both evaluate at the probe inputs (and at one of them at least)."""
+        agreed = False
+        for value in PROBE_VALUES:
+            u = (value if shape == () else np.full(shape, value),)
+            with np.errstate(all="ignore"):
+                try:
+                    expected = self.outputs(0.5, u, None, None)
+                except ExpressionError:
+                    continue
+                try:
+                    got = translated(0.5, u, None, None, *kernel.params)
+                except (ArithmeticError, ValueError, TypeError, IndexError):
+                    return False
+            if type(got) is not type(expected) or np.shape(got) != np.shape(expected) or \
+                    not np.array_equal(got, expected, equal_nan=True):
+                return False
+            agreed = True
+        return agreed
 
     def outputs(self, t, u, x, d):
         value = self._expr.evaluate_raw({**self._constants, "u": u[0], "t": t})
