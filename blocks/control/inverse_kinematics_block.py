@@ -2,16 +2,20 @@
 `blocks.robotics.kinematics.inverse_kinematics`)."""
 from __future__ import annotations
 
+import numpy as np
+
 from blocksim import Array, Block, Flag, Number, Param, Ref
 from blocks.robotics import SerialArm
-from blocks.robotics.kinematics import inverse_kinematics
+from blocks.robotics.kinematics import generated_kernels, inverse_kinematics, reach_bound
 
 
 class InverseKinematics(Block):
     """Joint angles q (rad) that put the arm's tool point at the input tip (m, base frame).
 
     Newton / damped least squares from the last solution (warm start, kept as work
-    state and so on the branch of q_guess along a trajectory) or from q_guess.
+    state and so on the branch of q_guess along a trajectory) or from q_guess. With a
+    symbolic arm the solver is a kernel (block contract point 11) over the arm's
+    generated kinematics; a numeric arm's (Python objects) is called back.
     """
 
     @staticmethod
@@ -37,6 +41,15 @@ class InverseKinematics(Block):
         self.add_output("q", shape=(self.arm.n,), doc="joint angles", unit="rad")
         if self.warm_start:
             self.add_discrete_state(self.q_guess, shape=(self.arm.n,))
+        if self.arm.method == "symbolic":
+            from_state, from_guess = generated_kernels(self.arm._impl.module)
+            limits = (reach_bound(self.arm), float(self.tol), int(self.max_iter))
+            if self.warm_start:
+                self.add_kernel("outputs", from_state, *limits)
+                self.add_kernel("update", from_state, *limits)
+            else:
+                self.add_kernel("outputs", from_guess, np.array(self.q_guess, dtype=float),
+                                *limits)
 
     def outputs(self, t, u, x, d):
         guess = d if self.warm_start else self.q_guess
