@@ -50,13 +50,15 @@ class InverseKinematics(Block):
             else:
                 self.add_kernel("outputs", from_guess, np.array(self.q_guess, dtype=float),
                                 *limits)
+        else:      # Python objects: no kernel, the engine calls these methods back
+            self.outputs, self.update = self._numeric_outputs, self._numeric_update
 
-    def outputs(self, t, u, x, d):
+    def _numeric_outputs(self, t, u, x, d):
         guess = d if self.warm_start else self.q_guess
         return inverse_kinematics(self.arm, u[0], guess, self.tol, self.max_iter)
 
     def has_update(self):
         return self.warm_start
 
-    def update(self, t, u, x, d):
+    def _numeric_update(self, t, u, x, d):
         return inverse_kinematics(self.arm, u[0], d, self.tol, self.max_iter)
