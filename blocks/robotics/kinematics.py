@@ -86,13 +86,13 @@ def lm_iterate(tip, q, tol, max_iter, max_step, n):
     max_iter. A kernel helper with free names: `tool_position(q)` (3, m) and
     `position_jacobian(q)` (3×n) are the arm's, bound by `bound_to` (numeric in Python,
     the generated module's functions where numba compiles it)."""
-    e = tip - tool_position(q)
+    e = tip - tool_position(q)   # noqa: F821 - bound by bound_to / generated_kernels
     err = float(np.linalg.norm(e))
     rho = 1e-3
     for _ in range(max_iter):
         if err <= tol:
             return q, e, err, 0
-        J = position_jacobian(q)
+        J = position_jacobian(q)   # noqa: F821
         H, g = J.T @ J, J.T @ e
         scale = max(float(np.trace(H)) / n, 1e-30)
         while True:
@@ -101,7 +101,7 @@ def lm_iterate(tip, q, tol, max_iter, max_step, n):
             if big > max_step:
                 dq = dq * (max_step / big)
             q_new = q + dq
-            e_new = tip - tool_position(q_new)
+            e_new = tip - tool_position(q_new)   # noqa: F821
             err_new = float(np.linalg.norm(e_new))
             if err_new < err:
                 q, e, err = q_new, e_new, err_new

@@ -7,6 +7,7 @@ physics, to the accuracy of the blocks' own approximations."""
 import math
 
 import numpy as np
+import pytest
 
 import blocks
 from blocksim import BlocksimWarning, Diagram, simulate
@@ -59,3 +60,28 @@ def test_delay_derivative_reset_integrator_and_fcn_compiled_equal_normal(recwarn
     resets = [2 * math.pi / W_TRIGGER]
     for t_reset in resets:
         assert any(abs(e - t_reset) < 1e-9 for e in accelerated.stats["event_times"]), t_reset
+
+
+@pytest.mark.slow
+def test_inverse_kinematics_of_a_symbolic_arm_compiled_equals_normal(recwarn):
+    """A tip moving around the HAT home point, its joint angles by InverseKinematics
+    (warm-started: kernels of the arm's generated kinematics), integrated: the same
+    Result in both modes, no callback; the angles put the tool at the tip (fkine)."""
+    from blocks.control import InverseKinematics
+    from blocks.robotics import hat_arm
+    from blocks.robotics.presets import HAT_HOME
+    arm = hat_arm(method="symbolic")
+    d = Diagram("ik")
+    d.add("tip", blocks.Sine(amplitude=[0.1, 0.2, 0.1], frequency=1.0, bias=[1.88, 0.0, 1.2]))
+    d.add("ik", InverseKinematics(arm=arm, q_guess=HAT_HOME))
+    d.add("i", blocks.Integrator(x0=[0.0, 0.0, 0.0]))
+    d.connect("tip", "ik")
+    d.connect("ik", "i")
+    options = dict(t_final=0.5, solver="rk4", dt=1e-2)
+    normal, accelerated = simulate(d, **options), simulate(d, mode="accelerated", **options)
+    assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-300,
+                                   err_msg=name)
+    for q, tip in zip(accelerated["ik.q"], accelerated["tip.out"]):
+        np.testing.assert_allclose(arm.fkine(q)[:3, 3], tip, atol=1e-9)
