@@ -1,17 +1,18 @@
 """Fcn's kernel (block contract point 11): its expression as a Python function numba compiles.
 
-The expression was checked by blocksim's restricted evaluator (blocksim/files/expressions.py)
-when the block was made; this module translates the same text's tree, node by node, into
-the source of one function `fcn(t, u, x, d, p0, p1, ...)`. The source holds only what the
-translator writes itself: float literals, operators, engine-made names (u0 the input, p<k>
-the parameters, F_* the helpers below, np) and integer indices — never a name or any text
-from the file. It covers numbers, u, u[i] / u[i, j] / u[a:b] with constant indices, t, the
-parameters and the evaluator's constants, arithmetic (+ - * / // % **), comparisons,
-and/or/not and `a if c else b` on scalars, lists of scalars, and the element-wise math
-functions, min, max, clip, sum, prod, mean, norm, float, int and cross. Anything else (a
-matrix product, a computed index, zeros(n), ...) gives None: that Fcn keeps the evaluator
-as its callback. The translation never accepts more than the evaluator does: it starts
-from a tree the evaluator accepted and covers a subset of its nodes.
+The expression was checked by blocksim's restricted evaluator (blocksim/files/
+expressions.py) when the block was made; this module translates the same text's tree,
+node by node, into the source of a function `translated(t, u, x, d, p0, p1, ...)`. The
+source holds only what the translator writes itself: float literals, operators,
+engine-made names (u0 the input, p<k> the parameters, F_* the helpers below, np) and
+integer indices — never a name or any text from the file. It covers numbers, u, u[i] /
+u[i, j] / u[a:b] with constant indices, t, the parameters and the evaluator's constants,
+arithmetic (+ - * / // % **), comparisons, and/or/not and `a if c else b` on scalars,
+lists of scalars, and the element-wise math functions, min, max, clip, sum, prod, mean,
+norm, float, int and cross. Anything else (a matrix product, a computed index,
+zeros(n), ...) gives None: that Fcn keeps the evaluator as its callback. The
+translation never accepts more than the evaluator does: it starts from a tree the
+evaluator accepted and covers a subset of its nodes.
 
 The kernel's function is the evaluator itself in Python (the normal mode: its values and
 its error messages, unchanged) and the translation when numba compiles it (a helper
@@ -309,7 +310,7 @@ def fcn_kernel(expression, input_shape: tuple, constants: dict):
     translator = _Translator(input_shape, constants)
     try:
         body = translator.part(ast.parse(expression.text.strip(), mode="eval").body)
-    except (_Uncovered, SyntaxError, RecursionError, ValueError):
+    except (_Uncovered, SyntaxError, RecursionError, ValueError, OverflowError):
         return None
     value = body.number()
     result = f"float({value})" if body.shape == () else f"{value} * 1.0"   # a new float array
