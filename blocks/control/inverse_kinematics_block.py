@@ -6,16 +6,17 @@ import numpy as np
 
 from blocksim import Array, Block, Flag, Number, Param, Ref
 from blocks.robotics import SerialArm
-from blocks.robotics.kinematics import generated_kernels, inverse_kinematics, reach_bound
+from blocks.robotics.kinematics import generated_kernels, reach_bound
+from blocks.robotics.numeric_kinematics import numeric_kernels
 
 
 class InverseKinematics(Block):
     """Joint angles q (rad) that put the arm's tool point at the input tip (m, base frame).
 
     Newton / damped least squares from the last solution (warm start, kept as work
-    state and so on the branch of q_guess along a trajectory) or from q_guess. With a
-    symbolic arm the solver is a kernel (block contract point 11) over the arm's
-    generated kinematics; a numeric arm's (Python objects) is called back.
+    state and so on the branch of q_guess along a trajectory) or from q_guess. The
+    solver is a kernel (block contract point 11): compiled, over a symbolic arm's
+    generated kinematics or a numeric arm's DH table.
     """
 
     @staticmethod
@@ -43,22 +44,14 @@ class InverseKinematics(Block):
             self.add_discrete_state(self.q_guess, shape=(self.arm.n,))
         if self.arm.method == "symbolic":
             from_state, from_guess = generated_kernels(self.arm._impl.module)
-            limits = (reach_bound(self.arm), float(self.tol), int(self.max_iter))
-            if self.warm_start:
-                self.add_kernel("outputs", from_state, *limits)
-                self.add_kernel("update", from_state, *limits)
-            else:
-                self.add_kernel("outputs", from_guess, np.array(self.q_guess, dtype=float),
-                                *limits)
-        else:      # Python objects: no kernel, the engine calls these methods back
-            self.outputs, self.update = self._numeric_outputs, self._numeric_update
-
-    def _numeric_outputs(self, t, u, x, d):
-        guess = d if self.warm_start else self.q_guess
-        return inverse_kinematics(self.arm, u[0], guess, self.tol, self.max_iter)
+        else:
+            from_state, from_guess = numeric_kernels(self.arm)
+        limits = (reach_bound(self.arm), float(self.tol), int(self.max_iter))
+        if self.warm_start:
+            self.add_kernel("outputs", from_state, *limits)
+            self.add_kernel("update", from_state, *limits)
+        else:
+            self.add_kernel("outputs", from_guess, np.array(self.q_guess, dtype=float), *limits)
 
     def has_update(self):
         return self.warm_start
-
-    def _numeric_update(self, t, u, x, d):
-        return inverse_kinematics(self.arm, u[0], d, self.tol, self.max_iter)

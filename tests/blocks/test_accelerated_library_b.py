@@ -63,14 +63,15 @@ def test_delay_derivative_reset_integrator_and_fcn_compiled_equal_normal(recwarn
 
 
 @pytest.mark.slow
-def test_inverse_kinematics_of_a_symbolic_arm_compiled_equals_normal(recwarn):
+@pytest.mark.parametrize("method", ["numeric", "symbolic"])
+def test_inverse_kinematics_compiled_equals_normal(method, recwarn):
     """A tip moving around the HAT home point, its joint angles by InverseKinematics
-    (warm-started: kernels of the arm's generated kinematics), integrated: the same
-    Result in both modes, no callback; the angles put the tool at the tip (fkine)."""
+    (warm-started: kernels of the arm's kinematics), integrated: the same Result in both
+    modes, no callback; the angles put the tool at the tip (fkine)."""
     from blocks.control import InverseKinematics
     from blocks.robotics import hat_arm
     from blocks.robotics.presets import HAT_HOME
-    arm = hat_arm(method="symbolic")
+    arm = hat_arm(method=method)
     d = Diagram("ik")
     d.add("tip", blocks.Sine(amplitude=[0.1, 0.2, 0.1], frequency=1.0, bias=[1.88, 0.0, 1.2]))
     d.add("ik", InverseKinematics(arm=arm, q_guess=HAT_HOME))

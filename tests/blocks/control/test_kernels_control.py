@@ -45,10 +45,11 @@ def test_resolved_rate_damped_inverse():
 HOME_TIP = np.array([1.88, 0.0, 1.20])   # HAT_MODEL.md: q = (0°, 61.64°, −83.97°)
 
 
-def test_inverse_kinematics_kernel_in_python_is_the_solver():
-    """Normal mode: the kernel (a symbolic arm's) gives inverse_kinematics' value exactly
-    and raises its errors (the compiled comparison is a slow test: ~10 s of compiling)."""
-    arm = hat_arm(method="symbolic")
+@pytest.mark.parametrize("method", ["numeric", "symbolic"])
+def test_inverse_kinematics_kernel_in_python_is_the_solver(method):
+    """Normal mode: the kernel gives inverse_kinematics' value exactly and raises its
+    errors (the compiled comparisons are slow tests: ~10 s of compiling each)."""
+    arm = hat_arm(method=method)
     kernel = kernels_of(InverseKinematics(arm=arm, q_guess=HAT_HOME))["outputs"]
     guess = np.array([0.0, 1.0, -1.0])
     q = kernel(0.0, (HOME_TIP,), None, guess)
@@ -60,10 +61,11 @@ def test_inverse_kinematics_kernel_in_python_is_the_solver():
 
 
 @pytest.mark.slow
-def test_inverse_kinematics_with_a_symbolic_arm():
+@pytest.mark.parametrize("method", ["numeric", "symbolic"])
+def test_inverse_kinematics_compiled(method):
     """Warm-started (output and update, from the last solution) and from q_guess; the
     HAT home tip solved to the closed form's q — compiled as in Python."""
-    arm = hat_arm(method="symbolic")
+    arm = hat_arm(method=method)
     tip = (HOME_TIP,)
     warm = InverseKinematics(arm=arm, q_guess=[0.0, 1.0, -1.0])
     got = assert_compiled_equals_python(warm, "outputs", 0.0, tip, None, HAT_HOME.copy(),
@@ -89,3 +91,25 @@ def test_inverse_kinematics_kernel_refuses_what_python_refuses():
             kernel(0.0, (tip,), None, HAT_HOME.copy())
         with pytest.raises(ValueError, match="normal mode's message"):
             fast(0.0, (tip,), None, HAT_HOME.copy(), *kernel.params)
+
+
+@pytest.mark.slow
+def test_a_numeric_arms_compiled_kinematics_are_its_own():
+    """The DH products compiled (numeric_kinematics.py) against NumericDynamics' fkine and
+    Jacobian, for revolute and prismatic joints, a twist and a tool offset."""
+    import types
+
+    from blocks.robotics import Link, SerialArm
+    tool = np.eye(4)
+    tool[:3, 3] = (0.1, 0.0, 0.05)
+    arm = SerialArm([Link(0.3, np.pi / 2, 0.5), Link(0.0, -np.pi / 2, 0.2, joint="prismatic"),
+                     Link(0.4, 0.3, 0.0, offset=0.2)], tool=tool)
+    kernel = kernels_of(InverseKinematics(arm=arm, q_guess=[0.1, 0.3, 0.2]))["outputs"]
+
+    def probe(q):
+        return tool_position(q), position_jacobian(q)   # noqa: F821 - the kernel's globals
+    both = compiled(types.FunctionType(probe.__code__, kernel.function.__globals__, "probe"))
+    q = np.array([0.2, 0.35, -0.4])
+    p, J = both(q)
+    np.testing.assert_allclose(p, arm.fkine(q)[:3, 3], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(J, arm.jacobian(q)[:3], rtol=1e-12, atol=1e-15)
