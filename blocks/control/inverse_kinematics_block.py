@@ -42,6 +42,9 @@ class InverseKinematics(Block):
         self.add_output("q", shape=(self.arm.n,), doc="joint angles", unit="rad")
         if self.warm_start:
             self.add_discrete_state(self.q_guess, shape=(self.arm.n,))
+        self._add_kernels()
+
+    def _add_kernels(self):
         if self.arm.method == "symbolic":
             from_state, from_guess = generated_kernels(self.arm._impl.module)
         else:
@@ -55,3 +58,12 @@ class InverseKinematics(Block):
 
     def has_update(self):
         return self.warm_start
+
+    # The kernels' functions belong to a module made at run time (one per arm): a pickle
+    # (a study's worker) leaves them out and the loaded block makes them again.
+    def __getstate__(self):
+        return {**self.__dict__, "kernels": {}}
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._add_kernels()

@@ -113,3 +113,22 @@ def test_a_numeric_arms_compiled_kinematics_are_its_own():
     p, J = both(q)
     np.testing.assert_allclose(p, arm.fkine(q)[:3, 3], rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(J, arm.jacobian(q)[:3], rtol=1e-12, atol=1e-15)
+
+
+def test_an_inverse_kinematics_block_pickles_for_a_studys_worker():
+    """A study sends its Diagram to workers: the block loads where the kernels' run-time
+    module does not exist (removed here) and makes its kernels again (same value)."""
+    import pickle
+    import sys
+
+    from blocks.robotics import numeric_kinematics
+    block = InverseKinematics(arm=hat_arm(), q_guess=HAT_HOME)
+    data = pickle.dumps(block)
+    module = block.kernels["outputs"].function.__module__
+    del sys.modules[module]
+    numeric_kinematics._made.clear()
+    loaded = pickle.loads(data)
+    guess = np.array([0.0, 1.0, -1.0])
+    np.testing.assert_array_equal(loaded.kernels["outputs"](0.0, (HOME_TIP,), None, guess),
+                                  inverse_kinematics(hat_arm(), HOME_TIP, guess))
+    assert module in sys.modules
