@@ -215,6 +215,8 @@ case("MinMax[no crossings]", lambda: (blocks.MinMax(inputs=2, detect_crossings=F
 case("Fcn", lambda: (blocks.Fcn(expression="k * sin(u)", parameters={"k": 2.0}), {"in": S}))
 case("Fcn[vector, time]", lambda: (blocks.Fcn(expression="u[0] * t + u[1] ** 2"),
                                    {"in": np.array([1.0, 2.0])}))
+case("Fcn[dot, not translated]", lambda: (blocks.Fcn(expression="dot(u, u)"),
+                                          {"in": np.array([1.0, 2.0])}))
 for _method in ("linear", "nearest", "cubic"):
     for _extra in ("clip", "extrapolate"):
         case(f"Lookup1D[{_method}, {_extra}]", lambda m=_method, e=_extra: (blocks.Lookup1D(
@@ -443,14 +445,10 @@ for _method in ("symbolic", "numeric"):
 # shrinks this as the converting branches land: test_still_in_python_lists_only_... fails
 # for an entry that compiles now.
 NOT_CONVERTED_YET = {
-    ("TransportDelay", "output out"), ("TransportDelay", "zero crossings"),
+    # TransportDelay's update appends to its history (work state) in Python
     ("TransportDelay", "update"),
-    ("Derivative", "output out"), ("Derivative", "update"),
-    # an Integrator's reset crossings (the limits' and the plain ones are kernels)
-    *{(name, "zero crossings") for name in (
-        "Integrator[reset rising]", "Integrator[reset falling]", "Integrator[reset either]",
-        "Integrator[reset, vector]", "Integrator[reset, limits]",
-        "Integrator[reset, external x0, state port]")},
+    # an Integrator's reset: its update (the last input, for the crossing's direction)
+    # and the state port's output
     *{(name, "update") for name in (
         "Integrator[reset rising]", "Integrator[reset falling]", "Integrator[reset either]",
         "Integrator[reset, vector]", "Integrator[reset, limits]",
@@ -459,14 +457,14 @@ NOT_CONVERTED_YET = {
     # LookupND: linear interpolation of scalars is a kernel; arrays, nearest and cubic
     # keep scipy's RegularGridInterpolator (the normal mode's reference rounding)
     ("LookupND", "output out"),
-    ("InverseKinematics", "output q"), ("InverseKinematics", "update"),
+    # an Fcn expression blocks/_fcn_kernel.py does not translate keeps the evaluator
+    ("Fcn[dot, not translated]", "output out"),
     # a numeric arm (Python objects): its dynamics cache has no kernel, so the model
     # cannot be compiled at all; the resolved-rate planner calls the arm back
     *{(f"ManipulatorDynamics[numeric{variant}]",
        "not compilable: a cache entry without a kernel (the compiled code cannot know its "
        "value's type)") for variant in ("", ", wrench 6", ", joint stops")},
     ("ResolvedRate[numeric]", "derivatives"), ("ResolvedRate[numeric]", "output q, tip"),
-    ("Fcn", "output out"),                  # a user's expression, evaluated in Python
 }
 
 # By design: a user's SFunction runs its Python callbacks (the run's warning names them
