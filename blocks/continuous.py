@@ -12,6 +12,7 @@ import numpy as np
 from blocksim import (REQUIRED, Array, Block, Data, Flag, Number, Param, ParameterError,
                       SimulationError, Text)
 
+from ._jit import jitable
 from ._linear import LinearBlock
 from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, clip, crossed,
                     flat, like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
@@ -473,6 +474,47 @@ def delay_crossings(t, u, x, d, delay):
     return (t - delay - d[2],)
 
 
+def _history_full_compiled(t, N, delay):
+    raise ValueError("TransportDelay: the history needs more than buffer_size samples; "
+                     "raise parameter 'buffer_size'")
+
+
+@jitable(compiled=_history_full_compiled)
+def history_full(t, N, delay):
+    raise SimulationError(
+        f"TransportDelay: the history needs more than buffer_size = {N} samples at "
+        f"t = {t:.9g} s (delay {delay:g} s); raise parameter 'buffer_size'", time=float(t))
+
+
+def delay_update(t, u, x, d, delay, N):
+    """The history after a major step at t (s): the input appended (replacing a point
+    at the same instant), the points before the last one at or before t − delay dropped."""
+    n_old = int(d[0])
+    m = (d.size - 3) // N - 1
+    times = d[3:3 + n_old]
+    n = n_old
+    if n > 0 and t <= times[n - 1]:       # the same instant again: replace it
+        n -= 1
+    # later outputs read t' − delay >= t − delay: keep one point at or before it
+    keep = max(int(np.searchsorted(times[:n], t - delay, side="right")) - 1, 0)
+    k = n - keep
+    if k >= N:
+        history_full(t, N, delay)
+    new = np.zeros_like(d)
+    new[0] = k + 1
+    new[2] = d[2] if d[0] > 0 else t
+    new[1] = 1.0 if d[1] != 0.0 or t - delay >= new[2] else 0.0
+    new[3:3 + k] = times[keep:n]
+    new[3 + k] = t
+    new[3 + N:3 + N + k * m] = d[3 + N + keep * m:3 + N + n * m]
+    u0 = u[0]
+    if isinstance(u0, float):
+        new[3 + N + k * m] = u0
+    else:
+        new[3 + N + k * m:3 + N + (k + 1) * m] = u0.ravel()
+    return new
+
+
 class TransportDelay(Block):
     """out(t) = in(t − delay), from a history of the input at major steps (work state).
 
@@ -492,8 +534,7 @@ class TransportDelay(Block):
     def setup(self):
         self._init = scalar_or_array(self.initial_output)
         self._shape = self.initial_output.shape
-        self._m = m = self.initial_output.size
-        self._N = N = self.buffer_size
+        m, N = self.initial_output.size, self.buffer_size
         self.add_input("in", shape=self._shape)
         self.add_output("out", shape=self._shape, feedthrough=False)
         # work state: [count, started, t_first, times (N), values (N × m)]
@@ -501,34 +542,7 @@ class TransportDelay(Block):
         self.add_zero_crossings(1, "rising")
         self.add_kernel("outputs", delay_outputs, float(self.delay), self._init, self._shape, N)
         self.add_kernel("zero_crossings", delay_crossings, float(self.delay))
-
-    def _history(self, d):
-        n, N = int(d[0]), self._N
-        return d[3:3 + n], d[3 + N:3 + N + n * self._m].reshape(n, self._m)
-
-    def update(self, t, u, x, d):
-        N, m = self._N, self._m
-        times, vals = self._history(d)
-        if times.size and t <= times[-1]:        # the same instant again: replace it
-            times, vals = times[:-1], vals[:-1]
-        # later outputs read t' − delay >= t − delay: keep one point at or before it
-        keep = max(int(np.searchsorted(times, t - self.delay, side="right")) - 1, 0)
-        times, vals = times[keep:], vals[keep:]
-        if times.size >= N:
-            raise SimulationError(
-                f"TransportDelay: the history needs more than buffer_size = {N} samples at "
-                f"t = {t:.9g} s (delay {self.delay:g} s); raise parameter 'buffer_size'",
-                time=float(t))
-        n = times.size
-        new = np.zeros_like(d)
-        new[0] = n + 1
-        new[2] = d[2] if d[0] > 0 else t
-        new[1] = 1.0 if d[1] or t - self.delay >= new[2] else 0.0
-        new[3:3 + n] = times
-        new[3 + n] = t
-        new[3 + N:3 + N + n * m] = vals.ravel()
-        new[3 + N + n * m:3 + N + (n + 1) * m] = np.ravel(u[0])
-        return new
+        self.add_kernel("update", delay_update, float(self.delay), N)
 
     def linear_delay(self):
         return self.delay

@@ -445,8 +445,6 @@ for _method in ("symbolic", "numeric"):
 # shrinks this as the converting branches land: test_still_in_python_lists_only_... fails
 # for an entry that compiles now.
 NOT_CONVERTED_YET = {
-    # TransportDelay's update appends to its history (work state) in Python
-    ("TransportDelay", "update"),
     # an Integrator's reset: its update (the last input, for the crossing's direction)
     # and the state port's output
     *{(name, "update") for name in (

@@ -14,6 +14,7 @@ from blocks import (PID, Abs, Assertion, Chirp, Clock, Constant, Derivative, Dot
                     WhiteNoise, ZeroPole)
 from blocks.discrete import DiscreteStateSpace, DiscreteTransferFunction
 from blocks._util import UNSET
+from blocksim import SimulationError
 from kernel_check import assert_compiled_equals_python, kernels_of
 
 check = assert_compiled_equals_python
@@ -162,6 +163,19 @@ def test_transport_delay():
     check(block, "zero_crossings", 0.7, (0.0,), None, history)
     one[1] = 1.0        # started on a single point (a delay shorter than the first step)
     check(block, "outputs", 0.7, (0.0,), None, one)
+    # the update: appending, replacing a point at the same instant, dropping the points
+    # before the last one at or before t − delay
+    for t, d in ((0.0, empty), (0.2, one), (0.6, history), (0.8, history), (1.3, history)):
+        check(block, "update", t, (np.sin(t),), None, d)
+
+
+def test_transport_delay_refuses_a_full_history():
+    # 3 points within one delay of 0.5 s do not fit a buffer of 2 (the message: Python's)
+    block = TransportDelay(delay=0.5, buffer_size=2)
+    with pytest.raises(SimulationError, match=r"^TransportDelay: the history needs more "
+                       r"than buffer_size = 2 samples at t = 0\.2 s \(delay 0\.5 s\); raise "
+                       r"parameter 'buffer_size'$"):
+        delay_history(block, [0.0, 0.1, 0.2], np.sin)
 
 
 @pytest.mark.slow

@@ -44,3 +44,26 @@ def test_per_step_updates_run_in_the_native_segment():
     t, r = accelerated.t, accelerated["limit.out"]
     ramp = (t > 0.5) & (t <= 1.0)
     np.testing.assert_allclose(r[ramp], 1 - 2 * (t[ramp] - 0.5), rtol=0, atol=1e-9)
+
+
+def test_a_transport_delay_runs_in_the_native_segment():
+    # its history (work state) grows at every major step: the update is a kernel
+    d = Diagram("delayed")
+    d.add("src", blocks.Sine(frequency=3.0))
+    d.add("delay", blocks.TransportDelay(delay=0.2, initial_output=0.5, buffer_size=64))
+    d.add("lag", blocks.TransferFunction(num=[1.0], den=[0.1, 1.0]))
+    d.connect("src", "delay")
+    d.connect("delay", "lag")
+    options = dict(t_final=2.0, solver="rk4", dt=1e-2)
+    normal = simulate(d, **options)
+    accelerated = simulate(d, mode="accelerated", **options)
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-12,
+                                   err_msg=name)
+    assert accelerated.stats["native_steps"] > 0.9 * normal.stats["steps"]
+    # out(t) = sin(3(t − 0.2)) once t − 0.2 is past the start (linear interpolation of
+    # the 10-ms history of a sine: within h²/8·max|y''| = 1.2e-4)
+    t, y = accelerated.t, accelerated["delay.out"]
+    late = t > 0.3
+    np.testing.assert_allclose(y[late], np.sin(3 * (t[late] - 0.2)), rtol=0, atol=1.2e-4)
+    np.testing.assert_array_equal(y[t < 0.2], 0.5)
