@@ -9,14 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from blocksim import (REQUIRED, Array, Block, Data, Flag, Number, Param, ParameterError,
-                      SimulationError, Text)
+from blocksim import (REQUIRED, Array, Block, Data, Flag, Kernel, Number, Param,
+                      ParameterError, SimulationError, Text)
+from blocksim.block import DIRECTIONS
 
 from ._jit import jitable
 from ._linear import LinearBlock
-from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, clip, crossed,
-                    flat, like_input, pending_signal, proper_tf, scalar_or_array, shape_error,
-                    size_of, tf_to_ss)
+from ._util import (UNSET, broadcast_params, broadcast_shape, check_state_space, clip,
+                    crossed_toward, flat, like_input, pending_signal, proper_tf, scalar_or_array,
+                    shape_error, size_of, tf_to_ss)
 
 RESETS = ("none", "rising", "falling", "either")
 
@@ -29,6 +30,11 @@ def state_out(t, u, x, d):
 def input_rate(t, u, x, d):
     """dx/dt = the input (an Integrator without limits)."""
     return u[0]
+
+
+def state_of_modes(t, u, x, d, m):
+    """The state itself, for a block with modes (a limited Integrator's state port)."""
+    return x
 
 
 def limited_state(t, u, x, d, m, lo, hi):
@@ -78,6 +84,27 @@ def reset_crossings(t, u, x, d):
 def limited_reset_crossings(t, u, x, d, m, lo, hi):
     """A limited Integrator's crossings (limit_crossings), then the reset's."""
     return np.concatenate((limit_crossings(t, u, x, d, m, lo, hi), reset_crossings(t, u, x, d)))
+
+
+def reset_update(t, u, x, d, sign):
+    """The reset's work state after a major step: the reset input now (each element's,
+    for the next step's comparison), and a reset it jumped over since the last major
+    step (at a sample hit or another block's event) noted as pending at t (s)."""
+    n = (d.size - 1) // 2
+    now = flat(u[1]) * np.ones(n)
+    new = d.copy()
+    new[1 + n:] = now
+    if d[1 + n] != UNSET and d[0] == UNSET:
+        jumped = crossed_toward(d[1 + n:], now, sign)
+        if jumped.any():
+            new[0] = t
+            new[1:1 + n] = jumped * 1.0
+    return new
+
+
+def limited_reset_update(t, u, x, d, m, sign):
+    """reset_update of a limited Integrator (whose callbacks receive its modes m)."""
+    return reset_update(t, u, x, d, sign)
 
 
 class Integrator(Block):
@@ -141,7 +168,8 @@ class Integrator(Block):
                            unit="∫in·dt")
         if self.state_port:
             self.add_output("state", shape=out_shape, feedthrough=False,
-                            calc=self._state, doc="the state (before a reset at this instant)",
+                            calc=Kernel(state_of_modes if self._limited else state_out),
+                            doc="the state (before a reset at this instant)",
                             unit="∫in·dt")
         if self.reset != "none":
             # work state: [pending instant, which elements reset then (n), reset at the
@@ -160,6 +188,9 @@ class Integrator(Block):
                             else limited_reset_crossings, *limits)
         if self.reset != "none" and not self._limited:
             self.add_kernel("zero_crossings", reset_crossings)
+        if self.reset != "none":
+            self.add_kernel("update", limited_reset_update if self._limited else reset_update,
+                            DIRECTIONS[self.reset])
         if zc:
             extra = 1 if self.reset != "none" else 0
             self.add_zero_crossings(
@@ -186,9 +217,6 @@ class Integrator(Block):
                                             f"broadcast to the state's shape {out}")
             return out
         return spec
-
-    def _state(self, t, u, x, d, m=None):
-        return x
 
     def _start_value(self, u, x):
         """The x0 input (external_x0) or parameter, in the shape of the state x, within
@@ -233,18 +261,6 @@ class Integrator(Block):
 
     def has_update(self):
         return self.reset != "none"
-
-    def update(self, t, u, x, d, m=None):
-        n = np.size(x)
-        now = self._reset_signal(u, x)
-        last = d[1 + n:]
-        new = d.copy()
-        new[1 + n:] = now
-        if last[0] != UNSET and d[0] == UNSET:
-            jumped = crossed(last, now, self.reset)
-            if jumped.any():
-                new[0], new[1:1 + n] = t, jumped
-        return new
 
     def event(self, t, u, x, d, *m_fired):
         fired = m_fired[-1]

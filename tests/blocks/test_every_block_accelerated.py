@@ -445,13 +445,6 @@ for _method in ("symbolic", "numeric"):
 # shrinks this as the converting branches land: test_still_in_python_lists_only_... fails
 # for an entry that compiles now.
 NOT_CONVERTED_YET = {
-    # an Integrator's reset: its update (the last input, for the crossing's direction)
-    # and the state port's output
-    *{(name, "update") for name in (
-        "Integrator[reset rising]", "Integrator[reset falling]", "Integrator[reset either]",
-        "Integrator[reset, vector]", "Integrator[reset, limits]",
-        "Integrator[reset, external x0, state port]")},
-    ("Integrator[reset, external x0, state port]", "output state"),   # its calc
     # LookupND: linear interpolation of scalars is a kernel; arrays, nearest and cubic
     # keep scipy's RegularGridInterpolator (the normal mode's reference rounding)
     ("LookupND", "output out"),

@@ -104,6 +104,12 @@ def test_reset_integrator_crossings():
     limited = Integrator(upper=1.0, lower=-1.0, reset="falling")
     for x, m in ((1.0, 1.0), (0.2, 0.0)):
         check(limited, "zero_crossings", 0.5, (0.5, -0.25), x, np.array([0.1, 1.0, 0.0]), m)
+    # the update: the first step (no last value), no jump, a jump over the trigger's 0
+    # (pending at t), a pending one kept
+    for d in (np.full(3, UNSET), np.array([UNSET, 0.0, 0.5]), np.array([UNSET, 0.0, -0.5]),
+              np.array([0.25, 1.0, -0.5])):
+        check(reset, "update", 0.5, (1.0, 0.75), 0.3, d)
+    check(limited, "update", 0.5, (0.5, -0.25), 0.2, np.array([UNSET, 0.0, 0.5]), 0.0)
 
 
 @pytest.mark.slow
