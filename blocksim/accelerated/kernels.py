@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import marshal
 import sys
 import types
 
@@ -90,12 +89,40 @@ def jitted(function):
 
 def fingerprint(function, seen=None) -> str:
     """A digest of the function's code and its helpers' (the compile cache's key: a
-    changed kernel is a new entry)."""
+    changed kernel is a new entry). The same code gives the same digest in any process
+    and at any time (not marshal's bytes: they depend on the objects' reference counts)."""
     seen = set() if seen is None else seen
     seen.add(function)
     h = hashlib.sha256(f"{function.__module__}.{function.__qualname__}".encode())
-    h.update(marshal.dumps(function.__code__))
+    _digest_code(h, function.__code__)
+    h.update(repr(function.__defaults__).encode())
     for name, helper in sorted(_helpers(function).items()):
         if helper not in seen:
             h.update(name.encode() + fingerprint(helper, seen).encode())
     return h.hexdigest()[:16]
+
+
+def _digest_code(h, code) -> None:
+    """What a code object computes: its bytecode, names and constants (not its file
+    name nor line numbers)."""
+    h.update(code.co_code)
+    h.update(repr((code.co_names, code.co_varnames, code.co_freevars, code.co_cellvars,
+                   code.co_argcount, code.co_posonlyargcount, code.co_kwonlyargcount,
+                   code.co_flags)).encode())
+    for const in code.co_consts:
+        _digest_const(h, const)
+
+
+def _digest_const(h, const) -> None:
+    if isinstance(const, types.CodeType):
+        h.update(b"code(")
+        _digest_code(h, const)
+        h.update(b")")
+    elif isinstance(const, (tuple, frozenset)):
+        items = const if isinstance(const, tuple) else sorted(const, key=repr)
+        h.update(f"{type(const).__name__}(".encode())
+        for item in items:
+            _digest_const(h, item)
+        h.update(b")")
+    else:
+        h.update(f"{type(const).__name__}:{const!r};".encode())

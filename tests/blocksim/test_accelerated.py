@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import blocks
+from blocks.control import Accommodation
 from blocksim import Block, BlocksimError, BlocksimWarning, Diagram, load, simulate
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -266,6 +267,73 @@ def test_a_second_process_loads_the_compiled_code(tmp_path):
     folder = tmp_path / "accelerated"
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
     assert any((folder / "__pycache__").glob("*.nbi"))
+
+
+def commanded_path():
+    """A tip velocity commanded by the HAT's Accommodation (a library kernel whose
+    fingerprint moved after its first compile), integrated."""
+    d = Diagram("commanded")
+    d.add("human", blocks.Constant(np.array([1.0, 2.0, 3.0])))
+    d.add("load", blocks.Constant(np.array([0.0, 0.0, -200.0])))
+    d.add("acc", Accommodation(amplification=100.0, admittance=1e-3))
+    d.add("tip", blocks.Integrator(x0=np.zeros(3)))
+    d.connect("human", "acc.human_force")
+    d.connect("load", "acc.load_force")
+    d.connect("acc", "tip")
+    return d
+
+
+def test_a_second_run_in_the_same_process_compiles_nothing(tmp_path, monkeypatch):
+    """In a cold cache the first run compiles; a second run of the same diagram in the
+    same process finds the same modules (same key) and compiles no new signature: the
+    key (the kernels' fingerprints) does not depend on what the first run's compile
+    left in memory (it did: marshal's bytes depend on reference counts, and numba's
+    compile of the helper holds its constants)."""
+    from blocksim.accelerated import program
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(tmp_path))
+    monkeypatch.setattr(program, "_loaded", {})
+    first = simulate(commanded_path(), t_final=0.05, solver="rk4", dt=1e-3, mode="accelerated")
+    assert first.stats["compiled"] is True
+    modules, signatures = dict(program._loaded), compiled_signatures()
+    assert len(modules) == 2   # the passes and the rk4 segment
+    second = simulate(commanded_path(), t_final=0.05, solver="rk4", dt=1e-3, mode="accelerated")
+    assert second.stats["compiled"] is False
+    assert program._loaded == modules
+    assert compiled_signatures() == signatures
+    np.testing.assert_array_equal(second["tip.out"], first["tip.out"])
+    # ẋ = K_a (α F_human + F_load) = 1e-3·(100·(1, 2, 3) + (0, 0, −200)) = (0.1, 0.2, 0.1) m/s
+    np.testing.assert_allclose(first["tip.out"][-1], [0.005, 0.010, 0.005], rtol=1e-12)
+
+
+def compiled_signatures() -> dict:
+    """Every compiled function of this process's accelerated modules and kernels, with
+    the signatures numba compiled it for."""
+    from blocksim.accelerated import kernels, program
+    found = {(id(f), f.__name__): list(f.signatures) for f in kernels._jitted.values() if f}
+    for module in program._loaded.values():
+        for name, value in vars(module).items():
+            if hasattr(value, "signatures"):
+                found[(module.__name__, name)] = list(value.signatures)
+    return found
+
+
+def _scaled(v):
+    return 2.5 * v + 0.125
+
+
+def test_a_kernel_fingerprint_does_not_depend_on_reference_counts():
+    """marshal writes an object with one reference differently from a shared one, so
+    its bytes for one code object change when something else holds its constants; the
+    fingerprint (the cache key) must not."""
+    import marshal
+
+    from blocksim.accelerated.kernels import fingerprint
+    code = _scaled.__code__
+    before, key = marshal.dumps(code), fingerprint(_scaled)
+    held = [code.co_code, code.co_consts, code.co_names, code.co_varnames, *code.co_consts]
+    assert marshal.dumps(code) != before   # the cause: marshal's bytes moved
+    assert fingerprint(_scaled) == key
+    assert held
 
 
 def test_a_limited_integrator():
