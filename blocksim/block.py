@@ -117,7 +117,9 @@ Contract for whoever writes a block (the engine relies on each point):
    entry's `compute` may be a `Kernel` too. A kernel's body keeps to what numba compiles
    in nopython mode: numpy arrays of float64, floats, ints, bools and tuples of them;
    no Python objects, dicts, exceptions with computed messages or `self` (it may call
-   plain module-level helper functions: they are compiled with it); every branch
+   plain module-level helper functions: they are compiled with it, or a helper's
+   `COMPILED_BODY` attribute names the body compiled in its place, as
+   blocks/_jit.py's `jitable(compiled=g)` sets it); every branch
    type-stable (a scalar signal is a float in all of them); a choice between equations
    that a parameter makes is made in `setup()` by choosing the kernel. One kernel may
    serve scalar and array signals by branching on `isinstance(v, float)` or `a.ndim`:
@@ -196,6 +198,17 @@ class Kernel:
 
     def __repr__(self) -> str:
         return f"Kernel({getattr(self.function, '__qualname__', self.function)})"
+
+
+# The attribute of a kernel's helper naming the body the accelerated mode compiles in
+# its place (set by blocks/_jit.py's `jitable(compiled=g)`; absent: the helper itself).
+COMPILED_BODY = "__blocksim_compiled__"
+
+
+def compiled_body(function):
+    """The function the accelerated mode compiles for `function` (itself, or the body
+    its COMPILED_BODY attribute names)."""
+    return getattr(function, COMPILED_BODY, None) or function
 
 
 KERNEL_CALLBACKS = ("outputs", "derivatives", "update", "zero_crossings", "modes")

@@ -12,7 +12,7 @@ import inspect
 import sys
 import types
 
-from ..block import Kernel, callback_kernel
+from ..block import Kernel, callback_kernel, compiled_body
 
 _jitted: dict = {}
 
@@ -43,10 +43,8 @@ def _helpers(function) -> dict:
 
 def _known_to_numba(function) -> bool:
     """Whether numba already has an implementation of `function` (a helper registered
-    with `numba.extending.register_jitable` or `overload`, as blocks/_jit.py's
-    `jitable` does through numba's extension entry point): it is then left to numba."""
-    from numba.core import entrypoints, registry
-    entrypoints.init_all()
+    with `numba.extending.register_jitable` or `overload`): it is then left to numba."""
+    from numba.core import registry
     context = registry.cpu_target.typing_context
     context.refresh()
     try:
@@ -68,21 +66,23 @@ def _importable(function) -> None:
 
 
 def jitted(function):
-    """numba.njit of `function`, its helper functions compiled with it (a kernel may
-    call plain module-level functions: each is compiled in turn, unless numba knows it
-    already). Once per process."""
+    """numba.njit of `function` (or of the body its `COMPILED_BODY` attribute names:
+    blocks/_jit.py's `jitable(compiled=g)`), its helper functions compiled with it (a
+    kernel may call plain module-level functions: each is compiled in turn, unless numba
+    knows it already). Once per process."""
     if function in _jitted:
         return _jitted[function]
     import numba
-    _importable(function)
-    helpers = {name: f for name, f in _helpers(function).items() if not _known_to_numba(f)}
+    body = compiled_body(function)
+    _importable(body)
+    helpers = {name: f for name, f in _helpers(body).items() if not _known_to_numba(f)}
     _jitted[function] = None   # a helper calling back into `function`: numba refuses it
-    target = function
+    target = body
     if helpers:
-        glb = dict(function.__globals__)
+        glb = dict(body.__globals__)
         glb.update({name: jitted(f) for name, f in helpers.items() if f is not function})
-        target = types.FunctionType(function.__code__, glb, function.__name__,
-                                    function.__defaults__, function.__closure__)
+        target = types.FunctionType(body.__code__, glb, body.__name__, body.__defaults__,
+                                    body.__closure__)
     _jitted[function] = numba.njit(target)
     return _jitted[function]
 
@@ -94,9 +94,10 @@ def fingerprint(function, seen=None) -> str:
     seen = set() if seen is None else seen
     seen.add(function)
     h = hashlib.sha256(f"{function.__module__}.{function.__qualname__}".encode())
-    _digest_code(h, function.__code__)
-    h.update(repr(function.__defaults__).encode())
-    for name, helper in sorted(_helpers(function).items()):
+    body = compiled_body(function)
+    _digest_code(h, body.__code__)
+    h.update(repr(body.__defaults__).encode())
+    for name, helper in sorted(_helpers(body).items()):
         if helper not in seen:
             h.update(name.encode() + fingerprint(helper, seen).encode())
     return h.hexdigest()[:16]

@@ -439,8 +439,8 @@ def with_helpers(t, u, x, d):
 
 
 def test_kernel_helpers_compiled_with_it_or_left_to_numba():
-    """A plain helper is compiled with the kernel; one numba already knows (registered,
-    as blocks/_jit.py's `jitable` does) keeps numba's implementation (here the only one
+    """A plain helper is compiled with the kernel; one numba already knows (a user's
+    `overload` or `register_jitable`) keeps numba's implementation (here the only one
     numba can compile)."""
     from numba.extending import overload
 
