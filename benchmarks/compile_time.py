@@ -3,8 +3,8 @@
     python benchmarks/compile_time.py [--msd-only]
 
 Each row is a fresh Python process with its own cache folder (BLOCKSIM_CACHE; numba's
-machine code goes in its `accelerated/__pycache__`): "cold" starts from an empty folder, "warm" is a second process on the
-folder the cold one filled. The timed span is the first accelerated run (0.05 s of
+machine code goes in its `accelerated/__pycache__`): "cold" starts from an empty
+folder, "warm" is a second process on the folder the cold one filled. The timed span is the first accelerated run (0.05 s of
 simulated time) after the imports and the model's compile: what the accelerated mode
 adds to a run in a new process. "same process" is a second run in the cold process
 (it must compile nothing). The normal mode's run of the same span is printed beside

@@ -13,6 +13,7 @@ code: a second process loads it instead of compiling.
 from __future__ import annotations
 
 import hashlib
+import os
 import sys
 import types
 from pathlib import Path
@@ -24,6 +25,8 @@ from .source import (Program, generate_crossings, generate_jacobian, generate_ma
                      generate_minor, module_header)
 
 _loaded: dict = {}   # sha256 of a module's source -> the module (one per process)
+PREFIX = "blocksim_accelerated_"   # the generated modules' names
+LLVM_OPT = 1   # LLVM's optimisation level while numba compiles them (numba's default: 3)
 
 
 class AcceleratedProgram:
@@ -79,7 +82,8 @@ def _module(stamp, parts, names, functions):
             fresh = not any((folder / "__pycache__").glob(f"{path.stem}.*.nbi"))
         else:
             code_cache.write_atomic(path, body)
-    module = types.ModuleType(f"blocksim_accelerated_{sha[:16]}")
+    _install_optimise_less()
+    module = types.ModuleType(f"{PREFIX}{sha[:16]}")
     module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f)
                             for name, f in functions.items()})
     module.CACHE = path is not None
@@ -106,3 +110,44 @@ def _folder() -> Path | None:
     except OSError:
         return None
     return folder
+
+
+_optimise_less = []   # the listener, once installed
+
+
+def _install_optimise_less() -> None:
+    """While numba compiles a generated module's function (and the kernels it compiles
+    on the way), LLVM optimises at level LLVM_OPT instead of numba's 3, unless the user
+    chose one (NUMBA_OPT): each pass re-optimises every kernel linked into it, and at
+    level 1 the flagship compiles in an eighth less CPU time, runs as fast and gives
+    the same bits (IEEE arithmetic at any level, no fast-math). numba reads
+    `config.OPT` for each pass manager it builds and lets users set it at run time; it
+    is restored when that compile ends (numba compiles under one lock)."""
+    if _optimise_less:
+        return
+    from numba.core import config, event
+
+    class OptimiseLess(event.Listener):
+        def __init__(self):
+            self.depth, self.saved = 0, None
+
+        def ours(self, ev):
+            function = getattr(ev.data.get("dispatcher"), "py_func", None)
+            return getattr(function, "__module__", "").startswith(PREFIX)
+
+        def on_start(self, ev):
+            if self.ours(ev):
+                if self.depth == 0:
+                    self.saved = config.OPT
+                    if "NUMBA_OPT" not in os.environ:
+                        config.OPT = config._OptLevel(LLVM_OPT)
+                self.depth += 1
+
+        def on_end(self, ev):
+            if self.ours(ev):
+                self.depth -= 1
+                if self.depth == 0:
+                    config.OPT = self.saved
+
+    _optimise_less.append(OptimiseLess())
+    event.register("numba:compile", _optimise_less[0])

@@ -336,6 +336,50 @@ def test_a_kernel_fingerprint_does_not_depend_on_reference_counts():
     assert held
 
 
+def halved_output(t, u, x, d):
+    return 0.5 * u[0]
+
+
+class Halved(Block):
+    """0.5·u by a kernel no other test compiles (its compile happens here)."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_output("out", shape=())
+        self.add_kernel("outputs", halved_output)
+
+
+def test_llvm_optimises_less_only_while_the_passes_compile(tmp_path, monkeypatch):
+    """The generated passes, and the kernels compiled on their way, are compiled at LLVM
+    level program.LLVM_OPT; numba's setting is restored after (what it was before)."""
+    from numba.core import config, event
+
+    from blocksim.accelerated import program
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(tmp_path))
+    monkeypatch.setattr(program, "_loaded", {})
+    seen = []
+
+    class Spy(event.Listener):
+        def on_start(self, ev):
+            if ev.data["dispatcher"].py_func.__name__ == "halved_output":
+                seen.append(int(config.OPT))
+
+        def on_end(self, ev):
+            pass
+
+    before = int(config.OPT)
+    d = Diagram("halved")
+    d.add("src", blocks.Constant(3.0))
+    d.add("half", Halved())
+    d.add("y", blocks.Integrator())
+    d.connect("src", "half")
+    d.connect("half", "y")
+    with event.install_listener("numba:compile", Spy()):
+        result = simulate(d, t_final=1.0, solver="rk4", dt=0.1, mode="accelerated")
+    assert seen == [program.LLVM_OPT] and program.LLVM_OPT < before
+    assert int(config.OPT) == before
+    assert result["y.out"][-1] == pytest.approx(1.5, rel=1e-12)   # ∫ 0.5·3 dt over 1 s
+
 def test_a_limited_integrator():
     """x' = 2 up to the limit x = 1 at t = 0.5 s (a located crossing, a mode), then x
     rests there."""
