@@ -6,11 +6,11 @@ Each row is a fresh Python process with its own cache folder (BLOCKSIM_CACHE; nu
 machine code goes in its `accelerated/__pycache__`): "cold" starts from an empty
 folder, "warm" is a second process on the folder the cold one filled. The timed span is
 the first accelerated run (0.05 s of simulated time) after the imports and the model's
-compile: what the accelerated mode adds to a run in a new process. "same process"
-is a second run in the cold process (it must compile nothing). The normal mode's run
-of the same span is printed beside for scale. Wall and CPU seconds (CPU: this process's user + system time; on a loaded
-machine wall exceeds it). Goals: the flagship's cold compile ≤ 30 s on 2 cores, a
-warm second process ≤ 1 s.
+compile: what the accelerated mode adds to a run in a new process. "same process" is a
+second run in the cold process (it must compile nothing). The normal mode's run of the
+same span is printed beside for scale. Wall and CPU seconds (CPU: the process's user +
+system time; on a loaded machine wall exceeds it). Goals: the flagship's cold compile
+≤ 30 s on 2 cores, a warm second process ≤ 1 s.
 """
 
 from __future__ import annotations
