@@ -65,26 +65,31 @@ def _importable(function) -> None:
         sys.modules[name] = module
 
 
-def jitted(function):
+def jitted(function, python=True):
     """numba.njit of `function` (or of the body its `COMPILED_BODY` attribute names:
     blocks/_jit.py's `jitable(compiled=g)`), its helper functions compiled with it (a
     kernel may call plain module-level functions: each is compiled in turn, unless numba
-    knows it already). Once per process."""
-    if function in _jitted:
-        return _jitted[function]
+    knows it already). `python=False`: callable from compiled code only, as the
+    generated passes call kernels and kernels their helpers — numba then writes no
+    CPython or C wrapper for it (a tenth of the flagship's compile). Once per process."""
+    key = (function, python)
+    if key in _jitted:
+        return _jitted[key]
     import numba
     body = compiled_body(function)
     _importable(body)
     helpers = {name: f for name, f in _helpers(body).items() if not _known_to_numba(f)}
-    _jitted[function] = None   # a helper calling back into `function`: numba refuses it
+    _jitted[key] = None   # a helper calling back into `function`: numba refuses it
     target = body
     if helpers:
         glb = dict(body.__globals__)
-        glb.update({name: jitted(f) for name, f in helpers.items() if f is not function})
+        glb.update({name: jitted(f, python=False) for name, f in helpers.items()
+                    if f is not function})
         target = types.FunctionType(body.__code__, glb, body.__name__, body.__defaults__,
                                     body.__closure__)
-    _jitted[function] = numba.njit(target)
-    return _jitted[function]
+    options = {} if python else {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+    _jitted[key] = numba.njit(**options)(target)
+    return _jitted[key]
 
 
 def fingerprint(function, seen=None) -> str:

@@ -84,7 +84,7 @@ def _module(stamp, parts, names, functions):
             code_cache.write_atomic(path, body)
     _install_optimise_less()
     module = types.ModuleType(f"{PREFIX}{sha[:16]}")
-    module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f)
+    module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f, python=False)
                             for name, f in functions.items()})
     module.CACHE = path is not None
     filename = str(path) if path is not None else f"<blocksim accelerated {sha[:16]}>"
