@@ -70,7 +70,8 @@ def _module(stamp, parts, names, functions):
     rather than loaded from numba's disk cache); `functions`: the globals it calls."""
     body = "\n".join(["# blocksim accelerated model (generated: engine identifiers only)"]
                      + stamp + module_header() + ["", ""] + ["\n\n\n".join(parts)] + [""]
-                     + [f"{n} = njit(cache=CACHE, no_cfunc_wrapper=True)({n})" for n in names]) + "\n"
+                     + [f"{n} = njit(cache=CACHE, no_cfunc_wrapper=True)({n})"
+                        for n in names]) + "\n"
     sha = hashlib.sha256(body.encode()).hexdigest()
     if sha in _loaded:
         return _loaded[sha], False
