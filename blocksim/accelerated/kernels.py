@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import hashlib
 import inspect
-import marshal
 import sys
 import types
 
-from ..block import Kernel, callback_kernel
+from ..block import Kernel, callback_kernel, compiled_body
 
 _jitted: dict = {}
 
@@ -44,10 +43,8 @@ def _helpers(function) -> dict:
 
 def _known_to_numba(function) -> bool:
     """Whether numba already has an implementation of `function` (a helper registered
-    with `numba.extending.register_jitable` or `overload`, as blocks/_jit.py's
-    `jitable` does through numba's extension entry point): it is then left to numba."""
-    from numba.core import entrypoints, registry
-    entrypoints.init_all()
+    with `numba.extending.register_jitable` or `overload`): it is then left to numba."""
+    from numba.core import registry
     context = registry.cpu_target.typing_context
     context.refresh()
     try:
@@ -68,34 +65,70 @@ def _importable(function) -> None:
         sys.modules[name] = module
 
 
-def jitted(function):
-    """numba.njit of `function`, its helper functions compiled with it (a kernel may
-    call plain module-level functions: each is compiled in turn, unless numba knows it
-    already). Once per process."""
-    if function in _jitted:
-        return _jitted[function]
+def jitted(function, python=True):
+    """numba.njit of `function` (or of the body its `COMPILED_BODY` attribute names:
+    blocks/_jit.py's `jitable(compiled=g)`), its helper functions compiled with it (a
+    kernel may call plain module-level functions: each is compiled in turn, unless numba
+    knows it already). `python=False`: callable from compiled code only, as the
+    generated passes call kernels and kernels their helpers — numba then writes no
+    CPython or C wrapper for it (a tenth of the flagship's compile). Once per process."""
+    key = (function, python)
+    if key in _jitted:
+        return _jitted[key]
     import numba
-    _importable(function)
-    helpers = {name: f for name, f in _helpers(function).items() if not _known_to_numba(f)}
-    _jitted[function] = None   # a helper calling back into `function`: numba refuses it
-    target = function
+    body = compiled_body(function)
+    _importable(body)
+    helpers = {name: f for name, f in _helpers(body).items() if not _known_to_numba(f)}
+    _jitted[key] = None   # a helper calling back into `function`: numba refuses it
+    target = body
     if helpers:
-        glb = dict(function.__globals__)
-        glb.update({name: jitted(f) for name, f in helpers.items() if f is not function})
-        target = types.FunctionType(function.__code__, glb, function.__name__,
-                                    function.__defaults__, function.__closure__)
-    _jitted[function] = numba.njit(target)
-    return _jitted[function]
+        glb = dict(body.__globals__)
+        glb.update({name: jitted(f, python=False) for name, f in helpers.items()
+                    if f is not function})
+        target = types.FunctionType(body.__code__, glb, body.__name__, body.__defaults__,
+                                    body.__closure__)
+    options = {} if python else {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
+    _jitted[key] = numba.njit(**options)(target)
+    return _jitted[key]
 
 
 def fingerprint(function, seen=None) -> str:
     """A digest of the function's code and its helpers' (the compile cache's key: a
-    changed kernel is a new entry)."""
+    changed kernel is a new entry). The same code gives the same digest in any process
+    and at any time (not marshal's bytes: they depend on the objects' reference counts)."""
     seen = set() if seen is None else seen
     seen.add(function)
     h = hashlib.sha256(f"{function.__module__}.{function.__qualname__}".encode())
-    h.update(marshal.dumps(function.__code__))
-    for name, helper in sorted(_helpers(function).items()):
+    body = compiled_body(function)
+    _digest_code(h, body.__code__)
+    h.update(repr(body.__defaults__).encode())
+    for name, helper in sorted(_helpers(body).items()):
         if helper not in seen:
             h.update(name.encode() + fingerprint(helper, seen).encode())
     return h.hexdigest()[:16]
+
+
+def _digest_code(h, code) -> None:
+    """What a code object computes: its bytecode, names and constants (not its file
+    name nor line numbers)."""
+    h.update(code.co_code)
+    h.update(repr((code.co_names, code.co_varnames, code.co_freevars, code.co_cellvars,
+                   code.co_argcount, code.co_posonlyargcount, code.co_kwonlyargcount,
+                   code.co_flags)).encode())
+    for const in code.co_consts:
+        _digest_const(h, const)
+
+
+def _digest_const(h, const) -> None:
+    if isinstance(const, types.CodeType):
+        h.update(b"code(")
+        _digest_code(h, const)
+        h.update(b")")
+    elif isinstance(const, (tuple, frozenset)):
+        items = const if isinstance(const, tuple) else sorted(const, key=repr)
+        h.update(f"{type(const).__name__}(".encode())
+        for item in items:
+            _digest_const(h, item)
+        h.update(b")")
+    else:
+        h.update(f"{type(const).__name__}:{const!r};".encode())
