@@ -35,7 +35,13 @@ validate: $(STAMP)
 study: $(STAMP)
 	$(BIN)/python examples/study_hat.py
 
-bench: $(STAMP)
+# PathSim, for benchmarks/vs_pathsim.py: the optional extra `bench`, not a test dependency
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --progress-bar on -e '.[bench]'
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:

@@ -81,7 +81,8 @@ def main(quick=False):
               f"{wo / wa:12.1f} {diff:8.1e} {err:8.1e}")
     print(f"{'HAT 120 s, radau':26s} in benchmarks/hat.py (row 'blocksim radau rtol=1e-6 "
           f"accel', beside the hand-written model)")
-    print(f"{'PathSim, MSD rk4 1 ms':26s} not measured: pathsim is not installed")
+    print(f"{'PathSim, MSD rk4 1 ms':26s} in benchmarks/vs_pathsim.py (the same MSD built in "
+          f"PathSim, 100 s; `make bench` installs it)")
     with tempfile.TemporaryDirectory() as cache:
         cold, compiled = first_run_seconds(cache)
         warm, recompiled = first_run_seconds(cache)
