@@ -5,9 +5,46 @@
 * The `slow` marker (registered in pyproject.toml, with --strict-markers) holds tests
   that take more than about 10 s; `make test` deselects them (`-m "not slow"` in the
   pytest options), `make validate` runs them (`pytest -m slow`).
+* The code cache (BLOCKSIM_CACHE: the robotics modules, the accelerated mode's modules
+  and numba's machine code, kernel_check's compiled kernels) is one folder for the whole
+  session, subprocesses included, and never ~/.cache: pytest's own cache folder
+  (`.pytest_cache/d/blocksim-code-cache`, kept between runs, so a second `make test`
+  loads what the first compiled; `pytest --cache-clear` empties it), or a temporary
+  folder removed at the end under `-p no:cacheprovider`. Every entry is keyed by the
+  sha256 of its source (blocksim/compiler/code_cache.py), so a change recompiles.
+  Tests of the cache's own rules point BLOCKSIM_CACHE at their tmp_path.
 """
+
+import os
+import shutil
+import tempfile
 
 from hypothesis import settings
 
 settings.register_profile("blocksim", deadline=None)
 settings.load_profile("blocksim")
+
+_saved_cache_env: list = []
+
+
+def pytest_configure(config):
+    cache = getattr(config, "cache", None)
+    if cache is not None:
+        folder, temporary = str(cache.mkdir("blocksim-code-cache")), False
+    else:
+        folder, temporary = tempfile.mkdtemp(prefix="blocksim-test-cache-"), True
+    os.chmod(folder, 0o700)          # the code cache trusts only a folder no one else writes
+    _saved_cache_env.append((os.environ.get("BLOCKSIM_CACHE"), folder if temporary else None))
+    os.environ["BLOCKSIM_CACHE"] = folder
+
+
+def pytest_unconfigure(config):
+    if not _saved_cache_env:
+        return
+    previous, temporary = _saved_cache_env.pop()
+    if previous is None:
+        os.environ.pop("BLOCKSIM_CACHE", None)
+    else:
+        os.environ["BLOCKSIM_CACHE"] = previous
+    if temporary:
+        shutil.rmtree(temporary, ignore_errors=True)

@@ -2,10 +2,14 @@
 and give the Python value? The accelerated mode's equal-results rule, block by block:
 the expected value is the same function run as plain Python (the normal mode)."""
 
+import hashlib
+import inspect
+
 import numpy as np
 
-from blocksim.accelerated.kernels import jitted
+from blocksim.accelerated.kernels import _helpers, fingerprint, jitted
 from blocksim.block import Kernel
+from blocksim.compiler import code_cache
 
 _compiled: dict = {}
 
@@ -22,10 +26,51 @@ def kernels_of(block) -> dict[str, Kernel]:
 
 def compiled(function):
     """numba.njit(function) as the accelerated mode compiles it (the module-level helper
-    functions it calls compiled with it), once per test process."""
+    functions it calls compiled with it): the accelerated mode's own dispatcher, with
+    numba's disk cache turned on, so each signature compiles once, not once per test run.
+    The cache folder (in BLOCKSIM_CACHE, one for the suite: tests/conftest.py) is named by
+    the kernel's fingerprint (its code and its helpers') and the sha256 of the files they
+    are in: an edit there compiles it anew (numba checks its version and the bytecode)."""
     if function not in _compiled:
-        _compiled[function] = jitted(function)
+        dispatcher = jitted(function)
+        _cache_on_disk(dispatcher, function)
+        _compiled[function] = dispatcher
     return _compiled[function]
+
+
+def _cache_on_disk(dispatcher, function) -> None:
+    import numba
+    from numba.core.caching import NullCache
+    if not isinstance(dispatcher._cache, NullCache):
+        return
+    key = hashlib.sha256((fingerprint(function) + "".join(_source_digests(function))).encode())
+    folder = code_cache.usable_folder("kernel-tests")
+    if folder is None:
+        return
+    previous = numba.config.CACHE_DIR
+    numba.config.CACHE_DIR = str(folder / key.hexdigest()[:32])
+    try:
+        dispatcher.enable_caching()
+    except RuntimeError:      # numba: no file to key the cache by (a kernel made in memory)
+        pass
+    finally:
+        numba.config.CACHE_DIR = previous
+
+
+def _source_digests(function) -> list[str]:
+    """sha256 of the source files of `function` and of its helpers (their constants and
+    whatever else numba reads at compile time), in a fixed order."""
+    functions, seen, files = [function], set(), set()
+    while functions:
+        f = functions.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        path = inspect.getsourcefile(f) if inspect.getmodule(f) is not None else None
+        if path:
+            files.add(path)
+        functions += list(_helpers(f).values())
+    return sorted(hashlib.sha256(open(p, "rb").read()).hexdigest() for p in files)
 
 
 def assert_compiled_equals_python(block, callback: str, *args, rtol: float = 1e-12):

@@ -212,6 +212,19 @@ def test_blocksim_sweep_command_prints_the_summary_and_writes_the_table(tmp_path
     assert (out / "study.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_a_scheduler_by_address(client):
+    """The short version of the next test: the shared cluster's scheduler named by its
+    address, so `sweep` connects its own client (and closes only that one)."""
+    address = client.scheduler.address
+    assert address.startswith("tcp://127.0.0.1:")
+    grid = {"k": [1.0, 4.0, 9.0]}
+    study = blocksim.sweep(MSD, grid=grid, metrics=METRICS, t_final=5.0, scheduler=address,
+                           progress=False)
+    check_equal_to_direct(study, grid)
+    assert len(client.scheduler_info()["workers"]) == 2     # the caller's cluster still up
+
+
+@pytest.mark.slow   # three new processes importing dask: ~15 s on a loaded machine
 def test_a_real_scheduler_and_two_workers_by_address(tmp_path):
     """`dask scheduler` and two `dask worker`s as processes on 127.0.0.1, then stopped."""
     distributed = pytest.importorskip("distributed")

@@ -1,19 +1,11 @@
 """Shared set-up for the robotics tests.
 
-* Every robotics test runs with BLOCKSIM_CACHE pointing at one temporary directory
-  per session: the HAT arm is derived once, and nothing is written to ~/.cache.
+* The HAT arm is derived once: BLOCKSIM_CACHE is the suite's one code-cache folder
+  (tests/conftest.py), never ~/.cache.
 """
 
 import numpy as np
 import pytest
-
-
-@pytest.fixture(scope="session", autouse=True)
-def robotics_cache(tmp_path_factory):
-    path = tmp_path_factory.mktemp("blocksim_cache")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("BLOCKSIM_CACHE", str(path))
-        yield path
 
 
 @pytest.fixture(scope="session")
