@@ -101,18 +101,19 @@ def main(quick=False):
     accel_x = rows[2][3]
     case = f"MSD, rk4 dt = 1 ms, {t_final:g} s"
     head = (f"{case:28s} {'seconds':>9s} {'PathSim/this':>12s} "
-            f"{'t end':>8s} {'x(t end) m':>22s} {'|x − exact|':>11s} {'|x − accel|':>11s}")
+            f"{'t end − T s':>11s} {'x(t end) m':>22s} {'|x − exact|':>11s} {'|x − accel|':>11s}")
     print(head)
     print("-" * len(head))
     for name, seconds, t_end, x in rows:
-        print(f"{name:28s} {seconds:9.3f} {pathsim_s / seconds:12.1f} {t_end:8.3f} {x:22.15e} "
-              f"{abs(x - analytic_x(t_end)):11.1e} {abs(x - accel_x):11.1e}")
+        print(f"{name:28s} {seconds:9.3f} {pathsim_s / seconds:12.1f} {t_end - t_final:11.1e} "
+              f"{x:22.15e} {abs(x - analytic_x(t_end)):11.1e} {abs(x - accel_x):11.1e}")
     print(f"\naccelerated compile (first run, {'compiled' if compiled else 'from the disk cache'}):"
           f" {compiled_s:.2f} s, not in the row above; goal: accelerated ≥ 100× faster than "
           f"PathSim, measured {pathsim_s / rows[2][1]:.0f}×; normal "
           f"{pathsim_s / rows[1][1]:.1f}×.")
-    print("exact: the analytic solution at each tool's final time; PathSim and blocksim take "
-          "the same RK4 steps, so their x agree to rounding.")
+    print("exact: the analytic solution at each tool's final time. PathSim advances its clock "
+          "by adding dt each step (rounded each time), blocksim takes t = k·dt: 't end − T' "
+          "shows the drift, and the force sin(t) is read on each tool's clock.")
     return {"pathsim": pathsim_s, "normal": rows[1][1], "accelerated": rows[2][1],
             "x": {name: x for name, _, _, x in rows}}
 
