@@ -18,7 +18,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	@echo "Running the fast tests: about 3-4 minutes on 2 idle cores, longer on a busy machine ('make validate' adds the slow ones)."
+	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 4-5), 5-8 on a busy machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
@@ -35,7 +35,13 @@ validate: $(STAMP)
 study: $(STAMP)
 	$(BIN)/python examples/study_hat.py
 
-bench: $(STAMP)
+# PathSim, for benchmarks/vs_pathsim.py: the optional extra `bench`, not a test dependency
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --progress-bar on -e '.[bench]'
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done
 
 clean:
