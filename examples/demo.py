@@ -21,11 +21,13 @@ import blocksim  # noqa: E402
 from plot_hat import PUBLISHED_TIP, STATIC_FORCE, plot_hat  # noqa: E402
 
 DIAGRAM = os.path.join(HERE, "..", "diagrams", "hat.yaml")
-# measured (benchmarks/accelerated.py, docs/accelerated.md): on this diagram the
-# accelerated mode is not yet faster end to end, so the demo and the studies run normal
-WHY_NORMAL = ("mode: normal. The accelerated mode is not faster on this diagram yet: its 6 "
-              "Mux/Demux blocks have no kernels and run as callbacks from the compiled code, "
-              "and the first compile takes about a minute (docs/accelerated.md)")
+# measured (benchmarks/compile_time.py, docs/accelerated.md): the accelerated mode runs
+# the 120 s in about a third of the normal mode's time, but its first compile takes
+# ~25 s, so one run is faster end to end in the normal mode; a study of many members
+# pays the compile once (examples/study_hat.py runs accelerated)
+WHY_NORMAL = ("mode: normal. One run of this diagram is faster end to end in the normal "
+              "mode: the accelerated mode's first compile takes about 25 s, longer than the "
+              "whole run (docs/accelerated.md); try --mode accelerated for repeated runs")
 
 
 def main(out_dir="out"):

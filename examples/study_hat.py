@@ -18,13 +18,16 @@ import numpy as np
 
 import blocksim
 from blocksim.study.command import settings
-from demo import WHY_NORMAL
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..")
 STUDIES = ("hat_sea_states", "hat_sea_states_hand_still")
 PUBLISHED_SPAN = {"x_span": 14e-3, "y_span": 9e-3, "z_span": 40e-3}   # m, Figure 21.19
 VALIDATION = {"heading": 3 * np.pi / 4, "seed": 1}   # docs/validation/hat.md's run
+# measured (docs/accelerated.md): a member takes about a third of the normal mode's time,
+# and the members share one compile (their diagrams differ only in values)
+WHY_ACCELERATED = ("mode: accelerated. The members share one compile (about 25 s, once per "
+                   "machine) and each then runs in about a third of the normal mode's time")
 
 
 def run(name, out, short):
@@ -33,8 +36,9 @@ def run(name, out, short):
         grid = ["heading=2.356194490192345,3.141592653589793", "seed=1,2,3"] if short else []
         sample, metric, n, seed = [], [], None, None
         t_final = 20.0 if short else None
+        mode = "accelerated"
     spec = settings(Args)
-    print(f"study {name}: {WHY_NORMAL}")
+    print(f"study {name}: {WHY_ACCELERATED}")
     options = spec.pop("options")
     folder = os.path.join(out, name + ("_short" if short else ""))
     print(f"study {name}: {folder}")
