@@ -12,6 +12,8 @@ import inspect
 import sys
 import types
 
+import numpy as np
+
 from ..block import Kernel, callback_kernel, compiled_body
 
 _jitted: dict = {}
@@ -102,10 +104,50 @@ def fingerprint(function, seen=None) -> str:
     body = compiled_body(function)
     _digest_code(h, body.__code__)
     h.update(repr(body.__defaults__).encode())
+    _digest_globals(h, body)
     for name, helper in sorted(_helpers(body).items()):
         if helper not in seen:
             h.update(name.encode() + fingerprint(helper, seen).encode())
     return h.hexdigest()[:16]
+
+
+def _names(code) -> list:
+    """The global and attribute names a code object and the ones nested in it read."""
+    names = list(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            names += _names(const)
+    return names
+
+
+def _digest_globals(h, function) -> None:
+    """The values of the constants the function reads as globals, or as attributes of
+    its own package's modules (numba freezes them into the compiled code: a changed
+    constant must be a new cache entry)."""
+    names = sorted(set(_names(function.__code__)))
+    package = (function.__module__ or "").split(".")[0]
+    for name in names:
+        value = function.__globals__.get(name)
+        if isinstance(value, types.ModuleType):
+            if value.__name__.split(".")[0] != package:
+                continue
+            for attr in names:
+                _digest_value(h, f"{name}.{attr}", getattr(value, attr, None))
+        else:
+            _digest_value(h, name, value)
+
+
+def _digest_value(h, name, value) -> None:
+    if isinstance(value, np.ndarray) and value.dtype.kind in "biufc":
+        h.update(f"{name}={value.dtype}{value.shape}".encode() + value.tobytes())
+    elif _plain(value):   # (a repr with an object's address would differ per process)
+        h.update(f"{name}={value!r};".encode())
+
+
+def _plain(value) -> bool:
+    if isinstance(value, tuple):
+        return all(_plain(v) for v in value)
+    return isinstance(value, (bool, int, float, complex, str, bytes, np.number))
 
 
 def _digest_code(h, code) -> None:
