@@ -410,8 +410,9 @@ class FromTable(_Segmented):
 
     values has one row per time (a 1-D `values` gives a scalar signal). A CSV file
     has the time (s) in its first column and the signal in the others; a header line
-    and '#' comments are skipped. Before time[0] the first value is held; after the
-    last time the last value is held or (linear) the last segment extrapolated. With
+    and '#' comments are skipped. With after_end 'hold' the first value is held before
+    time[0] and the last after the last time; with 'extrapolate' (linear) the first and
+    last segments are extrapolated on either side. With
     locate_breakpoints each sample time is a scheduled time event (the solver steps to it and
     the zero-order jumps are exact); turn it off for long, dense tables."""
 
