@@ -270,7 +270,9 @@ class Product(Block):
         y = None
         for op, v in zip(self.ops, u):
             if op == "/":
-                v = np.linalg.pinv(v)
+                if np.ndim(v) != 2 or v.shape[0] != v.shape[1]:
+                    raise ValueError("'/' inverts a square matrix")
+                v = np.linalg.pinv(v)   # (of zeros: inv would refuse it as singular)
             y = v if y is None else y @ v
         return y
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import ParameterError, ShapeError
+from blocksim import Diagram, ParameterError, ShapeError
 
 from stdlib_helpers import event_times, mode_times, run
 
@@ -237,3 +237,15 @@ def test_minmax_holds_the_selected_input_and_locates_the_overtaking():
         exact = np.sin(np.pi / 4) + (np.cos(np.pi / 4) - np.cos(5 * np.pi / 4)) \
             + (np.sin(4.0) - np.sin(5 * np.pi / 4))
         assert r.final("i.out") == pytest.approx(exact, abs=1e-9)
+
+
+def test_matrix_product_refuses_to_invert_a_non_square_input():
+    # '/' is an inverse: a 2 × 3 input is refused when the diagram compiles, not at the
+    # first evaluation (numpy's inv would refuse it there)
+    d = Diagram("p")
+    d.add("a", blocks.Constant(value=np.ones((2, 3))))
+    d.add("p", blocks.Product(ops="/", multiplication="matrix"))
+    d.connect("a", "p")
+    with pytest.raises(ShapeError, match=r"^block 'p' \(Product\): inputs of shapes \(2, 3\) "
+                       r"cannot be matrix-multiplied as '/'$"):
+        d.compile()
