@@ -21,21 +21,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "examples"))
 from lag_chain import build as lag_chain  # noqa: E402
 from msd_api import build as build_msd  # noqa: E402
-
-
-def both(diagram_or_model, **options):
-    """(normal, accelerated) Results of one diagram with the same options."""
-    return (simulate(diagram_or_model, **options),
-            simulate(diagram_or_model, mode="accelerated", **options))
-
-
-def assert_same(normal, accelerated, rtol=1e-10):
-    np.testing.assert_array_equal(accelerated.t, normal.t)
-    assert accelerated.names == normal.names
-    for name in normal.names:
-        np.testing.assert_allclose(accelerated[name], normal[name], rtol=rtol, atol=1e-300,
-                                   err_msg=name)
-    np.testing.assert_allclose(accelerated.states, normal.states, rtol=rtol, atol=1e-300)
+from mode_check import assert_same, both  # noqa: E402
 
 
 def test_mass_spring_damper_api_rk4():

@@ -15,24 +15,8 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import Diagram, simulate
-
-
-def both(diagram, **options):
-    """(normal, accelerated) Results of one diagram with the same options."""
-    return simulate(diagram, **options), simulate(diagram, mode="accelerated", **options)
-
-
-def assert_same(normal, accelerated, rtol=1e-10):
-    """The same rows, times and step counts (the dense output's minor passes included)."""
-    np.testing.assert_array_equal(accelerated.t, normal.t)
-    assert accelerated.names == normal.names
-    for name in normal.names:
-        np.testing.assert_allclose(accelerated[name], normal[name], rtol=rtol, atol=1e-300,
-                                   err_msg=name)
-    np.testing.assert_allclose(accelerated.states, normal.states, rtol=rtol, atol=1e-300)
-    for key in ("steps", "rhs_evaluations", "events"):
-        assert accelerated.stats[key] == normal.stats[key], key
+from blocksim import Diagram
+from mode_check import assert_same, both
 
 
 def integrated_sine(scope=False):
@@ -51,7 +35,7 @@ def test_a_grid_between_the_steps_is_recorded_natively():
     # 1.5 ms on 1 ms steps: two steps in three hold a grid time inside
     normal, accelerated = both(integrated_sine(), t_final=1.0, solver="rk4", dt=1e-3,
                                output_step=0.0015)
-    assert_same(normal, accelerated)
+    assert_same(normal, accelerated, counts=True)
     expected_t = np.append(np.arange(667) * 0.0015, 1.0)   # 0, 1.5 ms, … 0.999 s, t_final
     np.testing.assert_allclose(accelerated.t, expected_t, rtol=0, atol=1e-15)
     # rk4 at 1 ms and its Hermite: errors ~1e-13; y = 1 − cos t
@@ -67,7 +51,7 @@ def test_irregular_output_times():
     times = [0.0, 0.0003, 0.1, 0.1234567, 0.12349, 0.5, 0.77777, 0.8, 0.9995, 1.0]
     normal, accelerated = both(integrated_sine(), t_final=1.0, solver="rk4", dt=1e-3,
                                output_times=times)
-    assert_same(normal, accelerated)
+    assert_same(normal, accelerated, counts=True)
     np.testing.assert_array_equal(accelerated.t, times)
     np.testing.assert_allclose(accelerated["y.out"], 1 - np.cos(times), rtol=0, atol=1e-11)
     assert accelerated.stats["native_steps"] == 999
@@ -81,7 +65,7 @@ def test_a_grid_whose_rows_overfill_the_buffers(monkeypatch):
     monkeypatch.setattr(run, "CHUNK", 16)
     normal, accelerated = both(integrated_sine(), t_final=1.0, solver="rk4", dt=1e-3,
                                output_step=0.00025)
-    assert_same(normal, accelerated)
+    assert_same(normal, accelerated, counts=True)
     assert len(accelerated.t) == 4001
     assert accelerated.stats["native_steps"] == 800
 
@@ -105,7 +89,7 @@ def test_a_grid_with_a_sample_rate_block():
     # the 20 hits (the last one is t_final), the native loop the 180 others
     normal, accelerated = both(sampled_lag(), t_final=1.0, solver="rk4", dt=5e-3,
                                output_step=0.012)
-    assert_same(normal, accelerated)
+    assert_same(normal, accelerated, counts=True)
     assert accelerated.stats["steps"] == 200
     assert accelerated.stats["native_steps"] == 180
     # the held value at a grid time is the sine at the last hit (on a hit: that hit's)
@@ -125,7 +109,7 @@ def test_a_grid_with_zero_crossings_and_modes():
     d.connect("src", "sat")
     d.connect("sat", "y")
     normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=1e-3, output_step=0.0015)
-    assert_same(normal, accelerated)
+    assert_same(normal, accelerated, counts=True)
     assert accelerated.stats["event_times"] == normal.stats["event_times"]
     assert accelerated.stats["event_times"] == pytest.approx([1 / 12, 5 / 12, 7 / 12, 11 / 12],
                                                              abs=1e-9)

@@ -1,11 +1,13 @@
 """Blocks that update their work state at every major step (a continuous rate) inside
 the accelerated mode's native fixed-step segment (issue 17): the same rows as the
-normal mode's loop, which runs the updates in Python (the reference), to 1e-10."""
+normal mode's loop, which runs the updates in Python (the reference), to 1e-10, and
+the physics (a rate limit, a delay) checked on the accelerated run."""
 
 import numpy as np
 
 import blocks
-from blocksim import Diagram, simulate
+from blocksim import Diagram
+from mode_check import assert_same, both
 
 
 def rate_limited_lag():
@@ -27,15 +29,8 @@ def rate_limited_lag():
 
 
 def test_per_step_updates_run_in_the_native_segment():
-    options = dict(t_final=2.0, solver="rk4", dt=1e-3)
-    normal = simulate(rate_limited_lag(), **options)
-    accelerated = simulate(rate_limited_lag(), mode="accelerated", **options)
-    np.testing.assert_array_equal(accelerated.t, normal.t)
-    for name in normal.names:
-        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-12,
-                                   err_msg=name)
-    for key in ("steps", "rhs_evaluations", "events"):
-        assert accelerated.stats[key] == normal.stats[key], key
+    normal, accelerated = both(rate_limited_lag(), t_final=2.0, solver="rk4", dt=1e-3)
+    assert_same(normal, accelerated, counts=True)
     # most steps native: the Python loop takes those at the square wave's edges (time
     # events), the backlash's engagements (crossings) and the step after each of them
     assert accelerated.stats["native_steps"] > 0.9 * normal.stats["steps"]
@@ -54,12 +49,8 @@ def test_a_transport_delay_runs_in_the_native_segment():
     d.add("lag", blocks.TransferFunction(num=[1.0], den=[0.1, 1.0]))
     d.connect("src", "delay")
     d.connect("delay", "lag")
-    options = dict(t_final=2.0, solver="rk4", dt=1e-2)
-    normal = simulate(d, **options)
-    accelerated = simulate(d, mode="accelerated", **options)
-    for name in normal.names:
-        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-12,
-                                   err_msg=name)
+    normal, accelerated = both(d, t_final=2.0, solver="rk4", dt=1e-2)
+    assert_same(normal, accelerated, counts=True)
     assert accelerated.stats["native_steps"] > 0.9 * normal.stats["steps"]
     # out(t) = sin(3(t − 0.2)) once t − 0.2 is past the start (linear interpolation of
     # the 10-ms history of a sine: within h²/8·max|y''| = 1.2e-4)
