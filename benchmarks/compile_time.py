@@ -5,7 +5,8 @@
 Each row is a fresh Python process with its own cache folder (BLOCKSIM_CACHE; numba's
 machine code goes in its `accelerated/__pycache__`): "cold" starts from an empty
 folder, "warm" is a second process on the folder the cold one filled. The timed span is
-the first accelerated run (0.05 s of simulated time) after the imports and the model's
+the first accelerated run (0.2 s of simulated time: past output-grid times inside steps,
+so a variable-step run's grid rows compile too) after the imports and the model's
 compile: what the accelerated mode adds to a run in a new process. "same process" is a
 second run in the cold process (it must compile nothing). The normal mode's run of the
 same span is printed beside for scale. Wall and CPU seconds (CPU: the process's user +
@@ -42,7 +43,7 @@ prepared = time.perf_counter() - wall0
 
 def timed(**extra):
     wall, cpu = time.perf_counter(), time.process_time()
-    result = simulate(model, t_final=0.05, **options, **extra)
+    result = simulate(model, t_final=0.2, **options, **extra)
     return (time.perf_counter() - wall, time.process_time() - cpu,
             result.stats.get("compiled"))
 
