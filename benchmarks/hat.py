@@ -54,10 +54,14 @@ def main(quick=False):
         rows.append((f"hand-written {method}", wall, None, calls[0], None, err))
     cases = [("bdf", {"rtol": 1e-6, "atol": 1e-6}), ("radau", {"rtol": 1e-6, "atol": 1e-6}),
              ("lsoda", {"rtol": 1e-6, "atol": 1e-6}), ("rk4", {"dt": 4e-3}),
-             ("radau", {"rtol": 1e-6, "atol": 1e-6, "mode": "accelerated"})]
+             ("radau", {"rtol": 1e-6, "atol": 1e-6, "mode": "accelerated"}),
+             ("rk4", {"dt": 4e-3, "mode": "accelerated"})]
     with warnings.catch_warnings():   # the fallbacks' warning; compiled (or loaded) first
         warnings.simplefilter("ignore")
-        blocksim.simulate(model, t_final=0.1, solver="radau", mode="accelerated")
+        blocksim.simulate(model, t_final=0.1, solver="radau", mode="accelerated",
+                          output_times=[0.0, 0.05, 0.1])
+        blocksim.simulate(model, t_final=0.1, solver="rk4", dt=4e-3, mode="accelerated",
+                          output_times=[0.0, 0.05, 0.1])
     for solver, opts in cases:
         start = time.perf_counter()
         with warnings.catch_warnings():

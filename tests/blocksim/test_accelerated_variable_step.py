@@ -100,3 +100,19 @@ def test_a_non_finite_grid_row_fails_as_in_the_normal_mode():
         messages.append(str(err.value))
     assert messages[0] == messages[1]
     assert "is not finite at t = 0.251 s" in messages[0]
+
+
+@pytest.mark.slow
+def test_the_flagship_120_s_under_radau_in_both_modes():
+    # the issue's 1e-6 mm on the flagship's 120-s traces, under its own solver: at
+    # rtol 1e-9 (the validation's reference tolerance) the two modes' tips agree to
+    # 4e-10 m; at rtol 1e-6 rounding differences grow through scipy's step-size control
+    # to the tolerance's size (5e-7 m, below that run's own error of 6.7e-7 m), which
+    # is why this is checked at the tight tolerance
+    from blocksim import load
+    model = load(str(ROOT / "diagrams" / "hat.yaml")).compile()
+    options = dict(t_final=120.0, solver="radau", rtol=1e-9, atol=1e-9)
+    normal = simulate(model, **options)
+    accelerated = simulate(model, mode="accelerated", **options)
+    np.testing.assert_array_equal(accelerated.t, normal.t)   # the file's 50-ms grid
+    assert np.max(np.abs(accelerated["arm.tip"] - normal["arm.tip"])) <= 1e-9
