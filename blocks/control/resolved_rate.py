@@ -22,6 +22,20 @@ from blocksim import Array, Block, Number, Param, Ref
 from blocks.robotics import SerialArm
 from blocks.robotics.damped_inverse import damped_solve
 from blocks.robotics.kinematics import InverseKinematicsError, inverse_kinematics
+from blocks.robotics.numeric_kinematics import dh_frames, dh_jacobian, dh_table
+
+
+def numeric_rate_outputs(t, u, x, d, dh, tool):
+    """A numeric arm's outputs q_des and the tool position fkine(q_des) (m, base frame),
+    from its DH table dh (n×6) and tool pose (4×4)."""
+    T = dh_frames(dh, tool, x)[x.size + 1]
+    return x, np.array((T[0, 3], T[1, 3], T[2, 3]))
+
+
+def numeric_rate_derivatives(t, u, x, d, dh, tool, threshold, damping):
+    """q̇_des = J_v(q_des)⁺_λ·ẋ_cmd for a numeric arm."""
+    J = dh_jacobian(dh, dh_frames(dh, tool, x))
+    return damped_solve(J[:3], u[0], threshold, damping)
 
 
 class ResolvedRate(Block):
@@ -73,7 +87,6 @@ class ResolvedRate(Block):
     def setup(self):
         n = self.arm.n
         self._eps, self._lam = float(self.threshold), float(self.damping)
-        self._jacobian, self._fkine = self.arm.jacobian, self.arm.fkine
         self.add_input("velocity", shape=(3,), doc="commanded tip velocity, base axes",
                        unit="m/s")
         self.add_continuous_state(self._q0, shape=(n,))
@@ -86,11 +99,8 @@ class ResolvedRate(Block):
             self.add_kernel("outputs", module.resolved_rate_outputs)
             self.add_kernel("derivatives", module.resolved_rate_derivatives, self._eps,
                             self._lam)
-        else:      # Python objects: no kernel, the engine calls these methods back
-            self.outputs, self.derivatives = self._numeric_outputs, self._numeric_derivatives
-
-    def _numeric_outputs(self, t, u, x, d):
-        return x, self._fkine(x)[:3, 3]
-
-    def _numeric_derivatives(self, t, u, x, d):
-        return damped_solve(self._jacobian(x)[:3], u[0], self._eps, self._lam)
+        else:      # the DH table's kinematics (numeric_kinematics.py)
+            dh, tool = dh_table(self.arm), np.array(self.arm.tool, dtype=float)
+            self.add_kernel("outputs", numeric_rate_outputs, dh, tool)
+            self.add_kernel("derivatives", numeric_rate_derivatives, dh, tool, self._eps,
+                            self._lam)

@@ -58,17 +58,23 @@ def ned_to_zup(sea) -> np.ndarray:
 
 def rot_x(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return np.array(((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c)))
 
 
 def rot_y(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    return np.array(((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c)))
 
 
 def rot_z(a: float) -> np.ndarray:
     c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.array(((c, -s, 0.0), (s, c, 0.0), (0.0, 0.0, 1.0)))
+
+
+def cross(a, b) -> np.ndarray:
+    """a × b for 3-vectors (np.cross is ~10x slower on vectors this small)."""
+    return np.array((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]))
 
 
 def ship_rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
@@ -91,18 +97,18 @@ def body_rates(angles, rates, accels) -> tuple[np.ndarray, np.ndarray]:
     angles, rates, accels: (roll, pitch, yaw) Euler angles and their first and second
     time derivatives. Exact: omega = E(roll, pitch)·rates and its time derivative.
     """
-    phi, th, _ = angles
-    dphi, dth, dpsi = rates
-    ddphi, ddth, ddpsi = accels
+    phi, th = angles[0], angles[1]
+    dphi, dth, dpsi = rates[0], rates[1], rates[2]
+    ddphi, ddth, ddpsi = accels[0], accels[1], accels[2]
     sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
-    w = np.array([dphi - dpsi * st,
+    w = np.array((dphi - dpsi * st,
                   dth * cf + dpsi * sf * ct,
-                  -dth * sf + dpsi * cf * ct])
-    dw = np.array([ddphi - ddpsi * st - dpsi * dth * ct,
+                  -dth * sf + dpsi * cf * ct))
+    dw = np.array((ddphi - ddpsi * st - dpsi * dth * ct,
                    ddth * cf - dth * dphi * sf + ddpsi * sf * ct
                    + dpsi * (dphi * cf * ct - dth * sf * st),
                    -ddth * sf - dth * dphi * cf + ddpsi * cf * ct
-                   - dpsi * (dphi * sf * ct + dth * cf * st)])
+                   - dpsi * (dphi * sf * ct + dth * cf * st)))
     return w, dw
 
 
@@ -128,9 +134,16 @@ def base_frame_motion(sea, mount: np.ndarray, gravity) -> tuple[np.ndarray, np.n
     the base origin's inertial acceleration minus gravity (m/s²) — the usual
     Newton–Euler trick that makes gravity a base acceleration.
     """
-    m = ship_motion(sea)
+    return base_axes_motion(as_sea(sea), np.asarray(mount, dtype=float),
+                            np.asarray(gravity, dtype=float))
+
+
+def base_axes_motion(s, mount, gravity):
+    """base_frame_motion of an 18-number sea-state array s, a 4×4 mount and a gravity
+    3-vector (m/s², inertial frame): a kernel helper, plain numpy that numba compiles."""
+    w, dw = body_rates(s[0:3], s[6:9], s[12:15])
+    a = np.array((s[12 + SURGE], s[12 + SWAY], s[12 + HEAVE]))   # inertial x, y, z
     Rm, tm = mount[:3, :3], mount[:3, 3]
-    w, dw = m["w"], m["dw"]
-    a_ship = m["R"].T @ (m["a"] - np.asarray(gravity, dtype=float))
-    a_origin = a_ship + np.cross(dw, tm) + np.cross(w, np.cross(w, tm))
+    a_ship = ship_rotation(s[ROLL], s[PITCH], s[YAW]).T @ (a - gravity)
+    a_origin = a_ship + cross(dw, tm) + cross(w, cross(w, tm))
     return Rm.T @ w, Rm.T @ dw, Rm.T @ a_origin

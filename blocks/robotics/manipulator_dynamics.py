@@ -9,11 +9,11 @@ the base) come from the state alone; `load_force` (N, what a wrist sensor betwee
 and payload measures, base axes) feeds through from the inputs, so the arm sits in a
 loop through its state outputs without a false algebraic loop.
 
-With a symbolic arm the callbacks are kernels (block contract point 11): the outputs
-and the dynamics cache entry are functions of the arm's generated module (codegen.py),
-the derivatives, the load force and the joint stops' crossings the functions below, so
-the accelerated mode compiles them. A numeric arm (Newton–Euler over Python objects)
-runs as Python in both modes.
+The callbacks are kernels (block contract point 11), so the accelerated mode compiles
+them. With a symbolic arm the outputs and the dynamics cache entry are functions of the
+arm's generated module (codegen.py); with a numeric arm they are the functions below
+over numeric.py's Newton–Euler, the arm's numbers bound as arrays (`arm_arrays`). The
+derivatives, the load force and the joint stops' crossings are the same for both.
 """
 
 from __future__ import annotations
@@ -24,6 +24,8 @@ from blocksim import Array, Block, Kernel, Number, Param, Ref
 
 from .joint_stops import free_accelerations, locked_joints
 from .kinematics import InverseKinematicsError, inverse_kinematics
+from .numeric import forward_with_load, mass_matrix, rnea, sea_base
+from .numeric_kinematics import dh_frames, dh_jacobian
 from .serial_arm import SerialArm
 
 
@@ -40,6 +42,37 @@ def stop_crossings(t, u, x, d, lo, hi, n):
     """q − q_max (rising: a joint reaches its upper stop), then q − q_min (falling)."""
     q = x[:n]
     return np.concatenate((q - hi, q - lo))
+
+
+def numeric_outputs(t, u, x, d, arm):
+    """A numeric arm's outputs q, q̇, tip (the tool position, m) and tip velocity (m/s),
+    base frame; arm: numeric.arm_arrays."""
+    n = arm[0].shape[0]
+    q, qd = x[:n], x[n:]
+    Ts = dh_frames(arm[0], arm[1], q)
+    tip = np.array((Ts[n + 1, 0, 3], Ts[n + 1, 1, 3], Ts[n + 1, 2, 3]))
+    return q, qd, tip, dh_jacobian(arm[0], Ts)[:3] @ qd
+
+
+def numeric_dynamics(t, u, x, d, arm):
+    """A numeric arm's cache entry (q̈, wrist load force) for τ, the sea state and a tool
+    force (3, N) or wrench (6, N and N·m)."""
+    n = arm[0].shape[0]
+    return forward_with_load(arm, x[:n], x[n:], u[0], sea_base(arm, u[1]), u[2])
+
+
+def numeric_dynamics_stops(t, u, x, d, arm, lo, hi):
+    """numeric_dynamics with joint stops at lo, hi (rad or m)."""
+    n = arm[0].shape[0]
+    q, qd = x[:n], x[n:]
+    base = sea_base(arm, u[1])
+    qdd, load = forward_with_load(arm, q, qd, u[0], base, u[2])
+    locked = locked_joints(q, qd, qdd, lo, hi)
+    if locked.any():
+        Ts = dh_frames(arm[0], arm[1], q)
+        qdd = free_accelerations(mass_matrix(arm, Ts), qdd, locked)
+        load = -arm[5] * rnea(arm, Ts, qd, qdd, base)[1]
+    return qdd, load
 
 
 class ManipulatorDynamics(Block):
@@ -117,9 +150,11 @@ class ManipulatorDynamics(Block):
             name = f"manipulator_dynamics_{self.f_ext_size}"
             dynamics = (Kernel(getattr(module, name + "_stops"), self._lo, self._hi)
                         if self._stops else Kernel(getattr(module, name)))
-        else:      # Python objects: no kernel, the engine calls these methods back
-            self.outputs = self._numeric_outputs
-            dynamics = self._numeric_dynamics
+        else:
+            arm = self.arm._impl.arrays
+            self.add_kernel("outputs", numeric_outputs, arm)
+            dynamics = (Kernel(numeric_dynamics_stops, arm, self._lo, self._hi)
+                        if self._stops else Kernel(numeric_dynamics, arm))
         # q̈ (the derivative) and the load force (an output) come from one evaluation of
         # the dynamics, shared through a per-evaluation cache entry
         self.add_cache("dynamics", dynamics, used_by=("load_force", "derivatives"))
@@ -127,24 +162,6 @@ class ManipulatorDynamics(Block):
         if self._stops:
             self.add_zero_crossings(2 * n, ["rising"] * n + ["falling"] * n)
             self.add_kernel("zero_crossings", stop_crossings, self._lo, self._hi, n)
-
-    def _numeric_outputs(self, t, u, x, d):
-        n = self._n
-        q, qd = x[:n], x[n:]
-        tip = self.arm.fkine(q)[:3, 3]
-        return q, qd, tip, self.arm.tip_velocity(q, qd)
-
-    def _numeric_dynamics(self, t, u, x, d):
-        """(q̈, load force) at the state and inputs: the cache entry "dynamics"."""
-        n = self._n
-        q, qd = x[:n], x[n:]
-        qdd, load = self.arm.forward_dynamics_with_load(q, qd, u[0], u[1], u[2])
-        if self._stops:
-            locked = locked_joints(q, qd, qdd, self._lo, self._hi)
-            if locked.any():
-                qdd = free_accelerations(self.arm.mass_matrix(q), qdd, locked)
-                load = self.arm.load_force(q, qd, qdd, u[1])
-        return qdd, load
 
     def event(self, t, u, x, d, fired):
         """A joint reaching a stop stops dead there (a perfectly inelastic stop)."""

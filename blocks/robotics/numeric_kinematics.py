@@ -32,40 +32,60 @@ def dh_transform(a, d, offset, sa, ca, revolute, qi):
                      (0.0, sa, ca, dist), (0.0, 0.0, 0.0, 1.0)))
 
 
+@jitable
+def dh_frames(dh, tool, q):
+    """The frames T_00 = I, T_01, ..., T_0n and the tool frame T_0tool ((n+2)×4×4, base
+    frame) of an arm's DH table dh (n×6: a, d, offset, sin α, cos α, revolute) and tool
+    pose (4×4) at joint values q (rad or m)."""
+    n = q.size
+    Ts = np.empty((n + 2, 4, 4))
+    T = np.eye(4)
+    Ts[0] = T
+    for i in range(n):
+        r = dh[i]
+        T = T @ dh_transform(r[0], r[1], r[2], r[3], r[4], r[5] != 0.0, q[i])
+        Ts[i + 1] = T
+    Ts[n + 1] = T @ tool
+    return Ts
+
+
+@jitable
+def dh_jacobian(dh, Ts):
+    """The 6×n geometric Jacobian [v; ω] of the tool point (base axes) from the frames of
+    dh_frames: z_{i−1} × (p − o_{i−1}) and z_{i−1} for a revolute joint, z_{i−1} and 0
+    for a prismatic one."""
+    n = dh.shape[0]
+    p = Ts[n + 1, :3, 3]
+    J = np.zeros((6, n))
+    for i in range(n):
+        z, o = Ts[i, :3, 2], Ts[i, :3, 3]
+        if dh[i, 5] != 0.0:
+            w = p - o
+            J[0, i] = z[1] * w[2] - z[2] * w[1]
+            J[1, i] = z[2] * w[0] - z[0] * w[2]
+            J[2, i] = z[0] * w[1] - z[1] * w[0]
+            J[3:, i] = z
+        else:
+            J[:3, i] = z
+    return J
+
+
 def dh_tool_position(q):
     """The tool point (m, base frame); free names DH (n×6: a, d, offset, sin α, cos α,
     revolute) and TOOL (4×4), bound per arm."""
-    T = np.eye(4)
-    for i in range(q.size):
-        r = DH[i]   # noqa: F821 - bound per arm
-        T = T @ dh_transform(r[0], r[1], r[2], r[3], r[4], r[5] != 0.0, q[i])
-    T = T @ TOOL   # noqa: F821
+    T = dh_frames(DH, TOOL, q)[q.size + 1]   # noqa: F821 - bound per arm
     return np.array((T[0, 3], T[1, 3], T[2, 3]))
 
 
 def dh_position_jacobian(q):
-    """J_v (3×n, base axes) of the tool point: z_{i−1} × (p − o_{i−1}) for a revolute
-    joint, z_{i−1} for a prismatic one."""
-    n = q.size
-    T = np.eye(4)
-    z, o = np.empty((n, 3)), np.empty((n, 3))
-    for i in range(n):
-        for k in range(3):
-            z[i, k], o[i, k] = T[k, 2], T[k, 3]
-        r = DH[i]   # noqa: F821
-        T = T @ dh_transform(r[0], r[1], r[2], r[3], r[4], r[5] != 0.0, q[i])
-    T = T @ TOOL   # noqa: F821
-    J = np.empty((3, n))
-    for i in range(n):
-        if DH[i, 5] != 0.0:   # noqa: F821
-            w = (T[0, 3] - o[i, 0], T[1, 3] - o[i, 1], T[2, 3] - o[i, 2])
-            J[0, i] = z[i, 1] * w[2] - z[i, 2] * w[1]
-            J[1, i] = z[i, 2] * w[0] - z[i, 0] * w[2]
-            J[2, i] = z[i, 0] * w[1] - z[i, 1] * w[0]
-        else:
-            for k in range(3):
-                J[k, i] = z[i, k]
-    return J
+    """J_v (3×n, base axes) of the tool point."""
+    return dh_jacobian(DH, dh_frames(DH, TOOL, q))[:3]   # noqa: F821 - bound per arm
+
+
+def dh_table(arm) -> np.ndarray:
+    """An arm's DH table as dh_frames takes it (n×6)."""
+    return np.array([[link.a, link.d, link.offset, link.sin_alpha, link.cos_alpha,
+                      1.0 if link.revolute else 0.0] for link in arm.links])
 
 
 _made: dict = {}   # an arm's key digest -> its bound kernels
@@ -77,10 +97,8 @@ def numeric_kernels(arm):
     digest = hashlib.sha256(repr(arm.key()).encode()).hexdigest()[:24]
     if digest in _made:
         return _made[digest]
-    dh = np.array([[link.a, link.d, link.offset, link.sin_alpha, link.cos_alpha,
-                    1.0 if link.revolute else 0.0] for link in arm.links])
-    arrays = {"DH": dh, "TOOL": np.array(arm.tool, dtype=float), "dh_transform": dh_transform,
-              "np": np, "math": math}
+    arrays = {"DH": dh_table(arm), "TOOL": np.array(arm.tool, dtype=float),
+              "dh_frames": dh_frames, "dh_jacobian": dh_jacobian, "np": np}
     compiled_position = types.FunctionType(dh_tool_position.__code__, arrays,
                                            "dh_tool_position")
     compiled_jacobian = types.FunctionType(dh_position_jacobian.__code__, arrays,

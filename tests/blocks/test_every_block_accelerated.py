@@ -450,12 +450,6 @@ NOT_CONVERTED_YET = {
     ("LookupND", "output out"),
     # an Fcn expression blocks/_fcn_kernel.py does not translate keeps the evaluator
     ("Fcn[dot, not translated]", "output out"),
-    # a numeric arm (Python objects): its dynamics cache has no kernel, so the model
-    # cannot be compiled at all; the resolved-rate planner calls the arm back
-    *{(f"ManipulatorDynamics[numeric{variant}]",
-       "not compilable: a cache entry without a kernel (the compiled code cannot know its "
-       "value's type)") for variant in ("", ", wrench 6", ", joint stops")},
-    ("ResolvedRate[numeric]", "derivatives"), ("ResolvedRate[numeric]", "output q, tip"),
 }
 
 # By design: a user's SFunction runs its Python callbacks (the run's warning names them
