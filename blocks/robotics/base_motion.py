@@ -28,6 +28,8 @@ import math
 
 import numpy as np
 
+from .products import matmul, matvec
+
 SEA_COORDINATES = ("roll", "pitch", "yaw", "heave", "surge", "sway")
 ROLL, PITCH, YAW, HEAVE, SURGE, SWAY = range(6)
 SEA_SIZE = 18
@@ -79,7 +81,7 @@ def cross(a, b) -> np.ndarray:
 
 def ship_rotation(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """Rz(yaw)·Ry(pitch)·Rx(roll): ship axes expressed in the inertial frame."""
-    return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
+    return matmul(matmul(rot_z(yaw), rot_y(pitch)), rot_x(roll))
 
 
 def ship_pose(sea) -> np.ndarray:
@@ -144,6 +146,6 @@ def base_axes_motion(s, mount, gravity):
     w, dw = body_rates(s[0:3], s[6:9], s[12:15])
     a = np.array((s[12 + SURGE], s[12 + SWAY], s[12 + HEAVE]))   # inertial x, y, z
     Rm, tm = mount[:3, :3], mount[:3, 3]
-    a_ship = ship_rotation(s[ROLL], s[PITCH], s[YAW]).T @ (a - gravity)
+    a_ship = matvec(ship_rotation(s[ROLL], s[PITCH], s[YAW]).T, a - gravity)
     a_origin = a_ship + cross(dw, tm) + cross(w, cross(w, tm))
-    return Rm.T @ w, Rm.T @ dw, Rm.T @ a_origin
+    return matvec(Rm.T, w), matvec(Rm.T, dw), matvec(Rm.T, a_origin)

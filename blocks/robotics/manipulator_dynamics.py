@@ -26,6 +26,7 @@ from .joint_stops import free_accelerations, locked_joints
 from .kinematics import InverseKinematicsError, inverse_kinematics
 from .numeric import forward_with_load, mass_matrix, rnea, sea_base
 from .numeric_kinematics import dh_frames, dh_jacobian
+from .products import matvec
 from .serial_arm import SerialArm
 
 
@@ -51,7 +52,7 @@ def numeric_outputs(t, u, x, d, arm):
     q, qd = x[:n], x[n:]
     Ts = dh_frames(arm[0], arm[1], q)
     tip = np.array((Ts[n + 1, 0, 3], Ts[n + 1, 1, 3], Ts[n + 1, 2, 3]))
-    return q, qd, tip, dh_jacobian(arm[0], Ts)[:3] @ qd
+    return q, qd, tip, matvec(dh_jacobian(arm[0], Ts)[:3], qd)
 
 
 def numeric_dynamics(t, u, x, d, arm):

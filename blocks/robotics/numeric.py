@@ -22,6 +22,7 @@ from blocks._jit import jitable
 from .base_motion import base_axes_motion, base_frame_motion, cross
 from .kinematics import spd_solve
 from .numeric_kinematics import dh_frames, dh_jacobian, dh_table
+from .products import dot, matmul, matvec, vecmat
 
 _ZERO3 = np.zeros(3)
 
@@ -68,7 +69,7 @@ def spatial_inertia(m, c, Ic):
     """6×6 inertia about the base origin for motion vectors [w; v_origin]."""
     C = np.array(((0.0, -c[2], c[1]), (c[2], 0.0, -c[0]), (-c[1], c[0], 0.0)))
     out = np.empty((6, 6))
-    out[:3, :3] = Ic + m * C @ C.T
+    out[:3, :3] = Ic + matmul(m * C, C.T)
     out[:3, 3:] = m * C
     out[3:, :3] = m * C.T
     out[3:, 3:] = m * np.eye(3)
@@ -100,19 +101,19 @@ def rnea(arm, Ts, qd, qdd, base):
             a = (a + cross(dw, r) + cross(w, cross(w, r))
                  + 2.0 * qd[i] * cross(w, z) + qdd[i] * z)
         R = T[:3, :3]
-        c = R @ com[i]
+        c = matvec(R, com[i])
         ac = a + cross(dw, c) + cross(w, cross(w, c))
-        Iw = R @ inertia[i] @ R.T
+        Iw = matmul(matmul(R, inertia[i]), R.T)
         F[i] = mass[i] * ac
-        N[i] = Iw @ dw + cross(w, Iw @ w)
+        N[i] = matvec(Iw, dw) + cross(w, matvec(Iw, w))
         P[i] = T[:3, 3] + c
     Tt = Ts[n + 1]
     ct = Tt[:3, 3] - Ts[n, :3, 3]
     a_tool = a + cross(dw, ct) + cross(w, cross(w, ct))
     if has_payload(arm):
-        Ip = Tt[:3, :3] @ Ip_tool @ Tt[:3, :3].T
+        Ip = matmul(matmul(Tt[:3, :3], Ip_tool), Tt[:3, :3].T)
         Fp = mp * a_tool
-        Np = Ip @ dw + cross(w, Ip @ w)
+        Np = matvec(Ip, dw) + cross(w, matvec(Ip, w))
         # Fold the payload into the last link: same force, moment about its COM.
         N[n - 1] = N[n - 1] + Np + cross(Tt[:3, 3] - P[n - 1], Fp)
         F[n - 1] = F[n - 1] + Fp
@@ -124,7 +125,7 @@ def rnea(arm, Ts, qd, qdd, base):
         m = m + cross(o - o_prev, f) + N[i] + cross(P[i] - o_prev, F[i])
         f = f + F[i]
         z = Ts[i, :3, 2]
-        tau[i] = m @ z if dh[i, 5] != 0.0 else f @ z
+        tau[i] = dot(m, z) if dh[i, 5] != 0.0 else dot(f, z)
     return tau, a_tool
 
 
@@ -138,10 +139,11 @@ def mass_matrix(arm, Ts):
     for i in range(n - 1, -1, -1):
         T = Ts[i + 1]
         R = T[:3, :3]
-        acc = acc + spatial_inertia(mass[i], T[:3, 3] + R @ com[i], R @ inertia[i] @ R.T)
+        acc = acc + spatial_inertia(mass[i], T[:3, 3] + matvec(R, com[i]),
+                                     matmul(matmul(R, inertia[i]), R.T))
         if i == n - 1 and has_payload(arm):
             Rt = Ts[n + 1, :3, :3]
-            acc = acc + spatial_inertia(mp, Ts[n + 1, :3, 3], Rt @ Ip_tool @ Rt.T)
+            acc = acc + spatial_inertia(mp, Ts[n + 1, :3, 3], matmul(matmul(Rt, Ip_tool), Rt.T))
         Ic[i] = acc
     S = np.zeros((6, n))
     for i in range(n):
@@ -154,16 +156,16 @@ def mass_matrix(arm, Ts):
     M = np.empty((n, n))
     for i in range(n):
         for j in range(i, n):
-            M[i, j] = M[j, i] = S[:, i] @ Ic[j] @ S[:, j]
+            M[i, j] = M[j, i] = dot(vecmat(S[:, i], Ic[j]), S[:, j])
     return M
 
 
 @jitable
 def generalized_force(J, f_ext):
     """Jᵀ·f_ext for a tool force (3, N) or wrench (6, N and N·m), base axes."""
-    out = J[:3].T @ f_ext[:3]
+    out = matvec(J[:3].T, f_ext[:3])
     if f_ext.size == 6:
-        out = out + J[3:].T @ f_ext[3:]
+        out = out + matvec(J[3:].T, f_ext[3:])
     return out
 
 
@@ -182,7 +184,7 @@ def forward_with_load(arm, q, qd, tau, base, f_ext):
     rhs = tau - bias + generalized_force(J, f_ext)
     qdd = spd_solve(mass_matrix(arm, Ts), rhs)
     # The tool acceleration is affine in q̈: a = a(q̈=0) + Jv q̈.
-    return qdd, -arm[5] * (a0 + J[:3] @ qdd)
+    return qdd, -arm[5] * (a0 + matvec(J[:3], qdd))
 
 
 class NumericDynamics:

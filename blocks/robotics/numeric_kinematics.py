@@ -21,6 +21,7 @@ import numpy as np
 from blocks._jit import jitable
 
 from . import kinematics
+from .products import matmul
 
 
 @jitable
@@ -43,9 +44,9 @@ def dh_frames(dh, tool, q):
     Ts[0] = T
     for i in range(n):
         r = dh[i]
-        T = T @ dh_transform(r[0], r[1], r[2], r[3], r[4], r[5] != 0.0, q[i])
+        T = matmul(T, dh_transform(r[0], r[1], r[2], r[3], r[4], r[5] != 0.0, q[i]))
         Ts[i + 1] = T
-    Ts[n + 1] = T @ tool
+    Ts[n + 1] = matmul(T, tool)
     return Ts
 
 

@@ -42,6 +42,23 @@ def test_resolved_rate_damped_inverse():
     assert_compiled_equals_python(planner, "derivatives", 0.0, v, q, None, rtol=1e-9)
 
 
+def test_resolved_rate_numeric_arm():
+    """A numeric arm's planner (numeric_kinematics.py's DH products): compiled as in
+    Python, and equal to the symbolic arm's generated kinematics (independent) to 1e-12,
+    away from the singularity and at it."""
+    planner = ResolvedRate(arm=hat_arm(method="numeric"), q0=HAT_HOME)
+    reference = ResolvedRate(arm=hat_arm(method="symbolic"), q0=HAT_HOME)
+    v = (np.array([0.1, 0.2, -0.3]),)
+    for q in (HAT_HOME.copy(), np.array([0.2, 0.4, 0.0])):
+        outputs = assert_compiled_equals_python(planner, "outputs", 0.0, v, q, None)
+        rates = assert_compiled_equals_python(planner, "derivatives", 0.0, v, q, None,
+                                              rtol=1e-9)
+        for got, want in zip(outputs, reference.kernels["outputs"](0.0, v, q, None)):
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(rates, reference.kernels["derivatives"](0.0, v, q, None),
+                                   rtol=1e-9, atol=1e-15)
+
+
 HOME_TIP = np.array([1.88, 0.0, 1.20])   # HAT_MODEL.md: q = (0°, 61.64°, −83.97°)
 
 

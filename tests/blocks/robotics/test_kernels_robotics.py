@@ -105,3 +105,67 @@ def test_hat_arm_kernels_agree_with_newton_euler():
     expected = hat_arm(method="numeric").forward_dynamics_with_load(x[:3], x[3:], *u)
     np.testing.assert_allclose(qdd, expected[0], rtol=1e-9)
     np.testing.assert_allclose(load, expected[1], rtol=1e-9)
+
+
+# ---- a numeric arm: numeric.py's Newton–Euler over the arm's arrays, compiled ----------
+
+def check_numeric_kernels(x, tau, sizes, make_arm=one_link, compile=True, **stops):
+    """The numeric arm's kernels compiled = Python (the normal mode), and their values
+    those of the symbolic arm's generated code (Lagrange, independent) to 1e-9."""
+    n = x.size // 2
+    for size in sizes:
+        u = (tau, SEA, WRENCH[:size])
+        block = ManipulatorDynamics(arm=make_arm("numeric"), q0=x[:n], f_ext_size=size,
+                                    **stops)
+        symbolic = ManipulatorDynamics(arm=make_arm(), q0=x[:n], f_ext_size=size, **stops)
+        if compile:
+            dynamics = assert_compiled_equals_python(block, "cache dynamics", 0.0, u, x, None)
+            outputs = assert_compiled_equals_python(block, "outputs", 0.0, u, x, None)
+        else:
+            dynamics = block.cache_args("derivatives", 0.0, u, x, None)[0]
+            outputs = block.kernels["outputs"](0.0, u, x, None)
+        expected = symbolic.cache_args("derivatives", 0.0, u, x, None)[0]
+        for got, want in zip(dynamics + outputs,
+                             expected + symbolic.kernels["outputs"](0.0, u, x, None)):
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+
+
+def test_numeric_kernels_in_python():
+    """The short version of the next test (no compile): the kernels' Python values, both
+    wrench sizes, against the symbolic arm's."""
+    check_numeric_kernels(np.array([0.3, -0.8, 0.5, -0.2]), np.array([2.0, -1.5]), (3, 6),
+                          two_link, compile=False)
+
+
+@pytest.mark.slow
+def test_one_link_numeric_kernels_in_python_and_compiled():
+    """~20 s of compiling (numba's numpy overloads for the Newton–Euler arrays)."""
+    check_numeric_kernels(np.array([0.3, -0.8]), np.array([2.0]), (3,))
+
+
+@pytest.mark.slow
+def test_two_link_numeric_kernels_with_both_wrench_sizes():
+    check_numeric_kernels(np.array([0.3, -0.8, 0.5, -0.2]), np.array([2.0, -1.5]), (3, 6),
+                          two_link)
+
+
+def test_numeric_joint_stops_in_python():
+    """The short version of the next test: the stops kernel's Python values, joint 1 on
+    its upper stop and pushed into it (held: q̈_1 = 0)."""
+    x, u = np.array([1.0, 0.0, 0.0, 0.0]), (np.array([80.0, -40.0]), SEA, WRENCH[:3])
+    stops = {"q_min": np.array([-1.0, -1.0]), "q_max": np.array([1.0, 0.0])}
+    check_numeric_kernels(x, u[0], (3,), two_link, compile=False, **stops)
+    block = ManipulatorDynamics(arm=two_link("numeric"), q0=x[:2], **stops)
+    qdd = block.cache_args("derivatives", 0.0, u, x, None)[0][0]
+    assert qdd[0] == 0.0 and qdd[1] != 0.0
+
+
+@pytest.mark.slow
+def test_numeric_joint_stops_in_python_and_compiled():
+    """On a stop, pushed into it, and free: the numeric arm's stops kernel as the
+    symbolic arm's (the expected values of test_joint_stops_in_python_and_compiled)."""
+    stops = {"q_min": np.array([-1.0, -1.0]), "q_max": np.array([1.0, 0.0])}
+    for x in (np.array([0.3, 0.0, 0.5, 0.0]), np.array([1.0, 0.0, 0.0, 0.0]),
+              np.array([-1.0, -1.0, 0.0, 0.0])):
+        for tau in ([0.0, 40.0], [80.0, -40.0]):
+            check_numeric_kernels(x, np.array(tau), (3,), two_link, **stops)
