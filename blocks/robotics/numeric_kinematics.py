@@ -1,12 +1,12 @@
-"""InverseKinematics' kernels for a numeric arm: its tool point and position Jacobian
-from the DH table as arrays, where numba compiles them.
+"""A numeric arm's kinematics over its DH table as arrays, where numba compiles them:
+`dh_frames` and `dh_jacobian`, which NumericDynamics (numeric.py), ManipulatorDynamics'
+and ResolvedRate's kernels for a numeric arm call with the table as a parameter.
 
-In Python the kernels call the arm's own kinematics (NumericDynamics, Python objects:
-the normal mode's values, unchanged); compiled, `dh_tool_position` and
-`dh_position_jacobian` below, the same standard-DH products over the arm's numbers
-(equal to rounding; tests/blocks/control/test_kernels_control.py). The arm's numbers
-are the compiled functions' constants, so each arm compiles its own code, as a
-symbolic arm's generated module does.
+InverseKinematics' kernels for a numeric arm: in Python they call the arm's own
+kinematics (NumericDynamics: these functions); compiled, `dh_tool_position` and
+`dh_position_jacobian` below, the same functions over the arm's numbers bound as
+constants (equal to rounding; tests/blocks/control/test_kernels_control.py), so each
+arm compiles its own code, as a symbolic arm's generated module does.
 """
 
 from __future__ import annotations
