@@ -6,6 +6,7 @@ per machine (the disk cache), and the blocks' kernels once per process."""
 
 import math
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -539,6 +540,30 @@ def test_the_flagship_runs_compiled_with_no_callback(recwarn):
     normal, accelerated = both(model, t_final=0.2, solver="rk4", dt=1e-3)
     assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
     assert_same(normal, accelerated)
+
+
+@pytest.mark.slow
+def test_the_flagship_with_a_numeric_arm_runs_compiled(recwarn, tmp_path):
+    # diagrams/hat.yaml with its arm's method numeric (Newton–Euler over the arm's arrays,
+    # blocks/robotics/numeric.py): ManipulatorDynamics, ResolvedRate and InverseKinematics
+    # compile too (no fallback warning), equal to the normal mode to 1e-10
+    text = (ROOT / "diagrams" / "hat.yaml").read_text()
+    assert text.count("method: symbolic") == 1
+    shutil.copytree(ROOT / "diagrams" / "hat", tmp_path / "hat")   # its included files
+    path = tmp_path / "hat_numeric.yaml"
+    path.write_text(text.replace("method: symbolic", "method: numeric"))
+    model = load(str(path)).compile()
+    normal, accelerated = both(model, t_final=0.2, solver="rk4", dt=1e-3)
+    assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
+    assert accelerated.stats["mode"] == "accelerated"
+    # the signals to 1e-10; the states too, but for three that are zero save for rounding
+    # (~1e-26: Newton–Euler's cancellations, unlike the symbolic arm's pruned terms),
+    # which the two modes round differently: an absolute 1e-20 there
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    for name in normal.names:
+        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-300,
+                                   err_msg=name)
+    np.testing.assert_allclose(accelerated.states, normal.states, rtol=1e-10, atol=1e-20)
 
 
 @pytest.mark.parametrize("output_step", [0.01, 0.0015])
