@@ -1,9 +1,13 @@
 """Blocks converted to kernels (block contract point 11) run compiled end to end: a small
 diagram of them gives the same Result accelerated as in the normal mode (the reference,
 whose blocks' values their own tests check against definitions), on rk4 to 1e-10
-relative (issue 17), with no fallback warning (every callback compiled)."""
+relative (issue 17), with no fallback warning (every callback compiled). Slow tier (~12 s
+of compiling cold): the fast tier checks each kernel compiled against Python
+(tests/blocks/test_kernels_*.py) and that no callback of any block falls back
+(test_every_block_accelerated.py)."""
 
 import numpy as np
+import pytest
 
 import blocks
 from blocksim import BlocksimWarning, Diagram, simulate
@@ -51,6 +55,7 @@ def library_a():
     return d
 
 
+@pytest.mark.slow
 def test_library_a_runs_compiled_with_no_fallback(recwarn):
     options = dict(t_final=1.0, solver="rk4", dt=1e-3)
     normal = simulate(library_a(), **options)

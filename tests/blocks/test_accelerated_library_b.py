@@ -34,6 +34,7 @@ def delayed_rate_diagram():
     return d
 
 
+@pytest.mark.slow   # ~12 s of compiling cold; the fast tier: the kernels one by one
 def test_delay_derivative_reset_integrator_and_fcn_compiled_equal_normal(recwarn):
     options = dict(t_final=1.5, solver="rk4", dt=1e-3)
     normal = simulate(delayed_rate_diagram(), **options)

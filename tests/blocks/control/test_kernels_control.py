@@ -42,21 +42,32 @@ def test_resolved_rate_damped_inverse():
     assert_compiled_equals_python(planner, "derivatives", 0.0, v, q, None, rtol=1e-9)
 
 
+NUMERIC_POSES = (HAT_HOME.copy(), np.array([0.2, 0.4, 0.0]))   # away from, at the singularity
+
+
 def test_resolved_rate_numeric_arm():
-    """A numeric arm's planner (numeric_kinematics.py's DH products): compiled as in
-    Python, and equal to the symbolic arm's generated kinematics (independent) to 1e-12,
-    away from the singularity and at it."""
+    """A numeric arm's planner (numeric_kinematics.py's DH products) equals the symbolic
+    arm's generated kinematics (independent) to 1e-12, away from the singularity and at
+    it (its kernels compiled: the slow test below, ~7 s of compiling)."""
     planner = ResolvedRate(arm=hat_arm(method="numeric"), q0=HAT_HOME)
     reference = ResolvedRate(arm=hat_arm(method="symbolic"), q0=HAT_HOME)
     v = (np.array([0.1, 0.2, -0.3]),)
-    for q in (HAT_HOME.copy(), np.array([0.2, 0.4, 0.0])):
-        outputs = assert_compiled_equals_python(planner, "outputs", 0.0, v, q, None)
-        rates = assert_compiled_equals_python(planner, "derivatives", 0.0, v, q, None,
-                                              rtol=1e-9)
+    for q in NUMERIC_POSES:
+        outputs = planner.kernels["outputs"](0.0, v, q, None)
         for got, want in zip(outputs, reference.kernels["outputs"](0.0, v, q, None)):
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
-        np.testing.assert_allclose(rates, reference.kernels["derivatives"](0.0, v, q, None),
+        np.testing.assert_allclose(planner.kernels["derivatives"](0.0, v, q, None),
+                                   reference.kernels["derivatives"](0.0, v, q, None),
                                    rtol=1e-9, atol=1e-15)
+
+
+@pytest.mark.slow
+def test_resolved_rate_numeric_arm_compiled():
+    planner = ResolvedRate(arm=hat_arm(method="numeric"), q0=HAT_HOME)
+    v = (np.array([0.1, 0.2, -0.3]),)
+    for q in NUMERIC_POSES:
+        assert_compiled_equals_python(planner, "outputs", 0.0, v, q, None)
+        assert_compiled_equals_python(planner, "derivatives", 0.0, v, q, None, rtol=1e-9)
 
 
 HOME_TIP = np.array([1.88, 0.0, 1.20])   # HAT_MODEL.md: q = (0°, 61.64°, −83.97°)
