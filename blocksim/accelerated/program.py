@@ -144,7 +144,7 @@ def _install_optimise_less() -> None:
 
         def ours(self, ev):
             function = getattr(ev.data.get("dispatcher"), "py_func", None)
-            return getattr(function, "__module__", "").startswith(PREFIX)
+            return (getattr(function, "__module__", None) or "").startswith(PREFIX)
 
         def on_start(self, ev):
             if self.ours(ev):

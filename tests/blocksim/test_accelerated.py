@@ -563,3 +563,18 @@ def test_an_output_grid_keeps_the_native_loop(output_step):
     # 0, h, 2h, … and t_final itself where h does not divide 1 s
     assert len(accelerated.t) == math.floor(1.0 / output_step + 1e-9) + 1 + (output_step == 0.0015)
     assert accelerated.stats["native_steps"] == 999
+
+
+def test_a_function_without_a_module_compiles_beside_the_lower_optimisation():
+    # the listener that lowers LLVM's level while our passes compile sees every numba
+    # compile in the process, also of functions whose __module__ is None (made by exec
+    # without a __name__, as some libraries do): it must let them compile
+    import numba
+
+    from blocksim.accelerated.program import _install_optimise_less
+    _install_optimise_less()
+    namespace = {}
+    exec("def twice(x):\n    return 2.0 * x\n", namespace)  # noqa: S102 - test source
+    twice = namespace["twice"]
+    assert twice.__module__ is None
+    assert numba.njit(twice)(1.5) == 3.0
