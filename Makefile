@@ -18,7 +18,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 4-5), 5-8 on a busy machine ('make validate' adds the slow ones)."
+	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 5-6), 5-9 on a busy machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
