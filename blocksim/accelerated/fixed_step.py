@@ -64,8 +64,8 @@ def generate_segment(model, tableau, recorded) -> str:
               "            break",
               "        S_end = S"]
     if model.n_zero_crossings:
-        z = "".join(f"S[{sid}], " for sid in crossing_inputs(model))
-        lines += [f"        g_new = crossings(t_new, x_new, ({z}), D, M, H, P, FB)",
+        z = _read_crossings(model)
+        lines += [f"        g_new = crossings(t_new, x_new, {z}, D, M, H, P, FB)",
                   "        if ((g < 0) != (g_new < 0)).any() or ((g > 0) != (g_new > 0)).any():",
                   "            break"]
     lines += ["        " + line for line in generate_pack(recorded, "row")]
@@ -132,7 +132,12 @@ def _updates(model) -> list[str]:
              "            f_new = minor(t_new, x_new, D, M, H, P, FB)",
              "            n_dense += 1"]
     if model.n_zero_crossings:
-        z = "".join(f"S[{sid}], " for sid in crossing_inputs(model))
         lines += ["            S, _ = major(t_new, x_new, hits, hold, D, M, H, P, FB)",
-                  f"            g_new = crossings(t_new, x_new, ({z}), D, M, H, P, FB)"]
+                  f"            g_new = crossings(t_new, x_new, {_read_crossings(model)}, D, M, "
+                  "H, P, FB)"]
     return lines
+
+
+def _read_crossings(model) -> str:
+    """The tuple of signals S[...] the crossings pass reads (its Z argument)."""
+    return "(" + "".join(f"S[{sid}], " for sid in crossing_inputs(model)) + ")"

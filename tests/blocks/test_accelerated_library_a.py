@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import BlocksimWarning, Diagram, simulate
+from blocksim import BlocksimWarning, Diagram
+from mode_check import assert_same, both
 
 
 def library_a():
@@ -57,17 +58,10 @@ def library_a():
 
 @pytest.mark.slow
 def test_library_a_runs_compiled_with_no_fallback(recwarn):
-    options = dict(t_final=1.0, solver="rk4", dt=1e-3)
-    normal = simulate(library_a(), **options)
-    accelerated = simulate(library_a(), mode="accelerated", **options)
+    normal, accelerated = both(library_a(), t_final=1.0, solver="rk4", dt=1e-3)
     assert accelerated.stats["mode"] == "accelerated"
     assert not [str(w.message) for w in recwarn if issubclass(w.category, BlocksimWarning)]
-    np.testing.assert_array_equal(accelerated.t, normal.t)
-    assert accelerated.names == normal.names
-    for name in normal.names:
-        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-300,
-                                   err_msg=name)
-    np.testing.assert_allclose(accelerated.states, normal.states, rtol=1e-10, atol=1e-300)
+    assert_same(normal, accelerated)
     # the noise is the seeded sequence in both modes: sample n held from n·50 ms on
     noise = blocks.WhiteNoise(power=1e-3, sample_time=0.05, seed=7)
     at = np.searchsorted(accelerated.t, [0.0, 0.5, 0.95])

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import BlocksimWarning, Diagram, simulate
+from blocksim import BlocksimWarning, Diagram
+from mode_check import assert_same, both
 
 DELAY, W_SRC, W_TRIGGER = 0.2, 3.0, 5.0
 
@@ -36,17 +37,10 @@ def delayed_rate_diagram():
 
 @pytest.mark.slow   # ~12 s of compiling cold; the fast tier: the kernels one by one
 def test_delay_derivative_reset_integrator_and_fcn_compiled_equal_normal(recwarn):
-    options = dict(t_final=1.5, solver="rk4", dt=1e-3)
-    normal = simulate(delayed_rate_diagram(), **options)
-    accelerated = simulate(delayed_rate_diagram(), mode="accelerated", **options)
+    normal, accelerated = both(delayed_rate_diagram(), t_final=1.5, solver="rk4", dt=1e-3)
     assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
     assert accelerated.stats["mode"] == "accelerated"
-    np.testing.assert_array_equal(accelerated.t, normal.t)
-    assert accelerated.names == normal.names
-    for name in normal.names:
-        np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-300,
-                                   err_msg=name)
-    np.testing.assert_allclose(accelerated.states, normal.states, rtol=1e-10, atol=1e-300)
+    assert_same(normal, accelerated)
     assert accelerated.stats["event_times"] == normal.stats["event_times"]
 
     # the physics: the delayed sine (linear interpolation between 1 ms points: error
@@ -80,7 +74,7 @@ def test_inverse_kinematics_compiled_equals_normal(method, recwarn):
     d.connect("tip", "ik")
     d.connect("ik", "i")
     options = dict(t_final=0.5, solver="rk4", dt=1e-2)
-    normal, accelerated = simulate(d, **options), simulate(d, mode="accelerated", **options)
+    normal, accelerated = both(d, **options)
     assert not [w for w in recwarn if issubclass(w.category, BlocksimWarning)]
     for name in normal.names:
         np.testing.assert_allclose(accelerated[name], normal[name], rtol=1e-10, atol=1e-300,
