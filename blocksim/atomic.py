@@ -30,7 +30,7 @@ def write_atomic(path, write, binary=False) -> str:
     try:
         os.makedirs(folder, exist_ok=True)
         remove_stale_temporaries(folder)
-        fd, tmp = tempfile.mkstemp(prefix=f"{PREFIX}{_host()}-{os.getpid()}-",
+        fd, tmp = tempfile.mkstemp(prefix=temporary_prefix(),
                                    suffix=os.path.splitext(path)[1], dir=folder)
     except OSError as exc:
         raise OutputError(f"cannot write {path}: {_reason(exc)}") from exc
@@ -47,6 +47,11 @@ def write_atomic(path, write, binary=False) -> str:
             raise OutputError(f"cannot write {path}: {_reason(exc)}") from exc
         raise
     return path
+
+
+def temporary_prefix() -> str:
+    """The start of this process's temporaries' names (remove_stale_temporaries reads it)."""
+    return f"{PREFIX}{_host()}-{os.getpid()}-"
 
 
 def save_figure(fig, path, dpi) -> str:

@@ -12,8 +12,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from . import disk_cache
 
-@njit(cache=True)
+
+@njit
 def _substitute(lu, piv, x):
     """x ← A⁻¹ x in place, A = P·L·U from lu_factor's (lu, piv): LAPACK getrs's order."""
     n = x.shape[0]
@@ -33,7 +35,13 @@ def _substitute(lu, piv, x):
     return x
 
 
+_cached: list = []   # whether _substitute's cache was chosen (at its first use)
+
+
 def solve_lu_compiled(factors, b):
     """x with A x = b, from scipy.linalg.lu_factor's (lu, piv)."""
+    if not _cached:   # in blocksim's checked folder, never beside the package
+        disk_cache.attach_package_function(_substitute)
+        _cached.append(True)
     lu, piv = factors
     return _substitute(lu, piv, np.array(b, dtype=np.result_type(lu, b)))

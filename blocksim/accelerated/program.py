@@ -3,11 +3,11 @@
 The module's source holds only the diagram's structure (which kernel each call site
 uses, the state and signal layout, the solver's tableau, the logged signals) and the
 kernels' fingerprints, never a parameter value: members of a study that differ in
-values share one module and its compiled code. It is written through the robotics
-code cache's safe folder (`blocksim/compiler/code_cache.py`: owner, mode and sha256 are
-checked before it is read), as `accelerated/m_<sha256>.py`, so numba's own disk cache
-(`cache=True`, in that folder's `__pycache__`, checked the same way) keeps the machine
-code: a second process loads it instead of compiling.
+values share one module and its compiled code. It is written to the code cache's safe
+folder (`blocksim/compiler/code_cache.py`: owner, mode and sha256 are checked before it
+is read), as `accelerated/m_<sha256>.py`, and its functions' machine code, keyed by that
+sha256, in `accelerated/numba/` (disk_cache.py, checked the same way): a second process
+loads it instead of compiling.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import types
 from pathlib import Path
 
 from ..compiler import code_cache
+from . import disk_cache
 from .dense_rows import generate_dense_rows
 from .fixed_step import generate_segment
 from .kernels import fingerprint, jitted
@@ -56,7 +57,7 @@ class AcceleratedProgram:
         stamp = [f"# {name} = {f.__module__}.{f.__qualname__} {fingerprint(f)}"
                  for f, name in program.kernels.items()]
         kernels = {name: f for f, name in program.kernels.items()}
-        self.module, self.compiling = _module(stamp, parts, names, kernels)
+        self.module = _module(stamp, parts, names, kernels)
         # the run's own pass, over the logged signals: a fixed-step solver's native
         # segment, or a variable-step solver's rows at output-grid times
         self.run_module = None
@@ -65,9 +66,12 @@ class AcceleratedProgram:
             name, source = (("segment", generate_segment(model, tableau, recorded))
                             if tableau is not None else
                             ("dense_rows", generate_dense_rows(recorded)))
-            self.run_module, fresh = _module([f"# passes {self.module.__name__}"],
-                                             [source], [name], passes)
-            self.compiling = self.compiling or fresh
+            self.run_module = _module([f"# passes {self.module.__name__}"], [source], [name],
+                                      passes)
+            parts.append(source)
+        self.lines = sum(part.count("\n") + 1 for part in parts)   # compile_record's size
+        where = disk_cache.folder()
+        self.folder = None if where is None else where.parent    # the compile records'
 
     def function(self, name):
         if name in ("segment", "dense_rows"):
@@ -76,51 +80,45 @@ class AcceleratedProgram:
 
 
 def _module(stamp, parts, names, functions):
-    """(the module of these generated functions, whether its code is compiled afresh
-    rather than loaded from numba's disk cache); `functions`: the globals it calls."""
+    """The module of these generated functions (`functions`: the globals it calls), its
+    compiled functions' machine code cached in the checked folder (disk_cache.py)."""
     body = "\n".join(["# blocksim accelerated model (generated: engine identifiers only)"]
                      + stamp + module_header() + ["", ""] + ["\n\n\n".join(parts)] + [""]
-                     + [f"{n} = njit(cache=CACHE, no_cfunc_wrapper=True)({n})"
-                        for n in names]) + "\n"
+                     + [f"{n} = njit(no_cfunc_wrapper=True)({n})" for n in names]) + "\n"
     sha = hashlib.sha256(body.encode()).hexdigest()
     if sha in _loaded:
-        return _loaded[sha], False
-    folder = _folder()
-    path = None if folder is None else folder / f"m_{sha[:40]}.py"
-    fresh = True
+        return _loaded[sha]
+    where = disk_cache.folder()
+    path = None if where is None else where.parent / f"m_{sha[:40]}.py"
     if path is not None:
-        if code_cache.read_verified(path) == body:
-            fresh = not any((folder / "__pycache__").glob(f"{path.stem}.*.nbi"))
-        else:
-            code_cache.write_atomic(path, body)
+        _write_module(path, body)
     _install_optimise_less()
     module = types.ModuleType(f"{PREFIX}{sha[:16]}")
     module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f, python=False)
                             for name, f in functions.items()})
-    module.CACHE = path is not None
     filename = str(path) if path is not None else f"<blocksim accelerated {sha[:16]}>"
     module.__file__ = filename
-    source = body if path is None else code_cache.read_verified(path)
-    if source != body:   # replaced between writing and reading: do not run it, nor cache
-        module.CACHE, source = False, body
     # numba's object-mode code (a fallback) finds its globals by the module's name
     sys.modules[module.__name__] = module
-    exec(compile(source, filename, "exec", dont_inherit=True), module.__dict__)  # noqa: S102 - own code
+    # the text in memory, not the file: the cache's key is its sha256
+    exec(compile(body, filename, "exec", dont_inherit=True), module.__dict__)  # noqa: S102 - own code
+    if path is not None:
+        for name in names:
+            disk_cache.attach(getattr(module, name), path.stem, sha, where)
     _loaded[sha] = module
-    return module, fresh
+    return module
 
 
-def _folder() -> Path | None:
-    """The cache folder for accelerated modules, with numba's `__pycache__` in it checked
-    (created private) as the folder itself is; None: compile in memory only."""
-    folder = code_cache.usable_folder("accelerated")
-    if folder is None:
-        return None
+def _write_module(path: Path, body: str) -> None:
+    """The module's text in the code cache (for numba's messages and the reader), written
+    anew if missing, altered or not ours (one warning then)."""
     try:
-        code_cache._safe_dir(folder / "__pycache__", private=False)
-    except OSError:
-        return None
-    return folder
+        if code_cache.read_stamped(path) == body.encode():
+            return
+    except (code_cache.UnsafeCache, code_cache.DamagedEntry) as exc:
+        disk_cache.warn_once(path, f"blocksim: the accelerated mode's cache file {path} "
+                                   f"could not be used ({exc}): written anew")
+    code_cache.write_atomic(path, body)
 
 
 _optimise_less = []   # the listener, once installed

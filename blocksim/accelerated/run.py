@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import BlocksimWarning, SimulationError
 from ..run.simulate import _Run
 from .context import AcceleratedContext
-from . import updates
+from . import compile_record, compile_watch, updates
 from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
 from .source import NotCompilable
@@ -49,8 +49,6 @@ class AcceleratedRun(_Run):
         labels = list(dict.fromkeys(where for where, _ in self.program.fallbacks))
         if labels:
             warnings.warn(BlocksimWarning(fallback_message(labels)), stacklevel=3)
-        if self.progress and self.program.compiling:
-            sys.stderr.write(f"blocksim: compiling '{model.name}' for the accelerated mode\n")
         self.row_width = sum(s.size for s in recorded)
         if self.native:
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
@@ -79,6 +77,25 @@ class AcceleratedRun(_Run):
                 f"normal mode"), stacklevel=4)
             settings, named = self.settings
             return _Run(self.model, *settings, **named).run()
+
+    def _run(self):
+        """The loop, watching what numba compiles (stats, the compiling line, its record)."""
+        if self.program is None:
+            return super()._run()
+        with compile_watch.watching(self._compile_starts) as self.watch:
+            try:
+                return super()._run()
+            finally:
+                if self.watch.compiled:
+                    compile_record.store(self.program.folder, self.model.name,
+                                         self.program.lines, self.watch.seconds)
+
+    def _compile_starts(self):
+        line = compile_record.compile_line(self.model.name, self.program.folder,
+                                           self.program.lines, self.progress)
+        if line:   # on stderr even when piped: a long wait is never unexplained
+            sys.stderr.write(line)
+            sys.stderr.flush()
 
     def _new_context(self, state=None):
         if self.program is None:
@@ -132,12 +149,15 @@ class AcceleratedRun(_Run):
 
     def _stats(self, wall, stopped):
         """The normal mode's statistics, and `mode` ('accelerated', or 'normal' where the
-        model could not be compiled) and `compiled` (True: compiled in this run, False:
-        loaded from the disk cache or this process)."""
+        model could not be compiled), `compiled` (True: numba compiled code in this run,
+        False: all loaded from the disk cache or this process), `compile_time` (s, of
+        `wall_time`) and `simulation_time` (s, the rest)."""
         stats = super()._stats(wall, stopped)
         stats["mode"] = "normal" if self.program is None else "accelerated"
         if self.program is not None:
-            stats["compiled"] = self.program.compiling
+            stats["compiled"] = self.watch.compiled
+            stats["compile_time"] = self.watch.seconds
+            stats["simulation_time"] = max(stats["wall_time"] - self.watch.seconds, 0.0)
             stats["native_steps"] = self.native_steps
         return stats
 

@@ -104,10 +104,20 @@ def stamped(source: str) -> bytes:
 
 def write_atomic(path: Path, source: str) -> None:
     """Write the stamped source to `path` through a temporary file and os.replace."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem + ".", suffix=".tmp")
+    replace_atomic(path, stamped(source))
+
+
+def replace_atomic(path: Path, data: bytes) -> None:
+    """Write `data` to `path` (0600) so that a reader, or a concurrent writer of the same
+    entry, sees one whole file or another, never a mix: a private temporary beside it
+    (named as blocksim/atomic.py names them, so a killed writer's is removed by the next
+    write there), then os.replace."""
+    from ..atomic import temporary_prefix, remove_stale_temporaries
+    remove_stale_temporaries(path.parent)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=temporary_prefix(), suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as fh:
-            fh.write(stamped(source))
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -119,31 +129,51 @@ def write_atomic(path: Path, source: str) -> None:
         raise
 
 
+class DamagedEntry(ValueError):
+    """A cache file of ours whose content is not what was written (truncated, altered);
+    `inode`: the file's, so that only that file is deleted, not a newer one in its place."""
+
+    def __init__(self, message: str, inode: int | None = None):
+        super().__init__(message)
+        self.inode = inode
+
+
+def read_stamped(path: Path, header: bytes = HEADER, limit: int = 1 << 30) -> bytes | None:
+    """The body of the stamped file `path` (header + sha256 line, then the body): None if
+    there is no such file; UnsafeCache if it is not a regular file of ours, private to
+    write, in a folder of ours; DamagedEntry if its stamp is missing or does not match,
+    or it is larger than `limit` bytes."""
+    flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(path, flags)
+    except FileNotFoundError:
+        return None
+    except OSError as exc:   # ELOOP: a link in its place
+        raise UnsafeCache(f"cache file {path} cannot be opened as a file ({exc.strerror})") from exc
+    with os.fdopen(fd, "rb") as fh:
+        st = os.fstat(fh.fileno())
+        if not stat.S_ISREG(st.st_mode):
+            raise UnsafeCache(f"cache file {path} is not a regular file")
+        _check(st, "cache file", path, private=False)
+        _check(os.stat(path.parent), "cache folder", path.parent, private=False)
+        if st.st_size > limit:
+            raise DamagedEntry(f"{st.st_size} bytes, more than the {limit} a cache file may "
+                               "hold", st.st_ino)
+        data = fh.read(limit + 1)
+    head, sep, body = data.partition(b"\n")
+    if not sep or not head.startswith(header):
+        raise DamagedEntry("its first line is not blocksim's sha256 stamp", st.st_ino)
+    if head[len(header):] != hashlib.sha256(body).hexdigest().encode():
+        raise DamagedEntry("its content does not match its sha256 stamp", st.st_ino)
+    return body
+
+
 def read_verified(path: Path) -> str | None:
     """The source in `path` if the file is ours, private to write and intact, else None."""
     try:
-        flags = os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
-        fd = os.open(path, flags)
-    except OSError:
-        return None
-    with os.fdopen(fd, "rb") as fh:
-        st = os.fstat(fh.fileno())
-        try:
-            if not stat.S_ISREG(st.st_mode):
-                return None
-            _check(st, "cache file", path, private=False)
-            _check(os.stat(path.parent), "cache folder", path.parent, private=False)
-        except UnsafeCache:
-            return None
-        data = fh.read()
-    head, sep, body = data.partition(b"\n")
-    if not sep or not head.startswith(HEADER):
-        return None
-    if head[len(HEADER):] != hashlib.sha256(body).hexdigest().encode():
-        return None
-    try:
-        return body.decode("utf-8")
-    except UnicodeDecodeError:
+        body = read_stamped(path)
+        return None if body is None else body.decode("utf-8")
+    except (UnsafeCache, DamagedEntry, UnicodeDecodeError):
         return None
 
 

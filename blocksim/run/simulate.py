@@ -643,7 +643,7 @@ class _Run:
             "steps": 0, "rejected_steps": 0, "rhs_evaluations": 0, "jacobian_evaluations": 0}
         stats.update({"events": self.n_events, "event_times": list(self.event_times),
                       "event_log": [list(e) for e in self.event_log],
-                      "solver": self.solver_name,
+                      "solver": self.solver_name, "mode": "normal",
                       "wall_time": _time.perf_counter() - wall, "t_start": self.t0,
                       "t_end": self.t, "t_final": self.tf, "stopped_by": stopped})
         if self.fixed:
