@@ -28,9 +28,9 @@ def compiled(function):
     """numba.njit(function) as the accelerated mode compiles it (the module-level helper
     functions it calls compiled with it): the accelerated mode's own dispatcher, with
     numba's disk cache turned on, so each signature compiles once, not once per test run.
-    The cache folder (in BLOCKSIM_CACHE, one for the suite: tests/conftest.py) is named by
-    the kernel's fingerprint (its code and its helpers') and the sha256 of the files they
-    are in: an edit there compiles it anew (numba checks its version and the bytecode)."""
+    The cache (in BLOCKSIM_CACHE, one for the suite: tests/conftest.py) is keyed by the
+    kernel's fingerprint (its code and its helpers') and the sha256 of the files they are
+    in: an edit there compiles it anew (the key holds numba's version and the bytecode)."""
     if function not in _compiled:
         dispatcher = jitted(function)
         _cache_on_disk(dispatcher, function)
@@ -39,22 +39,15 @@ def compiled(function):
 
 
 def _cache_on_disk(dispatcher, function) -> None:
-    import numba
     from numba.core.caching import NullCache
+
+    from blocksim.accelerated import disk_cache
     if not isinstance(dispatcher._cache, NullCache):
         return
     key = hashlib.sha256((fingerprint(function) + "".join(_source_digests(function))).encode())
     folder = code_cache.usable_folder("kernel-tests")
-    if folder is None:
-        return
-    previous = numba.config.CACHE_DIR
-    numba.config.CACHE_DIR = str(folder / key.hexdigest()[:32])
-    try:
-        dispatcher.enable_caching()
-    except RuntimeError:      # numba: no file to key the cache by (a kernel made in memory)
-        pass
-    finally:
-        numba.config.CACHE_DIR = previous
+    if folder is not None:   # blocksim's checked numba cache (disk_cache.py), never numba's
+        disk_cache.attach(dispatcher, key.hexdigest()[:32], key.hexdigest(), folder)
 
 
 def _source_digests(function) -> list[str]:

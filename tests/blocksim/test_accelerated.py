@@ -218,7 +218,7 @@ def test_the_generated_module_goes_through_the_safe_code_cache(tmp_path, monkeyp
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
     assert oct(path.stat().st_mode & 0o777) == "0o600"
     assert code_cache.read_verified(path).startswith("# blocksim accelerated model")
-    assert first.compiling   # no machine code cached yet
+    assert first.module.minor._cache.cache_path == str(folder / "numba")   # checked too
     path.write_text(path.read_text() + "raise SystemExit('planted')\n")
     assert code_cache.read_verified(path) is None
     monkeypatch.setattr(program, "_loaded", {})
@@ -244,7 +244,7 @@ def test_a_second_process_loads_the_compiled_code(tmp_path):
     assert "compiling" not in runs[1].stderr
     folder = tmp_path / "accelerated"
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
-    assert any((folder / "__pycache__").glob("*.nbi"))
+    assert any((folder / "numba").glob("*.nbc"))
 
 
 def commanded_path():
