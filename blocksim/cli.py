@@ -236,7 +236,7 @@ def _summary(diagram, model, result, wall, args) -> str:
     rejected = "" if rejected is None else f" ({rejected} rejected)"
     lines.append(f"{s.get('steps', 0)} steps{rejected}, "
                  f"{s.get('rhs_evaluations', 0)} RHS evaluations, {s.get('events', 0)} events, "
-                 f"wall time {wall:.3f} s")
+                 f"wall time {wall:.3f} s" + _compile_share(s))
     names = [n for n in (diagram.log or result.names) if n in result]
     if names:
         lines.append("final values:")
@@ -253,6 +253,14 @@ def _summary(diagram, model, result, wall, args) -> str:
     if args.plot:
         lines.append(f"plotted {args.plot}")
     return "\n".join(lines)
+
+
+def _compile_share(stats) -> str:
+    """The accelerated mode's compile time apart from the simulation's ('' if none)."""
+    if not stats.get("compile_time"):
+        return ""
+    return (f" (compiling {stats['compile_time']:.3f} s, "
+            f"simulating {stats['simulation_time']:.3f} s)")
 
 
 def cmd_check(args):

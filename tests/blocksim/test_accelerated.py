@@ -222,7 +222,9 @@ def test_the_generated_module_goes_through_the_safe_code_cache(tmp_path, monkeyp
     path.write_text(path.read_text() + "raise SystemExit('planted')\n")
     assert code_cache.read_verified(path) is None
     monkeypatch.setattr(program, "_loaded", {})
-    program.AcceleratedProgram(build_msd().compile())   # does not run the planted line
+    with pytest.warns(BlocksimWarning, match=r"could not be used \(its content does not "
+                                             r"match its sha256 stamp\): written anew"):
+        program.AcceleratedProgram(build_msd().compile())   # does not run the planted line
     assert "planted" not in path.read_text()
 
 

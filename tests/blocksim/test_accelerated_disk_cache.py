@@ -13,6 +13,7 @@ import hashlib
 import json
 import os
 import pickle
+import re
 import shlex
 import shutil
 import subprocess
@@ -27,6 +28,7 @@ import pytest
 import blocks
 from blocksim import BlocksimWarning, Diagram, simulate
 from blocksim.accelerated import compile_record, compile_watch, disk_cache, plain_lu, program
+from blocksim.cli import _compile_share
 from blocksim.compiler import code_cache
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -236,11 +238,13 @@ def test_compiled_and_the_line_say_what_a_run_without_native_steps_compiled(
     assert record["model"] == "heal" and record["seconds"] == first.stats["compile_time"] > 0
     assert first.stats["simulation_time"] == pytest.approx(
         first.stats["wall_time"] - first.stats["compile_time"], abs=1e-12)
+    assert _compile_share(first.stats) == (f" (compiling {first.stats['compile_time']:.3f} s, "
+                                           f"simulating {first.stats['simulation_time']:.3f} s)")
 
     monkeypatch.setattr(program, "_loaded", {})   # a new process: new dispatchers
     loaded = run_rate(0.02, progress=True)
     assert loaded.stats["compiled"] is False and loaded.stats["compile_time"] == 0.0
-    assert capfd.readouterr().err == ""
+    assert capfd.readouterr().err == "" and _compile_share(loaded.stats) == ""
 
     # the expected time: its own record, scaled by the size; another diagram's newest
     lines = record["lines"]
@@ -386,3 +390,40 @@ def test_no_package_function_is_cached_beside_the_package():
     assert isinstance(plain_lu._substitute._cache, disk_cache.CheckedCache)
     assert Path(plain_lu._substitute._cache.cache_path) == folder
     assert list(folder.glob("plain_lu._substitute-*.nbc"))
+
+
+RATE_FILE = """\
+name: rate
+blocks:
+  c: {type: Constant, value: 2.0}
+  x: {type: Integrator, x0: 1.0}
+connections:
+  - c -> x
+simulation: {t_final: 0.02, solver: euler, dt: 0.01, mode: accelerated}
+log: [x.out]
+"""
+
+
+@pytest.mark.slow   # two fresh processes, one compiling cold (its share in the fast tier:
+def test_the_command_says_it_compiles_even_when_piped_and_splits_the_time(tmp_path):  # F2's
+    """Issue 26 §4: `blocksim run` (stderr a pipe, no terminal) prints the compiling line
+    on a first compile, and its summary gives compile and simulation time apart; the
+    second run loads the compiled code and says neither."""
+    path = tmp_path / "rate.yaml"
+    path.write_text(RATE_FILE)
+    env = dict(os.environ, BLOCKSIM_CACHE=str(tmp_path / "cache"))
+    runs = [subprocess.run([sys.executable, "-m", "blocksim.cli", "run", str(path)], cwd=ROOT,
+                           env=env, capture_output=True, text=True) for _ in range(2)]
+    assert [r.returncode for r in runs] == [0, 0], runs[0].stderr
+    assert runs[0].stderr == (
+        f"blocksim: compiling 'rate' for the accelerated mode (no compile recorded in this "
+        f"cache yet: seconds to a minute; cached in {tmp_path / 'cache' / 'accelerated'} "
+        f"for later runs)\n")
+    assert re.search(r"wall time [0-9.]+ s \(compiling [0-9.]+ s, simulating [0-9.]+ s\)\n",
+                     runs[0].stdout), runs[0].stdout
+    assert runs[1].stderr == "" and "compiling" not in runs[1].stdout
+    assert "x.out  1.04\n" in runs[1].stdout     # x = 1 + 2 t
+
+
+def test_every_result_says_its_mode():
+    assert simulate(rate(), t_final=0.02, solver="euler", dt=0.01).stats["mode"] == "normal"
