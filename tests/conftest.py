@@ -6,8 +6,11 @@
   that take more than about 10 s; `make test` deselects them (`-m "not slow"` in the
   pytest options), `make validate` runs them (`pytest -m slow`).
 * The code cache (BLOCKSIM_CACHE: the robotics modules, the accelerated mode's modules
-  and numba's machine code, kernel_check's compiled kernels) is one folder for the whole
-  session, subprocesses included, and never ~/.cache: pytest's own cache folder
+  and numba's machine code, kernel_check's compiled kernels, all in blocksim's checked
+  folders, never numba's own cache: blocksim/accelerated/disk_cache.py) is one folder
+  for the whole session, subprocesses and parallel workers included (every file is
+  written by an atomic rename, so concurrent writers of one entry are safe), and never
+  ~/.cache: pytest's own cache folder
   (`.pytest_cache/d/blocksim-code-cache`, kept between runs, so a second `make test`
   loads what the first compiled; `pytest --cache-clear` empties it), or a temporary
   folder removed at the end under `-p no:cacheprovider`. Every entry is keyed by the
