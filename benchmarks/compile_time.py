@@ -58,7 +58,7 @@ print(json.dumps(dict(prepared=prepared, first=first, again=again, normal=normal
 def probe(diagram, cache):
     code = PROBE.format(examples=os.path.join(ROOT, "examples"), diagram=diagram)
     env = dict(os.environ, BLOCKSIM_CACHE=cache)
-    env.pop("NUMBA_CACHE_DIR", None)   # numba's cache is then in the folder's __pycache__
+    # (NUMBA_CACHE_DIR does not matter: numba's machine code goes to cache/accelerated/numba)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True, cwd=ROOT).stdout
     return json.loads(out.strip().splitlines()[-1])

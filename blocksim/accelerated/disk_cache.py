@@ -80,8 +80,11 @@ def attach_package_function(dispatcher) -> bool:
     """attach() for a function of blocksim's own, keyed by its source file's sha256:
     never cached beside the package (which may be read-only, or shared)."""
     path = inspect.getsourcefile(dispatcher.py_func)
-    with open(path, "rb") as fh:
-        stamp = hashlib.sha256(fh.read()).hexdigest()
+    try:
+        with open(path, "rb") as fh:
+            stamp = hashlib.sha256(fh.read()).hexdigest()
+    except (OSError, TypeError):   # no source file (a frozen install): in memory only
+        return False
     return attach(dispatcher, Path(path).stem, stamp)
 
 
