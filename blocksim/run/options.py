@@ -196,6 +196,9 @@ class RunOptions:
                                           file=False)
     progress: bool = _option(False, "a progress bar on long runs", "true or false", _bool,
                              file=False)
+    timeout: float | None = _option(None, "a wall-clock limit of the run", "positive (inf: none)",
+                                    _number(lambda v: v > 0.0), unit="s", none="no limit",
+                                    file=False)
 
     def __post_init__(self):
         for f in fields(self):
@@ -315,7 +318,9 @@ OPTIONS = tuple(_FIELDS)                                             # every run
 FILE_KEYS = tuple(k for k, f in _FIELDS.items() if f.metadata["file"])   # a file's simulation:
 CLI_OPTIONS = tuple(k for k, f in _FIELDS.items() if f.metadata["cli"])  # `blocksim run`'s
 _NOT_IN_FILES = {"log": "the file's top-level 'log:' lists the signals to record",
-                 "progress": "simulate(progress=True) shows a progress bar, as 'blocksim run' does"}
+                 "progress": "simulate(progress=True) shows a progress bar, as 'blocksim run' does",
+                 "timeout": "a wall-clock limit is the caller's: simulate(timeout=...), or a "
+                            "study's 'timeout:' or 'blocksim sweep --member-timeout'"}
 NUMERIC_SETTINGS = tuple(k for k, f in _FIELDS.items()
                          if getattr(f.metadata["check"], "numeric", False))
 

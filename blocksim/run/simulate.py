@@ -55,7 +55,8 @@ def simulate(model: Model | Diagram, options: RunOptions | None = None, *,
     initial_state: a `result.final_state` to continue from. steady_state: start from
     rest instead, `{"hold": [blocks], "moving": [blocks]}` (see trim.steady_state).
     log: signal names to record (default: the diagram's log, else every signal).
-    progress: show a progress bar on long runs.
+    progress: show a progress bar on long runs. timeout (s): a wall-clock limit, checked
+    at every major step; past it the run fails (a SimulationError with the partial Result).
     """
     options = run_options(model, options, **changes)
     if isinstance(model, Diagram):
@@ -126,6 +127,7 @@ class _Run:
         if self.steady is not None and initial_state is not None:
             raise BlocksimError("give initial_state or steady_state, not both")
         self.progress = options.progress
+        self.timeout = options.timeout   # s of wall time; the loop checks it at every step
         name = options.solver or ("rk4" if options.dt else "rk45")
         cls = get_solver(name)
         self.solver_name = cls.name
@@ -192,6 +194,7 @@ class _Run:
     def _run(self):
         model = self.model
         wall = _time.perf_counter()
+        deadline = wall + self.timeout if self.timeout is not None else math.inf
         self.t, self.x = self.t0, None
         bar = None
         try:
@@ -214,6 +217,9 @@ class _Run:
             leave_zero = False
             changed = ctx.mode_changed
             while t < self.tf:
+                if _time.perf_counter() > deadline:
+                    raise SimulationError(f"timed out after {self.timeout:g} s (wall clock) at "
+                                          f"t = {self.t:.9g} s", time=self.t, state=self.x)
                 if model.update_blocks and ctx.run_updates(t, x, S, hits):
                     stepper.f_start = None   # a changed work state may change dx/dt
                     if nz:   # ... and move a zero-crossing signal

@@ -25,6 +25,10 @@ def add_parser(sub, common, overrides):
                    help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
     from ..run.options import add_arguments
     add_arguments(p, ("t_final", "mode"))   # of every member
+    from ..run.options import cli_type
+    p.add_argument("--member-timeout", type=cli_type("timeout"), metavar="S",
+                   help="wall-clock limit of each member's run, s: past it the member fails, "
+                   "its partial result kept (default: the study file's timeout, else none)")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes "
                    "(default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
@@ -67,6 +71,8 @@ def settings(args) -> dict:
         if getattr(args, key) is not None:
             spec[key] = getattr(args, key)
     spec["options"].update(cli_changes(args))
+    if args.member_timeout is not None:
+        spec["options"]["timeout"] = args.member_timeout
     if not spec["metrics"]:
         raise BlocksimError("a study needs at least one metric (--metric NAME=EXPR, or "
                             "metrics: in a study file)")

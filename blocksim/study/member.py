@@ -7,6 +7,7 @@ member cannot take a study down.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import functools
 import hashlib
@@ -92,6 +93,10 @@ def run_member(task: MemberTask) -> dict:
             result.save(task.trace_path)
     except BlocksimError as exc:
         row.update(status="failed", error=str(exc))
+        partial = getattr(exc, "result", None)    # a failed or timed-out run's rows so far
+        if task.trace_path and partial is not None:
+            with contextlib.suppress(OSError):    # a courtesy: never hide the member's error
+                partial.save(task.trace_path)
     except Exception as exc:  # noqa: BLE001 - one member's bug must not end the study
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     row["wall_time"] = time.perf_counter() - start

@@ -7,9 +7,9 @@ out, and writes each finished member's row at once, so an interrupted study lose
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
-import logging
 import os
 import pickle
 
@@ -34,6 +34,7 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
     file per member); running again with the same out skips finished members.
     simulate_options: passed to `simulate()` for every member.
     """
+    _check_scheduler(scheduler)
     metric_list = make_metrics(metrics or {})
     options = _options(simulate_options, t_final)
     points = make_members(grid, samples, n, seed)
@@ -65,6 +66,17 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
         if folder:
             study.save(os.path.join(folder, "table.parquet"))
     return study
+
+
+def _check_scheduler(scheduler):
+    """A scheduler address's form (and TLS credentials), before anything is built."""
+    if isinstance(scheduler, str) and scheduler != "synchronous":
+        from .cluster import check_address
+        check_address(scheduler)
+    elif scheduler is not None and not isinstance(scheduler, str) \
+            and not hasattr(scheduler, "submit"):
+        raise StudyError(f"scheduler must be None (a local cluster), 'synchronous', an "
+                         f"address or a distributed.Client, got {type(scheduler).__name__}")
 
 
 def _options(simulate_options, t_final):
@@ -166,25 +178,15 @@ def _execute(tasks, scheduler, workers, progress):
 
 
 def _on_dask(tasks, scheduler, workers, bar):
-    from distributed import Client, LocalCluster, as_completed
-    cluster = client = None
-    try:
+    from distributed import as_completed
+
+    from .cluster import connect, local_cluster
+    with contextlib.ExitStack() as stack:
         if scheduler is None:
-            try:
-                cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
-                                       threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=None, silence_logs=logging.CRITICAL)
-            except RuntimeError as exc:
-                raise StudyError(
-                    f"the local Dask workers did not start ({exc}). Worker processes import "
-                    f"the main script again: in a script, call sweep() under "
-                    f"`if __name__ == \"__main__\":`") from None
-            client = Client(cluster)
+            client = stack.enter_context(local_cluster(workers))
         elif isinstance(scheduler, str):
-            try:
-                client = Client(scheduler, timeout="20s")
-            except (OSError, TimeoutError) as exc:
-                raise StudyError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+            client = connect(scheduler)
+            stack.callback(client.close)
         else:
             client = scheduler          # a distributed.Client the caller owns
         futures = [client.submit(run_member, task, key=f"member-{task.member}", pure=False)
@@ -199,11 +201,6 @@ def _on_dask(tasks, scheduler, workers, bar):
             future.release()
             bar.update()
             yield row
-    finally:
-        if client is not None and client is not scheduler:
-            client.close()
-        if cluster is not None:
-            cluster.close()
 
 
 def _table(tasks, rows, parameters, metric_list):

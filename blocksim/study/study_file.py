@@ -7,6 +7,7 @@
     seed: 7                              # of the Monte Carlo draws
     metrics: {z_span: "ptp(arm.tip[:, 2])"}
     simulation: {t_final: 120}           # simulate() options for every member
+    timeout: 600                         # s of wall time a member may run (then: failed)
 """
 
 from __future__ import annotations
@@ -16,10 +17,13 @@ import os
 from ..files.yamlread import Map, read_yaml
 from ..files.loader import DiagramFileError, _read
 from ..files.settings import read_simulation
+from ..errors import OptionError
+from ..run.options import check_setting
 from .members import StudyError, distribution, grid_values
 from .metrics import metrics as make_metrics
 
-KEYS = ("description", "diagram", "grid", "samples", "n", "seed", "metrics", "simulation")
+KEYS = ("description", "diagram", "grid", "samples", "n", "seed", "metrics", "simulation",
+        "timeout")
 
 
 def is_study_file(path) -> bool:
@@ -68,6 +72,11 @@ def read_study(path) -> dict:
             out[key] = doc[key]
     out["samples"], out["metrics"] = dict(raw["samples"]), dict(raw["metrics"])
     out["options"] = read_simulation(raw["simulation"], {}, path, _fail)
+    if "timeout" in doc:
+        try:
+            out["options"]["timeout"] = check_setting("timeout", doc["timeout"])
+        except OptionError as exc:
+            fail(str(exc), "timeout")
     return out
 
 

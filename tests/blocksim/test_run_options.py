@@ -244,7 +244,7 @@ def test_every_default_lives_in_run_options():
         "atol": 1e-6, "max_step": None, "first_step": None, "output_step": None,
         "output_times": None, "algebraic_loops": "error", "zero_crossings": True,
         "max_consecutive_events": 1000, "steady_state": None, "jac_sparsity": "auto",
-        "mode": "normal", "log": None, "progress": False}
+        "mode": "normal", "log": None, "progress": False, "timeout": None}
     assert (SolverOptions().rtol, SolverOptions().atol) == (defaults.rtol, defaults.atol)
     assert run_options(first_order_lag_loop()) == defaults
     # the run uses them: rk45 with rtol 1e-3, atol 1e-6 and max_step span/50 = 0.02 s
