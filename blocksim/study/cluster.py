@@ -43,7 +43,9 @@ def local_cluster(workers: int | None):
             try:
                 cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
                                        threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       security=_temporary_security(), dashboard_address=None,
+                                       security=_temporary_security(),
+                                       dashboard_address="127.0.0.1:0",   # not 8787: no clash
+                                       scheduler_kwargs={"dashboard": False},
                                        local_directory=scratch, silence_logs=logging.CRITICAL)
             except RuntimeError as exc:
                 raise StudyError(

@@ -126,12 +126,23 @@ def check_held(seen):
     assert not os.path.exists(seen["scratch"])                 # removed after
 
 
-def test_the_local_cluster_refuses_clients_without_its_credentials():
-    """The short version of the next test: the cluster a study starts, attacked."""
+def test_the_local_cluster_refuses_clients_without_its_credentials(tmp_path):
+    """The short version of the next test: the cluster a study starts, attacked; and a
+    tls:// address reached with credentials in Dask's configuration (docs/studies.md)."""
+    import dask
     pytest.importorskip("distributed")
     pytest.importorskip("cryptography", reason="Dask's temporary TLS credentials need it")
     with cluster_module.local_cluster(1) as client:
         seen = attack(client)
+        files = {}
+        for key, pem in (("ca-file", client.security.tls_ca_file),
+                         ("client.cert", client.security.tls_client_cert),
+                         ("client.key", client.security.tls_client_key)):
+            files[f"distributed.comm.tls.{key}"] = path = tmp_path / f"{key}.pem"
+            path.write_text(pem)
+        with dask.config.set({k: str(v) for k, v in files.items()}):
+            with cluster_module.connect(client.scheduler.address) as by_address:
+                assert by_address.run(os.getpid) == client.run(os.getpid)
     check_held(seen)
 
 
