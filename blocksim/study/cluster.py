@@ -110,8 +110,10 @@ def connect(address: str):
     from distributed import Client
     try:
         return Client(address, security=security, timeout=f"{timeout}s")
-    except (OSError, TimeoutError) as exc:
-        raise StudyError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    except Exception as exc:  # noqa: BLE001 - whatever Dask raises: one line
+        reason = str(exc).strip().splitlines()
+        raise StudyError(f"cannot reach the Dask scheduler at {address}: "
+                         f"{reason[0] if reason else type(exc).__name__}") from None
 
 
 def _ask_identity(address, security, timeout) -> str:
