@@ -63,7 +63,8 @@ def direct(ts):
 def check_finished_member(row, ts=0.25):
     assert row["status"] == "ok" and row["error"] == ""
     assert [row["y1"], row["y2"]] == direct(ts)                         # bit for bit
-    assert [row["y1"], row["y2"]] == pytest.approx(sampled(ts, [0.25 / ts, 0.5 / ts]), abs=1e-7)
+    exact = sampled(ts, [0.25 / ts, 0.5 / ts])                      # samples at 0.25, 0.5 s
+    assert [row["y1"], row["y2"]] == pytest.approx(exact, abs=1e-7)
 
 
 def check_timed_out_member(row, limit):
