@@ -172,9 +172,12 @@ def test_a_damaged_entry_is_a_miss_that_heals(tmp_path, damage, monkeypatch):
     assert call(tmp_path) == (1.5, False, [])         # healed: written anew, loaded
 
 
-def test_an_entry_that_is_not_ours_is_not_loaded(tmp_path, monkeypatch):
-    """An entry writable by others (or, as root, owned by another user) is never
-    unpickled, even with a valid stamp; it is replaced by the next save."""
+@pytest.mark.parametrize("foreign", ["writable by others", "owned by another user"])
+def test_an_entry_that_is_not_ours_is_not_loaded(tmp_path, monkeypatch, foreign):
+    """An entry writable by others, or owned by another user, is never unpickled, even
+    with a valid stamp; it is replaced by the next save."""
+    if foreign == "owned by another user" and os.geteuid() != 0:
+        pytest.skip("chown to another user needs root")
     monkeypatch.setattr(disk_cache, "_warned", set())
     call(tmp_path)
     [path] = tmp_path.glob("t.add_half-*.nbc")
@@ -182,13 +185,17 @@ def test_an_entry_that_is_not_ours_is_not_loaded(tmp_path, monkeypatch):
     body = pickle.dumps(Plant(marker))
     path.write_bytes(disk_cache.HEADER + hashlib.sha256(body).hexdigest().encode() + b"\n"
                      + body)
-    os.chmod(path, 0o666)
+    if foreign == "writable by others":
+        os.chmod(path, 0o666)
+        why = f"cache file {path} has mode 666; it must not be writable by others"
+    else:
+        os.chown(path, NOBODY, NOBODY)
+        why = f"cache file {path} is owned by uid {NOBODY}, not by this user"
     value, compiled, warned = call(tmp_path)
     assert (value, compiled) == (1.5, True) and not marker.exists()
     assert warned == [f"blocksim: the accelerated mode's cache file {path} is not trusted "
-                      f"(cache file {path} has mode 666; it must not be writable by "
-                      f"others): not loaded; compiled anew and replaced"]
-    assert oct(path.stat().st_mode & 0o777) == "0o600"
+                      f"({why}): not loaded; compiled anew and replaced"]
+    assert oct(path.stat().st_mode & 0o777) == "0o600" and path.stat().st_uid == os.geteuid()
     assert call(tmp_path)[1:] == (False, [])
 
 
