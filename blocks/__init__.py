@@ -11,6 +11,7 @@ from .continuous import (PID, Derivative, Integrator, StateSpace, TransferFuncti
                          TransportDelay, ZeroPole)
 from .discontinuities import (Backlash, CoulombViscousFriction, DeadZone, HitCrossing,
                               Quantizer, RateLimiter, Relay, Saturation, Switch)
+from .fmu import FMU
 from .discrete import (DiscreteFilter, DiscreteIntegrator, DiscretePID, DiscreteStateSpace,
                        DiscreteTransferFunction, Memory, UnitDelay, ZeroOrderHold)
 from .math_operations import (Abs, DotProduct, Fcn, Gain, Lookup1D, LookupND, MathFunction,
@@ -43,5 +44,7 @@ __all__ = [
     "Scope", "ToWorkspace", "Terminator", "Stop", "Assertion",
     # user-defined
     "SFunction", "from_function",
+    # Functional Mock-up Units (FMPy)
+    "FMU",
     "catalog",
 ]
