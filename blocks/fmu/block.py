@@ -15,13 +15,17 @@ import numpy as np
 
 from blocksim import Block, Data, FilePath, Number, Param, Text
 from blocksim.block import Unavailable
-from blocksim.errors import SimulationError, StopSimulation
+from blocksim.errors import BlocksimError, StopSimulation
 
 from .archive import FmuRefused
 from .instance import FmuCallError, instance, new_instance
 from .spec import FmuSpec
 
 INTERFACES = ("auto", "co-simulation", "model-exchange")
+
+
+class FmuError(BlocksimError):
+    """An FMU's call failed during a run (the engine adds the block and the time)."""
 
 
 def _parameters(value):
@@ -104,7 +108,7 @@ class FMU(Block):
     def _instance(self, t, d):
         found = instance(int(np.ravel(d)[0]), self.spec, t)
         if found is None:
-            raise SimulationError(f"the FMU {self.spec.path}'s co-simulation instance is gone "
+            raise FmuError(f"the FMU {self.spec.path}'s co-simulation instance is gone "
                                   f"(a run continued from a saved state in another process); "
                                   f"rerun from the start")
         return found
@@ -113,8 +117,7 @@ class FMU(Block):
         try:
             return function(*args)
         except FmuCallError as exc:
-            raise SimulationError(f"the FMU {self.spec.path} failed {what} at t = {t:.9g} s: "
-                                  f"{exc}", time=t) from None
+            raise FmuError(f"the FMU {self.spec.path} failed {what}: {exc}") from None
 
     def initial_conditions(self, t, u, x, d):
         key = self._call("to initialise", t, new_instance, self.spec, t)
@@ -165,7 +168,7 @@ class FMU(Block):
         if self.spec.interface == "co-simulation":
             fmu = self._instance(t, d)
             self._call("to take its inputs", t, fmu.set_inputs, u, self.in_ports)
-            self._call(f"the step from t = {t:.9g} s", t, fmu.do_step, t, self.spec.step)
+            self._call("its step", t, fmu.do_step, t, self.spec.step)
             return np.concatenate([np.ravel(d)[:1], self._read_outputs(t, fmu)])
         fmu = self._at(t, u, x, d, "to complete a step")
         _, stop = self._call("to complete a step", t, fmu.completed_step)
