@@ -1,0 +1,121 @@
+"""FMUs refused in one line naming the file, and the FMU block's names checked."""
+
+import os
+import stat
+import zipfile
+
+import pytest
+
+import blocks
+import blocksim
+from blocksim.errors import BlocksimError, ParameterError
+
+
+def _rezip(source, target, change):
+    """A copy of the FMU `source` at `target` with members changed by change(name, data)
+    (returning (name, data), or None to drop it), plus any it returns for name None."""
+    with zipfile.ZipFile(source) as src, zipfile.ZipFile(target, "w") as dst:
+        for info in src.infolist():
+            changed = change(info.filename, src.read(info))
+            if changed is not None:
+                dst.writestr(changed[0], changed[1])
+        extra = change(None, None)
+        if extra is not None:
+            dst.writestr(*extra)
+    return str(target)
+
+
+def _refusal(path):
+    with pytest.raises(ParameterError) as info:
+        blocks.FMU(path)
+    return str(info.value)
+
+
+def test_no_binary_for_this_platform(fmu, tmp_path):
+    def change(name, data):
+        if name is None:
+            return None
+        return (name.replace("x86_64-linux", "aarch64-darwin").replace(".so", ".dylib"), data)
+    path = _rezip(fmu("msd", 3, ("me", "cs")), tmp_path / "mac.fmu", change)
+    assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: no binary for this "
+                              f"platform (binaries/x86_64-linux/); it ships aarch64-darwin")
+
+
+def test_damaged_zip(tmp_path):
+    path = tmp_path / "damaged.fmu"
+    path.write_bytes(b"PK\x03\x04 this is not a zip archive")
+    assert _refusal(str(path)) == (f"FMU: parameter 'path' refused: {path}: not an FMU (a "
+                                   f"damaged or non-zip file: File is not a zip file)")
+
+
+def test_model_description_not_valid_xml(fmu, tmp_path):
+    def change(name, data):
+        if name == "modelDescription.xml":
+            return name, data[:200]
+        return None if name is None else (name, data)
+    path = _rezip(fmu("msd", 2, ("me", "cs")), tmp_path / "bad_xml.fmu", change)
+    message = _refusal(path)
+    assert message.startswith(f"FMU: parameter 'path' refused: {path}: modelDescription.xml "
+                              f"is not valid XML (")
+    assert "\n" not in message
+
+
+def test_unsupported_fmi_version(fmu, tmp_path):
+    def change(name, data):
+        if name == "modelDescription.xml":
+            return name, data.replace(b'fmiVersion="2.0"', b'fmiVersion="1.0"')
+        return None if name is None else (name, data)
+    path = _rezip(fmu("msd", 2, ("me", "cs")), tmp_path / "fmi1.fmu", change)
+    assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: FMI version 1.0 is "
+                              f"not supported (blocksim loads FMI 2.0 and 3.0)")
+
+
+def test_member_leading_outside_the_archive(fmu, tmp_path):
+    def change(name, data):
+        return ("../escaped.txt", b"outside") if name is None else (name, data)
+    path = _rezip(fmu("msd", 3, ("me", "cs")), tmp_path / "evil.fmu", change)
+    assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: member "
+                              f"'../escaped.txt' leads outside the archive; refused")
+    assert not (tmp_path.parent / "escaped.txt").exists()
+
+
+def test_unpacked_into_a_private_folder(fmu):
+    block = blocks.FMU(fmu("msd", 3, ("me", "cs")))
+    assert stat.S_IMODE(os.stat(block.spec.folder).st_mode) == 0o700
+    # a second block of the same file, other parameters: the same unpacked copy
+    other = blocks.FMU(fmu("msd", 3, ("me", "cs")), parameters={"m": 3.0})
+    assert other.spec.folder == block.spec.folder
+
+
+def test_unknown_parameter_gets_did_you_mean(fmu):
+    path = fmu("msd", 3, ("me", "cs"))
+    with pytest.raises(ParameterError) as info:
+        blocks.FMU(path, parameters={"mm": 2.0})
+    assert str(info.value) == (f"FMU: parameter 'parameters' refused: {path} has no parameter "
+                               f"'mm'. Did you mean 'm'?")
+
+
+def test_unknown_port_gets_the_usual_message(fmu):
+    d = blocksim.Diagram("d")
+    d.add("f", blocks.Constant(1.0))
+    d.add("plant", blocks.FMU(fmu("msd", 3, ("me", "cs"))))
+    d.add("show", blocks.Terminator())
+    d.connect("f", "plant.G")
+    with pytest.raises(BlocksimError) as info:
+        d.compile()
+    assert str(info.value) == ("in diagram 'd': block 'plant' (FMU) has no input 'G'. "
+                               "Valid names: 'F'.")
+    d2 = blocksim.Diagram("d2")
+    d2.add("plant", blocks.FMU(fmu("msd", 3, ("me", "cs"))))
+    d2.add("show", blocks.Terminator())
+    d2.connect("plant.yy", "show")
+    with pytest.raises(BlocksimError, match=r"has no output 'yy'\. Did you mean 'y'\?"):
+        d2.compile()
+
+
+def test_describe_lists_the_ports_with_units(fmu):
+    path = fmu("msd", 2, ("me", "cs"))
+    assert blocks.FMU(path).describe() == "\n".join([
+        f"FMU {path}: FMI 2.0, model-exchange, 2 states, 0 event indicators",
+        "  input  F [N]", "  output y [m]", "  output a [m/s2]",
+        "  parameter m", "  parameter k", "  parameter c", "  parameter F_max"])
