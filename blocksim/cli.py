@@ -120,6 +120,8 @@ def _parser():
     _add_linearize(sub, common, overrides)
     from .study.command import add_parser as add_sweep
     add_sweep(sub, common, overrides)
+    from .export.command import add_parser as add_export_fmu
+    add_export_fmu(sub, common, overrides)
     return parser
 
 

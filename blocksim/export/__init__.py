@@ -1,0 +1,1 @@
+"""Writing a diagram file as a co-simulation FMU (`blocksim export-fmu`, docs/fmu.md)."""
