@@ -95,8 +95,10 @@ def export_fmu(path: str, out: str, fmi: int = 3, allow_outside: bool = False) -
                   if name not in texts and isinstance(value, (int, float))
                   and not isinstance(value, bool)}
     sim = diagram.simulation or {}
+    # the packagers import the slave as a module of this name, once per process: the
+    # version in it lets an FMI 2 and an FMI 3 export of one file run side by side
     cls = re.sub(r"\W", "_", diagram.name) or "model"
-    cls = cls if cls[0].isalpha() else "m_" + cls
+    cls = (cls if cls[0].isalpha() else "m_" + cls) + f"_fmi{fmi}"
     packager = FMI[fmi]
     try:
         module = __import__(packager["package"] + ".builder", fromlist=["FmuBuilder"])
