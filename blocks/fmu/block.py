@@ -11,6 +11,8 @@ are held (no feedthrough). The live instance is per run (instance.py).
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from blocksim import Block, Data, FilePath, Number, Param, Text
@@ -46,6 +48,8 @@ class FMU(Block):
     Its shared library is foreign code: blocksim runs it because the diagram names the file.
     """
 
+    ports_from_file = True   # the block reference's instance (no file) has no ports
+
     path = Param(FilePath(optional=True), None,
                  "the .fmu file (relative to the diagram file when loaded from one); "
                  "without one (the block reference's instance) the block has no ports")
@@ -78,9 +82,12 @@ class FMU(Block):
         for p in spec.inputs:
             self.add_input(p.name, shape=p.shape, doc=p.doc, unit=p.unit)
         cs = spec.interface == "co-simulation"
-        for p in spec.outputs:
+        for k, p in enumerate(spec.outputs):
             feeds = False if cs else (list(p.depends_on) if p.depends_on is not None else True)
-            self.add_output(p.name, shape=p.shape, feedthrough=feeds, doc=p.doc, unit=p.unit)
+            # each port its own calc: the engine then judges loops per port
+            calc = None if cs else partial(self._output, k)
+            self.add_output(p.name, shape=p.shape, feedthrough=feeds, calc=calc, doc=p.doc,
+                            unit=p.unit)
         sizes = [p.size for p in spec.outputs]
         self.out_slices = np.cumsum([0] + sizes)
         if cs:
@@ -143,10 +150,14 @@ class FMU(Block):
         return fmu
 
     def outputs(self, t, u, x, d):
-        if self.spec.interface == "co-simulation":
-            return self._split(np.ravel(d)[1:])
+        return self._split(np.ravel(d)[1:])   # co-simulation: the held outputs
+
+    def _output(self, k, t, u, x, d):
+        """Model exchange: output port k at the point (its own feedthrough)."""
         fmu = self._at(t, u, x, d, "to give its outputs")
-        return self._split(self._read_outputs(t, fmu))
+        p = self.spec.outputs[k]
+        value = self._call("to give its outputs", t, fmu.get, [p.vr], p.size)
+        return value.reshape(p.shape) if p.shape else float(value[0])
 
     def derivatives(self, t, u, x, d):
         fmu = self._at(t, u, x, d, "to give its derivatives")

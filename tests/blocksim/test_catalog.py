@@ -29,7 +29,9 @@ def test_every_registered_block_is_documented(name):
     e = catalog()[name]
     assert e["description"], f"{name}: no docstring"
     assert e["error"] is None, e["error"]
-    assert e["inputs"] or e["outputs"], f"{name}: no ports"
+    # a block whose ports come from the file it names (an FMU) has none without one
+    from_file = getattr(block_types()[name], "ports_from_file", False)
+    assert e["inputs"] or e["outputs"] or from_file, f"{name}: no ports"
     for p in e["parameters"]:
         assert p["doc"], f"{name}: parameter '{p['name']}' has no doc"
         if p["physical"]:
