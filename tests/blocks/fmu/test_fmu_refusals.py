@@ -119,3 +119,22 @@ def test_describe_lists_the_ports_with_units(fmu):
         f"FMU {path}: FMI 2.0, model-exchange, 2 states, 0 event indicators",
         "  input  F [N]", "  output y [m]", "  output a [m/s2]",
         "  parameter m", "  parameter k", "  parameter c", "  parameter F_max"])
+
+
+def test_a_diagram_file_names_its_fmu_relative_to_itself(fmu, tmp_path):
+    import shutil
+    (tmp_path / "models").mkdir()
+    shutil.copy(fmu("msd", 3, ("me", "cs")), tmp_path / "models" / "plant.fmu")
+    (tmp_path / "d.yaml").write_text(
+        "blocks:\n  plant: {type: FMU, path: models/plant.fmu, parameters: {k: 10.0}}\n")
+    block = blocksim.load(tmp_path / "d.yaml").blocks["plant"]
+    assert block.path == str(tmp_path / "models" / "plant.fmu")
+    assert block.spec.start_values == [(1, 10.0)]   # k's value reference in msd.c
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "e.yaml").write_text(
+        "blocks:\n  plant: {type: FMU, path: ../models/plant.fmu}\n")
+    with pytest.raises(BlocksimError) as info:
+        blocksim.load(tmp_path / "sub" / "e.yaml")
+    assert str(info.value) == (f"{tmp_path / 'sub' / 'e.yaml'}:2: '../models/plant.fmu' leads "
+                               f"outside the diagram's folder {tmp_path / 'sub'} (allow it "
+                               f"with --allow-outside / allow_outside=True)")
