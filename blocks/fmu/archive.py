@@ -118,9 +118,12 @@ def _describe(path: str, folder: str):
         raise FmuRefused(f"{path}: no modelDescription.xml in the archive")
     parser = etree.XMLParser(resolve_entities=False, no_network=True)
     try:
-        version = etree.parse(xml, parser).getroot().get("fmiVersion")
+        tree = etree.parse(xml, parser)
     except etree.XMLSyntaxError as exc:
         raise FmuRefused(f"{path}: modelDescription.xml is not valid XML ({exc})") from None
+    if tree.docinfo.doctype:   # FMI needs none; FMPy's own parse must meet no entities
+        raise FmuRefused(f"{path}: modelDescription.xml declares a DOCTYPE; refused")
+    version = tree.getroot().get("fmiVersion")
     if version != "2.0" and not str(version).startswith("3."):
         raise FmuRefused(f"{path}: FMI version {version} is not supported (blocksim loads "
                          f"FMI 2.0 and 3.0)")

@@ -138,3 +138,15 @@ def test_a_diagram_file_names_its_fmu_relative_to_itself(fmu, tmp_path):
     assert str(info.value) == (f"{tmp_path / 'sub' / 'e.yaml'}:2: '../models/plant.fmu' leads "
                                f"outside the diagram's folder {tmp_path / 'sub'} (allow it "
                                f"with --allow-outside / allow_outside=True)")
+
+
+def test_model_description_with_a_doctype_is_refused(fmu, tmp_path):
+    # an entity could read a local file into the description: FMI needs no DOCTYPE
+    def change(name, data):
+        if name == "modelDescription.xml":
+            return name, data.replace(b"?>\n", b'?>\n<!DOCTYPE x [<!ENTITY e SYSTEM '
+                                      b'"file:///etc/passwd">]>\n', 1)
+        return None if name is None else (name, data)
+    path = _rezip(fmu("msd", 3, ("me", "cs")), tmp_path / "doctype.fmu", change)
+    assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: modelDescription.xml "
+                              f"declares a DOCTYPE; refused")
