@@ -111,3 +111,13 @@ def test_accelerated_mode_calls_the_fmu_back_with_the_usual_warning(fmu):
     with pytest.warns(Warning, match=r"block 'plant' \(FMU\) derivatives.*no kernel"):
         fast = blocksim.simulate(d, t_final=0.5, solver="rk4", dt=1e-3, mode="accelerated")
     np.testing.assert_allclose(fast["plant.y"], normal["plant.y"], rtol=0, atol=1e-12)
+
+
+def test_a_pickled_fmu_block_reopens_its_file_and_runs_the_same(fmu):
+    # what a Dask worker receives: the block pickles as its file and settings
+    import pickle
+    d = msd_fmu(fmu("msd", 3, ("me", "cs")))
+    copy = pickle.loads(pickle.dumps(d))
+    a = blocksim.simulate(d, t_final=0.2, solver="rk4", dt=2e-3)
+    b = blocksim.simulate(copy, t_final=0.2, solver="rk4", dt=2e-3)
+    np.testing.assert_array_equal(a["plant.y"], b["plant.y"])
