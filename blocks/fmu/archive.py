@@ -40,6 +40,7 @@ class Archive:
     folder: str
     description: Any
     version: str          # "2.0" or "3.0"
+    directional: bool     # model exchange provides directional derivatives
 
     def binary(self, identifier: str) -> str:
         return os.path.join(self.folder, "binaries", PLATFORM_FOLDERS[self.version],
@@ -72,9 +73,9 @@ def _unpack(path: str) -> Archive:
     except BaseException:
         shutil.rmtree(folder, True)
         raise
-    description = _describe(path, folder)
+    description, directional = _describe(path, folder)
     version = description.fmiVersion
-    archive = Archive(path, folder, description, version)
+    archive = Archive(path, folder, description, version, directional)
     identifiers = {i.modelIdentifier for i in (description.modelExchange,
                                               description.coSimulation) if i is not None}
     if not identifiers:
@@ -133,4 +134,6 @@ def _describe(path: str, folder: str):
         text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise FmuRefused(f"{path}: modelDescription.xml is refused by FMPy ({text})") from None
     description.fmiVersion = "2.0" if version == "2.0" else "3.0"
-    return description
+    me = tree.getroot().find("ModelExchange")
+    flag = "providesDirectionalDerivative" + ("" if version == "2.0" else "s")
+    return description, me is not None and me.get(flag) in ("true", "1")

@@ -169,6 +169,20 @@ class FMU(Block):
                        self.spec.n_indicators)
         return np.append(z, fmu.next_event - t if np.isfinite(fmu.next_event) else 1.0)
 
+    def jacobian(self, t, u, x, d):
+        """(A, B, C, D) from the FMU's directional derivatives where it provides them (for
+        scalar ports), else None: the engine differentiates the callbacks."""
+        spec = self.spec
+        if not spec.directional or any(p.shape for p in spec.inputs + spec.outputs):
+            return None
+        fmu = self._at(t, u, x, d, "to give its directional derivatives")
+        xs, ins = spec.state_vrs, [p.vr for p in spec.inputs]
+        outs = [p.vr for p in spec.outputs]
+        get = fmu.directional
+        return tuple(self._call("to give its directional derivatives", t, get, rows, cols)
+                     for rows, cols in ((spec.derivative_vrs, xs), (spec.derivative_vrs, ins),
+                                        (outs, xs), (outs, ins)))
+
     def event(self, t, u, x, d, fired):
         fmu = self._at(t, u, x, d, "in event mode")
         if self._call("in event mode", t, fmu.event):

@@ -184,6 +184,18 @@ class Instance:
     def event_indicators(self, n: int) -> np.ndarray:
         return self.vector(self.fmu.getEventIndicators, n)
 
+    def directional(self, unknowns, knowns) -> np.ndarray:
+        """d(unknowns)/d(knowns) (value references, scalars) at the point set, by columns."""
+        out = np.zeros((len(unknowns), len(knowns)))
+        if not unknowns:
+            return out
+        for j in range(len(knowns)):
+            seed = [0.0] * len(knowns)
+            seed[j] = 1.0
+            out[:, j] = self.call(self.fmu.getDirectionalDerivative, list(unknowns),
+                                  list(knowns), seed)
+        return out
+
     # ---- events ----------------------------------------------------------------
     def _discrete_updates(self) -> bool:
         """Event iteration until the FMU needs no more; True if it asks to terminate."""

@@ -60,6 +60,9 @@ class FmuSpec:
                 self.outputs.append(self._port(v, deps))
         self.n_states = len(d.derivatives) if interface == "model-exchange" else 0
         self.n_indicators = (d.numberOfEventIndicators or 0) if interface == "model-exchange" else 0
+        self.directional = interface == "model-exchange" and archive.directional
+        self.state_vrs = [u.variable.derivative.valueReference for u in d.derivatives]
+        self.derivative_vrs = [u.variable.valueReference for u in d.derivatives]
         self.x0 = [_start(u.variable.derivative) for u in d.derivatives] if self.n_states else []
         self.parameter_names = [v.name for v in d.modelVariables
                                 if v.causality == "parameter" and v.variability != "constant"]

@@ -25,3 +25,8 @@ static int on_event(double *v) {
 }
 
 static const char *step_refused(const double *v) { (void)v; return 0; }
+
+/* Not offered (the model description says so). */
+static double partial(const double *v, unsigned unknown, unsigned known) {
+    (void)v; (void)unknown; (void)known; return 0.0;
+}

@@ -36,6 +36,7 @@ MSD = dict(
     # output or derivative vr -> the state and input vrs it depends on
     dependencies={8: [4], 9: [3, 4, 5], 6: [5], 7: [3, 4, 5]},
     event_indicators=[],
+    directional=True,   # msd.c's partial() gives fmi*GetDirectionalDerivative
     stop_time=3.0, step=1e-3)
 
 BOUNCING_BALL = dict(
@@ -115,7 +116,9 @@ def model_description(model: str, fmi: int, interfaces: tuple[str, ...]) -> str:
     lines.append(head + (f'guid="{token}" numberOfEventIndicators="{len(spec["event_indicators"])}">'
                          if fmi == 2 else f'instantiationToken="{token}">'))
     if "me" in interfaces:
-        lines.append(f'  <ModelExchange modelIdentifier="{model}"/>')
+        flag = "providesDirectionalDerivative" + ("s" if fmi == 3 else "")
+        offers = f' {flag}="true"' if spec.get("directional") else ""
+        lines.append(f'  <ModelExchange modelIdentifier="{model}"{offers}/>')
     if "cs" in interfaces:
         lines.append(f'  <CoSimulation modelIdentifier="{model}" '
                      f'canHandleVariableCommunicationStepSize="true"/>')

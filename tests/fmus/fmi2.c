@@ -108,7 +108,13 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
                                         const fmi2ValueReference z[], size_t nz,
                                         const fmi2Real dv[], fmi2Real dz[]) {
-    (void)c; (void)u; (void)nu; (void)z; (void)nz; (void)dv; (void)dz; return fmi2Error;
+    Instance *s = c;
+    calc(s->v);
+    for (size_t i = 0; i < nu; i++) {
+        dz[i] = 0.0;
+        for (size_t j = 0; j < nz; j++) dz[i] += partial(s->v, u[i], z[j]) * dv[j];
+    }
+    return fmi2OK;
 }
 
 /* ---- model exchange ---- */

@@ -86,6 +86,21 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     return fmi3OK;
 }
 
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[],
+                                        size_t nu, const fmi3ValueReference knowns[],
+                                        size_t nk, const fmi3Float64 seed[], size_t nseed,
+                                        fmi3Float64 sensitivity[], size_t ns) {
+    Instance *s = c;
+    if (nseed != nk || ns != nu) return fmi3Error;
+    calc(s->v);
+    for (size_t i = 0; i < nu; i++) {
+        sensitivity[i] = 0.0;
+        for (size_t j = 0; j < nk; j++)
+            sensitivity[i] += partial(s->v, unknowns[i], knowns[j]) * seed[j];
+    }
+    return fmi3OK;
+}
+
 /* ---- model exchange ---- */
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi3Boolean *term,
                                     fmi3Boolean *nominalsChanged, fmi3Boolean *valuesChanged,

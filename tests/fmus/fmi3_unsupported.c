@@ -10,7 +10,6 @@ int fmi3GetAdjointDerivative(void) { return 3; }
 int fmi3GetBinary(void) { return 3; }
 int fmi3GetBoolean(void) { return 3; }
 int fmi3GetClock(void) { return 3; }
-int fmi3GetDirectionalDerivative(void) { return 3; }
 int fmi3GetFMUState(void) { return 3; }
 int fmi3GetFloat32(void) { return 3; }
 int fmi3GetInt16(void) { return 3; }

@@ -23,3 +23,15 @@ static int on_event(double *v) { (void)v; return 0; }
 static const char *step_refused(const double *v) {
     return (v[3] > v[10] || -v[3] > v[10]) ? "the force F exceeds F_max" : 0;
 }
+
+/* d(unknown)/d(known) at the point, for fmi*GetDirectionalDerivative (the MSD offers it). */
+static double partial(const double *v, unsigned unknown, unsigned known) {
+    if (unknown == 6) return known == 5 ? 1.0 : 0.0;
+    if (unknown == 8) return known == 4 ? 1.0 : 0.0;
+    if (unknown == 7 || unknown == 9) {
+        if (known == 3) return 1.0 / v[0];
+        if (known == 4) return -v[1] / v[0];
+        if (known == 5) return -v[2] / v[0];
+    }
+    return 0.0;
+}

@@ -18,3 +18,8 @@ static void indicators(const double *v, double *z) { (void)v; (void)z; }
 static int on_event(double *v) { (void)v; return 0; }
 
 static const char *step_refused(const double *v) { (void)v; return 0; }
+
+/* Not offered (the model description says so). */
+static double partial(const double *v, unsigned unknown, unsigned known) {
+    (void)v; (void)unknown; (void)known; return 0.0;
+}
