@@ -1,12 +1,14 @@
 """The FMU block: a Functional Mock-up Unit (FMI 2.0 or 3.0) in a diagram, through FMPy.
 
 Model exchange: the FMU's continuous states are the block's continuous state, so every
-solver integrates them; its event indicators are zero crossings (plus one for the
-FMU's next time event, `t_next − t`); `completedIntegratorStep` runs at each major step
-(`update`); a state or time event re-initialises through event mode (`event`). Output
-feedthrough comes from the model description's ModelStructure. Co-simulation: a
-discrete block at the communication step whose `update` calls `doStep`; its outputs
-are held (no feedthrough). The live instance is per run (instance.py).
+solver integrates them. Its event indicators are zero crossings, plus one last signal:
+`t_next − t` for the FMU's next time event, negative when `completedIntegratorStep`
+(called at each major step, in `update`) asks for event mode, so that step event fires
+at the start of the next step. A state, time or step event re-initialises through event
+mode (`event`). Each output's feedthrough comes from the model description's
+ModelStructure. Co-simulation: a discrete block at the communication step whose
+`update` calls `doStep`; its outputs are held (no feedthrough). The live instance is
+per run (instance.py).
 """
 
 from __future__ import annotations
@@ -167,6 +169,8 @@ class FMU(Block):
         fmu = self._at(t, u, x, d, "to give its event indicators")
         z = self._call("to give its event indicators", t, fmu.event_indicators,
                        self.spec.n_indicators)
+        if fmu.step_event:   # completedIntegratorStep asked for event mode: fire now
+            return np.append(z, -1.0)
         return np.append(z, fmu.next_event - t if np.isfinite(fmu.next_event) else 1.0)
 
     def jacobian(self, t, u, x, d):
@@ -185,6 +189,7 @@ class FMU(Block):
 
     def event(self, t, u, x, d, fired):
         fmu = self._at(t, u, x, d, "in event mode")
+        fmu.step_event = False
         if self._call("in event mode", t, fmu.event):
             raise StopSimulation(f"the FMU {self.spec.path} asked to terminate at t = {t:.9g} s")
         return self._call("in event mode", t, fmu.states, self.spec.n_states), None
@@ -196,7 +201,8 @@ class FMU(Block):
             self._call("its step", t, fmu.do_step, t, self.spec.step)
             return np.concatenate([np.ravel(d)[:1], self._read_outputs(t, fmu)])
         fmu = self._at(t, u, x, d, "to complete a step")
-        _, stop = self._call("to complete a step", t, fmu.completed_step)
+        enter, stop = self._call("to complete a step", t, fmu.completed_step)
+        fmu.step_event = fmu.step_event or enter
         if stop:
             raise StopSimulation(f"the FMU {self.spec.path} asked to terminate at t = {t:.9g} s")
         return None

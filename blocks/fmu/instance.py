@@ -71,6 +71,7 @@ class Instance:
         self.spec = spec
         self.log: list[str] = []
         self.next_event = np.inf
+        self.step_event = False   # completedIntegratorStep asked for event mode
         self.fmi3 = spec.version == "3.0"
         self.fmu = self._instantiate()
         self._initialise(t0)
