@@ -5,6 +5,13 @@ D (discrete/work states) and M (modes) are the Context's arrays; the held output
 in one flat array H that `held_values` reads and writes by signal id (so the normal
 mode's checked passes, which run at initialisation and to name a failing block, work on
 it unchanged). Each bound pass is one call of a compiled function.
+
+A compiled pass that raises (a kernel's ZeroDivisionError, a value the compiled code
+finds not finite, a fallback callback that raised: fallback.py sets `fault`) is
+evaluated again by the normal mode's pass on the same arguments, modes restored: that
+pass gives the normal mode's value, or raises the normal mode's error from a generated
+frame, which the loop's diagnosis re-runs checked to name the block and the time
+(issue 27 item 3). Both modes thus fail alike, whatever failed in the compiled code.
 """
 
 from __future__ import annotations
@@ -66,8 +73,13 @@ class AcceleratedContext(Context):
         self.mode_changed: list = []
         self.loop_guesses = {k: np.array(v, dtype=float) for k, v in (loop_guesses or {}).items()}
         self._checked = None
+        self._normal = None
+        self.fault = np.zeros(1)   # 1.0: a fallback raised during the last compiled call
         me = weakref.ref(self)
-        self.fallback_table = fallback.register([make(me) for _, make in program.fallbacks])
+        entries = [make(me) for _, make in program.fallbacks]
+        for entry in entries:
+            entry.fault = self.fault
+        self.fallback_table = fallback.register(entries)
         weakref.finalize(self, fallback.release, self.fallback_table)
         self._bind()
 
@@ -94,28 +106,75 @@ class AcceleratedContext(Context):
                 if not np.array_equal(before[a:a + n], M[a:a + n]):
                     changed.append((a, float(before[a]) if shape == () else before[a:a + n]))
 
-        self.minor = lambda t, x: minor(t, x, D, M, H, P, FB)
-        self.major = lambda t, x, hits: major(t, x, hits_array(hits), False, D, M, H, P, FB)[0]
+        fault, normal = self.fault, self.normal_passes
+
+        def minor_(t, x):
+            try:
+                dx = minor(t, x, D, M, H, P, FB)
+            except Exception as exc:
+                return normal(exc).minor(t, x)
+            return normal(None).minor(t, x) if fault[0] else dx
+
+        def major_(t, x, hits):
+            try:
+                S = major(t, x, hits_array(hits), False, D, M, H, P, FB)[0]
+            except Exception as exc:
+                return normal(exc).major(t, x, hits)
+            return normal(None).major(t, x, hits) if fault[0] else S
 
         def major_dx(t, x, hits):
-            if not mode_blocks:
-                return major(t, x, hits_array(hits), True, D, M, H, P, FB)
-            before = M.copy()
-            value = major(t, x, hits_array(hits), True, D, M, H, P, FB)
-            note_modes(before)
+            before = M.copy() if mode_blocks else M   # (restored if the pass fails)
+            try:
+                value = major(t, x, hits_array(hits), True, D, M, H, P, FB)
+            except Exception as exc:
+                M[:] = before
+                return normal(exc).major_dx(t, x, hits)
+            if fault[0]:
+                M[:] = before
+                return normal(None).major_dx(t, x, hits)
+            if mode_blocks:
+                note_modes(before)
             return value
 
+        self.minor, self.major = minor_, major_
         self.major_modes = lambda t, x, hits: major_dx(t, x, hits)[0]
         self.major_dx = major_dx if model.n_states else None
         if model.n_states:
             columns = program.function("minor_columns")
-            self.minor_columns = lambda t, X: columns(t, X, D, M, H, P, FB)
+
+            def minor_columns(t, X):
+                try:
+                    F = columns(t, X, D, M, H, P, FB)
+                except Exception as exc:
+                    return normal(exc).columns(t, X)
+                return normal(None).columns(t, X) if fault[0] else F
+            self.minor_columns = minor_columns
         self.crossings = None
         if model.n_zero_crossings:
             crossings, reads = program.function("crossings"), crossing_inputs(model)
-            self.crossings = lambda t, x, S: crossings(t, x, tuple([S[i] for i in reads]),
-                                                       D, M, H, P, FB)
+
+            def crossings_(t, x, S):
+                try:
+                    g = crossings(t, x, tuple([S[i] for i in reads]), D, M, H, P, FB)
+                except Exception as exc:
+                    return normal(exc).crossings(t, x, S)
+                return normal(None).crossings(t, x, S) if fault[0] else g
+            self.crossings = crossings_
         self.hits_array = hits_array
+
+    def normal_passes(self, exc):
+        """The normal mode's passes bound to this context (made at the first failure of
+        a compiled one), to evaluate again what the compiled pass `exc` came from (None:
+        a fallback raised). numba's own errors (it could not compile a pass) go on up:
+        the run then starts again in the normal mode (run.py)."""
+        if exc is not None:
+            from numba.core.errors import NumbaError
+            if isinstance(exc, NumbaError):
+                raise exc
+        self.fault[0] = 0.0
+        if self._normal is None:
+            self._normal = _NormalPasses(self)
+        return self._normal
 
     @classmethod
     def from_state(cls, model, state, program=None):
@@ -128,3 +187,29 @@ class AcceleratedContext(Context):
     def copy(self):
         return AcceleratedContext(self.model, self.program, self.discrete, self.modes,
                                   list(self.held_values), self.loop_guesses)
+
+
+class _NormalPasses:
+    """The normal mode's generated passes (compiler/codegen.py) bound to an accelerated
+    context: they read and write its D, M and H (through HeldValues) as the compiled
+    ones do."""
+
+    def __init__(self, ctx):
+        code = ctx.model.code
+        self.minor, self.major = code.minor(ctx), code.major(ctx)
+        self.major_dx = code.major_dx(ctx) if code.major_dx else _major_and_minor(ctx)
+        self.crossings = code.crossings(ctx) if code.crossings else None
+
+    def columns(self, t, X):
+        """dx/dt at each column of X, one column after another, as scipy's num_jac
+        evaluates them in the normal mode."""
+        F = np.empty_like(X)
+        for j in range(X.shape[1]):
+            F[:, j] = self.minor(t, X[:, j].copy())
+        return F
+
+
+def _major_and_minor(ctx):
+    """(signals with modes decided, dx/dt) for a model without continuous states."""
+    major_modes = ctx.model.code.major_modes(ctx)
+    return lambda t, x, hits: (major_modes(t, x, hits), np.empty(0))

@@ -10,8 +10,8 @@ pass) and a major pass there with the modes held (`run/simulate.py::_record_grid
 the step end is a row only if it is the next grid time (`_record`). It stops before
 committing a step at which anything the Python loop must handle happens — a mode
 changes, a zero-crossing signal changes sign, a state or logged value is not finite, the
-rows would not fit — and returns how many steps it took; the Python loop then takes
-that step itself. Sample hits and time events are never inside a segment (the caller
+rows would not fit, a pass raises — and returns how many steps it took; the Python loop
+then takes that step itself. Sample hits and time events are never inside a segment (the caller
 ends it before them). After each step the blocks that update at every major step do
 (updates.py); a changed work state makes the next step's first stage and the crossings
 anew, as in the Python loop.
@@ -31,16 +31,25 @@ GRID_TOL = 1e-12
 def generate_segment(model, tableau, recorded) -> str:
     """The segment function for `tableau` (A, b, c, order) recording signals `recorded`.
 
-    segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, G, gi, gridded, T, R, X)
-    -> (steps taken, rows written, next grid index, minor passes besides the stages', t,
-    x, dx/dt at t, crossings at t); G: the output grid (s), gi its next time's index."""
+    segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, gi, gridded,
+    T, R, X): G is the output grid (s), gi its next time's index; FL the context's fault
+    flag (a fallback raised, fallback.py); Ms scratch for the modes. It writes where it
+    stands into W after each step it takes (`progress` reads it), so that when a pass
+    raises — numba's exceptions leave compiled code at once — the loop keeps the steps
+    taken and their rows, restores the modes from Ms, and takes the failing step itself
+    in the normal mode's passes where the compiled ones fail (context.py): it fails as
+    the normal mode does. A fallback's failure ends the segment before its step, as a
+    raise would. If the per-step updates after a step raise, W says so (pending 1: they
+    wrote nothing, the loop runs them); if the passes after them do, pending 2 (the loop
+    evaluates dx/dt and the crossings again)."""
     A, b, c, _ = tableau
-    lines = ["def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, G, gi, gridded,",
-             "            T, R, X):",
+    nz = model.n_zero_crossings
+    lines = ["def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, gi,",
+             "            gridded, T, R, X):",
              "    n = 0",
              "    m = 0",
              "    n_dense = 0",
-             "    Ms = M.copy()",
+             *_progress(nz, 0),
              "    # `decide` as a plain bool: a literal True or False would make numba compile",
              "    # `major` anew for each (as long as `major` itself) instead of reusing the",
              "    # version the Python loop calls",
@@ -48,22 +57,22 @@ def generate_segment(model, tableau, recorded) -> str:
              "    decide = not hold",
              "    row = empty(R.shape[1])",
              "    while k <= k_end:",
+             "        Ms[:] = M",
              "        t_new = t0 + k * dt",
              "        h = t_new - t",
              "        k0 = f0"]
-    for i, row in enumerate(A[1:], start=1):
+    for i, stage in enumerate(A[1:], start=1):
         ti = "t" if c[i] == 0 else f"t + {float(c[i])!r} * h"
-        lines.append(f"        k{i} = minor({ti}, {_stage_expr(row)}, D, M, H, P, FB)")
+        lines.append(f"        k{i} = minor({ti}, {_stage_expr(stage)}, D, M, H, P, FB)")
     lines += [f"        x_new = {_stage_expr(b)}",
               "        if not isfinite(x_new.sum()):",
               "            break",
-              "        Ms[:] = M",
               "        S, f_new = major(t_new, x_new, hits, decide, D, M, H, P, FB)",
               "        if not (M == Ms).all():",
               "            M[:] = Ms",
               "            break",
               "        S_end = S"]
-    if model.n_zero_crossings:
+    if nz:
         z = _read_crossings(model)
         lines += [f"        g_new = crossings(t_new, x_new, {z}, D, M, H, P, FB)",
                   "        if ((g < 0) != (g_new < 0)).any() or ((g > 0) != (g_new > 0)).any():",
@@ -72,6 +81,7 @@ def generate_segment(model, tableau, recorded) -> str:
     lines += ["        if not isfinite(row.sum()):",
               "            break",
               "        j = m",
+              "        gi0 = gi",
               "        if gridded:",
               f"            near = {GRID_TOL!r} * max(1.0, abs(t_new))",
               "            inside = gi < G.size and G[gi] < t_new - near",
@@ -91,11 +101,11 @@ def generate_segment(model, tableau, recorded) -> str:
               "                j += 1",
               "                gi += 1",
               "            if gi < G.size and G[gi] < t_new - near:",
-              "                gi -= j - m   # a grid row failed or did not fit: not this step",
+              "                gi = gi0   # a grid row failed or did not fit: not this step",
               "                break",
               "            at_grid = gi < G.size and abs(G[gi] - t_new) <= near",
               "            if at_grid and j == T.size:",
-              "                gi -= j - m",
+              "                gi = gi0",
               "                break",
               "            if inside:",
               "                n_dense += 1",
@@ -112,30 +122,60 @@ def generate_segment(model, tableau, recorded) -> str:
               "            R[j] = row",
               "            X[j] = x_new",
               "            j += 1",
+              "        if FL[0] != 0.0:   # a fallback raised: the loop takes this step",
+              "            FL[0] = 0.0",
+              "            M[:] = Ms",
+              "            gi = gi0",
+              "            break",
               "        m = j",
-              *_updates(model),
               "        t, x, f0 = t_new, x_new, f_new",
-              *(["        g = g_new"] if model.n_zero_crossings else []),
+              *(["        g = g_new"] if nz else []),
               "        n += 1",
               "        k += 1",
-              "    return n, m, gi, n_dense, t, x, f0, g"]
+              *_progress(nz, 1 if step_updaters(model) else 0, "        "),
+              *_updates(model),
+              "    return n"]
     return "\n".join(lines)
 
 
+def progress(W, n_states, n_crossings):
+    """What a segment wrote into W: (steps taken, rows written, next grid index, minor
+    passes besides the stages', t, pending, x, dx/dt at t, crossings at t)."""
+    a, b = 6 + n_states, 6 + 2 * n_states
+    return (int(W[0]), int(W[1]), int(W[2]), int(W[3]), float(W[4]), int(W[5]),
+            W[6:a].copy(), W[a:b].copy(), W[b:b + n_crossings].copy())
+
+
+def progress_size(n_states, n_crossings) -> int:
+    return 6 + 2 * n_states + n_crossings
+
+
+def _progress(nz, pending, indent="    ") -> list[str]:
+    """Lines writing where the segment stands into W (see `progress`)."""
+    lines = ["W[0] = n", "W[1] = m", "W[2] = gi", "W[3] = n_dense", "W[4] = t",
+             f"W[5] = {pending}", "W[6:6 + x.size] = x", "W[6 + x.size:6 + 2 * x.size] = f0"]
+    if nz:
+        lines.append("W[6 + 2 * x.size:6 + 2 * x.size + g.size] = g")
+    return [indent + line for line in lines]
+
+
 def _updates(model) -> list[str]:
-    """The per-step updates after a committed step (the Python loop's `run_updates` at
-    the top of its next pass): a changed work state changes dx/dt, and may move a
-    crossing signal."""
+    """The per-step updates after a taken step (the Python loop's `run_updates` at the
+    top of its next pass): a changed work state changes dx/dt, and may move a crossing
+    signal."""
     if not step_updaters(model):
         return []
-    lines = ["        if updates(t_new, x_new, S_end, D, M, H, P, FB):",
-             "            f_new = minor(t_new, x_new, D, M, H, P, FB)",
+    lines = ["        if updates(t, x, S_end, D, M, H, P, FB):",
+             "            W[5] = 2",
+             "            f0 = minor(t, x, D, M, H, P, FB)",
              "            n_dense += 1"]
     if model.n_zero_crossings:
-        lines += ["            S, _ = major(t_new, x_new, hits, hold, D, M, H, P, FB)",
-                  f"            g_new = crossings(t_new, x_new, {_read_crossings(model)}, D, M, "
-                  "H, P, FB)"]
-    return lines
+        lines += ["            S, _ = major(t, x, hits, hold, D, M, H, P, FB)",
+                  f"            g = crossings(t, x, {_read_crossings(model)}, D, M, H, P, FB)"]
+    lines += ["            if FL[0] != 0.0:",
+              "                FL[0] = 0.0",
+              "                break"]
+    return lines + _progress(model.n_zero_crossings, 0, "        ")
 
 
 def _read_crossings(model) -> str:

@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import BlocksimWarning, SimulationError
 from ..run.simulate import _Run
 from .context import AcceleratedContext
+from .fixed_step import progress, progress_size
 from . import updates
 from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
@@ -56,6 +57,9 @@ class AcceleratedRun(_Run):
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
                             np.empty((CHUNK, model.n_states)))
             self.native_grid = self.grid if self.grid is not None else np.zeros(0)
+            self.progress_buffers = (np.zeros(progress_size(model.n_states,
+                                                            model.n_zero_crossings)),
+                                     np.empty(model.m0.size))
         self.scope_columns = []
         offset = self.recorder.width
         for sig in scoped:
@@ -114,10 +118,19 @@ class AcceleratedRun(_Run):
             stepper.n_rhs += 1
         g0 = g if g is not None else np.zeros(0)
         T, R, X = self.buffers
-        n, m, self.grid_next, n_dense, t_n, x_n, f_n, g_n = self.program.function("segment")(
-            t, x, f0, g0, t0, dt, k, k_end, ctx.hits_array(self.nohits), ctx.discrete,
-            ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table,
-            self.native_grid, self.grid_next, self.grid is not None, T, R, X)
+        W, Ms = self.progress_buffers
+        try:
+            self.program.function("segment")(
+                t, x, f0, g0, t0, dt, k, k_end, ctx.hits_array(self.nohits), ctx.discrete,
+                ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table,
+                ctx.fault, Ms, W, self.native_grid, self.grid_next, self.grid is not None,
+                T, R, X)
+        except Exception as exc:   # a pass raised within a step: the steps before it stand
+            ctx.normal_passes(exc)   # (numba's own errors go on up)
+            ctx.modes[:] = Ms
+        ctx.fault[0] = 0.0   # a fallback failed in the step the loop now takes itself
+        n, m, self.grid_next, n_dense, t_n, pending, x_n, f_n, g_n = progress(
+            W, model.n_states, model.n_zero_crossings)
         if n == 0:
             stepper.f_start = f0
             return t, x, S, g
@@ -128,7 +141,14 @@ class AcceleratedRun(_Run):
         stepper.n_rhs += n * (stepper.stages - 1) + n_dense
         self.native_steps += n
         self.t, self.x = t_n, x_n
-        return t_n, x_n, ctx.major(t_n, x_n, self.nohits), (g_n if g is not None else None)
+        S_n = ctx.major(t_n, x_n, self.nohits)
+        g_n = g_n if g is not None else None
+        if pending:   # the last step's updates (or the passes after them) raised
+            if pending == 2 or ctx.run_updates(t_n, x_n, S_n, self.nohits):
+                stepper.f_start = None
+                if g is not None:
+                    g_n = ctx.crossings(t_n, x_n, ctx.major(t_n, x_n, self.nohits))
+        return t_n, x_n, S_n, g_n
 
     def _stats(self, wall, stopped):
         """The normal mode's statistics, and `mode` ('accelerated', or 'normal' where the
@@ -149,9 +169,18 @@ class AcceleratedRun(_Run):
         ctx = self.ctx
         T = np.array(times, dtype=float)
         X = np.array(np.asarray(dense(T), dtype=float).T, order="C")
-        R = self.program.function("dense_rows")(
-            T, X, ctx.hits_array(self.nohits), ctx.discrete, ctx.modes, ctx.held_values.flat,
-            self.program.params, ctx.fallback_table, np.empty((len(T), self.row_width)))
+        try:
+            R = self.program.function("dense_rows")(
+                T, X, ctx.hits_array(self.nohits), ctx.discrete, ctx.modes,
+                ctx.held_values.flat, self.program.params, ctx.fallback_table,
+                np.empty((len(T), self.row_width)))
+            failed = bool(ctx.fault[0])
+        except Exception as exc:
+            ctx.normal_passes(exc)   # numba's own errors go on up
+            failed = True
+        if failed:   # a row raised: the normal loop's rows, one major pass at a time
+            ctx.fault[0] = 0.0
+            return super()._record_dense(times, dense)
         bad = ~np.isfinite(R[:, :self.recorder.width].sum(axis=1))
         if bad.any():   # as the normal loop: the rows up to the first bad one, then its error
             k = int(np.argmax(bad))

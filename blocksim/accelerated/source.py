@@ -13,7 +13,10 @@ functions of arrays instead of closures over a run context:
 D, M: the discrete/work states and modes; H: every signal's held value, flat (`layout`);
 P: the kernels' parameters, numbers in one flat array P[0] (the code holds their
 positions, not their values), so models that differ only in values share the compiled
-code; FB: the run's fallback table (fallback.py). Each kernel is a
+code; FB: the run's fallback table (fallback.py). minor and major raise FloatingPointError
+when a value they return is not finite, so the context evaluates that pass again in the
+normal mode (context.py): a kernel may give inf where the normal mode's Python raises
+(10.0 ** 400.0), and the normal mode must decide. Each kernel is a
 global `K<n>`; a callback without one is called back through `numba.objmode`. An input
 an output does not feed through from arrives as `NA` (0.0) in a kernel.
 """
@@ -222,7 +225,20 @@ def _unavailable(where):
 def generate_minor(program):
     w = AcceleratedWriter(program)
     write_minor(w, "def minor(t, x, D, M, H, P, FB):")
+    assert w.lines[-1] == "    return dx"
+    w.lines[-1:] = _finite_or_raise(["dx.sum()"])
+    w.emit("return dx")
     return "\n".join(w.lines)
+
+
+def _finite_or_raise(values) -> list[str]:
+    """Lines raising FloatingPointError unless every value (numbers or arrays) is
+    finite: their sum times 0 is 0 then, NaN otherwise (one addition per value, no
+    nesting however many values)."""
+    lines = ["    finite = 0.0"]
+    lines += [f"    finite += {v} * 0.0" for v in values]
+    return lines + ["    if finite != 0.0:",
+                    "        raise FloatingPointError('a value is not finite')"]
 
 
 def generate_major(program):
@@ -235,6 +251,8 @@ def generate_major(program):
     done = write_major(w, "def major(t, x, hits, decide, D, M, H, P, FB):")
     signals = "(" + "".join(f"s{s.id}, " for s in model.signals) + ")"
     w.derivatives(done)
+    w.lines += _finite_or_raise([f"s{s.id}" if s.shape == () else f"s{s.id}.sum()"
+                                 for s in model.signals] + ["dx.sum()"])
     w.emit(f"return {signals}, dx")
     return "\n".join(w.lines)
 

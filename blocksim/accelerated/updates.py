@@ -23,7 +23,8 @@ def compilable(model) -> bool:
 
 def generate_updates(program) -> str:
     """updates(t, x, S, D, M, H, P, FB) -> whether a work state changed: each per-step
-    update's new work state written into D, in the model's order."""
+    update's new work state written into D, in the model's order, once all are computed
+    (one that raises leaves D as it was: the loop then runs them all, fixed_step.py)."""
     model = program.model
     w = AcceleratedWriter(program)
     w.emit("def updates(t, x, S, D, M, H, P, FB):", 0)
@@ -37,6 +38,7 @@ def generate_updates(program) -> str:
         fn, tail = w.callee("u", cb.block.update)
         w.call(f"new{cb.index}", fn, w.args(cb, None) + tail, f"block {cb.label} update",
                (), 1)
+    for cb in blocks:
         if not cb.d_size:
             continue
         a, b = cb.d_start, cb.d_start + cb.d_size
