@@ -65,6 +65,22 @@ def F_clip(a, lo, hi):
     return np.clip(a, lo, hi)
 
 
+def _int_compiled(v):
+    if not np.isfinite(v):
+        raise OverflowError("int() of a value that is not finite")
+    return np.trunc(v) + 0.0   # (+ 0.0: int(-0.5) is 0, not -0.0)
+
+
+@jitable(compiled=_int_compiled)
+def F_int(v):
+    """int(v): Python's int in Python; compiled, the same whole number as a float (numba's
+    int() is an int64, which wraps beyond 2**63: int(1e20) gave -9.22e18). Exact where
+    the translation lets an int() reach (translator: never into arithmetic with another
+    whole number, the one place Python's int and a float differ); not finite, it raises,
+    and the context evaluates the pass again by the evaluator, which says why."""
+    return int(v)
+
+
 def _number_compiled(b):
     return 1.0 if b else 0.0
 
@@ -92,10 +108,12 @@ _COMPARE = {ast.Eq: "==", ast.NotEq: "!=", ast.Lt: "<", ast.LtE: "<=", ast.Gt: "
 
 
 class _Part:
-    """A translated sub-expression: its source, its shape, and whether it is a bool."""
+    """A translated sub-expression: its source, its shape, whether it is a bool, and
+    whether it is an int() (a Python int in the evaluator: exact whole-number arithmetic
+    with another int or a bool, which a float would round)."""
 
-    def __init__(self, src: str, shape: tuple, boolean: bool = False):
-        self.src, self.shape, self.boolean = src, shape, boolean
+    def __init__(self, src: str, shape: tuple, boolean: bool = False, integer: bool = False):
+        self.src, self.shape, self.boolean, self.integer = src, shape, boolean, integer
 
     def number(self) -> str:
         """Its source as a number (a bool made 1.0 or 0.0, as Python's arithmetic does)."""
@@ -146,8 +164,11 @@ class _Translator:
         left, right = self.part(node.left), self.part(node.right)
         shape = _broadcast(left.shape, right.shape)
         a, b = left.number(), right.number()
-        if isinstance(node.op, ast.Pow):
+        if isinstance(node.op, ast.Pow):   # (the evaluator's _power takes floats)
             return _Part(f"F_power({a}, {b})", shape)
+        if (left.integer or right.integer) and (left.integer or left.boolean) and \
+                (right.integer or right.boolean):
+            raise _Uncovered("arithmetic of whole numbers")
         op = _ARITHMETIC.get(type(node.op))
         if op is None:
             raise _Uncovered("operator")
@@ -161,7 +182,7 @@ class _Translator:
         sign = {ast.USub: "-", ast.UAdd: "+"}.get(type(node.op))
         if sign is None:
             raise _Uncovered("operator")
-        return _Part(f"({sign}{arg.number()})", arg.shape)
+        return _Part(f"({sign}{arg.number()})", arg.shape, integer=arg.integer)
 
     def _BoolOp(self, node):
         parts = [_scalar(self.part(v)) for v in node.values]
@@ -184,9 +205,12 @@ class _Translator:
         yes, no = self.part(node.body), self.part(node.orelse)
         if yes.shape != no.shape:
             raise _Uncovered("branches of different shapes")
+        integer = yes.integer or no.integer
         if yes.boolean == no.boolean:
-            return _Part(f"({yes.src} if {test.src} else {no.src})", yes.shape, yes.boolean)
-        return _Part(f"({yes.number()} if {test.src} else {no.number()})", yes.shape)
+            return _Part(f"({yes.src} if {test.src} else {no.src})", yes.shape, yes.boolean,
+                         integer)
+        return _Part(f"({yes.number()} if {test.src} else {no.number()})", yes.shape,
+                     integer=integer)
 
     def _List(self, node):
         items = [_scalar(self.part(e)) for e in node.elts]
@@ -235,6 +259,8 @@ class _Translator:
             raise _Uncovered("call")
         args = [self.part(a) for a in node.args]
         n = len(args)
+        if name != "float" and any(a.integer for a in args):
+            raise _Uncovered("a function of an int()")   # numpy's int64 in the evaluator
         if name in _UNARY and n == 1:
             return _Part(f"np.{_UNARY[name]}({args[0].number()})", args[0].shape)
         if name in _BINARY and n == 2:
@@ -244,13 +270,10 @@ class _Translator:
             if n == 1:
                 a = args[0]
                 return a if a.shape == () else _Part(f"np.{name}({a.number()})", ())
-            fn, value, shape = "np.minimum" if name == "min" else "np.maximum", args[0], ()
-            src = value.number()
+            fn, shape = "np.minimum" if name == "min" else "np.maximum", ()
             for b in args:
                 shape = _broadcast(shape, b.shape)
-            for b in args[1:]:
-                src = f"{fn}({src}, {b.number()})"
-            return _Part(src, shape)
+            return _Part(_pairwise(fn, [b.number() for b in args]), shape)
         if name == "clip" and n == 3:
             shape = _broadcast(args[0].shape, _broadcast(args[1].shape, args[2].shape))
             return _Part(f"F_clip({', '.join(a.number() for a in args)})", shape)
@@ -261,11 +284,24 @@ class _Translator:
             return _Part(f"np.{_REDUCE[name]}({a.number()})", ())
         if name == "norm" and n == 1 and len(args[0].shape) == 1:
             return _Part(f"np.linalg.norm({args[0].number()})", ())
-        if name in ("float", "int") and n == 1 and args[0].shape == ():
-            return _Part(f"{name}({args[0].number()})", ())
+        if name == "float" and n == 1 and args[0].shape == ():
+            return _Part(f"float({args[0].number()})", ())
+        if name == "int" and n == 1 and args[0].shape == ():
+            return _Part(f"F_int({args[0].number()})", (), integer=True)
         if name == "cross" and n == 2 and args[0].shape == args[1].shape == (3,):
             return _Part(f"np.cross({args[0].src}, {args[1].src})", (3,))
         raise _Uncovered(f"function {name}")
+
+
+def _pairwise(fn: str, items: list[str]) -> str:
+    """fn over the items as a balanced tree, fn(fn(a, b), fn(c, d)): nested log2(n) deep,
+    not n (300 arguments were 300 nested parentheses, beyond Python's parser). The same
+    value as the evaluator's left-to-right fold: np.minimum and np.maximum are
+    associative, NaN included, and the tree keeps the arguments' order."""
+    while len(items) > 1:
+        pairs = [f"{fn}({a}, {b})" for a, b in zip(items[::2], items[1::2])]
+        items = pairs + items[len(pairs) * 2:]
+    return items[0]
 
 
 def _scalar(part: _Part) -> _Part:
@@ -326,7 +362,12 @@ def fcn_kernel(expression, input_shape: tuple, constants: dict):
     names = tuple(translator.params)
     key = hashlib.sha256(repr((source, expression.text, names)).encode()).hexdigest()[:16]
     if key not in _made:
-        _made[key] = _make(f"blocks_fcn_{key}", source, expression, names)
+        # a translation Python cannot compile (a sum of 250 terms nests 250 parentheses,
+        # beyond its parser) leaves the expression to the evaluator
+        try:
+            _made[key] = _make(f"blocks_fcn_{key}", source, expression, names)
+        except (SyntaxError, RecursionError, MemoryError, ValueError):
+            return None
     function, translated = _made[key]
     values = [constants[name] for name in names]
     kernel = Kernel(function, *[v if isinstance(v, float) else np.asarray(v, dtype=float)
@@ -340,7 +381,8 @@ def _make(name, source, expression, names):
     to numba as `translated`, and `fcn` calling it."""
     module = types.ModuleType(name)
     module.__dict__.update(np=np, INF=math.inf, F_power=F_power, F_clip=F_clip,
-                           F_number=F_number, evaluate=_evaluate, EXPRESSION=expression,
+                           F_number=F_number, F_int=F_int, evaluate=_evaluate,
+                           EXPRESSION=expression,
                            NAMES=names)
     # not "<blocksim ...": the engine's failure diagnosis looks for its own code's frames
     filename = f"<Fcn kernel {name}>"

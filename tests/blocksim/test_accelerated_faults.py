@@ -1,0 +1,144 @@
+"""A run that fails fails alike in both modes: the same block, the same time, the same
+partial rows and the same message (issue 27 item 3; DESIGN.md: "Both modes fail alike").
+
+The fault matrix, 3 × 2 × 3 × 2 = 36 cases:
+
+* the fault: a division by zero (`1 / (1 - (u > a))`, a kernel numba compiles: it raises
+  ZeroDivisionError where numpy's scalars give inf), an index out of range
+  (`[1.0, 2.0][2 * (u > a)]`, a computed index: the evaluator runs it, called back from
+  the compiled code) and an overflow (`10 ** (400 * (u > a))`: the normal mode's Python
+  raises OverflowError, the compiled pow gives inf);
+* where its value goes: into a state (an Integrator: the minor passes meet it first,
+  in a stage) or into a Scope (only the major passes and the recorded rows meet it);
+* the solver: rk4 (the accelerated mode's native segment), rk45 and radau (scipy's,
+  over the compiled passes; radau's Jacobian through the compiled columns);
+* the recording: every step, or an output grid (`output_step`: the segment's Hermite
+  rows, or the variable-step dense rows).
+
+Each fault starts where the Clock's u passes a = 0.25 s. One diagram holds all six
+Fcn blocks (a fault and a destination each), and a case sets one block's threshold to
+0.25 and the others' beyond the run: models that differ only in parameter values share
+their compiled code, so the 36 cases compile once.
+
+Independent expectations: the failing block is the one whose threshold is 0.25; the
+time is past 0.25 s and no later than the first major step after it (rk4: dt = 0.05 s;
+the variable-step solvers: their max step, (t_final − t_start)/50 = 0.02 s); the partial
+result ends within a step (and a grid interval) before 0.25 s, at the last step before
+the failing one; and the normal mode is the reference for the rest.
+"""
+
+import itertools
+import warnings
+
+import numpy as np
+import pytest
+
+from blocks import Clock, Fcn, Integrator, Scope
+from blocksim import Diagram, SimulationError, simulate
+from blocksim.cli import main
+from blocksim.files.dumper import dump
+from blocksim.run.result import Result
+
+FAULTS = {"division": "1 / (1 - (u > a))", "index": "[1.0, 2.0][2 * (u > a)]",
+          "overflow": "10 ** (400 * (u > a))"}
+DESTINATIONS = ("state", "scope")
+SOLVERS = {"rk4": 0.05, "rk45": 0.02, "radau": 0.02}   # -> the largest step (s)
+RECORDINGS = ("every step", "grid")
+ONSET = 0.25    # s: u = t passes each threshold a here
+NEVER = 1e9     # a threshold beyond the run
+GRID = 0.01     # s, the output grid's step
+
+CASES = list(itertools.product(FAULTS, DESTINATIONS, SOLVERS, RECORDINGS))
+# fast tier: each fault into each destination once, the solvers and recordings cycled
+FAST = [("division", "state", "rk4", "every step"), ("division", "scope", "rk45", "grid"),
+        ("index", "state", "radau", "grid"), ("index", "scope", "rk4", "grid"),
+        ("overflow", "state", "rk45", "every step"), ("overflow", "scope", "radau", "every step")]
+
+
+def faulty(fault, destination):
+    """Clock → six Fcn blocks, the one named f'{fault}_{destination}' faulting at ONSET."""
+    d = Diagram("faults")
+    d.add("clock", Clock())
+    for f, text in FAULTS.items():
+        for where in DESTINATIONS:
+            name = f"{f}_{where}"
+            a = ONSET if (f, where) == (fault, destination) else NEVER
+            d.add(name, Fcn(expression=text, parameters={"a": a}))
+            d.connect("clock.out", f"{name}.in")
+            sink = f"x_{f}" if where == "state" else f"scope_{f}"
+            d.add(sink, Integrator() if where == "state" else Scope())
+            d.connect(f"{name}.out", f"{sink}.in")
+    return d
+
+
+def options(solver, recording):
+    o = {"t_final": 1.0, "solver": solver}
+    if solver == "rk4":
+        o["dt"] = SOLVERS["rk4"]
+    if recording == "grid":
+        o["output_step"] = GRID
+    return o
+
+
+def failure(diagram, mode, **o):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # the fallback's warning, numpy's overflow
+        with pytest.raises(SimulationError) as info:
+            simulate(diagram, mode=mode, **o)
+    return info.value
+
+
+def check_case(fault, destination, solver, recording):
+    d = faulty(fault, destination)
+    o = options(solver, recording)
+    normal, accelerated = failure(d, "normal", **o), failure(d, "accelerated", **o)
+    block = f"{fault}_{destination}"
+    assert normal.block == block
+    assert accelerated.block == block
+    assert ONSET < normal.time <= ONSET + SOLVERS[solver] + 1e-12
+    assert accelerated.time == normal.time
+    assert str(accelerated) == str(normal)
+    n, a = normal.result, accelerated.result
+    assert a.meta["partial"] and n.meta["partial"]
+    assert a.stats["mode"] == "accelerated"
+    # the rows of every step before the failing one are kept, none after the onset
+    grid = GRID if recording == "grid" else 0.0
+    assert ONSET - SOLVERS[solver] - grid < n.t[-1] <= ONSET
+    np.testing.assert_array_equal(a.t, n.t)
+    assert a.names == n.names
+    for name in n.names:   # the Scopes' logs included, with their own times
+        np.testing.assert_array_equal(a.time_of(name), n.time_of(name), err_msg=name)
+        np.testing.assert_array_equal(a[name], n[name], err_msg=name)
+    np.testing.assert_array_equal(a.states, n.states)
+
+
+@pytest.mark.parametrize("fault, destination, solver, recording", FAST)
+def test_a_fault_fails_alike_in_both_modes(fault, destination, solver, recording):
+    check_case(fault, destination, solver, recording)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("fault, destination, solver, recording",
+                         [c for c in CASES if c not in FAST])
+def test_every_fault_case_fails_alike_in_both_modes(fault, destination, solver, recording):
+    check_case(fault, destination, solver, recording)
+
+
+def test_run_out_writes_the_partial_result_in_the_accelerated_mode(tmp_path, capsys):
+    """Before: the accelerated mode's run raised the evaluator's ExpressionError, which
+    is no SimulationError, so `--out` wrote nothing."""
+    path = tmp_path / "faults.yaml"
+    dump(faulty("index", "state"), path)
+    out = tmp_path / "run.npz"
+    code = main(["run", str(path), "--mode", "accelerated", "--solver", "rk4", "--dt", "0.05",
+                 "--t-final", "1", "--out", str(out), "--quiet"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert f"block 'index_state' (Fcn at {path}:" in err
+    assert "output out failed at t = 0.275 s with input in = 0.275" in err
+    assert f"the partial result up to t = 0.25 s is saved in {out}, marked partial" in err
+    saved = Result.load(out)
+    assert saved.meta["partial"]
+    np.testing.assert_allclose(saved.t, np.arange(6) * 0.05, rtol=0, atol=1e-15)
+    # x_index integrates Fcn's output 1.0 (index 0) until the fault: x = t exactly (rk4)
+    np.testing.assert_allclose(saved["x_index.out"], saved.t, rtol=0, atol=1e-15)
