@@ -69,6 +69,19 @@ class SampleTime:
         return n
 
 
+# The smallest discrete period (s): hit times and the fundamental step are exact
+# fractions of denominator up to 1e9 (fundamental_step), so a shorter period would round
+# to no step at all; a subnormal one (1e-320) is no period anyone means.
+MIN_PERIOD = 1e-9
+
+
+def check_period(period: float) -> None:
+    """ValueError unless a discrete period is at least MIN_PERIOD."""
+    if 0.0 < period < MIN_PERIOD:
+        raise ValueError(f"period {period:g} s is below the smallest period, "
+                         f"{MIN_PERIOD:g} s")
+
+
 CONTINUOUS = SampleTime(0.0)
 CONSTANT = SampleTime(math.inf)
 INHERITED = SampleTime(-1.0)
@@ -95,6 +108,7 @@ def parse_sample_time(value) -> SampleTime:
     if st.period < 0 and st.period != -1.0:
         raise ValueError(f"must be > 0 (discrete), 0 (continuous), inf (constant) or "
                          f"-1 (inherited), got period {st.period}")
+    check_period(st.period)
     if st.is_discrete and not (0.0 <= st.offset < st.period):
         raise ValueError(f"offset must satisfy 0 <= offset < period, got offset {st.offset} "
                          f"with period {st.period}")

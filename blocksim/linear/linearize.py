@@ -13,6 +13,7 @@ from .interconnect import Points, Wiring, continuous, discrete
 from .linear_model import LinearModel
 from .operating_point import evaluate_at, operating_point
 from .pade import pade_state_space
+from ..sample_time import check_period
 
 _ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
 
@@ -165,6 +166,10 @@ def _sample_time(value):
         Ts = float("nan")
     if not (np.isfinite(Ts) and Ts > 0):
         raise LinearizationError(f"linearize: sample_time must be a period > 0 in s, got {value!r}")
+    try:
+        check_period(Ts)
+    except ValueError as exc:
+        raise LinearizationError(f"linearize: sample_time: {exc}") from None
     return Ts
 
 

@@ -104,3 +104,27 @@ def test_counter_off_the_event(solver, options):
 def test_counter_with_an_event_at_a_hit_fixed_step():
     r = simulate(counter_and_step(0.3), t_final=1.0, solver="rk4", dt=0.1)
     assert r["n.out1"][-1] == 10.0
+
+
+@pytest.mark.parametrize("period", [1e-320, 5e-324, 1e-10])
+def test_a_period_below_the_smallest_is_refused_in_one_line(period):
+    """Issue 27 item 12: `--sample-time 1e-320` was accepted. Hit times are fractions of
+    denominator up to 1e9 (fundamental_step), so a period under 1e-9 s has no step; a
+    subnormal one means nothing. Refused where the parameter is read, and by linearize."""
+    from blocksim import BlocksimError, ParameterError, linearize
+    message = f"period {period:g} s is below the smallest period, 1e-09 s"
+    with pytest.raises(ParameterError) as info:
+        blocks.ZeroOrderHold(sample_time=period)
+    assert str(info.value) == f"ZeroOrderHold: parameter 'sample_time' {message}"
+    d = Diagram("lag")
+    d.add("u", blocks.Constant(value=1.0))
+    d.add("g", blocks.Gain(gain=2.0))
+    d.connect("u.out", "g.in")
+    with pytest.raises(BlocksimError) as info:
+        linearize(d, ["g.in"], ["g.out"], sample_time=period)
+    assert str(info.value) == f"linearize: sample_time: {message}"
+    assert "\n" not in str(info.value)
+
+
+def test_the_smallest_period_is_accepted():
+    assert blocks.ZeroOrderHold(sample_time=1e-9).sample_time.period == 1e-9
