@@ -3,8 +3,10 @@ partial rows and the same message (issue 27 item 3; DESIGN.md: "Both modes fail 
 
 The fault matrix, 3 × 2 × 3 × 2 = 36 cases:
 
-* the fault: a division by zero (`1 / (1 - (u > a))`, a kernel numba compiles: it raises
-  ZeroDivisionError where numpy's scalars give inf), an index out of range
+* the fault: a division by zero (`1 / int(1 - (u > a))`, a kernel numba compiles; by
+  the whole number 0, so that the normal mode raises too: numpy's float scalars would
+  give inf, and the normal mode reports a non-finite value no better than the
+  accelerated one), an index out of range
   (`[1.0, 2.0][2 * (u > a)]`, a computed index: the evaluator runs it, called back from
   the compiled code) and an overflow (`10 ** (400 * (u > a))`: the normal mode's Python
   raises OverflowError, the compiled pow gives inf);
@@ -39,7 +41,9 @@ from blocksim.cli import main
 from blocksim.files.dumper import dump
 from blocksim.run.result import Result
 
-FAULTS = {"division": "1 / (1 - (u > a))", "index": "[1.0, 2.0][2 * (u > a)]",
+from mode_check import assert_same
+
+FAULTS = {"division": "1 / int(1 - (u > a))", "index": "[1.0, 2.0][2 * (u > a)]",
           "overflow": "10 ** (400 * (u > a))"}
 DESTINATIONS = ("state", "scope")
 SOLVERS = {"rk4": 0.05, "rk45": 0.02, "radau": 0.02}   # -> the largest step (s)
@@ -104,12 +108,11 @@ def check_case(fault, destination, solver, recording):
     # the rows of every step before the failing one are kept, none after the onset
     grid = GRID if recording == "grid" else 0.0
     assert ONSET - SOLVERS[solver] - grid < n.t[-1] <= ONSET
-    np.testing.assert_array_equal(a.t, n.t)
-    assert a.names == n.names
-    for name in n.names:   # the Scopes' logs included, with their own times
+    # the same rows (times exactly; values to mode_check's 1e-10: a grid row's state
+    # from scipy's interpolant at many times at once may differ in the last bit)
+    assert_same(n, a)
+    for name in n.logs:   # the Scopes' logs, at their own times
         np.testing.assert_array_equal(a.time_of(name), n.time_of(name), err_msg=name)
-        np.testing.assert_array_equal(a[name], n[name], err_msg=name)
-    np.testing.assert_array_equal(a.states, n.states)
 
 
 @pytest.mark.parametrize("fault, destination, solver, recording", FAST)
