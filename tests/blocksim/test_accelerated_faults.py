@@ -36,7 +36,8 @@ import numpy as np
 import pytest
 
 from blocks import Clock, Fcn, Integrator, Scope
-from blocksim import Diagram, SimulationError, simulate
+from blocks._util import discrete_state
+from blocksim import Block, Diagram, SimulationError, simulate
 from blocksim.cli import main
 from blocksim.files.dumper import dump
 from blocksim.run.result import Result
@@ -145,3 +146,44 @@ def test_run_out_writes_the_partial_result_in_the_accelerated_mode(tmp_path, cap
     np.testing.assert_allclose(saved.t, np.arange(6) * 0.05, rtol=0, atol=1e-15)
     # x_index integrates Fcn's output 1.0 (index 0) until the fault: x = t exactly (rk4)
     np.testing.assert_allclose(saved["x_index.out"], saved.t, rtol=0, atol=1e-15)
+
+
+def _count_until(t, u, x, d):
+    """The work state plus one at each major step; a division by zero from 0.3 s on."""
+    return d + 1.0 / (1.0 - (1.0 if t > 0.3 else 0.0))
+
+
+class FailingUpdate(Block):
+    """A work state updated at every major step by a kernel that fails at 0.3 s."""
+
+    def setup(self):
+        self.add_input("in")
+        self.add_discrete_state(0.0)
+        self.add_output("out", feedthrough=False)
+        self.add_kernel("outputs", discrete_state)
+        self.add_kernel("update", _count_until)
+
+
+@pytest.mark.parametrize("recording", RECORDINGS)
+def test_an_update_failing_after_a_native_step_fails_alike(recording):
+    """The native segment takes the step to 0.3 s, then its per-step update raises: the
+    step stands (its rows kept), the update wrote nothing, and the loop runs it in
+    Python, which names the block. Expected: the update counts the major steps at 0.05,
+    ..., 0.25 s (5; and 1 at the start), and fails at the step that reaches 0.3 s."""
+    d = Diagram("failing_update")
+    d.add("clock", Clock())
+    d.add("f", FailingUpdate())
+    d.add("x", Integrator())
+    d.connect("clock.out", "f.in")
+    d.connect("f.out", "x.in")
+    o = options("rk4", recording)
+    normal, accelerated = failure(d, "normal", **o), failure(d, "accelerated", **o)
+    assert str(accelerated) == str(normal)
+    assert normal.block == accelerated.block == "f"
+    assert accelerated.time == normal.time == pytest.approx(0.3, abs=1e-15)
+    assert "update failed at t = 0.3 s" in str(accelerated)
+    assert accelerated.result.stats["native_steps"] == 6   # the steps 0 → 0.3 s
+    assert_same(normal.result, accelerated.result)
+    for r in (normal.result, accelerated.result):
+        assert r.t[-1] == pytest.approx(0.3, abs=1e-15)
+        np.testing.assert_array_equal(r.final_state.d, [6.0])   # not updated twice
