@@ -174,8 +174,12 @@ def _updates(model) -> list[str]:
                   f"            g = crossings(t, x, {_read_crossings(model)}, D, M, H, P, FB)"]
     lines += ["            if FL[0] != 0.0:",
               "                FL[0] = 0.0",
-              "                break"]
-    return lines + _progress(model.n_zero_crossings, 0, "        ")
+              "                break",
+              "            W[3] = n_dense",
+              "            W[6 + x.size:6 + 2 * x.size] = f0"]
+    if model.n_zero_crossings:
+        lines.append("            W[6 + 2 * x.size:6 + 2 * x.size + g.size] = g")
+    return lines + ["        W[5] = 0"]
 
 
 def _read_crossings(model) -> str:
