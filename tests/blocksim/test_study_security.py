@@ -184,7 +184,8 @@ def test_a_member_that_never_ends_times_out_with_its_partial_result(tmp_path):
     # the timed-out member's partial result: marked so, its rows the exact discretisation's
     partial = blocksim.Result.load(out / "traces" / f"{endless['member']}.npz")
     assert partial.meta["partial"] is True and partial.meta["error"] == endless["error"]
-    assert partial.t[-1] == float(endless["error"].split("t = ")[1].split(" s")[0])
+    # the message prints the time to 9 significant digits: the last row's time, so printed
+    assert f"{partial.t[-1]:.9g}" == endless["error"].split("t = ")[1].split(" s")[0]
     assert 0.0 < partial.t[-1] < 5.0 and len(partial.t) >= 2
     n = np.round(partial.t / ENDLESS)
     np.testing.assert_allclose(partial["y.out"], sampled(ENDLESS, n), rtol=1e-6, atol=1e-15)
