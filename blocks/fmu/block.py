@@ -19,6 +19,7 @@ import numpy as np
 
 from blocksim import Block, Data, FilePath, Number, Param, Text
 from blocksim.block import Unavailable
+from blocksim.sample_time import CONTINUOUS
 from blocksim.errors import BlocksimError, StopSimulation
 
 from .archive import FmuRefused
@@ -96,7 +97,10 @@ class FMU(Block):
             self.add_discrete_state(np.zeros(1 + sum(sizes)))
             self.set_sample_time(spec.step, name="step")
         else:
-            self.add_continuous_state(np.array(spec.x0, dtype=float), shape=(spec.n_states,))
+            if spec.n_states:
+                self.add_continuous_state(np.array(spec.x0, dtype=float), shape=(spec.n_states,))
+            else:   # an FMU of outputs only: still evaluated at every instant
+                self.set_sample_time(CONTINUOUS)
             self.add_discrete_state(np.zeros(1))
             self.add_zero_crossings(spec.n_indicators + 1, "either")
 
@@ -134,6 +138,8 @@ class FMU(Block):
             fmu = self._instance(t, [key])
             return None, np.concatenate([[key], self._read_outputs(t, fmu)])
         fmu = self._instance(t, [key])
+        if not self.spec.n_states:
+            return None, np.array([key])
         return self._call("to initialise", t, fmu.states, self.spec.n_states), np.array([key])
 
     def _read_outputs(self, t, fmu):
@@ -192,11 +198,17 @@ class FMU(Block):
         fmu.step_event = False
         if self._call("in event mode", t, fmu.event):
             raise StopSimulation(f"the FMU {self.spec.path} asked to terminate at t = {t:.9g} s")
+        if not self.spec.n_states:
+            return None, None
         return self._call("in event mode", t, fmu.states, self.spec.n_states), None
 
     def update(self, t, u, x, d):
         if self.spec.interface == "co-simulation":
             fmu = self._instance(t, d)
+            if abs(fmu.time - t) > 1e-9 * max(1.0, abs(t)):
+                raise FmuError(f"the FMU {self.spec.path}'s co-simulation instance is at "
+                               f"t = {fmu.time:.9g} s, not at the run's time: a saved state "
+                               f"is continued once, from the end of the run that made it")
             self._call("to take its inputs", t, fmu.set_inputs, u, self.in_ports)
             self._call("its step", t, fmu.do_step, t, self.spec.step)
             return np.concatenate([np.ravel(d)[:1], self._read_outputs(t, fmu)])

@@ -73,6 +73,7 @@ class Instance:
         self.next_event = np.inf
         self.step_event = False   # completedIntegratorStep asked for event mode
         self.fmi3 = spec.version == "3.0"
+        self.time = t0            # co-simulation: the FMU's own time
         self.fmu = self._instantiate()
         self._initialise(t0)
 
@@ -224,6 +225,7 @@ class Instance:
 
     def do_step(self, t: float, h: float) -> None:
         result = self.call(self.fmu.doStep, t, h)
+        self.time = t + h
         if self.fmi3 and result[1]:
             raise FmuCallError("the FMU asked to terminate the simulation")
 

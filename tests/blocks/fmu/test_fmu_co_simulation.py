@@ -53,3 +53,20 @@ def test_a_discarded_step_stops_the_run_with_the_fmus_message(fmu, fmi):
     assert str(info.value) == (
         f"block 'plant' (FMU) update failed at t = 0 s with input F = 5: the FMU {path} "
         f"failed its step: fmi{fmi}DoStep returned fmiDiscard: the force F exceeds F_max")
+
+
+def test_a_saved_state_continues_once_then_is_refused(fmu):
+    # the reference: one run straight through; the FMU's state is inside its instance,
+    # so a second continuation from the same saved state is refused, not wrong
+    path = fmu("msd", 3, ("cs",))
+    model = pi_loop(blocks.FMU(path, step=H), "y").compile()
+    whole = blocksim.simulate(model, t_final=0.4, solver="rk4", dt=H)
+    half = blocksim.simulate(model, t_final=0.2, solver="rk4", dt=H)
+    rest = blocksim.simulate(model, t_final=0.4, solver="rk4", dt=H,
+                             initial_state=half.final_state)
+    assert rest["plant.y"][-1] == pytest.approx(whole["plant.y"][-1], abs=1e-12)
+    with pytest.raises(SimulationError) as info:
+        blocksim.simulate(model, t_final=0.4, solver="rk4", dt=H, initial_state=half.final_state)
+    assert str(info.value).endswith(
+        f"the FMU {path}'s co-simulation instance is at t = 0.4 s, not at the run's time: a "
+        f"saved state is continued once, from the end of the run that made it")
