@@ -104,6 +104,9 @@ class FMU(Block):
             self.add_discrete_state(np.zeros(1))
             self.add_zero_crossings(spec.n_indicators + 1, "either")
 
+    def has_update(self) -> bool:
+        return self.spec is not None   # doStep / completedIntegratorStep; none without a file
+
     def describe(self) -> str:
         """The FMU's ports, parameters and interface, one per line."""
         spec = self.spec

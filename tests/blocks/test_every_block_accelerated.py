@@ -393,6 +393,9 @@ case("PressureSource", lambda: (PressureSource(pressure=3e6), {}))
 case("SeaState", lambda: (SeaState(n_components=40, ramp_time=20.0), {}))
 case("SeaState[no ramp]", lambda: (SeaState(n_components=40, ramp_time=0.0), {}))
 case("SeaStateFromTable", lambda: (SeaStateFromTable(**SeaStateFromTable.example()), {}))
+# An FMU's callbacks call its binary through FMPy: in Python by design, with the run's
+# warning (tests/blocks/fmu/test_fmu_model_exchange.py); without a file it has none
+case("FMU", lambda: (blocks.FMU(), {}))
 case("SeaStateFromTable[hold]", lambda: (SeaStateFromTable(
     **SeaStateFromTable.example(), out_of_range="hold"), {}))
 
