@@ -16,7 +16,7 @@ import networkx as nx
 import numpy as np
 
 from ..block import DIRECTIONS, Block
-from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError
+from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError, did_you_mean
 from ..diagram.flatten import flatten
 from ..run.options import RunOptions, check_setting
 from ..sample_time import CONSTANT, CONTINUOUS, SampleTime
@@ -159,8 +159,13 @@ def compile_diagram(diagram, algebraic_loops: str | None = None, zero_crossings=
     for s in signals:
         s.offset = offset
         offset += s.size
-    return Model(diagram, blocks, signals, tasks, order, flat.aliases,
-                 zero_crossings=bool(zero_crossings))
+    model = Model(diagram, blocks, signals, tasks, order, flat.aliases,
+                  zero_crossings=bool(zero_crossings))
+    for name in diagram.log:   # a Python API's `d.log`; a file's is checked at load
+        if name not in model.signal_index:
+            raise DiagramError(f"log: no signal '{name}' in diagram '{diagram.name}'."
+                               + did_you_mean(name, model.signal_index))
+    return model
 
 
 def _check_log_names(blocks):

@@ -1,7 +1,8 @@
 """Diagram and Subsystem: the builders users wire blocks with.
 
 A Diagram holds named blocks (or subsystems) and wires from output ports to input
-ports, in a networkx multigraph. It checks only what it must to store the wiring;
+ports, in a networkx multigraph. `connect` refuses an unknown block or port where the
+mistake is made (a subsystem's ports, which may be exported later, excepted);
 `compile()` checks the rest with the whole picture in view.
 """
 
@@ -101,11 +102,29 @@ class Diagram:
         if not destinations:
             raise DiagramError(f"{self.name}: connect({source!r}) needs at least one destination")
         src_block, src_port = split_endpoint(source)
+        self._check_end(source, "from", origin)
+        for dst in destinations:
+            self._check_end(dst, "to", origin)
         for dst in destinations:
             dst_block, dst_port = split_endpoint(dst)
             self.wires.append(Wire(src_block, src_port, dst_block, dst_port, origin))
             self.graph.add_edge(src_block, dst_block, src_port=src_port, dst_port=dst_port)
         return self
+
+    def _check_end(self, text: str, role: str, origin: str | None):
+        """Refuse an unknown block or port here, where the mistake is made, with the
+        message compile() would give; a subsystem's ports may still be declared later,
+        so those are left to compile()."""
+        from .flatten import find_endpoint, subsystem_at
+        if isinstance(subsystem_at(self, text, role), Subsystem):
+            return
+        try:
+            find_endpoint(self, text, role)
+        except DiagramError as exc:
+            place = "subsystem" if isinstance(self, Subsystem) else "diagram"
+            where = f"in {place} '{self.name}'"
+            raise DiagramError(f"{origin}: {where}: {exc}" if origin else f"{where}: {exc}") \
+                from None
 
     def compile(self, algebraic_loops: str | None = None, zero_crossings: bool | None = None):
         """Flatten, check and schedule the diagram into a `Model` (see compile.py).

@@ -88,6 +88,18 @@ def find_endpoint(diagram: Diagram, text: str, role: str, prefix: str = ""):
     return item, path, port
 
 
+def subsystem_at(diagram: Diagram, text: str, role: str):
+    """The Subsystem that endpoint `text` names, or None (a block, or a name that
+    find_endpoint will refuse)."""
+    try:
+        written, _ = split_endpoint(text)
+        inner, prefix, name = _descend(diagram, "", written, role)
+        item = _lookup(inner, prefix, name, role)
+    except DiagramError:
+        return None
+    return item if isinstance(item, Subsystem) else None
+
+
 def _lookup(diagram: Diagram, prefix: str, name: str, role: str):
     blocks = diagram.blocks
     if name not in blocks:

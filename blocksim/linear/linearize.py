@@ -38,12 +38,13 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
     if pade is not None and (not isinstance(pade, int) or isinstance(pade, bool) or pade < 0):
         raise LinearizationError(f"linearize: pade must be an order N >= 0, got {pade!r}")
     Ts = _sample_time(sample_time)
-    point = operating_point(model, at)
-    ctx, S = evaluate_at(model, point)
+    # the names are checked before any solve or run to the operating point
     in_elems = [e for name in inputs for e in _elements(model, name)]
     out_elems = [e for name in outputs for e in _elements(model, name)]
     cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
                  for e in _elements(model, name)]
+    point = operating_point(model, at)
+    ctx, S = evaluate_at(model, point)
     return _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 

@@ -14,27 +14,24 @@ from engine_helpers import first_order_lag_loop
 def test_unknown_block_in_a_connection_names_the_nearest():
     d = first_order_lag_loop()
     d.add("g", blocks.Gain(2.0))
-    d.connect("yy", "g")
-    with pytest.raises(DiagramError) as err:
-        d.compile()
+    with pytest.raises(DiagramError) as err:   # refused where the mistake is made
+        d.connect("yy", "g")
     assert "connection from unknown block 'yy'. Did you mean 'y'?" in str(err.value)
 
 
 def test_unknown_port_names_the_valid_ones():
     d = first_order_lag_loop()
     d.add("g", blocks.Gain(2.0))
-    d.connect("y.output", "g")
-    with pytest.raises(DiagramError) as err:
-        d.compile()
+    with pytest.raises(DiagramError) as err:   # refused where the mistake is made
+        d.connect("y.output", "g")
     assert "block 'y' (Integrator) has no output 'output'. Did you mean 'out'?" in str(err.value)
 
 
 def test_bare_name_of_a_block_with_several_inputs():
     d = first_order_lag_loop()
     d.add("s", blocks.Sum("++"))
-    d.connect("y", "s")
-    with pytest.raises(DiagramError) as err:
-        d.compile()
+    with pytest.raises(DiagramError) as err:   # refused where the mistake is made
+        d.connect("y", "s")
     # the loader's message, the same since both use flatten.find_endpoint
     assert "block 's' (Sum) has inputs in1, in2; name the port as 's.<port>'" in str(err.value)
 

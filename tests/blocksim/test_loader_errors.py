@@ -263,7 +263,7 @@ NESTED = textwrap.dedent("""\
 
 def test_a_file_and_the_python_api_report_a_bad_path_alike(tmp_path):
     # One resolver (flatten.find_endpoint) for both: the loader's message at the line,
-    # and compile's after the place, are the same text.
+    # and connect()'s (compile's) after the place, are the same text.
     err = error_of(tmp_path, NESTED)
     assert err.line == 9
     assert err.reason == "connection from unknown block 's/gian'. Did you mean 'gain'?"
@@ -273,9 +273,8 @@ def test_a_file_and_the_python_api_report_a_bad_path_alike(tmp_path):
     s.add_input("u", "gain")
     s.add_output("y", "gain")
     d.add("sink", blocks.Terminator())
-    d.connect("s/gian.out", "sink")
-    with pytest.raises(blocksim.DiagramError) as info:
-        d.compile()
+    with pytest.raises(blocksim.DiagramError) as info:   # at connect(), compile's message
+        d.connect("s/gian.out", "sink")
     assert str(info.value) == ("in diagram 'api': connection from unknown block 's/gian'. "
                                "Did you mean 'gain'?")
 
