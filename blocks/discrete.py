@@ -249,6 +249,17 @@ class DiscreteIntegrator(Block):
         self.add_kernel("outputs", discrete_integrator_outputs, *rule)
         self.add_kernel("update", discrete_integrator_update, *rule)
 
+    def running_state(self, d):
+        """Started: out[n] = out[n−1] + K·Ts·(integrand), not the first hit's x0."""
+        return _started(d)
+
+
+def _started(d):
+    """The work state with its 'started' flag (element 0 of the last axis) set."""
+    d = np.array(d, dtype=float)
+    d[..., 0] = 1.0
+    return d
+
 
 ANTI_WINDUP = ("none", "clamping", "back_calculation")
 
@@ -410,6 +421,10 @@ class DiscretePID(Block):
         self.add_kernel("outputs", pid_outputs if feed else pid_outputs_no_feedthrough,
                         step, limits)
         self.add_kernel("update", PID_UPDATES[self.anti_windup, feed], step, limits)
+
+    def running_state(self, d):
+        """Started: the integral and filter advance, as after the first hit."""
+        return _started(d)
 
     def _out_shape(self, shapes):
         try:

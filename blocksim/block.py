@@ -51,6 +51,10 @@ Contract for whoever writes a block (the engine relies on each point):
    - `linear_delay()` returns τ (s) if the block is a pure delay out(t) = in(t − τ);
      linearisation then refuses it, or replaces it by a Padé approximation on request.
      Default None.
+   - `running_state(d)` returns the discrete/work state `d` as the block has it on its
+     running branch, after its first hit: a block whose first hit differs (a start-up
+     flag, Simulink's out[0] = x0) is linearised in discrete time there, not on its
+     start-up branch. Default `d`.
 6. Declare direct feedthrough per output honestly: an output that reads an input at
    the same instant must list it, an output that does not must not, or the engine
    reports false algebraic loops or computes with stale values.
@@ -485,6 +489,10 @@ class Block:
     def linear_delay(self) -> float | None:
         """τ (s) if out(t) = in(t − τ) (a pure delay), else None."""
         return None
+
+    def running_state(self, d: Value) -> Value:
+        """The discrete/work state on the block's running branch (see the contract)."""
+        return d
 
     def modes(self, t: float, u: tuple, x: Value | None, d: Value | None,
               m: Value) -> Value:

@@ -44,6 +44,8 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
     cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
                  for e in _elements(model, name)]
     point = operating_point(model, at)
+    if Ts is not None:
+        point = _running(model, point)
     ctx, S = evaluate_at(model, point)
     return _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
@@ -136,6 +138,18 @@ def _points(wiring, in_elems, out_elems, cut_elems) -> Points:
         row = wiring.offsets[sid] + k
         (M_read if cut[row] else M_source)[i, row] = 1.0
     return Points(E, cut, M_read, M_source)
+
+
+def _running(model, point):
+    """The point with each block's discrete state on its running branch
+    (`Block.running_state`): the update a block takes after its first hit is the one
+    linearised, not its start-up (a DiscreteIntegrator's out[0] = x0 gives 0)."""
+    point = point.copy()
+    for cb in model.blocks:
+        if cb.d_shape is not None and cb.d_size:
+            part = point.d[cb.d_start:cb.d_start + cb.d_size]
+            part[:] = np.ravel(cb.block.running_state(part.reshape(cb.d_shape)))
+    return point
 
 
 def _as_model(model):
