@@ -147,8 +147,9 @@ class Integrator(Block):
         self._hi, self._lo = float(np.max(self.upper)), float(np.min(self.lower))
 
     def setup(self):
-        self.add_input("in")
         shape = None if self.x0.ndim == 0 else self.x0.shape
+        # an x0 with a shape is the input's too: a scalar fed to x0=[1.0] is a ShapeError
+        self.add_input("in", shape=shape)
         self.add_continuous_state(self.x0, shape=shape or "in")
         # a scalar x0 takes the input's shape; in a loop of unknown shapes it is scalar
         out_shape = self._with_x0_check(shape) if self.external_x0 else shape or like_input()

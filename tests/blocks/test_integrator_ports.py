@@ -83,6 +83,21 @@ def test_an_x0_input_of_the_wrong_shape_is_refused_at_compile():
             [("rate", "i.in"), ("start", "i.x0")], 1.0)
 
 
+@pytest.mark.parametrize("x0, expects", [([1.0], "(1,)"), ([[0.0, 1.0]], "(1, 2)")])
+def test_a_scalar_into_an_x0_with_a_shape_is_refused_at_compile(x0, expects):
+    """x0 fixes the state's shape; its derivative is the input, so a scalar input cannot
+    drive it (it used to compile and fail at the first derivative)."""
+    from blocksim import Diagram, ShapeError
+    d = Diagram("d")
+    d.add("u", blocks.Constant(1.0))
+    d.add("i", blocks.Integrator(x0=x0))
+    d.connect("u", "i")
+    with pytest.raises(ShapeError) as err:
+        d.compile()
+    assert str(err.value) == (f"shape mismatch: 'u.out' has shape () but input 'i.in' "
+                              f"(Integrator) expects {expects}")
+
+
 def test_a_matrix_state_resets_to_its_x0_input():
     """A 2×2 state integrating ones, reset at t = 1 to the x0 input [[1, 2], [3, 4]]: at
     t = 1.5 it holds x0 + 0.5 (to the 1e-12-s delay of a reset noticed at a hit)."""
