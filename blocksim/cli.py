@@ -10,8 +10,9 @@
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
-    blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
-                      [--bode PNG] [--margins] [--pade N] [--sample-time TS]
+    blocksim linearize FILE (--input SIG --output SIG | --open-loop SIG) [--at steady|T]
+                      [--set ...] [--json] [--bode PNG] [--margins] [--pade N]
+                      [--sample-time TS]
     blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
                    [--metric NAME=EXPR] [--workers N | --scheduler ADDRESS] [--out DIR]
     blocksim --version
@@ -354,11 +355,14 @@ def _add_linearize(sub, common, overrides):
                          description="Linearise a diagram file: poles, DC gain, transfer "
                                      "function and margins (see docs/linearize.md).")
     lin.add_argument("file", help="diagram file (.yaml)")
-    lin.add_argument("--input", dest="inputs", action="append", required=True, metavar="SIG",
+    lin.add_argument("--input", dest="inputs", action="append", default=[], metavar="SIG",
                      help="a signal where a perturbation is added (block.port, block.port[i]); "
                           "repeatable")
-    lin.add_argument("--output", dest="outputs", action="append", required=True, metavar="SIG",
+    lin.add_argument("--output", dest="outputs", action="append", default=[], metavar="SIG",
                      help="a signal measured; repeatable")
+    lin.add_argument("--open-loop", dest="open_loops", action="append", default=[],
+                     metavar="SIG", help="cut the loop open at this signal; alone: the loop "
+                     "transfer L there (with --margins, the loop's margins); repeatable")
     lin.add_argument("--at", metavar="steady|T", help="operating point: 'steady' (solve the "
                      "steady state) or a time T in s of a run (default: the initial state)")
     lin.add_argument("--pade", type=int, metavar="N", help="replace transport delays by an "
@@ -391,12 +395,29 @@ def cmd_linearize(args):
 
     from .errors import LinearizationError
 
+    loop = args.open_loops and not args.inputs and not args.outputs
+    if not loop and not (args.inputs and args.outputs):
+        print("blocksim linearize: error: give --input and --output, or --open-loop SIG "
+              "alone for the loop transfer at SIG", file=sys.stderr)
+        return EXIT_USAGE
+    if loop and len(args.open_loops) > 1:
+        print("blocksim linearize: error: the loop transfer is taken at one signal: give one "
+              "--open-loop (or --input and --output with it)", file=sys.stderr)
+        return EXIT_USAGE
+    if args.bode:
+        check_output(args.bode, image_formats(), "--bode")
     model = _load(args).compile()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            lin = linearize(model, args.inputs, args.outputs, at=_operating_point(args.at),
-                            pade=args.pade, sample_time=args.sample_time)
+            if loop:
+                from .linear import loop_transfer
+                lin = loop_transfer(model, args.open_loops[0], at=_operating_point(args.at),
+                                    pade=args.pade, sample_time=args.sample_time)
+            else:
+                lin = linearize(model, args.inputs, args.outputs, at=_operating_point(args.at),
+                                pade=args.pade, sample_time=args.sample_time,
+                                open_loops=args.open_loops)
         except LinearizationError as exc:
             raise LinearizationError(str(exc).removeprefix("linearize: ")) from exc
     for w in caught:
@@ -418,6 +439,8 @@ def cmd_linearize(args):
     if args.bode:
         import matplotlib.pyplot as plt
         plt.close(lin.bode(path=args.bode))
+        print(f"wrote the Bode plot of {', '.join(lin.outputs)} from {', '.join(lin.inputs)} "
+              f"to {args.bode}", file=sys.stderr if args.json else sys.stdout)
     return EXIT_OK
 
 
