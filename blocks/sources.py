@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-from blocksim import CONSTANT, Array, Block, Flag, Number, Param, Rate, Text
+from blocksim import CONSTANT, Array, Block, FilePath, Flag, Number, Param, Rate, Text
+from blocksim.files.file_refs import FileRefused, read_text
 
 from . import _tables as tables
 from ._util import UNSET, broadcast_params, require_discrete, scalar_or_array
@@ -418,7 +419,8 @@ class FromTable(_Segmented):
 
     time = Param(Array(ndim=1), [], "sample times, strictly increasing", unit="s")
     values = Param(Array(), [], "samples: one row per time", unit="any")
-    file = Param(Text(), "", "CSV file to read instead of time/values")
+    file = Param(FilePath(), "", "CSV file to read instead of time/values (relative to the "
+                                 "diagram file when loaded from one)")
     interpolation = Param(Text(("linear", "zero_order")), "linear",
                           "between samples: linear, or hold the last sample")
     after_end = Param(Text(("hold", "extrapolate")), "hold",
@@ -443,20 +445,36 @@ class FromTable(_Segmented):
             self.fail("time", "must be strictly increasing")
 
     def _read_csv(self, path):
+        """Rows of numbers; the file's content is never quoted (it may be any file)."""
         try:
-            with open(path, encoding="utf-8") as fh:
-                lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+            # a regular file of bounded size only: not a FIFO, a device or a folder
+            text = read_text(path)
+        except FileRefused as exc:
+            self.fail("file", f"{path!r}: {exc}")
+        except UnicodeDecodeError:
+            self.fail("file", f"{path!r}: not a text file (UTF-8)")
         except OSError as exc:
-            self.fail("file", f"cannot be read: {exc}")
+            self.fail("file", f"cannot be read: {exc.strerror or type(exc).__name__}: {path!r}")
+        lines = [(n, ln) for n, ln in enumerate(text.splitlines(), 1)
+                 if ln.strip() and not ln.lstrip().startswith("#")]
         try:
-            float(lines[0].split(",")[0])
+            float(lines[0][1].split(",")[0])
         except (ValueError, IndexError):
             lines = lines[1:]            # a header line
-        try:
-            data = np.array([[float(c) for c in ln.split(",")] for ln in lines], dtype=float)
-        except ValueError as exc:
-            self.fail("file", f"{path!r}: not a table of numbers ({exc})")
-        if data.ndim != 2 or data.shape[0] == 0 or data.shape[1] < 2:
+        rows = []
+        for lineno, line in lines:
+            fields = line.split(",")
+            for col, field in enumerate(fields, 1):
+                try:
+                    float(field)
+                except ValueError:
+                    self.fail("file", f"{path!r}, line {lineno}: column {col} is not a number")
+            rows.append([float(c) for c in fields])
+            if len(rows[-1]) != len(rows[0]):
+                self.fail("file", f"{path!r}, line {lineno}: {len(rows[-1])} values, but the "
+                                  f"first data row has {len(rows[0])}")
+        data = np.array(rows, dtype=float).reshape(len(rows), -1)
+        if data.shape[0] == 0 or data.shape[1] < 2:
             self.fail("file", f"{path!r}: needs rows of 'time, value[, value ...]', got "
                               f"shape {data.shape}")
         if not np.all(np.isfinite(data)):

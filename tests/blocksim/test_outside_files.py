@@ -104,3 +104,56 @@ def test_a_foreign_table_file_is_not_quoted_and_a_fifo_does_not_wait(tree):
     os.mkfifo(tree / "d" / "pipe.csv")
     with pytest.raises(DiagramFileError, match="not a regular file"):
         blocksim.load(top(tree, "blocks:\n  s: {type: SeaStateFromTable, file: pipe.csv}\n"))
+
+
+# ---- FromTable's file: the same checks as every file a diagram names (issue 27 item 11) ---
+def _from_table(tree, ref):
+    return top(tree, f"blocks:\n  s: {{type: FromTable, file: '{ref}'}}\n")
+
+
+def test_from_table_reading_etc_passwd_is_refused_and_never_quoted(tree):
+    # the attack: a diagram naming a system file; refused as outside the folder, and
+    # with --allow-outside read as a table that is not one, its content unquoted
+    (tree / "passwd").write_text(f"root:x:0:0:{SECRET}:/root:/bin/bash\n"
+                                 f"{SECRET}:x:1:1::/usr/sbin:/usr/sbin/nologin\n")
+    path = _from_table(tree, str(tree / "passwd"))
+    with pytest.raises(DiagramFileError) as err:
+        blocksim.load(path)
+    assert err.value.reason.startswith(f"'{tree / 'passwd'}' is an absolute path")
+    with pytest.raises(DiagramFileError, match="leads outside the diagram's folder"):
+        blocksim.load(_from_table(tree, "../passwd"))
+    with pytest.raises(DiagramFileError) as err:
+        blocksim.load(path, allow_outside=True)
+    assert SECRET not in str(err.value) and "/bin/bash" not in str(err.value)
+    assert "line 2: column 1 is not a number" in str(err.value)
+
+
+def test_from_table_on_a_fifo_or_a_device_does_not_wait_or_read(tree, capsys):
+    # the attack: `check` on a FIFO used to wait for a writer for ever, on /dev/zero to
+    # read until memory ran out; now neither is opened for reading as a table
+    os.mkfifo(tree / "d" / "pipe.csv")
+    assert main(["check", _from_table(tree, "pipe.csv")]) == 1
+    assert "not a regular file" in capsys.readouterr().err
+    assert main(["check", _from_table(tree, "/dev/zero"), "--allow-outside"]) == 1
+    assert "not a regular file" in capsys.readouterr().err
+    os.symlink("/dev/zero", tree / "d" / "zero.csv")   # a link inside leading to a device
+    assert main(["check", _from_table(tree, "zero.csv"), "--allow-outside"]) == 1
+    assert "not a regular file" in capsys.readouterr().err
+
+
+def test_from_table_over_the_size_limit_is_not_read(tree):
+    from blocksim.limits import MAX_FILE_BYTES
+    with open(tree / "d" / "big.csv", "wb") as f:   # sparse: no disk or time spent
+        f.truncate(MAX_FILE_BYTES + 1)
+    with pytest.raises(DiagramFileError) as err:
+        blocksim.load(_from_table(tree, "big.csv"))
+    assert f"the file has {MAX_FILE_BYTES + 1} bytes; at most {MAX_FILE_BYTES} are read" \
+        in str(err.value)
+
+
+def test_from_table_inside_the_folder_loads_relative_to_the_diagram(tree):
+    (tree / "d" / "signal.csv").write_text("time,a\n0,0\n1,2\n")
+    diagram = blocksim.load(_from_table(tree, "signal.csv"))
+    assert diagram.blocks["s"].file == str(tree / "d" / "signal.csv")
+    r = blocksim.simulate(diagram, t_final=1.0, solver="rk4", dt=0.5)
+    assert list(r["s.out"]) == list(2.0 * r.t)    # the table's line from (0, 0) to (1, 2)
