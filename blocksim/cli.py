@@ -49,7 +49,8 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
     try:
-        return args.func(args) or EXIT_OK
+        with _concise_warnings(args.command):   # every command's, library ones included
+            return args.func(args) or EXIT_OK
     except BlocksimError as exc:
         if getattr(args, "debug", False):
             raise
@@ -205,9 +206,11 @@ def _save_partial(result, out) -> str:
 
 @contextlib.contextmanager
 def _concise_warnings(command):
-    """Show warnings as one line each, 'blocksim run: warning: ...', without source paths."""
+    """Show warnings as one line each, 'blocksim run: warning: ...', without the source
+    path and line Python adds (numpy's, scipy's, matplotlib's and Dask's too)."""
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"blocksim {command}: warning: {message}", file=sys.stderr)
+        text = " ".join(str(message).split())
+        print(f"blocksim {command}: warning: {text}", file=sys.stderr)
     with warnings.catch_warnings():
         warnings.showwarning = show
         yield
