@@ -67,10 +67,11 @@ def first_run_seconds(cache):
 
 def main(quick=False):
     scale = 0.1 if quick else 1.0
-    rows = [speed_row("mass-spring-damper 100 s", msd_diagram(), msd_rhs, [0.0, 0.0],
-                      100.0 * scale, "x.out", 0),
-            speed_row("50-lag chain 10 s", chain_diagram(50), chain_rhs, np.zeros(50),
-                      10.0 * scale, "x9.out", 9)]
+    msd_t, chain_t = 100.0 * scale, 10.0 * scale     # each row is labelled with its own length
+    rows = [speed_row(f"mass-spring-damper {msd_t:g} s", msd_diagram(), msd_rhs, [0.0, 0.0],
+                      msd_t, "x.out", 0),
+            speed_row(f"50-lag chain {chain_t:g} s", chain_diagram(50), chain_rhs, np.zeros(50),
+                      chain_t, "x9.out", 9)]
     head = (f"{'case (rk4, dt = 1 ms)':26s} {'numpy s':>8s} {'normal s':>9s} {'accel s':>8s} "
             f"{'normal/np':>9s} {'accel/np':>9s} {'normal/accel':>12s} {'|modes|':>8s} "
             f"{'|np|':>8s}")

@@ -64,12 +64,21 @@ def main(argv=None) -> int:
         return 130
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a bad option value (`--dt 1ms`) told in one line, not the usage."""
+
+    def error(self, message):
+        if message.startswith("argument "):
+            self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        super().error(message)
+
+
 def _parser():
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show tracebacks of errors")
-    parser = argparse.ArgumentParser(prog="blocksim", parents=[common],
-                                     description="Simulink-like block-diagram simulation.")
+    parser = _Parser(prog="blocksim", parents=[common],
+                     description="Simulink-like block-diagram simulation.")
     parser.add_argument("--version", action="version", version=f"blocksim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 

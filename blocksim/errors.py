@@ -50,6 +50,10 @@ class ExpressionError(BlocksimError, ValueError):
     """An expression uses something the restricted evaluator does not allow."""
 
 
+class ExpressionLimit(ExpressionError):
+    """An expression asks for more work or memory than the limits allow (blocksim/limits.py)."""
+
+
 class SimulationError(BlocksimError):
     """A run failed. Carries where and when, and the partial `Result` computed so far."""
 

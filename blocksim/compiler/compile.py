@@ -219,7 +219,7 @@ def _bind_inputs(blocks, by_path, wires, signals):
     if missing:
         raise DiagramError("unconnected input" + ("s" if len(missing) > 1 else "") + ": "
                            + ", ".join(missing) + "; connect each input to an output "
-                           "(a Constant or Terminator-style source if it is unused)")
+                           "(a Constant source where no signal is meant)")
 
 
 def _state_shape(decl, cb, in_shapes, what):

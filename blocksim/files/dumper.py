@@ -22,7 +22,9 @@ import yaml
 from ..atomic import write_atomic
 from ..diagram.builders import Diagram, Subsystem
 from ..errors import BlocksimError
+from .expressions import Unevaluated
 from .loader import same_value
+from .values import plain
 from ..params import DiagramParameters, FilePath, Function, Ref
 from ..registry import block_types
 from ..sample_time import SampleTime
@@ -102,6 +104,8 @@ def _parameters(diagram: Diagram, where: str) -> dict:
 
 def _text_or_data(value, loaded, what):
     """The file's expression text while `value` is still what it gave, else the value."""
+    if type(value) is Unevaluated:   # a parameter nothing read: its text, as it was
+        return plain(value.text)
     if loaded is not None and same_value(value, loaded[1]):
         return loaded[0]
     return _data(value, what)

@@ -20,7 +20,7 @@ import operator
 import numpy as np
 
 from .. import limits
-from ..errors import ExpressionError, did_you_mean
+from ..errors import ExpressionError, ExpressionLimit, did_you_mean
 
 MAX_LENGTH = limits.MAX_EXPRESSION_LENGTH
 MAX_NODES = limits.MAX_EXPRESSION_NODES
@@ -47,16 +47,16 @@ def _charge(what: str, elements: int, work: int | None = None) -> None:
     """Refuse a result of more than MAX_ELEMENTS elements or an operation of more than
     MAX_WORK operations, and count the work against the current budget."""
     if elements > MAX_ELEMENTS:
-        raise ExpressionError(f"{what} would make an array of {_big(elements)} elements "
+        raise ExpressionLimit(f"{what} would make an array of {_big(elements)} elements "
                               f"(at most {MAX_ELEMENTS})")
     work = elements if work is None else work
     if work > MAX_WORK:
-        raise ExpressionError(f"{what} needs about {work:.3g} operations (at most {MAX_WORK:.3g})")
+        raise ExpressionLimit(f"{what} needs about {work:.3g} operations (at most {MAX_WORK:.3g})")
     left = _budget.get()
     if left is not None:
         left[0] -= work
         if left[0] < 0:
-            raise ExpressionError(f"the expressions need more than {MAX_WORK:.3g} operations "
+            raise ExpressionLimit(f"the expressions need more than {MAX_WORK:.3g} operations "
                                   "in all; the limit bounds the work a file can ask for")
 
 
@@ -231,6 +231,19 @@ _COMPARE = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt,
             ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge}
 
 
+class Unevaluated:
+    """A file parameter whose value could not be computed (1 / a with a = 0): its error
+    is raised where an expression reads it, so a parameter nothing uses is no error."""
+
+    __slots__ = ("text", "error")
+
+    def __init__(self, text, error: str):
+        self.text, self.error = text, error
+
+    def __repr__(self):
+        return f"<not evaluated: {self.error}>"
+
+
 class Expression:
     """A checked expression; `names` are the free names it reads.
 
@@ -359,10 +372,13 @@ class Expression:
 
         def lookup(env):
             try:
-                return env[name]
+                value = env[name]
             except KeyError:
                 raise ExpressionError(f"unknown name '{name}' in expression {self._short()}."
                                       + did_you_mean(name, list(env) + list(CONSTANTS))) from None
+            if type(value) is Unevaluated:
+                raise ExpressionError(value.error)
+            return value
         return lookup
 
     def _call(self, node, b):

@@ -23,8 +23,9 @@ import numpy as np
 import yaml
 
 from ..diagram.builders import NAME_PATTERN, Diagram, Subsystem, split_endpoint
-from ..errors import BlocksimError, DiagramError, DiagramFileError, did_you_mean
-from .expressions import CONSTANTS, work_budget
+from ..errors import (BlocksimError, DiagramError, DiagramFileError, ExpressionLimit,
+                      did_you_mean)
+from .expressions import CONSTANTS, Expression, Unevaluated, work_budget
 from ..diagram.flatten import find_endpoint
 from .file_refs import FileRefused, read_text, resolve
 from .overrides import parse_overrides, split_override
@@ -33,7 +34,7 @@ from .settings import read_plots, read_simulation
 from .values import describe_value as _kind
 from .values import evaluate, plain
 from .yamlread import DuplicateKey, Map, Seq, YamlLimit, read_yaml
-from ..limits import MAX_INCLUDES, MAX_SUBSYSTEM_DEPTH
+from ..limits import MAX_ELEMENTS, MAX_INCLUDES, MAX_SUBSYSTEM_DEPTH
 from ..params import DiagramParameters, FilePath, Function, Ref
 from ..registry import get_block_type, get_object_type, object_types, register_object_type
 
@@ -225,10 +226,18 @@ class _Builder:
                     text, value = (given_texts or {}).get(name), given[name]
                 else:
                     text = raw
-                    value = evaluate(raw, env)
+                    _check_expressions(raw, env)   # a typo or a refused construct: now
+                    try:
+                        value = evaluate(raw, env)
+                    except ExpressionLimit:        # the work a file asks for: refused now
+                        raise
+                    except BlocksimError as exc:   # a value: an error only where it is read
+                        value = Unevaluated(raw, f"{label} ({file}:{line}): {exc}")
             except BlocksimError as exc:
                 self.fail(f"{label}: {exc}", file, line)
             env[name] = own[name] = value
+            if type(value) is Unevaluated:
+                continue
             if _has_text(text) and (outer_env is None or
                                     _gives(text, {**outer_env, **own}, value)):
                 texts[name] = (plain(text), value)
@@ -538,9 +547,25 @@ class _Builder:
                 where = "/".join(path)
                 self.fail(f"--set {text}: no block or subsystem '{where}'."
                           + did_you_mean(where, paths), self.path, None)
-            owner = f"block '{'/'.join(path)}'" if path else "the diagram's parameters"
+            owner = f"block '{'/'.join(path)}'" if path else "the diagram"
             self.fail(f"--set {text}: {owner} has no parameter '{pname}'."
                       + did_you_mean(pname, self.seen[path]), self.path, None)
+
+
+def _check_expressions(raw, env):
+    """Build (without evaluating) every expression of a value: syntax, refused constructs
+    and unknown names fail here (at most MAX_ELEMENTS items are looked at; evaluation
+    refuses a larger list)."""
+    todo, seen, names = [raw], 0, set(env)
+    while todo and seen <= MAX_ELEMENTS:
+        item = todo.pop()
+        seen += 1
+        if isinstance(item, str):
+            Expression(item, allowed=names)
+        elif isinstance(item, (list, tuple)):
+            todo.extend(item)
+        elif isinstance(item, int) and not isinstance(item, bool):
+            evaluate(item, {})                # a literal too large for a float
 
 
 def _has_text(raw) -> bool:

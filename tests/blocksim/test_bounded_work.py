@@ -200,7 +200,9 @@ def test_documented_constructors_work_within_the_limits(tmp_path):
     ("sqrt([-1.0])", "invalid value encountered in sqrt"),
 ])
 def test_floating_point_warnings_are_clean_errors(tmp_path, expression, message):
-    err = refused(write(tmp_path, "fp.yaml", f"parameters:\n  p: '{expression}'\n" + CONSTANT))
+    # p is read by the block (an unused p would be no error: test_lazy_parameters.py)
+    err = refused(write(tmp_path, "fp.yaml", f"parameters:\n  p: '{expression}'\n"
+                                             + CONSTANT.replace("1.0", "p")))
     assert err.reason.endswith(f"cannot evaluate {expression!r}: {message}")
 
 

@@ -41,7 +41,9 @@ def test_unconnected_input():
     d.add("g", blocks.Gain(2.0))
     with pytest.raises(DiagramError) as err:
         d.compile()
-    assert "unconnected input: 'g.in' (Gain)" in str(err.value)
+    # a Terminator is a sink: the advice names the source that feeds an unused input
+    assert str(err.value) == ("unconnected input: 'g.in' (Gain); connect each input to an "
+                              "output (a Constant source where no signal is meant)")
 
 
 def test_input_driven_twice():

@@ -209,7 +209,7 @@ def test_unknown_override(tmp_path):
     assert info.value.reason == "--set ac.gain: no block or subsystem 'ac'. Did you mean 'acc'?"
     with pytest.raises(DiagramFileError) as info:
         blocksim.load(str(path), {"mm": 2})
-    assert info.value.reason.startswith("--set mm: the diagram's parameters has no parameter 'mm'")
+    assert info.value.reason.startswith("--set mm: the diagram has no parameter 'mm'")
 
 
 def test_simulation_and_log_errors(tmp_path):

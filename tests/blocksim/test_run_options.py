@@ -119,6 +119,16 @@ def test_impossible_options_of_the_command_are_usage_errors(tmp_path, capsys, ar
     assert message in capsys.readouterr().err
 
 
+def test_a_bad_option_value_is_one_line_not_the_usage(tmp_path, capsys):
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", ""))
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", str(path), "--dt", "1ms"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err == ("blocksim run: error: argument --dt: expected a number, "
+                                       "got '1ms' (see blocksim run --help)\n")
+
+
 def test_set_with_an_empty_block_name_is_refused(tmp_path):
     # '.k=1' was once read as the parameter 'k'
     path = tmp_path / "lag.yaml"

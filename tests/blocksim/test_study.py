@@ -75,12 +75,14 @@ def test_synchronous_scheduler_gives_the_same_table(client):
 
 
 def test_a_failing_member_is_kept_apart_with_its_error():
-    # m = 0 makes wn = sqrt(k / m) divide by zero: that member fails at load
+    # m = 0 makes acc's gain 1 / m divide by zero: that member fails at load (wn =
+    # sqrt(k / m), which no block reads, is no error: test_lazy_parameters.py)
     study = blocksim.sweep(MSD, grid={"m": [1.0, 0.0, 2.0]}, metrics=METRICS, t_final=2.0,
                            scheduler="synchronous", progress=False)
     assert list(study.table["status"]) == ["ok", "failed", "ok"]
     error = study.table["error"][1]
-    assert "parameter 'wn': cannot evaluate 'sqrt(k / m)': ZeroDivisionError" in error
+    assert "block 'acc' (Gain) parameter 'gain': cannot evaluate '1 / m': ZeroDivisionError" \
+        in error
     assert list(study.table["error"][[0, 2]]) == ["", ""]
     assert np.isnan(study.table["x_max"][1])
     assert study.table["x_max"][2] == direct({"m": 2.0}, t_final=2.0)["x_max"]
