@@ -145,6 +145,7 @@ Contract for whoever writes a block (the engine relies on each point):
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any, NoReturn
@@ -520,9 +521,13 @@ class Block:
 
     @classmethod
     def description(cls) -> str:
-        """The first line of the class docstring."""
+        """The first sentence of the class docstring, whole even where it runs over
+        several lines (up to its first blank line)."""
         doc = (cls.__doc__ or "").strip()
-        return doc.splitlines()[0] if doc else ""
+        paragraph = " ".join(doc.split("\n\n", 1)[0].split())
+        # a sentence ends at . ! or ? before a capital, a backquote or the end
+        end = re.search(r"[.!?](?=\s+[A-Z`(]|$)", paragraph)
+        return paragraph[:end.end()] if end else paragraph
 
     def params(self) -> dict[str, Any]:
         """The block's parameter values by name."""

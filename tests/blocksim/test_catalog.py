@@ -73,3 +73,22 @@ def test_command_line(capsys):
     assert capsys.readouterr().out.startswith("Step — A step from")
     main(["--library", "blocks"])
     assert capsys.readouterr().out == markdown("blocks")
+
+
+@pytest.mark.parametrize("name", library_blocks())
+def test_a_description_is_a_whole_sentence_of_the_docstring(name):
+    # `blocksim blocks` once cut a first sentence that ran over two docstring lines
+    cls = block_types()[name]
+    text = cls.description()
+    paragraph = " ".join(cls.__doc__.strip().split("\n\n")[0].split())
+    assert paragraph.startswith(text) and text[-1] in ".!?)", text
+    rest = paragraph[len(text):]
+    assert rest == "" or rest.startswith(" "), f"cut inside a word: {text!r}"
+
+
+def test_a_sentence_over_two_lines_is_kept_whole():
+    class Wrapped(blocks.Gain):
+        """out = |in|, element-wise; the sign is a mode, so within a step
+        the output is ±in. A second sentence."""
+    assert Wrapped.description() == ("out = |in|, element-wise; the sign is a mode, so within "
+                                     "a step the output is ±in.")
