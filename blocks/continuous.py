@@ -153,7 +153,7 @@ class Integrator(Block):
         self.add_continuous_state(self.x0, shape=shape or "in")
         # a scalar x0 takes the input's shape; in a loop of unknown shapes it is scalar
         out_shape = self._with_x0_check(shape) if self.external_x0 else shape or like_input()
-        self.add_output("out", shape=out_shape, feedthrough=False)
+        self.add_output("out", shape=out_shape, feedthrough=False, unit="∫in·dt")
 
         def size(shapes):
             return size_of(shape or shapes["in"])
@@ -553,7 +553,7 @@ class TransportDelay(Block):
         self._shape = self.initial_output.shape
         m, N = self.initial_output.size, self.buffer_size
         self.add_input("in", shape=self._shape)
-        self.add_output("out", shape=self._shape, feedthrough=False)
+        self.add_output("out", shape=self._shape, feedthrough=False, unit="in")
         # work state: [count, started, t_first, times (N), values (N × m)]
         self.add_discrete_state(np.zeros(3 + N * (1 + m)))
         self.add_zero_crossings(1, "rising")

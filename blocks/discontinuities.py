@@ -98,7 +98,7 @@ class Saturation(Block):
         hi, lo = scalar_or_array(self.upper), scalar_or_array(self.lower)
         self.add_input("in")
         shape = _shape_with(self, ["upper", "lower"])
-        self.add_output("out", shape=shape)
+        self.add_output("out", shape=shape, unit="in")
         self.add_modes(UNSET, shape=shape)    # +1 at the upper limit, −1 at the lower, 0 within
         self.add_kernel("modes", band_modes, lo, hi)
         self.add_kernel("outputs", saturation_outputs, lo, hi)
@@ -123,7 +123,7 @@ class DeadZone(Block):
         s, e = scalar_or_array(self.start), scalar_or_array(self.end)
         self.add_input("in")
         shape = _shape_with(self, ["start", "end"])
-        self.add_output("out", shape=shape)
+        self.add_output("out", shape=shape, unit="in")
         self.add_modes(UNSET, shape=shape)    # +1 above the zone, −1 below, 0 inside
         self.add_kernel("modes", band_modes, s, e)
         self.add_kernel("outputs", dead_zone_outputs, s, e)
@@ -167,7 +167,7 @@ class RateLimiter(Block):
     def setup(self):
         rates = scalar_or_array(self.rising), scalar_or_array(self.falling)
         self.add_input("in")
-        self.add_output("out", shape="in")
+        self.add_output("out", shape="in", unit="in")
         # work state: [started, t_last, y_last ...]
         self.add_discrete_state(0.0, shape=lambda s: (2 + size_of(s["in"]),))
         self.add_kernel("outputs", rate_limiter_outputs, *rates)
@@ -247,7 +247,7 @@ class Switch(Block):
         self.add_input("in1")
         self.add_input("in2", doc="the control")
         self.add_input("in3")
-        self.add_output("out", shape=self._out_shape)
+        self.add_output("out", shape=self._out_shape, unit="in1")
         self.add_modes(UNSET, shape="in2")   # 1 while the control passes, else 0
         self.add_kernel("modes", modes, threshold)
         self.add_kernel("outputs", outputs, threshold)
@@ -377,7 +377,7 @@ class Backlash(Block):
         h = scalar_or_array(self.width / 2.0)
         self.add_input("in")
         shape = None if self.initial_output.ndim == 0 else self.initial_output.shape
-        self.add_output("out", shape=shape or "in")
+        self.add_output("out", shape=shape or "in", unit="in")
         self.add_discrete_state(self.initial_output, shape=shape or "in")
         self.add_modes(UNSET, shape=shape or "in")
         self.add_kernel("modes", backlash_modes, h)
@@ -423,7 +423,7 @@ class Quantizer(Block):
     def setup(self):
         q = float(self.interval)
         self.add_input("in")
-        self.add_output("out", shape="in")
+        self.add_output("out", shape="in", unit="in")
         self.add_modes(UNSET, shape="in")    # the level index k: out = k·interval
         self.add_kernel("modes", quantizer_modes, q)
         self.add_kernel("outputs", quantizer_outputs, q)

@@ -30,7 +30,7 @@ class UnitDelay(Block):
         self.add_input("in")
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_discrete_state(self.x0, shape=shape or "in")
-        self.add_output("out", shape=shape or like_input(), feedthrough=False)
+        self.add_output("out", shape=shape or like_input(), feedthrough=False, unit="in")
         self.set_sample_time(self.sample_time)
         self.add_kernel("outputs", discrete_state)
         self.add_kernel("update", first_input)
@@ -48,7 +48,7 @@ class Memory(Block):
         self.add_input("in")
         shape = None if self.x0.ndim == 0 else self.x0.shape
         self.add_discrete_state(self.x0, shape=shape or "in")
-        self.add_output("out", shape=shape or like_input(), feedthrough=False)
+        self.add_output("out", shape=shape or like_input(), feedthrough=False, unit="in")
         self.add_kernel("outputs", discrete_state)
         self.add_kernel("update", first_input)
 
@@ -63,7 +63,7 @@ class ZeroOrderHold(Block):
 
     def setup(self):
         self.add_input("in")
-        self.add_output("out", shape="in")
+        self.add_output("out", shape="in", unit="in")
         self.set_sample_time(self.sample_time)
         self.add_kernel("outputs", first_input)
 

@@ -189,7 +189,7 @@ class Sum(Block):
     def setup(self):
         for i in range(len(self._signs)):
             self.add_input(f"in{i + 1}")
-        self.add_output("out", shape=self._out_shape)
+        self.add_output("out", shape=self._out_shape, unit="inputs")
         # a sign times an input is exact (±1), so s·u + s·v is the signed sum bit for bit
         n = len(self._signs)
         if n == 1:
@@ -296,7 +296,7 @@ class Abs(Block):
 
     def setup(self):
         self.add_input("in")
-        self.add_output("out", shape="in")
+        self.add_output("out", shape="in", unit="in")
         self.add_modes(UNSET, shape="in")   # +1 where in >= 0, −1 below
         self.add_kernel("modes", mk.abs_modes)
         self.add_kernel("outputs", mk.abs_out)

@@ -31,3 +31,4 @@ MAX_WORK = 1_000_000_000            # arithmetic operations: one array operation
 MAX_RESULT_BYTES = 8 * 1024 ** 3    # arrays of one .npz result, inflated
 MAX_RESULT_RATIO = 200              # ... and at most this many times the file's size
 #                                     (above 64 MiB): a zip bomb is refused unread
+MAX_UNIT = 40                      # characters of a block output's `unit:` text

@@ -150,6 +150,10 @@ def _block(path, block, objects) -> dict:
             entry[name] = _data(value, f"block '{path}' parameter '{name}'")
     if not block.zero_crossings_enabled:
         entry["zero_crossings"] = False
+    units = getattr(block, "output_units", None)
+    if units:
+        one = len(block.output_names()) == 1
+        entry["unit"] = next(iter(units.values())) if one else dict(units)
     return entry
 
 

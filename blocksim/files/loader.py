@@ -34,7 +34,7 @@ from .settings import read_plots, read_simulation
 from .values import describe_value as _kind
 from .values import evaluate, plain
 from .yamlread import DuplicateKey, Map, Seq, YamlLimit, read_yaml
-from ..limits import MAX_ELEMENTS, MAX_INCLUDES, MAX_SUBSYSTEM_DEPTH
+from ..limits import MAX_ELEMENTS, MAX_INCLUDES, MAX_SUBSYSTEM_DEPTH, MAX_UNIT
 from ..params import DiagramParameters, FilePath, Function, Ref
 from ..registry import get_block_type, get_object_type, object_types, register_object_type
 
@@ -382,7 +382,7 @@ class _Builder:
             self.fail(f"block '{name}' ({type_name}): 'zero_crossings' must be on or off, got "
                       f"{_kind(zc)}", file, entry.line_of("zero_crossings"))
         for key in entry:
-            if key not in ("type", "zero_crossings") and key not in params:
+            if key not in ("type", "zero_crossings", "unit") and key not in params:
                 hint = did_you_mean(str(key), params)
                 hint = hint if hint.startswith(" Did") else ""
                 self.fail(f"block '{name}' ({type_name}): unknown parameter {key!r}.{hint}"
@@ -421,7 +421,34 @@ class _Builder:
             self.fail(f"block '{name}' ({type_name}) could not be built: "
                       f"{type(exc).__name__}: {exc}", file, line)
         block.zero_crossings_enabled = zc is not False   # Simulink's per-block switch
+        if "unit" in entry and "unit" not in params:
+            block.output_units = self.units(name, type_name, block, entry["unit"], file,
+                                            entry.line_of("unit"))
         return block
+
+    def units(self, name, type_name, block, raw, file, line) -> dict:
+        """A block's `unit:`: text for its one output, or {port: unit} (plot axes only)."""
+        ports = block.output_names()
+        where = f"block '{name}' ({type_name}): 'unit'"
+        if isinstance(raw, str):
+            if len(ports) != 1:
+                listed = ", ".join(ports) or "no outputs"
+                self.fail(f"{where} as one text needs a block with one output; it has "
+                          f"{listed}: give {{port: unit}}", file, line)
+            raw = Map({ports[0]: raw}, line=line, lines={ports[0]: line})
+        if not isinstance(raw, Map):
+            self.fail(f"{where} must be a unit like 'm/s' or {{port: unit}}, got {_kind(raw)}",
+                      file, line)
+        units = {}
+        for port, unit in raw.items():
+            if port not in ports:
+                self.fail(f"{where}: no output '{port}'." + did_you_mean(str(port), ports),
+                          file, raw.line_of(port))
+            if not isinstance(unit, str) or not unit.strip() or len(unit) > MAX_UNIT:
+                self.fail(f"{where} of '{port}' must be a unit's text (at most {MAX_UNIT} "
+                          f"characters), got {_kind(unit)}", file, raw.line_of(port))
+            units[port] = unit.strip()
+        return units
 
     def value(self, name, type_name, param, raw, scope, line, where):
         """A block parameter's value as its kind reads it."""

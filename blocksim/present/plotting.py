@@ -24,8 +24,6 @@ found by name too. matplotlib is used without a display (the Agg backend).
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
 from ..atomic import save_figure
@@ -144,9 +142,12 @@ def plot_result(result, signals=None, preset=None, path=None, title=None):
     panels = panels[:MAX_AXES]
     fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False, layout="constrained",
                              figsize=(8.0, 1.2 + PANEL_HEIGHT * len(panels)))
-    for ax, panel in zip(axes[:, 0], panels):
-        _draw_panel(ax, result, panel)
-    axes[-1, 0].set_xlabel("time [s]")
+    unknown = [panel.get("title") or ", ".join(panel["signals"]) for ax, panel
+               in zip(axes[:, 0], panels) if not _draw_panel(ax, result, panel)]
+    # a missing unit is said once for the figure, not as '[any]' on each axis
+    note = (f"\nno unit known for {', '.join(unknown)} (a block's `unit:` in the file gives one)"
+            if unknown else "")
+    axes[-1, 0].set_xlabel("time [s]" + note)
     heading = title or (result.meta or {}).get("model") or ""
     if dropped > 0:
         heading += f" (first {MAX_AXES} panels of {MAX_AXES + dropped}; choose with --signals)"
@@ -187,6 +188,7 @@ def _draw_panel(ax, result, panel):
     ax.grid(True, alpha=0.3)
     if k > 1:
         outside_legend(ax, k)
+    return bool(unit)
 
 
 def outside_legend(ax, entries, height=PANEL_HEIGHT):
@@ -208,13 +210,10 @@ def _component(name):
         return name, None
 
 
-_RELATIVE_UNIT = re.compile(r"(?<![A-Za-z])(in|out|any)(?![A-Za-z])|∫")
-
-
 def _axis_unit(unit) -> str:
     """A declared unit fit for an axis: SI text, not one relative to another signal."""
-    unit = unit if isinstance(unit, str) else ""
-    return "" if _RELATIVE_UNIT.search(unit) else unit
+    from .units import is_absolute
+    return unit if is_absolute(unit) else ""
 
 
 def _info(result, name) -> dict:
@@ -280,10 +279,11 @@ def _check_mathtext(name, text):
 
 def signal_metadata(model) -> dict:
     """{signal name: {'unit', 'type', 'discrete'}} of a compiled model, for result.meta."""
+    from .units import signal_units
+    units = signal_units(model)
     info = {}
     for sig in model.signals:
         cb = model.blocks[sig.block]
-        port = cb.block.output_ports[sig.port]
-        info[sig.name] = {"unit": port.unit or "", "type": cb.type_name,
+        info[sig.name] = {"unit": units[sig.name], "type": cb.type_name,
                           "discrete": bool(cb.rate.is_discrete or cb.rate.is_constant)}
     return info

@@ -49,7 +49,9 @@ def test_plot_draws_each_component_and_puts_units_on_the_axes(result):
     assert [l.get_label() for l in lines] == ["c.out[0]", "c.out[1]", "c.out[2]"]
     np.testing.assert_array_equal(lines[2].get_ydata(), 3.0)
     assert axes["s"].get_ylabel() == "[V]"
-    assert fig.axes[-1].get_xlabel() == "time [s]"
+    # the panels without a unit are named once, under the time axis, not as '[any]'
+    assert fig.axes[-1].get_xlabel() == ("time [s]\nno unit known for c.out, g, z (a block's "
+                                         "`unit:` in the file gives one)")
     # the ZOH output is held between hits: drawn as steps, the sine as a line
     assert axes["z"].get_lines()[0].get_drawstyle() == "steps-post"
     assert axes["s"].get_lines()[0].get_drawstyle() == "default"

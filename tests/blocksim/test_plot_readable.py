@@ -36,8 +36,8 @@ def test_a_ports_unit_reaches_the_axis_label():
                    "sink": blocks.Terminator()}, [("clock", "rate"), ("rate", "sink")])
     fig = plot_result(r)
     labels = {ax.get_title(loc="left"): ax.get_ylabel() for ax in fig.axes}
-    # Clock's port declares s; the Derivative's 'in/s' names no unit of its own
-    assert labels == {"clock": "[s]", "rate": ""}
+    # Clock's port declares s; the Derivative's 'in/s' of s is 1 (blocksim/present/units.py)
+    assert labels == {"clock": "[s]", "rate": "[1]"}
     plt.close(fig)
 
 
