@@ -2,7 +2,7 @@
 
     blocksim run FILE [--set NAME=VALUE ...] [--t-final T] [--t-start T] [--solver NAME]
                       [--dt H] [--rtol R] [--atol A] [--max-step H] [--first-step H]
-                      [--output-step H] [--algebraic-loops error|solve]
+                      [--output-step H] [--refine N] [--algebraic-loops error|solve]
                       [--zero-crossings on|off] [--max-consecutive-events N]
                       [--mode normal|accelerated]
                       [--out results.npz] [--plot traces.png] [--quiet]

@@ -175,6 +175,10 @@ class RunOptions:
     output_times: np.ndarray | None = _option(
         None, "the recording times", "a non-empty list of increasing finite times", _times,
         unit="s", none="every solver step")
+    refine: int = _option(4, "rows per variable step", "a whole number from 1 to 100",
+                          _number(lambda v: math.isfinite(v) and 1 <= v <= 100 and v == int(v),
+                                  whole=True),
+                          cli="N")
     algebraic_loops: str = _option("error", "the handling of algebraic loops",
                                    "'error' or 'solve'", _one_of("error", "solve"),
                                    cli="error|solve")

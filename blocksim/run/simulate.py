@@ -144,6 +144,9 @@ class _Run:
         self.grid = make_grid(self.t0, self.tf, options.output_step, options.output_times)
         self.grid_next = 0   # index of the first grid time not yet recorded
         self.grid_events = options.output_times is None   # output_times: those rows only
+        # Simulink's Refine: rows inside each variable step, unless a grid says when to record
+        self.refine = (options.refine if self.grid is None and not self.fixed
+                       and model.n_states else 1)
         self.recorder = Recorder(model, options.log if options.log is not None
                                  else model.diagram.log or None)
         self.n_events = 0
@@ -540,6 +543,13 @@ class _Run:
         """Record the output grid's times before t_end from the last step's dense output."""
         grid, i = self.grid, self.grid_next
         limit = t_end - 1e-12 * max(1.0, abs(t_end))
+        if grid is None and self.refine > 1:   # refine − 1 rows evenly inside the step
+            st = self.stepper
+            h = (st.t - st.t_old) / self.refine
+            times = [st.t_old + k * h for k in range(1, self.refine) if st.t_old + k * h < limit]
+            if times:
+                self._record_dense(times, st.dense())
+            return
         if grid is None or i >= len(grid) or grid[i] >= limit:
             return
         j = i

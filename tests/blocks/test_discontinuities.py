@@ -98,8 +98,10 @@ def test_rate_limiter_passes_slow_signals():
 def test_switch_selects_and_locates(criterion, threshold):
     parts = {"a": blocks.Constant(1.0), "c": blocks.Sine(), "b": blocks.Constant(-1.0),
              "sw": blocks.Switch(threshold, criterion), "i": blocks.Integrator()}
+    # refine=1: rows at the solver's steps, where the modes are decided (a row inside a
+    # step shows the mode held over it, as an output_step row does)
     r = run(parts, [("a", "sw.in1"), ("c", "sw.in2"), ("b", "sw.in3"), ("sw", "i")], 6.0,
-            solver="rk45")
+            solver="rk45", refine=1)
     c = np.sin(mode_times(r))   # the control at each row's mode instant (left rows: before)
     passes = {"u2 >= threshold": c >= 0.5, "u2 > threshold": c > 0.5, "u2 ~= 0": c != 0}[criterion]
     np.testing.assert_array_equal(r["sw.out"], np.where(passes, 1.0, -1.0))
@@ -153,7 +155,7 @@ def test_relay_bad_points():
 def test_backlash_follows_from_either_side():
     h = 0.2                    # half the width 0.4
     r = sine_into(blocks.Backlash(width=0.4), amplitude=1.0, t_final=2 * math.pi,
-                  solver="rk45", max_step=0.01)
+                  solver="rk45", max_step=0.01, refine=1)   # rows at the major steps
     t, u, y = r.t, np.sin(r.t), r["b.out"]
     # engaged upward from u = 0.2 to the peak; holds 0.8 until u = 0.6; engaged downward to
     # the trough −1 + 0.2; holds −0.8 until u = −0.6
@@ -184,7 +186,8 @@ def test_quantizer_rounds_half_away_from_zero():
 
 
 def test_coulomb_viscous_friction():
-    r = sine_into(blocks.CoulombViscousFriction(offset=0.3, gain=2.0), amplitude=1.0)
+    # refine=1: rows at the major steps, where the sign mode is decided
+    r = sine_into(blocks.CoulombViscousFriction(offset=0.3, gain=2.0), amplitude=1.0, refine=1)
     u = np.sin(r.t)
     keep = away_from(r.t, [math.pi])
     np.testing.assert_allclose(r["b.out"][keep], (np.sign(u) * (0.3 + 2.0 * np.abs(u)))[keep],

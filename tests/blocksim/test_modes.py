@@ -79,7 +79,7 @@ def test_saturation_with_zero_crossings_off_is_evaluated_at_the_instant():
     d.add("i", blocks.Integrator())
     d.connect("s", "b")
     d.connect("b", "i")
-    r = simulate(d, t_final=4.0, solver="rk45")
+    r = simulate(d, t_final=4.0, solver="rk45", refine=1)   # a row per step: r.t's steps
     np.testing.assert_array_equal(r["b.out"], np.clip(r["s.out"], -0.5, 1.0))
     crossed = np.array([math.pi / 6, 5 * math.pi / 6, math.pi + math.asin(0.25)])
     got = r.events.time

@@ -163,3 +163,36 @@ def test_output_step_from_a_file_and_the_command(tmp_path, capsys):
     # output_times in a file
     path.write_text(DECAY_FILE.replace("output_step: 0.25", "output_times: [0.1, 0.2, 0.9]"))
     assert simulate(load(path)).t.tolist() == [0.1, 0.2, 0.9]
+
+
+# ---- refine: rows inside each variable step (Simulink's ode45 Refine, default 4) --------
+def _lag(**options):
+    from blocksim import simulate
+    from engine_helpers import first_order_lag_loop
+    return simulate(first_order_lag_loop(), t_final=2.0, **options)
+
+
+def test_refine_records_evenly_inside_each_step_from_the_dense_output():
+    coarse, fine = _lag(refine=1), _lag()
+    # the default 4: three rows evenly inside each step, then its end; same steps
+    assert fine.stats["steps"] == coarse.stats["steps"]
+    assert len(fine.t) == 4 * (len(coarse.t) - 1) + 1
+    np.testing.assert_array_equal(fine.t[::4], coarse.t)
+    np.testing.assert_allclose(fine.t[1::4], coarse.t[:-1] + np.diff(coarse.t) / 4, rtol=1e-15)
+    # y' = 1 − y, y(0) = 0: y = 1 − e^−t at the inside rows too, to the solver's tolerance
+    np.testing.assert_allclose(fine["y.out"], 1 - np.exp(-fine.t), atol=1e-4)
+
+
+def test_refine_is_off_with_an_output_grid_or_a_fixed_step():
+    grid = _lag(output_step=0.5)
+    np.testing.assert_allclose(grid.t, [0.0, 0.5, 1.0, 1.5, 2.0])
+    fixed = _lag(solver="rk4", dt=0.25)
+    np.testing.assert_allclose(fixed.t, np.arange(9) * 0.25)
+
+
+def test_a_bad_refine_is_refused():
+    from blocksim import OptionError
+    with pytest.raises(OptionError) as err:
+        _lag(refine=0)
+    assert str(err.value) == ("refine (rows per variable step) must be a whole number from 1 "
+                              "to 100, got 0")

@@ -246,13 +246,13 @@ def test_the_file_the_keywords_and_the_command_give_identical_options(tmp_path, 
 
 def test_every_default_lives_in_run_options():
     """RunOptions() holds Simulink's defaults (rtol 1e-3, atol 1e-6, 'Configuration
-    Parameters > Solver'); the solvers' options, simulate() and a file take them from it."""
+    Parameters > Solver'; ode45's Refine 4, 'Data Import/Export'); the solvers' options, simulate() and a file take them from it."""
     defaults = RunOptions()
     assert defaults.given() == {}
     assert {f.name: getattr(defaults, f.name) for f in fields(RunOptions)} == {
         "t_final": None, "t_start": None, "solver": None, "dt": None, "rtol": 1e-3,
         "atol": 1e-6, "max_step": None, "first_step": None, "output_step": None,
-        "output_times": None, "algebraic_loops": "error", "zero_crossings": True,
+        "output_times": None, "refine": 4, "algebraic_loops": "error", "zero_crossings": True,
         "max_consecutive_events": 1000, "steady_state": None, "jac_sparsity": "auto",
         "mode": "normal", "log": None, "progress": False}
     assert (SolverOptions().rtol, SolverOptions().atol) == (defaults.rtol, defaults.atol)
