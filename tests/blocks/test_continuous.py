@@ -226,7 +226,7 @@ def test_transport_delay_is_the_shifted_input():
     tau = 0.35
     r = run({"s": blocks.Sine(frequency=2.0), "dl": blocks.TransportDelay(tau, 0.25),
              "i": blocks.Integrator()}, [("s", "dl"), ("dl", "i")], 4.0, solver="rk45",
-            rtol=1e-9, atol=1e-12, max_step=0.01)
+            rtol=1e-9, atol=1e-12, max_step=0.01, refine=1)   # a row per stored point
     assert abs(event_times(r)[0] - tau) < 1e-8
     t, y = r.t, r["dl.out"]
     before = t < tau - 1e-9

@@ -188,7 +188,11 @@ def test_a_member_that_never_ends_times_out_with_its_partial_result(tmp_path):
     assert f"{partial.t[-1]:.9g}" == endless["error"].split("t = ")[1].split(" s")[0]
     assert 0.0 < partial.t[-1] < 5.0 and len(partial.t) >= 2
     n = np.round(partial.t / ENDLESS)
-    np.testing.assert_allclose(partial["y.out"], sampled(ENDLESS, n), rtol=1e-6, atol=1e-15)
+    # the rows at the sample hits (refine's rows inside a step are between them)
+    hits = np.abs(partial.t - n * ENDLESS) <= 1e-9 * ENDLESS
+    assert hits.sum() >= 2
+    np.testing.assert_allclose(partial["y.out"][hits], sampled(ENDLESS, n[hits]), rtol=1e-6,
+                               atol=1e-15)
     full = blocksim.Result.load(out / "traces" / f"{finished['member']}.npz")
     assert "partial" not in full.meta and full.t[-1] == 5.0
 
@@ -241,7 +245,8 @@ def test_the_timeout_option_from_each_entry_point(tmp_path, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["sweep", MSD, "--metric", "x=max(x.out)", "--member-timeout", "0"])
     assert exit_.value.code == 2
-    assert f"argument --member-timeout: {message}0\n" in capsys.readouterr().err
+    assert (f"argument --member-timeout: {message}0 (see blocksim sweep --help)\n"
+            in capsys.readouterr().err)                # one line, not the usage
     # a diagram file's simulation: has no wall-clock limit (its runs are deterministic)
     diagram = tmp_path / "d.yaml"
     diagram.write_text(open(MSD).read().replace("simulation: {t_final: 100,",
