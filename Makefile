@@ -17,7 +17,15 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --progress-bar on -e '.[test]'
 	touch $(STAMP)
 
-test: $(STAMP)
+# the view's browser tests drive Debian's chromium; as root (CI) it is installed here,
+# elsewhere they skip with a one-line reason when it is missing
+CHROMIUM := /usr/bin/chromium
+.PHONY: chromium
+chromium:
+	@if [ ! -x $(CHROMIUM) ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+		apt-get update && apt-get install -y chromium; fi
+
+test: $(STAMP) chromium
 	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 5-6), 5-9 on a busy machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest
 

@@ -1,0 +1,335 @@
+// blocksim view: the diagram laid out by ELK (elkjs), signals plotted by uPlot.
+// The data comes from page_data.py; window.blocksimView is the API tests and embedders use.
+(function () {
+  "use strict";
+  const DATA = JSON.parse(document.getElementById("blocksim-data").textContent);
+  const SVG = "http://www.w3.org/2000/svg";
+  const elk = new ELK();
+  const layouts = {};          // level path -> laid-out ELK graph
+  const state = { path: "", plotted: [], plot: null, ready: null };
+  const $ = (id) => document.getElementById(id);
+
+  // ---- numbers: float64 arrays exactly as the result file holds them
+  const cache = {};
+  function decode(b64) {
+    if (!(b64 in cache)) {
+      const bin = atob(b64);
+      const bytes = new Uint8Array(bin.length);
+      for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+      cache[b64] = new Float64Array(bytes.buffer);
+    }
+    return cache[b64];
+  }
+  const result = () => DATA.result;
+  function signalEntry(name) {
+    const r = result();
+    if (!r) return null;
+    const canonical = r.aliases[name] || name;
+    return r.signals[canonical] ? [canonical, r.signals[canonical]] : null;
+  }
+  function elementNames(name, shape) {
+    if (!shape.length) return [name];
+    const out = [];
+    const n = shape.reduce((a, b) => a * b, 1);
+    for (let k = 0; k < n; k++) {
+      const idx = [];
+      let rest = k;
+      for (let d = shape.length - 1; d >= 0; d--) { idx.unshift(rest % shape[d]); rest = Math.floor(rest / shape[d]); }
+      out.push(name + "[" + idx.join(",") + "]");
+    }
+    return out;
+  }
+  // 'arm.tip' -> every element; 'arm.tip[1]' -> one; {label, t, y} each
+  function traces(signal) {
+    const m = /^(.*)\[([\d,]+)\]$/.exec(signal);
+    const base = m ? m[1] : signal;
+    const found = signalEntry(base);
+    if (!found) return [];
+    const [, entry] = found;
+    const t = decode(result().times[entry.time]);
+    const names = elementNames(base, entry.shape);
+    const all = names.map((label, i) => ({ label, t, y: decode(entry.y[i]), unit: entry.unit }));
+    if (!m) return all;
+    return all.filter((tr) => tr.label === base + "[" + m[2] + "]");
+  }
+
+  // ---- the diagram
+  function level(path) {
+    const lv = DATA.levels[path];
+    if (!lv) throw new Error("no subsystem '" + path + "'");
+    return lv;
+  }
+  function layout(path) {
+    if (!layouts[path]) layouts[path] = elk.layout(JSON.parse(JSON.stringify(level(path).elk)));
+    return layouts[path];
+  }
+  function el(tag, attrs, parent, text) {
+    const e = document.createElementNS(SVG, tag);
+    for (const k in attrs) e.setAttribute(k, attrs[k]);
+    if (text !== undefined) e.textContent = text;
+    if (parent) parent.appendChild(e);
+    return e;
+  }
+  function portY(node, id) {
+    const p = (node.ports || []).find((q) => q.id === id);
+    return p ? p.y + p.height / 2 : node.height / 2;
+  }
+  async function open(path) {
+    path = path || "";
+    level(path);
+    state.path = path;
+    const g = await layout(path);
+    if (state.path !== path) return;
+    draw(path, g);
+    crumbs(path);
+  }
+  function draw(path, g) {
+    const lv = level(path);
+    const svg = $("diagram");
+    svg.innerHTML = "";
+    svg.setAttribute("viewBox", "0 0 " + g.width + " " + g.height);
+    svg.dataset.width = g.width;
+    svg.dataset.height = g.height;
+    const defs = el("defs", {}, svg);
+    const mk = el("marker", { id: "arrow", viewBox: "0 0 10 10", refX: "10", refY: "5",
+      markerWidth: "7", markerHeight: "7", orient: "auto-start-reverse" }, defs);
+    el("path", { d: "M0,0 L10,5 L0,10 z", class: "arrowhead" }, mk);
+    const wires = el("g", { class: "wires" }, svg);
+    for (const e of g.edges || []) {
+      const info = lv.edges[e.id];
+      const w = el("g", { class: "wire " + info.style, "data-signal": info.signal }, wires);
+      w.dataset.data = info.data || info.signal;
+      for (const s of e.sections || []) {
+        const pts = [s.startPoint].concat(s.bendPoints || [], [s.endPoint]);
+        const d = "M" + pts.map((p) => p.x + "," + p.y).join(" L");
+        el("path", { d, class: "hit" }, w);
+        el("path", { d, class: "line", "marker-end": "url(#arrow)" }, w);
+      }
+      w.addEventListener("click", (ev) => { ev.stopPropagation(); plotFrom(w.dataset.data, ev.shiftKey); });
+      w.addEventListener("mouseenter", (ev) => tip(ev, "<b>" + esc(info.signal) + "</b>" + unitOf(w.dataset.data)));
+      w.addEventListener("mouseleave", hideTip);
+    }
+    for (const n of g.children || []) node(svg, lv, n);
+    fit();
+  }
+  function unitOf(signal) {
+    const f = signalEntry(signal);
+    return f && f[1].unit ? " [" + esc(f[1].unit) + "]" : "";
+  }
+  function node(svg, lv, n) {
+    const info = lv.info[n.id] || {};
+    const det = DATA.blocks[n.id] || {};
+    const isBlock = info.kind === "block" || info.kind === "subsystem";
+    const g = el("g", { transform: "translate(" + n.x + "," + n.y + ")", class: "node " + info.kind }, svg);
+    if (isBlock) g.setAttribute("data-block", n.id); else g.setAttribute("data-port", n.id);
+    const rect = el("rect", { width: n.width, height: n.height, rx: info.kind === "block" ? 4 : 8 }, g);
+    if (det.colour) { rect.style.stroke = det.colour; g.classList.add("discrete"); }
+    const cx = n.width / 2;
+    if (info.kind === "inport" || info.kind === "outport") {
+      el("text", { x: cx, y: n.height / 2, class: "port-name" }, g, info.name);
+    } else if (info.kind === "subsystem") {
+      el("text", { x: cx, y: 20, class: "name" }, g, info.name);
+      el("text", { x: cx, y: 38, class: "caption" }, g, info.type);
+    } else {
+      const glyph = info.glyph || {};
+      const lines = (glyph.lines && glyph.lines.length) || glyph.frac ? (glyph.lines || []) : [info.type];
+      const plain = !((glyph.lines && glyph.lines.length) || glyph.frac);
+      const rows = 1 + lines.length + (glyph.frac ? 2 : 0);
+      let y = n.height / 2 - (rows * 19) / 2 + 9.5;
+      el("text", { x: cx, y, class: "name" }, g, info.name);
+      y += 19;
+      if (glyph.frac) {
+        el("text", { x: cx, y, class: "glyph" }, g, glyph.frac[0]);
+        el("line", { x1: cx - 0.4 * n.width, x2: cx + 0.4 * n.width, y1: y + 9, y2: y + 9, class: "fraction" }, g);
+        el("text", { x: cx, y: y + 19, class: "glyph" }, g, glyph.frac[1]);
+        y += 38;
+      }
+      lines.forEach((t) => { el("text", { x: cx, y, class: plain ? "caption" : "glyph" }, g, t); y += 19; });
+    }
+    for (const p of n.ports || []) {
+      const pm = /:(in|out):(.*)$/.exec(p.id);
+      const side = pm ? pm[1] : "", port = pm ? pm[2] : "";
+      const label = (side === "in" ? (info.in || {})[port] : (info.out || {})[port]) || "";
+      const py = p.y + p.height / 2;
+      if (label && isBlock) {
+        el("text", { x: side === "in" ? 5 : n.width - 5, y: py, class: "port-label " + side }, g, label);
+      }
+      if (side === "out" && isBlock) {
+        const hit = el("circle", { cx: n.width, cy: py, r: 6, class: "out-port", "data-port-signal": n.id + "." + port }, g);
+        hit.addEventListener("click", (ev) => { ev.stopPropagation(); plotFrom(outData(lv, p.id, n.id + "." + port), ev.shiftKey); });
+      }
+    }
+    if (info.kind === "subsystem") {
+      g.addEventListener("click", () => open(n.id));
+    }
+    g.addEventListener("mouseenter", (ev) => tip(ev, tipText(n.id, info, det)));
+    g.addEventListener("mouseleave", hideTip);
+  }
+  function outData(lv, portId, fallback) {
+    for (const k in lv.edges) if (lv.edges[k].source === portId) return lv.edges[k].data;
+    return fallback;
+  }
+  function tipText(path, info, det) {
+    let h = "<b>" + esc(path) + "</b> <i>" + esc(det.type || info.type || info.kind) + "</i>";
+    if (info.file) h += " <span class='file'>" + esc(info.file) + "</span>";
+    if (det.doc) h += "<div>" + esc(det.doc) + "</div>";
+    if (det.rate) h += "<div class='rate'>" + esc(det.rate) + "</div>";
+    if (det.params && det.params.length) {
+      h += "<table>" + det.params.map(([k, v, u]) => "<tr><td>" + esc(k) + "</td><td>" + esc(v) +
+        "</td><td>" + (u ? esc(u) : "") + "</td></tr>").join("") + "</table>";
+    }
+    return h;
+  }
+  function esc(s) { return String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]); }
+  function tip(ev, html) {
+    const t = $("tip");
+    t.innerHTML = html;
+    t.hidden = false;
+    t.style.left = Math.min(ev.clientX + 14, innerWidth - 380) + "px";
+    t.style.top = Math.min(ev.clientY + 14, innerHeight - 200) + "px";
+  }
+  function hideTip() { $("tip").hidden = true; }
+  function fit() {
+    const svg = $("diagram");
+    const box = $("canvas").getBoundingClientRect();
+    const w = +svg.dataset.width, h = +svg.dataset.height;
+    const s = Math.min(box.width / w, box.height / h, 1.25);
+    svg.setAttribute("width", Math.floor(w * s));
+    svg.setAttribute("height", Math.floor(h * s));
+  }
+  function crumbs(path) {
+    const nav = $("crumbs");
+    nav.innerHTML = "";
+    const parts = path ? path.split("/") : [];
+    const add = (label, target, current) => {
+      const a = document.createElement(current ? "span" : "a");
+      a.textContent = label;
+      if (!current) { a.href = "#"; a.addEventListener("click", (ev) => { ev.preventDefault(); open(target); }); }
+      nav.appendChild(a);
+    };
+    add(DATA.name, "", !parts.length);
+    parts.forEach((p, i) => {
+      nav.appendChild(document.createTextNode(" / "));
+      add(p, parts.slice(0, i + 1).join("/"), i === parts.length - 1);
+    });
+    const lv = level(path);
+    if (lv.file) { const f = document.createElement("span"); f.className = "file"; f.textContent = " (" + lv.file.split("/").pop() + ")"; nav.appendChild(f); }
+    if (lv.description) { const d = document.createElement("span"); d.className = "description"; d.textContent = " — " + lv.description; nav.appendChild(d); }
+  }
+
+  // ---- plots
+  function plotFrom(signal, add) {
+    if (!signalEntry(signal.replace(/\[[\d,]+\]$/, ""))) { flash("no data for " + signal); return; }
+    plot(signal, add);
+  }
+  function flash(text) { $("plot-title").textContent = text; }
+  function plot(signal, add) {
+    const tr = traces(signal);
+    if (!tr.length) throw new Error("no signal '" + signal + "' with data");
+    state.plotted = add ? state.plotted.filter((t) => !tr.some((n) => n.label === t.label)).concat(tr) : tr;
+    renderPlot();
+    return state.plotted.map((t) => t.label);
+  }
+  const PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2"];
+  function renderPlot() {
+    const box = $("plots");
+    box.hidden = !state.plotted.length;
+    if (state.plot) { state.plot.destroy(); state.plot = null; }
+    const list = $("traces");
+    list.innerHTML = "";
+    if (!state.plotted.length) { fit(); return; }
+    const sets = state.plotted.map((t) => [Array.from(t.t), Array.from(t.y)]);
+    const joined = sets.length === 1 ? sets[0] : uPlot.join(sets);
+    const events = (result() && result().events) || [];
+    const width = $("plot").getBoundingClientRect().width || 800;
+    const opts = {
+      width: Math.max(300, width), height: 240,
+      scales: { x: { time: false } },
+      cursor: { drag: { x: true, y: true, uni: 30 } },
+      legend: { show: false },
+      axes: [{ label: "t [s]" }, {}],
+      series: [{}].concat(state.plotted.map((t, i) => ({ label: t.label, stroke: PALETTE[i % PALETTE.length], width: 1.5, spanGaps: true }))),
+      hooks: { draw: [(u) => {
+        const ctx = u.ctx;
+        ctx.save();
+        ctx.strokeStyle = "rgba(120,120,120,0.7)";
+        ctx.setLineDash([4, 3]);
+        for (const [t] of events) {
+          const x = u.valToPos(t, "x", true);
+          if (x < u.bbox.left || x > u.bbox.left + u.bbox.width) continue;
+          ctx.beginPath(); ctx.moveTo(x, u.bbox.top); ctx.lineTo(x, u.bbox.top + u.bbox.height); ctx.stroke();
+        }
+        ctx.restore();
+      }] },
+    };
+    state.plot = new uPlot(opts, joined, $("plot"));
+    $("plot").dataset.events = String(events.length);
+    state.plotted.forEach((t, i) => {
+      const li = document.createElement("li");
+      li.setAttribute("data-trace", t.label);
+      li.innerHTML = "<span class='swatch' style='background:" + PALETTE[i % PALETTE.length] + "'></span>" + esc(t.label) + (t.unit ? " [" + esc(t.unit) + "]" : "");
+      list.appendChild(li);
+    });
+    $("plot-title").textContent = state.plotted.length + " trace" + (state.plotted.length > 1 ? "s" : "");
+    fit();
+  }
+  $("plot-close").addEventListener("click", () => { state.plotted = []; renderPlot(); });
+
+  // ---- the side list, the summary, the legend
+  function sideList() {
+    const r = result();
+    const ul = $("signal-list");
+    ul.innerHTML = "";
+    if (!r) { $("side").hidden = true; return; }
+    for (const name of Object.keys(r.signals)) {
+      const e = r.signals[name];
+      const li = document.createElement("li");
+      li.dataset.name = name;
+      li.innerHTML = esc(name) + (e.shape.length ? " <i>" + e.shape.join("×") + "</i>" : "") + (e.unit ? " <span class='unit'>[" + esc(e.unit) + "]</span>" : "");
+      li.addEventListener("click", (ev) => plot(name, ev.shiftKey));
+      ul.appendChild(li);
+    }
+    $("search").addEventListener("input", () => {
+      const q = $("search").value.toLowerCase();
+      for (const li of ul.children) li.hidden = q && !li.dataset.name.toLowerCase().includes(q);
+    });
+  }
+  function summary() {
+    const r = result();
+    const box = $("summary");
+    if (!r) { box.textContent = ""; return; }
+    const s = r.summary;
+    const wall = s.wall_time == null ? "not recorded" : s.wall_time.toFixed(3) + " s";
+    box.innerHTML = "solver <b>" + esc(s.solver) + "</b>, t = " + s.t_start + " … " + s.t_end + " s, " +
+      s.steps + " steps, " + s.rhs_evaluations + " RHS evaluations, " + s.events + " events, " +
+      s.warnings.length + " warnings, wall time " + wall +
+      (s.partial ? " <span class='partial'>partial: " + esc(s.error) + "</span>" : "");
+    if (s.warnings.length) box.title = s.warnings.join("\n");
+  }
+  function legendBox() {
+    const box = $("legend");
+    box.innerHTML = DATA.legend.map(([c, t]) => "<span><i style='border-color:" + c + "'></i>" + esc(t) + "</span>").join("");
+  }
+
+  window.addEventListener("resize", () => { fit(); if (state.plotted.length) renderPlot(); });
+  window.blocksimView = {
+    path: () => state.path,
+    open: (p) => open(p),
+    blocks: () => Array.from(document.querySelectorAll("#diagram [data-block]")).map((e) => e.getAttribute("data-block")),
+    signals: () => (result() ? Object.keys(result().signals) : []),
+    plot: (s, add) => plot(s, !!add),
+    plotted: () => state.plotted.map((t) => t.label),
+    data: (s) => {
+      const tr = traces(s);
+      if (!tr.length) throw new Error("no signal '" + s + "' with data");
+      const one = /\]$/.test(s) || !signalEntry(s)[1].shape.length;
+      return { t: Array.from(tr[0].t), y: one ? Array.from(tr[0].y) : tr.map((x) => Array.from(x.y)) };
+    },
+    ready: null,
+    _data: DATA, _state: state, _renderPlot: renderPlot, _sideList: sideList, _summary: summary,
+  };
+  legendBox();
+  sideList();
+  summary();
+  window.blocksimView.ready = open("");
+})();
