@@ -10,6 +10,8 @@
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
+    blocksim view FILE [--result R.npz | --study DIR] [-o PAGE.html] [--open] [--set ...]
+    blocksim view FILE --serve [--port N] [--open]
     blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
                       [--bode PNG] [--margins] [--pade N] [--sample-time TS]
     blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
@@ -120,6 +122,8 @@ def _parser():
     _add_linearize(sub, common, overrides)
     from .study.command import add_parser as add_sweep
     add_sweep(sub, common, overrides)
+    from .present.view.command import add_parser as add_view
+    add_view(sub, common, overrides)
     return parser
 
 
