@@ -1,21 +1,68 @@
 """Pictures of diagrams: `draw(diagram, path=None, depth=None)` returns a matplotlib Figure.
 
-drawing_layout.py places boxes and routes wires (in points, so text and boxes agree);
-this module renders them: blocks as labelled boxes, wires as arrows from output to input
-ports, feedback wires back in lanes below, subsystems as nested boxes with their exported
-ports as pills on the edges (a signal read from inside by path leaves through a dashed
-pill), or one box each from `depth` on.
+The layout is the browser view's: graph.py's ELK graph laid out by the vendored elkjs
+(in V8, view/layout.py), so the picture and `blocksim view` place every block alike.
+Subsystems open `depth` levels deep as nested boxes with their ports on the edge, or
+one box each from `depth` on; wires are ELK's orthogonal routes. This module only
+renders: blocks as boxes with their glyphs (view/glyphs.py), wires as arrows.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 from ..atomic import save_figure
 from ..diagram.builders import Diagram
-from .drawing_layout import FONT, PAD, PORT_FONT, TITLE, TYPE_FONT, _labelled, _Layout, _width
+from .view.graph import NAME_FONT, PORT_FONT, TITLE, LevelGraph
 
-COLORS = {"wire": "#333333", "feedback": "#b35900", "tap": "#777777",
-          "block": "#ffffff", "edge": "#222222", "sub": "#f3f5f8", "closed": "#e3ecf7",
-          "pill": "#fff4d6", "type": "#555555"}
+COLORS = {"wire": "#333333", "tap": "#888888", "block": "#ffffff", "edge": "#222222",
+          "sub": "#eef3fa", "sub_edge": "#56657f", "pill": "#fff4d6", "type": "#555555"}
+PX = 0.75      # a page px in points (CSS: 96 px = 72 pt)
+
+
+@dataclass
+class Placed:
+    """A laid-out diagram in page px from the top left: `boxes` (id, kind, x0, y0, x1,
+    y1, open), `wires` (edge id, signal, style, [(x, y), ...]), its `width` and `height`,
+    the centre of every port, and graph.py's `info` per node and `edges` per wire."""
+    width: float
+    height: float
+    boxes: list = field(default_factory=list)
+    wires: list = field(default_factory=list)
+    info: dict = field(default_factory=dict)
+    ports: dict = field(default_factory=dict)
+    edges: dict = field(default_factory=dict)
+
+
+def place(diagram: Diagram, depth: int | None = None) -> Placed:
+    """Lay `diagram` out, subsystems open `depth` levels deep (None: all)."""
+    from .view.layout import layout
+    graph = LevelGraph(diagram, depth=99 if depth is None else depth)
+    graph.elk["layoutOptions"].update({"elk.hierarchyHandling": "INCLUDE_CHILDREN",
+                                       "elk.json.edgeCoords": "ROOT"})
+    laid = layout(graph.elk)
+    out = Placed(laid.get("width", 0.0), laid.get("height", 0.0), info=graph.info,
+                 edges=graph.edge_info)
+
+    def visit(node, ox, oy):
+        for child in node.get("children", []):
+            x, y = ox + child["x"], oy + child["y"]
+            kind = graph.info.get(child["id"], {}).get("kind", "block")
+            is_open = "children" in child
+            out.boxes.append((child["id"], kind, x, y, x + child["width"],
+                              y + child["height"], is_open))
+            for p in child.get("ports", []):
+                out.ports[p["id"]] = (x + p["x"] + p["width"] / 2, y + p["y"] + p["height"] / 2)
+            if is_open:
+                visit(child, x, y)
+        for e in node.get("edges", []):
+            info = graph.edge_info[e["id"]]
+            for s in e.get("sections", []):
+                pts = [s["startPoint"], *s.get("bendPoints", []), s["endPoint"]]
+                out.wires.append((e["id"], info["signal"], info["style"],
+                                  [(p["x"], p["y"]) for p in pts]))
+    visit(laid, 0.0, 0.0)
+    return out
 
 
 def draw(diagram: Diagram, path=None, depth: int | None = None):
@@ -26,87 +73,90 @@ def draw(diagram: Diagram, path=None, depth: int | None = None):
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    layout = _Layout(diagram, depth, ())
+    placed = place(diagram, depth)
     head = diagram.name + (f" — {diagram.description}" if diagram.description else "")
-    margin, top = 18.0, 30.0
-    width = max(layout.width, _width(head, 10.5, "bold")) + 2 * margin
-    height = layout.height + top + margin
-    fig = plt.figure(figsize=(width / 72.0, height / 72.0))
+    top = 30.0
+    width, height = max(placed.width, 200.0), placed.height + top
+    fig = plt.figure(figsize=(width * PX / 72.0, height * PX / 72.0))
     ax = fig.add_axes((0, 0, 1, 1))
-    ax.set_xlim(-margin, width - margin)
-    ax.set_ylim(height - top, -top)     # y grows downwards, as laid out
+    ax.set_xlim(0, width)
+    ax.set_ylim(placed.height, -top)      # y grows downwards, as laid out
     ax.axis("off")
-    ax.text(0, -top / 2, head, fontsize=10.5, fontweight="bold", va="center", ha="left")
-    if not layout.nodes:
-        ax.text(0, 10, "(empty diagram)", fontsize=FONT, style="italic", va="center")
-    _render(ax, layout, 0.0, 0.0)
+    ax.text(12, -top / 2, head, fontsize=NAME_FONT * PX, fontweight="bold", va="center")
+    if not placed.boxes:
+        ax.text(12, 12, "(empty diagram)", fontsize=NAME_FONT * PX, style="italic", va="center")
+    _render(ax, placed)
     if path is not None:
         save_figure(fig, path, dpi=150)
     return fig
 
 
-def _render(ax, layout: _Layout, ox, oy):
+def _render(ax, placed: Placed):
     from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
-    for n in layout.nodes.values():
-        if n.kind == "open":
-            ax.add_patch(FancyBboxPatch((ox + n.x, oy + n.y), n.w, n.h,
+    for key, kind, x0, y0, x1, y1, is_open in placed.boxes:   # parents before children
+        info = placed.info.get(key, {})
+        if kind == "subsystem":
+            ax.add_patch(FancyBboxPatch((x0, y0), x1 - x0, y1 - y0,
                                         boxstyle="round,pad=0,rounding_size=6",
-                                        fc=COLORS["sub"], ec="#8a94a6", lw=0.9, zorder=1))
-            ax.text(ox + n.x + 7, oy + n.y + TITLE / 2, n.label, fontsize=FONT,
-                    fontweight="bold", va="center", ha="left", zorder=5)
-            ax.text(ox + n.x + n.w - 7, oy + n.y + TITLE / 2, n.type_label, fontsize=TYPE_FONT,
-                    style="italic", color=COLORS["type"], va="center", ha="right", zorder=5)
-            for off in n.in_off.values():      # stubs from the box edge to the pills
-                ax.plot([ox + n.x, ox + n.x + PAD], [oy + n.y + off] * 2, color=COLORS["wire"],
-                        lw=0.9, zorder=2)
-            for p, off in n.out_off.items():
-                ax.plot([ox + n.x + n.w - PAD, ox + n.x + n.w], [oy + n.y + off] * 2,
-                        color=COLORS["wire"], lw=0.9, zorder=2,
-                        ls=(0, (3, 2)) if n.inner.nodes["<" + p].dashed else "-")
-            _render(ax, n.inner, ox + n.x + PAD, oy + n.y + TITLE)
-    for pts, style in layout.wires:
-        xs = [ox + p[0] for p in pts]
-        ys = [oy + p[1] for p in pts]
-        color = COLORS[style]
-        z = 1.5 if style == "tap" else 2      # a solid wire sharing a port stays on top
-        ax.plot(xs[:-1], ys[:-1], color=color, lw=0.9, zorder=z,
-                ls=(0, (3, 2)) if style == "tap" else "-", solid_capstyle="butt")
+                                        fc=COLORS["sub"], ec=COLORS["sub_edge"], lw=1.3,
+                                        zorder=1 if is_open else 4))
+            if is_open:
+                ax.text(x0 + 8, y0 + TITLE / 2 + 4, info.get("name", key), fontsize=NAME_FONT * PX,
+                        fontweight="bold", va="center", zorder=5)
+                ax.text(x1 - 8, y0 + TITLE / 2 + 4, info.get("type", ""),
+                        fontsize=PORT_FONT * PX, style="italic", color=COLORS["type"],
+                        va="center", ha="right", zorder=5)
+            else:
+                _face(ax, x0, y0, x1, y1, [(info.get("name", key), "bold"),
+                                           (info.get("type", ""), "italic")])
+        elif kind in ("inport", "outport"):
+            ax.add_patch(FancyBboxPatch((x0, y0), x1 - x0, y1 - y0,
+                                        boxstyle="round,pad=0,rounding_size=8",
+                                        fc=COLORS["pill"], ec="#a08a4a", lw=0.8, zorder=4))
+            ax.text((x0 + x1) / 2, (y0 + y1) / 2, info.get("name", ""),
+                    fontsize=PORT_FONT * PX, va="center", ha="center", zorder=5)
+        else:
+            ax.add_patch(FancyBboxPatch((x0, y0), x1 - x0, y1 - y0,
+                                        boxstyle="round,pad=0,rounding_size=3",
+                                        fc=COLORS["block"], ec=COLORS["edge"], lw=1.0, zorder=4))
+            face = info.get("glyph", {})
+            rows = [(info.get("name", key), "bold")]
+            if "frac" in face:
+                rows += [(face["frac"][0], "normal"), ("", "rule"), (face["frac"][1], "normal")]
+            rows += [(t, "normal") for t in face.get("lines", [])] or (
+                [] if "frac" in face else [(info.get("type", ""), "italic")])
+            _face(ax, x0, y0, x1, y1, rows)
+        if kind in ("block", "subsystem"):
+            for side, x, ha in (("in", x0 + 4, "left"), ("out", x1 - 4, "right")):
+                for port, text in info.get(side, {}).items():
+                    pos = placed.ports.get(f"{key}:{side}:{port}")
+                    if text and pos and not (kind == "subsystem" and is_open):
+                        ax.text(x, pos[1], text, fontsize=PORT_FONT * PX, color=COLORS["type"],
+                                va="center", ha=ha, zorder=5)
+    for _key, _signal, style, pts in placed.wires:
+        xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+        color = COLORS["tap" if style == "tap" else "wire"]
+        ls = (0, (3, 2)) if style == "tap" else "-"
+        ax.plot(xs[:-1], ys[:-1], color=color, lw=0.9, zorder=3, ls=ls, solid_capstyle="butt")
         ax.add_patch(FancyArrowPatch((xs[-2], ys[-2]), (xs[-1], ys[-1]), arrowstyle="-|>",
-                                     mutation_scale=7, color=color, lw=0.9, zorder=z,
-                                     shrinkA=0, shrinkB=0,
-                                     linestyle="--" if style == "tap" else "-"))
-    for x, y in layout.dots:
-        ax.plot([ox + x], [oy + y], "o", ms=2.6, color=COLORS["wire"], zorder=3)
-    for n in layout.nodes.values():
-        if n.kind in ("block", "closed"):
-            _box(ax, n, ox, oy, FancyBboxPatch)
-        elif n.kind in ("inport", "outport"):
-            ax.add_patch(FancyBboxPatch((ox + n.x, oy + n.y), n.w, n.h,
-                                        boxstyle="round,pad=0,rounding_size=6.5",
-                                        fc="#ffffff" if n.dashed else COLORS["pill"],
-                                        ec="#777777" if n.dashed else "#a08a4a", lw=0.8,
-                                        ls="--" if n.dashed else "-", zorder=4))
-            ax.text(ox + n.x + n.w / 2, oy + n.y + n.h / 2, n.label, fontsize=PORT_FONT,
+                                     mutation_scale=7, color=color, lw=0.9, zorder=3,
+                                     shrinkA=0, shrinkB=0))
+
+
+def _face(ax, x0, y0, x1, y1, rows):
+    """Centred rows of text in a box; a 'rule' row is a fraction's bar."""
+    pitch = 19.0
+    y = (y0 + y1) / 2 - pitch * (len(rows) - 1) / 2
+    for text, style in rows:
+        if style == "rule":
+            ax.plot([x0 + 0.1 * (x1 - x0), x1 - 0.1 * (x1 - x0)], [y, y], color="#222222",
+                    lw=0.8, zorder=5)
+        else:
+            ax.text((x0 + x1) / 2, y, text, fontsize=(NAME_FONT if style == "bold"
+                                                      else PORT_FONT) * PX,
+                    fontweight="bold" if style == "bold" else "normal",
+                    style="italic" if style == "italic" else "normal",
+                    color=COLORS["type"] if style == "italic" else "#111111",
                     va="center", ha="center", zorder=5)
-
-
-def _box(ax, n, ox, oy, patch):
-    x, y = ox + n.x, oy + n.y
-    closed = n.kind == "closed"
-    ax.add_patch(patch((x, y), n.w, n.h, boxstyle="round,pad=0,rounding_size=3",
-                       fc=COLORS["closed" if closed else "block"], ec=COLORS["edge"],
-                       lw=1.6 if closed else 1.0, zorder=4))
-    cx, cy = x + n.w / 2, y + n.h / 2
-    ax.text(cx, cy - 5, n.label, fontsize=FONT, fontweight="bold", va="center", ha="center",
-            zorder=5)
-    ax.text(cx, cy + 7, n.type_label, fontsize=TYPE_FONT, style="italic",
-            color=COLORS["type"], va="center", ha="center", zorder=5)
-    if _labelled(n.inputs):
-        for p in n.inputs:
-            ax.text(x + 3, y + n.in_off[p], p, fontsize=PORT_FONT, color=COLORS["type"],
-                    va="center", ha="left", zorder=5)
-    if _labelled(n.outputs, "out"):
-        for p in n.outputs:
-            ax.text(x + n.w - 3, y + n.out_off[p], p, fontsize=PORT_FONT, color=COLORS["type"],
-                    va="center", ha="right", zorder=5)
+        y += pitch

@@ -45,7 +45,8 @@ LAYOUT_OPTIONS = {
 }
 # a long chain folds into rows so a big level keeps a screen's proportions
 WRAP_FROM = 12
-WRAPPING = {"elk.layered.wrapping.strategy": "MULTI_EDGE", "elk.aspectRatio": "1.8",
+WRAPPING = {"elk.layered.wrapping.strategy": "MULTI_EDGE", "elk.aspectRatio": "1.0",
+            "elk.layered.wrapping.cutting.strategy": "ARD",
             "elk.layered.wrapping.additionalEdgeSpacing": "14"}
 
 
