@@ -297,7 +297,7 @@
   function summary() {
     const r = result();
     const box = $("summary");
-    if (!r) { box.textContent = ""; return; }
+    if (!r || !r.summary) { box.textContent = ""; return; }
     const s = r.summary;
     const wall = s.wall_time == null ? "not recorded" : s.wall_time.toFixed(3) + " s";
     box.innerHTML = "solver <b>" + esc(s.solver) + "</b>, t = " + s.t_start + " … " + s.t_end + " s, " +
@@ -311,12 +311,130 @@
     box.innerHTML = DATA.legend.map(([c, t]) => "<span><i style='border-color:" + c + "'></i>" + esc(t) + "</span>").join("");
   }
 
+
+  // ---- a study: the member table, a metric against a parameter, kept traces
+  function mergeTraces(st) {
+    const merged = { times: {}, signals: {}, aliases: {}, events: [], summary: null };
+    for (const member in st.traces) {
+      const r = st.traces[member];
+      for (const k in r.times) merged.times[member + ":" + k] = r.times[k];
+      for (const name in r.signals) {
+        const e = r.signals[name];
+        merged.signals[member + ":" + name] = Object.assign({}, e, { time: member + ":" + e.time });
+      }
+    }
+    return Object.keys(merged.signals).length ? merged : null;
+  }
+  function studyView() {
+    const st = DATA.study;
+    if (!st) return;
+    const box = $("study");
+    box.hidden = false;
+    const failed = st.failed ? " <span class='error'>" + st.failed + " failed</span>" : "";
+    box.innerHTML = "<div><b>study</b>: " + st.rows.length + " members" + failed +
+      " — metric <select id='metric'></select> against <select id='param'></select></div>" +
+      "<div id='study-chart'></div><table id='members'><thead></thead><tbody></tbody></table>";
+    for (const m of st.metrics) $("metric").add(new Option(m, m));
+    for (const p of st.parameters) if (st.charts[st.metrics[0]] && p in st.charts[st.metrics[0]]) $("param").add(new Option(p, p));
+    $("metric").addEventListener("change", studyChart);
+    $("param").addEventListener("change", studyChart);
+    const head = $("members").tHead;
+    const tr = head.insertRow();
+    st.columns.forEach((c, i) => {
+      const th = document.createElement("th");
+      th.textContent = c;
+      th.dataset.column = c;
+      th.addEventListener("click", () => sortMembers(i));
+      tr.appendChild(th);
+    });
+    state.sort = { column: -1, up: true };
+    memberRows(st.rows);
+    studyChart();
+  }
+  function memberRows(rows) {
+    const st = DATA.study;
+    const body = $("members").tBodies[0];
+    body.innerHTML = "";
+    const status = st.columns.indexOf("status"), member = st.columns.indexOf("member");
+    for (const r of rows) {
+      const tr = body.insertRow();
+      tr.dataset.member = r[member];
+      if (r[status] !== "ok") tr.classList.add("failed");
+      r.forEach((v, i) => {
+        const td = tr.insertCell();
+        td.textContent = i === status && v !== "ok" ? "✗ " + v : (typeof v === "number" ? +v.toPrecision(6) : (v == null ? "" : v));
+      });
+      if (st.traces[r[member]]) {
+        tr.classList.add("kept");
+        tr.title = "click: plot this member's traces";
+        tr.addEventListener("click", (ev) => {
+          const names = Object.keys(st.traces[r[member]].signals);
+          if (names.length) plot(r[member] + ":" + names[0], ev.shiftKey);
+        });
+      }
+    }
+  }
+  function sortMembers(i) {
+    const st = DATA.study;
+    state.sort = { column: i, up: state.sort.column === i ? !state.sort.up : true };
+    const dir = state.sort.up ? 1 : -1;
+    const rows = st.rows.slice().sort((a, b) => {
+      const x = a[i], y = b[i];
+      if (x == null) return 1;
+      if (y == null) return -1;
+      return (typeof x === "number" && typeof y === "number" ? x - y : String(x).localeCompare(String(y))) * dir;
+    });
+    memberRows(rows);
+  }
+  function studyChart() {
+    const st = DATA.study;
+    const metric = $("metric").value, param = $("param").value;
+    const chart = $("study-chart");
+    if (state.studyPlot) { state.studyPlot.destroy(); state.studyPlot = null; }
+    chart.innerHTML = "";
+    if (!metric || !param) return;
+    const groups = st.charts[metric][param];
+    const xs = [], ys = [];
+    for (const g of groups) for (const y of g.points) { xs.push(g.x); ys.push(y); }
+    chart.dataset.points = String(xs.length);
+    chart.dataset.boxes = String(groups.filter((g) => g.box).length);
+    const boxes = groups.filter((g) => g.box);
+    const opts = {
+      width: Math.max(300, chart.getBoundingClientRect().width || 600), height: 220,
+      scales: { x: { time: false, range: (u, lo, hi) => { const pad = (hi - lo) * 0.08 || 1; return [lo - pad, hi + pad]; } } },
+      legend: { show: false },
+      axes: [{ label: param }, { label: metric }],
+      series: [{}, { label: metric, stroke: "#1f77b4", paths: () => null, points: { show: true, size: 6 } }],
+      hooks: { draw: [(u) => {
+        const ctx = u.ctx;
+        ctx.save();
+        ctx.strokeStyle = "#d62728";
+        ctx.lineWidth = 1.5;
+        const half = 10 * devicePixelRatio;
+        for (const g of boxes) {
+          const [lo, q1, med, q3, hi] = g.box.map((v) => u.valToPos(v, "y", true));
+          const x = u.valToPos(g.x, "x", true);
+          ctx.strokeRect(x - half, q3, 2 * half, q1 - q3);
+          ctx.beginPath();
+          ctx.moveTo(x - half, med); ctx.lineTo(x + half, med);
+          ctx.moveTo(x, q1); ctx.lineTo(x, lo); ctx.moveTo(x - half / 2, lo); ctx.lineTo(x + half / 2, lo);
+          ctx.moveTo(x, q3); ctx.lineTo(x, hi); ctx.moveTo(x - half / 2, hi); ctx.lineTo(x + half / 2, hi);
+          ctx.stroke();
+        }
+        ctx.restore();
+      }] },
+    };
+    const order = xs.map((x, i) => i).sort((a, b) => xs[a] - xs[b]);
+    state.studyPlot = new uPlot(opts, [order.map((i) => xs[i]), order.map((i) => ys[i])], chart);
+  }
+
   window.addEventListener("resize", () => { fit(); if (state.plotted.length) renderPlot(); });
   window.blocksimView = {
     path: () => state.path,
     open: (p) => open(p),
     blocks: () => Array.from(document.querySelectorAll("#diagram [data-block]")).map((e) => e.getAttribute("data-block")),
     signals: () => (result() ? Object.keys(result().signals) : []),
+    members: () => Array.from(document.querySelectorAll("#members tbody tr")).map((tr) => tr.dataset.member),
     plot: (s, add) => plot(s, !!add),
     plotted: () => state.plotted.map((t) => t.label),
     data: (s) => {
@@ -328,8 +446,10 @@
     ready: null,
     _data: DATA, _state: state, _renderPlot: renderPlot, _sideList: sideList, _summary: summary,
   };
+  if (DATA.study && !DATA.result) DATA.result = mergeTraces(DATA.study);
   legendBox();
   sideList();
+  studyView();
   summary();
   window.blocksimView.ready = open("");
 })();
