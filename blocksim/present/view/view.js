@@ -12,6 +12,7 @@
   // ---- numbers: float64 arrays exactly as the result file holds them
   const cache = {};
   function decode(b64) {
+    if (typeof b64 !== "string") return b64;       // a live run's growing array
     if (!(b64 in cache)) {
       const bin = atob(b64);
       const bytes = new Uint8Array(bin.length);
@@ -289,11 +290,12 @@
       li.addEventListener("click", (ev) => plot(name, ev.shiftKey));
       ul.appendChild(li);
     }
-    $("search").addEventListener("input", () => {
-      const q = $("search").value.toLowerCase();
-      for (const li of ul.children) li.hidden = q && !li.dataset.name.toLowerCase().includes(q);
-    });
+    $("side").hidden = false;
   }
+  $("search").addEventListener("input", () => {
+    const q = $("search").value.toLowerCase();
+    for (const li of $("signal-list").children) li.hidden = q && !li.dataset.name.toLowerCase().includes(q);
+  });
   function summary() {
     const r = result();
     const box = $("summary");
@@ -428,12 +430,78 @@
     state.studyPlot = new uPlot(opts, [order.map((i) => xs[i]), order.map((i) => ys[i])], chart);
   }
 
+
+  // ---- the live mode (blocksim view --serve): a form, Run, Stop, rows polled 10 times a second
+  function liveView() {
+    const lv = DATA.live;
+    if (!lv) return;
+    const box = $("live");
+    box.hidden = false;
+    state.live = { polls: 0, rowPolls: 0, running: false, n: 0, summary: null, error: "" };
+    let h = "<form id='live-form'><b>parameters</b> <button type='submit' id='run'>Run</button> " +
+      "<button type='button' id='stop'>Stop</button> <span id='live-status'></span><table>";
+    for (const [name, text] of lv.parameters) {
+      h += "<tr><td><label for='p-" + esc(name) + "'>" + esc(name) + "</label></td><td><input id='p-" + esc(name) +
+        "' name='" + esc(name) + "' value='" + esc(text) + "' data-initial='" + esc(text) + "' size='28'></td>" +
+        "<td><span class='error' data-error-for='" + esc(name) + "'></span></td></tr>";
+    }
+    box.innerHTML = h + "</table></form>";
+    $("live-form").addEventListener("submit", (ev) => { ev.preventDefault(); liveRun(); });
+    $("stop").addEventListener("click", () => api("stop", { method: "POST" }));
+  }
+  function api(path, init) {
+    return fetch(path + "?token=" + encodeURIComponent(DATA.live.token) + (init && init.query || ""), init).then((r) => r.json());
+  }
+  async function liveRun() {
+    const set = {};
+    for (const input of $("live-form").querySelectorAll("input")) if (input.value !== input.dataset.initial) set[input.name] = input.value;
+    for (const e of document.querySelectorAll("[data-error-for]")) e.textContent = "";
+    const answer = await api("run", { method: "POST", body: JSON.stringify({ set }) });
+    if (!answer.ok) {
+      for (const k in answer.errors) {
+        const e = document.querySelector("[data-error-for='" + k + "']") || $("live-status");
+        e.textContent = answer.errors[k];
+      }
+      return;
+    }
+    DATA.result = { times: { t: [] }, signals: {}, aliases: {}, events: [], summary: null };
+    state.plotted = [];
+    Object.assign(state.live, { n: 0, running: true, summary: null, error: "" });
+    $("live-status").textContent = "running";
+    livePoll();
+  }
+  async function livePoll() {
+    const d = await api("poll", { query: "&since=" + state.live.n });
+    const r = DATA.result;
+    state.live.polls += 1;
+    if (d.t.length) {
+      if (d.running) state.live.rowPolls += 1;
+      for (const v of d.t) r.times.t.push(v);
+      let fresh = false;
+      for (const name in d.signals) {
+        if (!r.signals[name]) { r.signals[name] = { shape: d.signals[name].shape, time: "t", unit: "", y: d.signals[name].y.map(() => []) }; fresh = true; }
+        d.signals[name].y.forEach((col, i) => { for (const v of col) r.signals[name].y[i].push(v); });
+      }
+      if (fresh) sideList();
+      if (!state.plotted.length) { const first = Object.keys(r.signals)[0]; if (first) plot(first); }
+      else renderPlot();
+    }
+    state.live.n = d.n;
+    state.live.running = d.running;
+    state.live.error = d.error;
+    if (d.running) { setTimeout(livePoll, 100); return; }
+    state.live.summary = d.summary;
+    if (d.summary) { r.summary = d.summary; r.events = []; summary(); }
+    $("live-status").textContent = d.error ? d.error : d.summary && d.summary.partial ? "stopped: " + d.summary.error : "done";
+  }
+
   window.addEventListener("resize", () => { fit(); if (state.plotted.length) renderPlot(); });
   window.blocksimView = {
     path: () => state.path,
     open: (p) => open(p),
     blocks: () => Array.from(document.querySelectorAll("#diagram [data-block]")).map((e) => e.getAttribute("data-block")),
     signals: () => (result() ? Object.keys(result().signals) : []),
+    live: () => state.live,
     members: () => Array.from(document.querySelectorAll("#members tbody tr")).map((tr) => tr.dataset.member),
     plot: (s, add) => plot(s, !!add),
     plotted: () => state.plotted.map((t) => t.label),
@@ -450,6 +518,7 @@
   legendBox();
   sideList();
   studyView();
+  liveView();
   summary();
   window.blocksimView.ready = open("");
 })();
