@@ -87,6 +87,7 @@
   function draw(path, g) {
     const lv = level(path);
     const svg = $("diagram");
+    hideTip();
     svg.innerHTML = "";
     svg.setAttribute("viewBox", "0 0 " + g.width + " " + g.height);
     svg.dataset.width = g.width;
@@ -194,7 +195,8 @@
     const svg = $("diagram");
     const box = $("canvas").getBoundingClientRect();
     const w = +svg.dataset.width, h = +svg.dataset.height;
-    const s = Math.min(box.width / w, box.height / h, 1.25);
+    if (!w || !h) return;
+    const s = Math.min((box.width - 10) / w, (box.height - 10) / h, 1.25);
     svg.setAttribute("width", Math.floor(w * s));
     svg.setAttribute("height", Math.floor(h * s));
   }
@@ -495,7 +497,8 @@
     $("live-status").textContent = d.error ? d.error : d.summary && d.summary.partial ? "stopped: " + d.summary.error : "done";
   }
 
-  window.addEventListener("resize", () => { fit(); if (state.plotted.length) renderPlot(); });
+  window.addEventListener("resize", () => { if (state.plotted.length) renderPlot(); });
+  new ResizeObserver(() => fit()).observe($("canvas"));
   window.blocksimView = {
     path: () => state.path,
     open: (p) => open(p),
