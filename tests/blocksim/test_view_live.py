@@ -10,7 +10,6 @@ which must differ) by `simulate`."""
 from __future__ import annotations
 
 import os
-import re
 import subprocess
 import sys
 import urllib.error
