@@ -38,8 +38,9 @@ def place(diagram: Diagram, depth: int | None = None) -> Placed:
     """Lay `diagram` out, subsystems open `depth` levels deep (None: all)."""
     from .view.layout import layout
     graph = LevelGraph(diagram, depth=99 if depth is None else depth)
-    graph.elk["layoutOptions"].update({"elk.hierarchyHandling": "INCLUDE_CHILDREN",
-                                       "elk.json.edgeCoords": "ROOT"})
+    graph.elk["layoutOptions"]["elk.json.edgeCoords"] = "ROOT"
+    if depth != 0:      # nested levels laid out as one graph (the page shows one level)
+        graph.elk["layoutOptions"]["elk.hierarchyHandling"] = "INCLUDE_CHILDREN"
     laid = layout(graph.elk)
     out = Placed(laid.get("width", 0.0), laid.get("height", 0.0), info=graph.info,
                  edges=graph.edge_info)

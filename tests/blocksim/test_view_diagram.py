@@ -165,3 +165,13 @@ def test_event_markers(fresh):
     assert page.js("document.getElementById('plot').dataset.events") == str(len(saved.events))
     drawn = page.js("window.blocksimView._data.result.events.map(e => e[0])")
     assert drawn == list(saved.events.time)
+
+
+def test_page_and_picture_share_the_layout(fresh):
+    """`blocksim draw` (elkjs in V8) puts every block where the page (elkjs in Chromium) does."""
+    from blocksim.present.drawing import place
+    shown = fresh.js("""Object.fromEntries(Array.from(document.querySelectorAll(
+        '#diagram [data-block]')).map(e => [e.getAttribute('data-block'),
+        e.getAttribute('transform').match(/[-\\d.]+/g).map(Number)]))""")
+    drawn = {b[0]: [b[2], b[3]] for b in place(mixed(), 0).boxes}
+    assert shown == drawn
