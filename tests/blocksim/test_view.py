@@ -34,9 +34,10 @@ def hat(tmp_path_factory):
     """The flagship's page with a short run's result (0.3 s: the page, not the physics)."""
     folder = tmp_path_factory.mktemp("hat")
     diagram = blocksim.load(HAT)
+    model = diagram.compile()
     npz = os.path.join(folder, "hat.npz")
-    blocksim.simulate(diagram, t_final=0.3).save(npz)
-    page = blocksim.view(HAT, result=npz, path=os.path.join(folder, "hat.html"))
+    blocksim.simulate(model, t_final=0.3).save(npz)
+    page = blocksim.view(model, result=npz, path=os.path.join(folder, "hat.html"))
     return diagram, npz, page
 
 
@@ -82,9 +83,10 @@ def test_flagship_page(browser, hat):
                     lo_x, hi_x, lo_y, hi_y = min(x0, x1), max(x0, x1), min(y0, y1), max(y0, y1)
                     assert not (lo_x < inside[2] and hi_x > inside[0] and lo_y < inside[3]
                                 and hi_y > inside[1]), b[0]
-        # a subsystem opens; the breadcrumb goes back
-        page.js("window.blocksimView.open('hydraulics')")
-        assert page.js("window.blocksimView.path()") == "hydraulics"
+        # a click opens a subsystem; the breadcrumb goes back
+        page.page.click('[data-block="hydraulics"] rect')
+        page.page.wait_for_function("window.blocksimView.path() === 'hydraulics' && "
+                                    "document.querySelector('[data-block=\"hydraulics/j1\"]')")
         inner = diagram.blocks["hydraulics"]
         assert sorted(page.js("window.blocksimView.blocks()")) == sorted(
             f"hydraulics/{n}" for n in inner.blocks)

@@ -28,14 +28,18 @@ class PagePath(str):
 def load_inputs(diagram_or_path, result=None, study=None, overrides=None,
                 allow_outside=False):
     """(diagram, model, result, study) from objects or file names."""
+    from ...compiler.model import Model
     from ...diagram.builders import Diagram
     from ...errors import BlocksimError
-    if isinstance(diagram_or_path, Diagram):
-        diagram = diagram_or_path
+    if isinstance(diagram_or_path, Model):          # compiled already: its units and rates
+        model, diagram = diagram_or_path, diagram_or_path.diagram
     else:
-        from ...files.loader import load
-        diagram = load(diagram_or_path, overrides or {}, allow_outside=allow_outside)
-    model = diagram.compile()
+        if isinstance(diagram_or_path, Diagram):
+            diagram = diagram_or_path
+        else:
+            from ...files.loader import load
+            diagram = load(diagram_or_path, overrides or {}, allow_outside=allow_outside)
+        model = diagram.compile()
     if result is not None and not hasattr(result, "layout"):
         from ...run.result import Result
         result = Result.load(result)
@@ -48,9 +52,9 @@ def load_inputs(diagram_or_path, result=None, study=None, overrides=None,
 
 
 def view(diagram_or_path, result=None, study=None, path=None) -> PagePath:
-    """Write the page of a diagram (a Diagram or a file name) with an optional result (a
-    Result or a .npz/.csv name) or study (a study folder), to `path` (default: the
-    diagram's name with .html, in the current folder); returns the path."""
+    """Write the page of a diagram (a Diagram, a compiled Model or a file name) with an
+    optional result (a Result or a .npz/.csv name) or study (a study folder), to `path`
+    (default: the diagram's name with .html, in the current folder); returns the path."""
     from ...run.outputs import check_output
     from .page import page_data, write_page
     diagram, model, result, study = load_inputs(diagram_or_path, result, study)
