@@ -1,5 +1,5 @@
 """The screenshots of docs/view.md: the flagship's page in headless Chromium (Debian's
-`chromium`, through Playwright), its top level, a subsystem and a plot.
+`chromium`, through Playwright), its top level, a tooltip, a subsystem and a plot, and a study's page.
 
     .venv/bin/python examples/view_screenshots.py     # writes docs/images/view_*.png
 """
@@ -36,11 +36,20 @@ def main():
         page.js("window.blocksimView.plot('human.force')")
         page.page.screenshot(path=os.path.join(IMAGES, "view_plot.png"))
         page.close()
+        msd = os.path.join(ROOT, "diagrams", "msd.yaml")
+        study = os.path.join(folder, "study")
+        blocksim.sweep(msd, grid={"k": [2.0, 4.0, 8.0], "c": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]},
+                       metrics={"x_max": "max(x.out)"}, t_final=20.0, scheduler="synchronous",
+                       out=study, keep_traces=True, progress=False)
+        page = Page(browser, "file://" + blocksim.view(msd, study=study,
+                                                       path=os.path.join(folder, "st.html")))
+        page.page.screenshot(path=os.path.join(IMAGES, "view_study.png"))
+        page.close()
     finally:
         browser.close()
         pw.stop()
     print("wrote", ", ".join(f"docs/images/view_{n}.png"
-                             for n in ("hat", "tooltip", "subsystem", "plot")))
+                             for n in ("hat", "tooltip", "subsystem", "plot", "study")))
 
 
 if __name__ == "__main__":
