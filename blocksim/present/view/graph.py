@@ -61,8 +61,9 @@ def _labelled(ports, trivial):
 
 class LevelGraph:
     """The ELK graph of `diagram` seen at `prefix` ('' at the top, else 'sub/'),
-    subsystems open `depth` levels deep; `nodes` and `edges` describe each element for
-    the page (kind, label, glyph, signal)."""
+    subsystems open `depth` levels deep (the page shows one level, depth 0); `info` (per
+    node: kind, name, glyph, port labels) and `edge_info` (per wire: signal, style,
+    source and target port) describe each element for the page and the picture."""
 
     def __init__(self, diagram: Diagram, prefix: str = "", depth: int = 0, wrap: bool = True):
         self.diagram, self.prefix = diagram, prefix
@@ -120,8 +121,7 @@ class LevelGraph:
         out_text = {p: (p if show_out else "") for p in outs}
         side = max([text_width(t, PORT_FONT) for t in [*in_text.values(), *out_text.values()]]
                    or [0.0])
-        if not face.get("lines") and "frac" not in face:
-            face = {"lines": []}
+        # no glyph: the face shows the type (view.js and drawing.py alike)
         lines = face.get("lines") or ([] if "frac" in face else [type(block).__name__])
         lines = lines + face.get("frac", [])
         middle = max([text_width(name, NAME_FONT)]
