@@ -14,6 +14,7 @@ def add_parser(sub, common, overrides):
                        description="Run a diagram once per member of a parameter grid "
                        "and/or Monte Carlo samples on Dask; print and save a table of metrics.")
     p.add_argument("file", help="a study file (studies/*.yaml) or a diagram file")
+    overrides(p)        # --set NAME=VALUE (every member), --allow-outside
     p.add_argument("--grid", action="append", default=[], metavar="NAME=a,b,c",
                    help="grid values, or NAME=start:stop:count; repeatable")
     p.add_argument("--sample", action="append", default=[], metavar="NAME=LAW",
@@ -24,12 +25,17 @@ def add_parser(sub, common, overrides):
     p.add_argument("--metric", action="append", default=[], metavar="NAME=EXPR",
                    help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
     from ..run.options import add_arguments
-    add_arguments(p, ("t_final", "mode"))   # of every member
+    add_arguments(p, ("t_final", "solver", "dt", "rtol", "atol", "mode"))   # of every member
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes "
                    "(default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
                    "(tcp://host:8786), or 'synchronous' (in-process)")
-    p.add_argument("--out", metavar="DIR", help="folder for table.parquet; rerun to resume")
+    p.add_argument("--out", metavar="DIR", help="the study's folder (table.parquet, member "
+                   "rows); a rerun reuses what holds, and refuses a folder of other settings")
+    p.add_argument("--fresh", action="store_true", help="start over in --out DIR, deleting "
+                   "the study there")
+    p.add_argument("--resume", action="store_true", help="continue the same study in --out "
+                   "DIR (refused if DIR holds no study or another one)")
     p.add_argument("--keep-traces", action="store_true", help="save each member's result in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)
@@ -59,7 +65,8 @@ def settings(args) -> dict:
     if is_study_file(args.file):
         spec = read_study(args.file)
     else:
-        spec = {"source": args.file, "grid": {}, "samples": {}, "metrics": {}, "options": {}}
+        spec = {"source": args.file, "grid": {}, "samples": {}, "metrics": {}, "options": {},
+                "units": {}}
     spec["grid"].update({k: _grid_value(v) for k, v in _pairs(args.grid, "--grid").items()})
     spec["samples"].update(_pairs(args.sample, "--sample"))
     spec["metrics"].update(_pairs(args.metric, "--metric"))
@@ -67,6 +74,8 @@ def settings(args) -> dict:
         if getattr(args, key) is not None:
             spec[key] = getattr(args, key)
     spec["options"].update(cli_changes(args))
+    from ..files.loader import parse_overrides
+    spec["overrides"] = parse_overrides(args.overrides)
     if not spec["metrics"]:
         raise BlocksimError("a study needs at least one metric (--metric NAME=EXPR, or "
                             "metrics: in a study file)")
@@ -81,15 +90,20 @@ def cmd_sweep(args):
     options = spec.pop("options")
     study = sweep(spec.pop("source"), **spec, workers=args.workers, scheduler=args.scheduler,
                   out=args.out, keep_traces=args.keep_traces, progress=not args.quiet,
+                  fresh=args.fresh, resume=args.resume, allow_outside=args.allow_outside,
                   **options)
     table = study.table
     ok = int((table["status"] == "ok").sum())
     print(f"{len(table)} members: {ok} ok, {len(table) - ok} failed"
-          + (f"; {study.skipped} already finished in {args.out} were skipped"
+          + (f"; {study.skipped} not run, their results were in {args.out}"
              if study.skipped else ""))
+    if args.quiet:      # else sweep() said so on stderr before the work
+        for note in study.notes:
+            print(note)
     if ok:
         with pd.option_context("display.width", 120, "display.max_columns", 30):
-            print(study.summary().to_string(float_format=lambda v: f"{v:.6g}"))
+            print(study.summary().to_string(
+                float_format=lambda v: "" if v != v else f"{v:.6g}"))
     for _, row in study.failed.head(5).iterrows():
         print(f"failed {row['member']}: {row['error']}", file=sys.stderr)
     if args.out:
@@ -98,31 +112,6 @@ def cmd_sweep(args):
 
 
 def plot_study(folder, output=None):
-    """Each metric's distribution against the first parameter (box plots) as a PNG."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .study import Study
-    study = Study.load(folder)
-    table = study.table[study.table["status"] == "ok"]
-    names = list(study.metrics)
-    if table.empty or not names:
-        raise BlocksimError(f"{folder}: no finished member to plot")
-    first = study.parameters[0] if study.parameters else None
-    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), squeeze=False,
-                             layout="constrained")
-    for ax, name in zip(axes[:, 0], names):
-        groups = sorted(table[first].unique()) if first else ["all"]
-        ax.boxplot([table.loc[table[first] == g, name] if first else table[name] for g in groups])
-        ax.set_xticks(range(1, len(groups) + 1),
-                      [f"{g:g}" if isinstance(g, float) else str(g) for g in groups])
-        if first:
-            ax.set_xlabel(first)
-        ax.set_ylabel(name)
-        ax.set_title(study.metrics[name], fontsize=9)
-        ax.grid(True, alpha=0.3)
-    from ..atomic import save_figure
-    out = save_figure(fig, output or os.path.join(folder, "study.png"), dpi=110)
-    plt.close(fig)
-    return out
+    """The study's plot (blocksim.present.study_plot) as a PNG; its path."""
+    from ..present.study_plot import plot_study as plot
+    return plot(folder, output)

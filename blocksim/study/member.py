@@ -1,21 +1,20 @@
 """One member of a study, run where Dask puts it: load, simulate, measure.
 
 `run_member` never raises for the member's own failure (a bad value, a solver failure,
-an error in a block): it returns a row with `status: failed` and the message, so one
-member cannot take a study down.
+an error in a block, a metric that cannot be evaluated): it returns a row (rows.py) with
+the message, so one member cannot take a study down.
 """
 
 from __future__ import annotations
 
 import copy
 import functools
-import hashlib
-import json
 import os
 import time
 from dataclasses import dataclass, field
 
 from ..errors import BlocksimError
+from . import rows
 
 
 @dataclass(frozen=True)
@@ -27,26 +26,21 @@ class MemberTask:
     metrics: dict               # metric name → expression
     options: dict = field(default_factory=dict)   # simulate() keyword arguments
     trace_path: str | None = None                 # where to save the Result, if kept
-
-
-def member_id(overrides: dict, source_digest: str) -> str:
-    """A stable id from the member's parameters and the diagram's content."""
-    text = json.dumps({"overrides": overrides, "diagram": source_digest}, sort_keys=True,
-                      default=repr)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    allow_outside: bool = False                   # the file may name files outside its folder
 
 
 @functools.lru_cache(maxsize=8)
-def _parsed(path, mtime_ns, size):
+def _parsed(path, mtime_ns, size, allow_outside):
     from ..files.loader import DiagramFile
-    return DiagramFile(path)
+    return DiagramFile(path, allow_outside=allow_outside)
 
 
-def build(source, overrides):
+def build(source, overrides, allow_outside=False):
     """The member's Diagram: a file built with overrides, or a Diagram with blocks rebuilt."""
     if isinstance(source, (str, os.PathLike)):
         stat = os.stat(source)
-        return _parsed(os.fspath(source), stat.st_mtime_ns, stat.st_size).build(overrides)
+        return _parsed(os.fspath(source), stat.st_mtime_ns, stat.st_size,
+                       allow_outside).build(overrides)
     return with_block_parameters(source, overrides)
 
 
@@ -82,17 +76,17 @@ def run_member(task: MemberTask) -> dict:
     from ..run.simulate import simulate
     from .metrics import metrics as make_metrics
     start = time.perf_counter()
-    row = {"member": task.member, "status": "ok", "error": ""}
+    row = rows.new_row(task.member)
     try:
-        diagram = build(task.source, task.overrides)
+        diagram = build(task.source, task.overrides, task.allow_outside)
         result = simulate(diagram, **task.options)
-        for metric in make_metrics(task.metrics):
-            row[metric.name] = metric(result)
         if task.trace_path:
             result.save(task.trace_path)
     except BlocksimError as exc:
-        row.update(status="failed", error=str(exc))
+        row.update(run="failed", error=str(exc))
     except Exception as exc:  # noqa: BLE001 - one member's bug must not end the study
-        row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+        row.update(run="failed", error=f"{type(exc).__name__}: {exc}", retry=True)
+    else:
+        rows.evaluate(row, make_metrics(task.metrics), result)
     row["wall_time"] = time.perf_counter() - start
     return row

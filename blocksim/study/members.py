@@ -9,6 +9,7 @@ given, so the same seed gives the same members on any machine and worker count.
 from __future__ import annotations
 
 import itertools
+import math
 
 import numpy as np
 
@@ -88,8 +89,13 @@ def grid_values(name, values) -> list:
             start, stop, count = (float(v) for v in values.split(":"))
         except ValueError:
             raise StudyError(f"grid '{name}': expected start:stop:count, got {values!r}") from None
-        if count < 1 or count != int(count):
+        if not (math.isfinite(start) and math.isfinite(stop)):
+            raise StudyError(f"grid '{name}': start and stop in {values!r} must be finite numbers")
+        if not math.isfinite(count) or count < 1 or count != int(count):
             raise StudyError(f"grid '{name}': the count in {values!r} must be a whole number >= 1")
+        if count > MAX_MEMBERS:
+            raise StudyError(f"grid '{name}': {int(count)} values in {values!r} are too many "
+                             f"(a study has at most {MAX_MEMBERS} members)")
         values = np.linspace(start, stop, int(count))
         whole = all(v == int(v) for v in (start, stop, *values))
         return [int(v) for v in values] if whole else values.tolist()
@@ -105,14 +111,17 @@ def members(grid=None, samples=None, n=None, seed=None) -> list[dict]:
     """Every member's overrides: the grid's product, each point with the n draws."""
     grid = {k: grid_values(k, v) for k, v in (grid or {}).items()}
     samples = dict(samples or {})
-    if samples and (n is None or int(n) != n or n < 1):
+    if samples and not _whole(n, 1):
         raise StudyError(f"samples need n, the number of draws (a whole number >= 1), got {n!r}")
     if n is not None and not samples:
         raise StudyError("n is the number of Monte Carlo draws, but no samples are given")
+    if seed is not None and not _whole(seed, 0):
+        raise StudyError(f"seed must be a whole number >= 0, got {seed!r}")
     both = set(grid) & set(samples)
     if both:
         raise StudyError(f"{sorted(both)} both in the grid and in the samples")
-    size = int(np.prod([len(v) for v in grid.values()])) * (int(n) if samples else 1)
+    # Python's integers: numpy's int64 product wraps at 2**64 (to 0, and the check passes)
+    size = math.prod(len(v) for v in grid.values()) * (int(n) if samples else 1)
     if size > MAX_MEMBERS:
         raise StudyError(f"a study of {size} members is too large (at most {MAX_MEMBERS})")
     draws = {}
@@ -126,3 +135,10 @@ def members(grid=None, samples=None, n=None, seed=None) -> list[dict]:
         return points
     return [{**point, **{k: v[i] for k, v in draws.items()}}
             for point in points for i in range(int(n))]
+
+
+def _whole(value, low) -> bool:
+    """A whole number >= low (an int, or a float with a whole value; never a bool)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return False
+    return math.isfinite(value) and value == int(value) and value >= low

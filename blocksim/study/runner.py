@@ -8,60 +8,84 @@ out, and writes each finished member's row at once, so an interrupted study lose
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import os
 import pickle
+import sys
 
-from ..atomic import write_atomic
-from .member import MemberTask, build, member_id, run_member
+from . import rows as row_format
+from .folder import (Unreadable, manifest, open_folder, read_json, read_trace, row_path,
+                     trace_path, write_row)
+from .identity import member_id, run_settings
+from .member import MemberTask, build, run_member
 from .members import StudyError, members as make_members
-from .metrics import metrics as make_metrics
+from .metrics import available_names, metrics as make_metrics
 from .study import COLUMNS_AFTER, Study
 
 
 def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_final=None,
           workers=None, scheduler=None, out=None, keep_traces=False, progress=True,
+          overrides=None, units=None, fresh=False, resume=False, allow_outside=False,
           **simulate_options) -> Study:
     """Run `source` (a diagram file, or a Diagram that pickles) once per member.
 
     grid: {name: [values]} (Cartesian product); samples: {name: 'uniform(a, b)'} with `n`
     draws from `numpy.random.SeedSequence(seed)`; names as `--set` takes them. metrics:
-    {name: expression} (see `blocksim.study.metrics`). workers: processes of the local
-    cluster (default: the cores). scheduler: None (a local cluster, started and closed
-    here), 'synchronous' (in-process), an address 'tcp://host:port' or a
-    `distributed.Client`. out: a folder for table.parquet (and with keep_traces one result
-    file per member); running again with the same out skips finished members.
-    simulate_options: passed to `simulate()` for every member.
+    {name: expression or {expression:, unit:}} (see `blocksim.study.metrics`), checked
+    against the compiled diagram before any member runs. overrides: {name: value} set in
+    every member (`--set`). units: {parameter or metric: unit} for the plots. workers:
+    processes of the local cluster (default: the cores). scheduler: None (a local
+    cluster, started and closed here), 'synchronous' (in-process), an address
+    'tcp://host:port' or a `distributed.Client`. out: the study's folder (folder.py):
+    running again with the same out reuses what its members computed, and refuses a
+    folder of other settings; fresh=True starts over there, resume=True requires a study
+    there to continue. simulate_options: passed to `simulate()` for every member.
     """
     metric_list = make_metrics(metrics or {})
     options = _options(simulate_options, t_final)
     points = make_members(grid, samples, n, seed)
     parameters = list(grid or {}) + list(samples or {})
-    digest = _digest(source, points[0] if points else {})
-    folder = _prepare(out)
-    tasks, seen, rows = [], set(), {}
+    fixed = _fixed(overrides, parameters)
+    for m in metric_list:
+        if m.name in parameters:
+            raise StudyError(f"metric '{m.name}': the name is a parameter of the study's "
+                             f"table; choose another")
+    base = _base(source, {**fixed, **points[0]}, allow_outside)
+    digest = _digest(source, base)
+    settings = run_settings(base, options)
+    _check_metrics(base, options, metric_list)
+    source_name = (os.fspath(source) if isinstance(source, (str, os.PathLike))
+                   else repr(source))
+    folder = open_folder(out, manifest(source_name, digest, settings, seed, grid or {},
+                                       {k: str(v) for k, v in (samples or {}).items()}, n),
+                         fresh=fresh, resume=resume)
+    tasks, seen = [], set()
     for point in points:
-        mid = member_id(point, digest)
+        mid = member_id({**fixed, **point}, digest, settings, seed)
         if mid in seen:
             raise StudyError(f"member {point} appears twice in the study")
         seen.add(mid)
-        trace = os.path.join(folder, "traces", f"{mid}.npz") if folder and keep_traces else None
-        tasks.append(MemberTask(mid, source, point, {m.name: m.text for m in metric_list},
-                                options, trace))
-    done = _finished(folder, tasks)
-    todo = [t for t in tasks if t.member not in done]
-    rows.update(done)
-    meta = {"source": os.fspath(source) if isinstance(source, (str, os.PathLike)) else repr(source),
-            "options": {k: repr(v) for k, v in options.items()}}
+        trace = trace_path(folder, mid) if folder and keep_traces else None
+        tasks.append(MemberTask(mid, source, {**fixed, **point},
+                                {m.name: m.text for m in metric_list}, options, trace,
+                                allow_outside))
+    rows, todo, notes = _plan(folder, tasks, metric_list, keep_traces)
+    if progress:
+        for note in notes:
+            print(f"blocksim sweep: {note}", file=sys.stderr)
+    if folder and keep_traces and todo:
+        os.makedirs(os.path.join(folder, "traces"), exist_ok=True)
+    meta = {"source": source_name, "options": {k: repr(v) for k, v in options.items()},
+            "units": _units(base, parameters, metric_list, units)}
     try:
         for row in _execute(todo, scheduler, workers, progress):
             rows[row["member"]] = row
             if folder:
-                _write_json(os.path.join(folder, "members", f"{row['member']}.json"), row)
+                write_row(folder, row)
     finally:
         study = Study(_table(tasks, rows, parameters, metric_list), parameters,
-                      {m.name: m.text for m in metric_list}, meta, skipped=len(done))
+                      {m.name: m.text for m in metric_list}, meta,
+                      skipped=len(tasks) - len(todo), notes=notes)
         if folder:
             study.save(os.path.join(folder, "table.parquet"))
     return study
@@ -82,13 +106,43 @@ def _options(simulate_options, t_final):
     return options
 
 
-def _digest(source, first_overrides) -> str:
-    """The diagram's content (its files, or its pickle), checked by building it once."""
+def _fixed(overrides, parameters):
+    fixed = dict(overrides or {})
+    both = sorted(set(fixed) & set(parameters))
+    if both:
+        raise StudyError(f"{both} both set for every member and varied by the study")
+    return fixed
+
+
+def _base(source, first_overrides, allow_outside):
+    """The first member's Diagram, built here once to check the study."""
     from ..errors import BlocksimError
     try:
-        diagram = build(source, first_overrides)
+        return build(source, first_overrides, allow_outside)
     except BlocksimError as exc:
         raise StudyError(f"the study's diagram: {exc}") from None
+
+
+def _check_metrics(diagram, options, metric_list):
+    """Each metric's names against what a member's run records, before any member runs."""
+    from ..errors import BlocksimError
+    from ..run.options import RunOptions
+    if not metric_list:
+        return
+    try:
+        run = RunOptions.from_mapping(diagram.simulation).replace(
+            **{k: v for k, v in options.items() if k != "initial_state"})
+        model = diagram.compile(algebraic_loops=run.algebraic_loops,
+                                zero_crossings=run.zero_crossings)
+        available = available_names(model, run.log)
+    except BlocksimError as exc:
+        raise StudyError(f"the study's diagram: {exc}") from None
+    for metric in metric_list:
+        metric.check(available)
+
+
+def _digest(source, diagram) -> str:
+    """The diagram's content (its files, or its pickle)."""
     h = hashlib.sha256()
     if isinstance(source, (str, os.PathLike)):
         for path in [os.fspath(source), *_files(diagram)]:
@@ -115,37 +169,79 @@ def _files(diagram):
                 yield value
 
 
-def _prepare(out):
-    if out is None:
-        return None
-    folder = os.fspath(out)
-    if os.path.exists(folder) and not os.path.isdir(folder):
-        raise StudyError(f"out '{folder}' is a file; a study writes a folder")
-    for sub in ("members", "traces"):
-        os.makedirs(os.path.join(folder, sub), exist_ok=True)
-    return folder
+def _units(diagram, parameters, metric_list, given):
+    """Each parameter's and metric's unit: given, a metric's own, else a block
+    parameter's declared unit ('' where none is known)."""
+    given = dict(given or {})
+    units = {m.name: given.get(m.name, m.unit) for m in metric_list}
+    for name in parameters:
+        units[name] = given[name] if name in given else _parameter_unit(diagram, name)
+    return units
 
 
-def _finished(folder, tasks) -> dict:
-    """Rows of members an earlier run of this study already finished."""
-    if not folder:
-        return {}
-    rows = {}
+def _parameter_unit(diagram, name) -> str:
+    path, dot, pname = name.rpartition(".")
+    if not dot:
+        return ""
+    container = diagram
+    *subs, block_name = path.split("/")
+    for sub in subs:
+        container = getattr(container, "blocks", {}).get(sub)
+    block = getattr(container, "blocks", {}).get(block_name)
+    spec = block.parameter_specs().get(pname) if hasattr(block, "parameter_specs") else None
+    return getattr(spec, "unit", "") or ""
+
+
+def _plan(folder, tasks, metric_list, keep_traces):
+    """What an earlier run in `folder` left that holds for this study: {member: row} of
+    the members not to run, the tasks to run, and notes on what was reused or redone."""
+    done, todo = {}, []
+    damaged, from_traces, again, names = 0, 0, 0, {}
     for task in tasks:
-        path = os.path.join(folder, "members", f"{task.member}.json")
-        if os.path.exists(path):
-            try:
-                with open(path, encoding="utf-8") as f:
-                    rows[task.member] = json.load(f)
-            except (OSError, ValueError):
-                continue        # unreadable: run the member again
-            if task.trace_path and not os.path.exists(task.trace_path):
-                del rows[task.member]
-    return rows
+        row = _read_row(folder, task.member) if folder else None
+        if row == "damaged":
+            damaged += 1
+        if not isinstance(row, dict) or row["retry"]:
+            todo.append(task)
+            continue
+        if keep_traces and row["run"] == "ok" and read_trace(task.trace_path) is None:
+            todo.append(task)
+            continue
+        need = [m for m in metric_list if m.name in row_format.missing(row, metric_list)]
+        if need:
+            result = read_trace(trace_path(folder, task.member))
+            if result is None or not all(s in result for m in need for s in m.signals):
+                names.update(dict.fromkeys(m.name for m in need))
+                again += 1
+                todo.append(task)
+                continue
+            row_format.evaluate(row, need, result)
+            write_row(folder, row)
+            from_traces += 1
+        done[task.member] = row
+    notes = []
+    if damaged:
+        notes.append(f"{damaged} member row(s) in {folder}/members could not be read back "
+                     f"as rows: those members run again")
+    if from_traces:
+        notes.append(f"{from_traces} member(s) got new or changed metrics from their kept "
+                     f"traces")
+    if again:
+        notes.append(f"{again} member(s) run again for metric(s) {', '.join(names)}: no "
+                     f"kept trace holds what they need (keep traces with --keep-traces)")
+    return done, todo, notes
 
 
-def _write_json(path, row):
-    write_atomic(path, lambda f: json.dump(row, f, sort_keys=True))
+def _read_row(folder, member):
+    """The member's row in `folder`, None if there is none, 'damaged' if it is no row."""
+    path = row_path(folder, member)
+    if not os.path.lexists(path):
+        return None
+    try:
+        row = read_json(path)
+    except Unreadable:
+        return "damaged"
+    return "damaged" if row_format.problem(row, member) else row
 
 
 def _execute(tasks, scheduler, workers, progress):
@@ -194,8 +290,8 @@ def _on_dask(tasks, scheduler, workers, bar):
             try:
                 row = future.result()
             except Exception as exc:  # noqa: BLE001 - a worker lost, a task not unpickled
-                row = {"member": by_key[future.key].member, "status": "failed",
-                       "error": f"{type(exc).__name__}: {exc}", "wall_time": float("nan")}
+                row = row_format.failed_row(by_key[future.key].member,
+                                            f"{type(exc).__name__}: {exc}", retry=True)
             future.release()
             bar.update()
             yield row
@@ -214,9 +310,7 @@ def _table(tasks, rows, parameters, metric_list):
         if row is None:
             continue                    # not run (an interrupted study)
         record = {p: task.overrides.get(p) for p in parameters}
-        for m in metric_list:
-            record[m.name] = row.get(m.name, float("nan"))
-        record.update({k: row.get(k) for k in COLUMNS_AFTER})
+        record.update(row_format.table_fields(row, metric_list))
         records.append(record)
     columns = parameters + [m.name for m in metric_list] + list(COLUMNS_AFTER)
     return pd.DataFrame.from_records(records, columns=columns)

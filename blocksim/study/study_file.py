@@ -7,6 +7,9 @@
     seed: 7                              # of the Monte Carlo draws
     metrics: {z_span: "ptp(arm.tip[:, 2])"}
     simulation: {t_final: 120}           # simulate() options for every member
+
+A grid entry may be `{values: ..., unit: rad}`, a sample `{law: ..., unit: N/m}` and a
+metric `{expression: ..., unit: m}`: the units go on the study's plots.
 """
 
 from __future__ import annotations
@@ -52,13 +55,16 @@ def read_study(path) -> dict:
         raw[key] = doc.get(key, Map())
         if not isinstance(raw[key], dict):
             fail(f"'{key}' must be a mapping of name to value", key)
-    out = {"source": source}
+    out = {"source": source, "units": {}}
     try:
+        raw["grid"] = _with_units(raw["grid"], "values", "grid", out["units"])
+        raw["samples"] = _with_units(raw["samples"], "law", "sample", out["units"])
         out["grid"] = {k: grid_values(k, list(v) if isinstance(v, list) else v)
                        for k, v in raw["grid"].items()}
         for name, text in raw["samples"].items():
             distribution(name, text)
-        make_metrics(dict(raw["metrics"]))
+        out["units"].update({m.name: m.unit for m in make_metrics(_plain(raw["metrics"]))
+                             if m.unit})
     except StudyError as exc:
         raise DiagramFileError(str(exc), path, _line_in(raw, str(exc)) or doc.line) from None
     for key in ("n", "seed"):
@@ -66,9 +72,29 @@ def read_study(path) -> dict:
             if isinstance(doc[key], bool) or not isinstance(doc[key], int):
                 fail(f"'{key}' must be a whole number, got {doc[key]!r}", key)
             out[key] = doc[key]
-    out["samples"], out["metrics"] = dict(raw["samples"]), dict(raw["metrics"])
+    out["samples"], out["metrics"] = dict(raw["samples"]), _plain(raw["metrics"])
     out["options"] = read_simulation(raw["simulation"], {}, path, _fail)
     return out
+
+
+def _with_units(section, key, what, units):
+    """{name: value or {key: value, unit: text}} → the same Map with plain values; the
+    units into `units`."""
+    out = Map(line=section.line, lines=section.lines)
+    for name, entry in section.items():
+        if isinstance(entry, dict):
+            if set(entry) - {key, "unit"} or key not in entry \
+                    or not isinstance(entry.get("unit", ""), str):
+                raise StudyError(f"{what} '{name}': expected a value or {{{key}: ..., unit: "
+                                 f"...}}, got keys {sorted(entry)}")
+            units[name] = entry.get("unit", "")
+            entry = entry[key]
+        out[name] = entry
+    return out
+
+
+def _plain(metrics):
+    return {k: dict(v) if isinstance(v, dict) else v for k, v in metrics.items()}
 
 
 def _fail(message, file, line):

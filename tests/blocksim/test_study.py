@@ -168,10 +168,11 @@ def test_bad_studies_are_refused_before_any_member_runs(kwargs, message):
 
 
 def test_metric_errors_name_the_metric_and_the_signal():
-    study = blocksim.sweep(MSD, grid={"k": [1.0]}, t_final=1.0, scheduler="synchronous",
-                           progress=False, metrics={"a": "max(x.outt)", "b": "x.out"})
-    error = study.table["error"][0]
-    assert error.startswith("metric 'a': no logged signal 'x.outt'. Did you mean 'x.out'?")
+    with pytest.raises(StudyError) as err:     # before any member runs
+        blocksim.sweep(MSD, grid={"k": [1.0]}, t_final=1.0, scheduler="synchronous",
+                       progress=False, metrics={"a": "max(x.outt)", "b": "x.out"})
+    assert str(err.value).startswith(
+        "metric 'a': no logged signal or Scope 'x.outt'. Did you mean 'x.out'?")
     study = blocksim.sweep(MSD, grid={"k": [1.0]}, t_final=1.0, scheduler="synchronous",
                            progress=False, metrics={"b": "x.out"})
     assert "only scalars go in the table" in study.table["error"][0]
@@ -201,11 +202,11 @@ def test_blocksim_sweep_command_prints_the_summary_and_writes_the_table(tmp_path
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("4 members: 4 ok, 0 failed\n")
     table = blocksim.Study.load(out).table
-    for k in (1.0, 4.0):       # the summary's min/max over the first grid parameter
+    for k in (1.0, 4.0):       # the summary's n, mean/min/max over the first grid parameter
         values = table.loc[table["k"] == k, "x_max"]
         line = next(ln for ln in proc.stdout.splitlines()[1:] if ln.split()[:1] == [f"{k:g}"])
         assert [float(v) for v in line.split()[1:]] == pytest.approx(
-            [values.mean(), values.min(), values.max()], rel=1e-5)
+            [2, values.mean(), values.min(), values.max()], rel=1e-5)
     proc = subprocess.run([sys.executable, "-m", "blocksim.cli", "plot", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr

@@ -1,0 +1,106 @@
+"""A study's plot (`blocksim plot DIR`): each metric against the swept parameter.
+
+One axis per metric, the first parameter along x (in its own values where they are
+numbers, with its unit), the metric's name and unit on y and its expression as the
+title. Each group of members at one x is drawn as its points, or as a box plot where
+it has at least BOX_MIN members, with a line through the groups' means (medians for
+boxes). A second parameter of up to MAX_SERIES values gives one labelled series per
+value; with more values (seeds, say) its members are pooled into the groups.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..errors import BlocksimError
+
+BOX_MIN = 5          # members of a group drawn as a box plot, not as points
+MAX_SERIES = 8       # values of the second parameter drawn as separate series
+
+
+def label(name: str, unit: str) -> str:
+    """'k [N/m]', or 'k' where no unit is known."""
+    return f"{name} [{unit}]" if unit else name
+
+
+def plot_study(folder, output=None):
+    """Draw the study saved in `folder` (its table.parquet) to `output` (default
+    folder/study.png); returns the path."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..atomic import save_figure
+    from ..study.study import Study
+    study = Study.load(folder)
+    table = study.table[study.table["status"] == "ok"]
+    names = list(study.metrics)
+    if table.empty or not names:
+        raise BlocksimError(f"{folder}: no finished member to plot")
+    units = study.units
+    first = study.parameters[0] if study.parameters else None
+    second = study.parameters[1] if len(study.parameters) > 1 else None
+    if second is not None and table[second].nunique() > MAX_SERIES:
+        second = None
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.8 * len(names)), squeeze=False,
+                             layout="constrained")
+    for ax, name in zip(axes[:, 0], names):
+        _metric_axis(ax, table, name, first, second)
+        if first:
+            ax.set_xlabel(label(first, units.get(first, "")))
+        ax.set_ylabel(label(name, units.get(name, "")))
+        ax.set_title(study.metrics[name], fontsize=9)
+        ax.grid(True, alpha=0.3)
+    out = save_figure(fig, output or os.path.join(folder, "study.png"), dpi=110)
+    plt.close(fig)
+    return out
+
+
+def _metric_axis(ax, table, name, first, second):
+    xs = sorted(table[first].unique()) if first else ["all"]
+    numeric = first is not None and all(_is_number(x) for x in xs)
+    position = ({x: float(x) for x in xs} if numeric else {x: float(i) for i, x in enumerate(xs)})
+    spacing = np.min(np.diff(sorted(position.values()))) if len(xs) > 1 else 1.0
+    series = sorted(table[second].unique()) if second else [None]
+    width = 0.6 * spacing / len(series)
+    for i, value in enumerate(series):
+        rows = table if value is None else table[table[second] == value]
+        colour = f"C{i}"
+        shift = (i - (len(series) - 1) / 2) * width
+        centres, at = [], []
+        for x in xs:
+            values = (rows[rows[first] == x] if first else rows)[name].to_numpy(float)
+            if not len(values):
+                continue
+            p = position[x] + (shift if any(len(_group(rows, first, y, name)) >= BOX_MIN
+                                            for y in xs) else 0.0)
+            if len(values) >= BOX_MIN:
+                ax.boxplot(values, positions=[p], widths=width, manage_ticks=False,
+                           boxprops={"color": colour}, whiskerprops={"color": colour},
+                           capprops={"color": colour}, medianprops={"color": colour},
+                           flierprops={"markeredgecolor": colour, "markersize": 4})
+                centres.append(float(np.median(values)))
+            else:
+                ax.plot(np.full(len(values), p), values, "o", color=colour, markersize=4)
+                centres.append(float(np.mean(values)))
+            at.append(p)
+        tag = None if value is None else f"{second} = {_shown(value)}"
+        ax.plot(at, centres, "-", color=colour, linewidth=1.2, label=tag)
+    if second:
+        ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    if not numeric:
+        ax.set_xticks([position[x] for x in xs], [_shown(x) for x in xs])
+
+
+def _group(rows, first, x, name):
+    return (rows[rows[first] == x] if first else rows)[name]
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+
+def _shown(value) -> str:
+    return f"{value:g}" if isinstance(value, (float, np.floating)) else str(value)
