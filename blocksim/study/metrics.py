@@ -98,8 +98,10 @@ class Metric:
         available = list(available)
         for signal in self.signals:
             if signal not in available:
+                close = did_you_mean(signal, available)
                 raise StudyError(f"metric '{self.name}': no logged signal or Scope '{signal}'."
-                                 + did_you_mean(signal, available) + " " + names_hint(available))
+                                 + (close if close.startswith(" Did") else "") + " "
+                                 + names_hint(available))
 
     def __call__(self, result) -> float:
         env = {"t": result.t}
