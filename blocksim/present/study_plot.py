@@ -5,7 +5,9 @@ numbers, with its unit), the metric's name and unit on y and its expression as t
 title. Each group of members at one x is drawn as its points, or as a box plot where
 it has at least BOX_MIN members, with a line through the groups' means (medians for
 boxes). A second parameter of up to MAX_SERIES values gives one labelled series per
-value; with more values (seeds, say) its members are pooled into the groups.
+value; with more values (seeds, say) its members are pooled into the groups, as are
+Monte Carlo draws. A study of draws alone is drawn as points against the first sampled
+parameter, without lines.
 """
 
 from __future__ import annotations
@@ -35,36 +37,46 @@ def plot_study(folder, output=None):
     from ..atomic import save_figure
     from ..study.study import Study
     study = Study.load(folder)
-    table = study.table[study.table["status"] == "ok"]
-    names = list(study.metrics)
-    if table.empty or not names:
+    if not (study.table["status"] == "ok").any() or not study.metrics:
         raise BlocksimError(f"{folder}: no finished member to plot")
-    units = study.units
-    first = study.parameters[0] if study.parameters else None
-    second = study.parameters[1] if len(study.parameters) > 1 else None
-    if second is not None and table[second].nunique() > MAX_SERIES:
-        second = None
-    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.8 * len(names)), squeeze=False,
-                             layout="constrained")
-    for ax, name in zip(axes[:, 0], names):
-        _metric_axis(ax, table, name, first, second)
-        if first:
-            ax.set_xlabel(label(first, units.get(first, "")))
-        ax.set_ylabel(label(name, units.get(name, "")))
-        ax.set_title(study.metrics[name], fontsize=9)
-        ax.grid(True, alpha=0.3)
+    fig = study_figure(study)
     out = save_figure(fig, output or os.path.join(folder, "study.png"), dpi=110)
     plt.close(fig)
     return out
 
 
-def _metric_axis(ax, table, name, first, second):
+def study_figure(study):
+    """The figure of a Study: one axis per metric (see the module docstring)."""
+    import matplotlib.pyplot as plt
+    table = study.table[study.table["status"] == "ok"]
+    names = list(study.metrics)
+    units = study.units
+    grid = study.meta.get("grid")
+    grid = list(grid) if isinstance(grid, list) else study.parameters
+    first = study.parameters[0] if study.parameters else None
+    second = study.parameters[1] if len(study.parameters) > 1 else None
+    if second is not None and (second not in grid or table[second].nunique() > MAX_SERIES):
+        second = None
+    lines = first is None or first in grid
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.8 * len(names)), squeeze=False,
+                             layout="constrained")
+    for ax, name in zip(axes[:, 0], names):
+        _metric_axis(ax, table, name, first, second, lines)
+        if first:
+            ax.set_xlabel(label(first, units.get(first, "")))
+        ax.set_ylabel(label(name, units.get(name, "")))
+        ax.set_title(study.metrics[name], fontsize=9)
+        ax.grid(True, alpha=0.3)
+    return fig
+
+
+def _metric_axis(ax, table, name, first, second, lines):
     xs = sorted(table[first].unique()) if first else ["all"]
     numeric = first is not None and all(_is_number(x) for x in xs)
     position = ({x: float(x) for x in xs} if numeric else {x: float(i) for i, x in enumerate(xs)})
     spacing = np.min(np.diff(sorted(position.values()))) if len(xs) > 1 else 1.0
     series = sorted(table[second].unique()) if second else [None]
-    width = 0.6 * spacing / len(series)
+    width = 0.4 * spacing / len(series)
     for i, value in enumerate(series):
         rows = table if value is None else table[table[second] == value]
         colour = f"C{i}"
@@ -83,11 +95,13 @@ def _metric_axis(ax, table, name, first, second):
                            flierprops={"markeredgecolor": colour, "markersize": 4})
                 centres.append(float(np.median(values)))
             else:
-                ax.plot(np.full(len(values), p), values, "o", color=colour, markersize=4)
+                ax.plot(np.full(len(values), p), values, "o", color=colour, markersize=4,
+                        gid="members")
                 centres.append(float(np.mean(values)))
             at.append(p)
         tag = None if value is None else f"{second} = {_shown(value)}"
-        ax.plot(at, centres, "-", color=colour, linewidth=1.2, label=tag)
+        if lines:
+            ax.plot(at, centres, "-", color=colour, linewidth=1.2, label=tag, gid="centres")
     if second:
         ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
     if not numeric:

@@ -76,7 +76,7 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
     if folder and keep_traces and todo:
         os.makedirs(os.path.join(folder, "traces"), exist_ok=True)
     meta = {"source": source_name, "options": {k: repr(v) for k, v in options.items()},
-            "units": _units(base, parameters, metric_list, units)}
+            "units": _units(base, parameters, metric_list, units), "grid": list(grid or {})}
     try:
         for row in _execute(todo, scheduler, workers, progress):
             rows[row["member"]] = row

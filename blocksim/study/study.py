@@ -38,16 +38,19 @@ class Study:
         return self.table[self.table["status"] != "ok"]
 
     def summary(self):
-        """Each metric's mean/min/max over the first parameter (a DataFrame); where every
-        group has one member, only its value, and min and max of a one-member group are
-        left empty (NaN)."""
+        """Each metric's mean/min/max over the first grid parameter (a DataFrame; over
+        all members without a grid); where every group has one member, only its value,
+        and min and max of a one-member group are left empty (NaN)."""
         ok = self.table[self.table["status"] == "ok"]
         names = [m for m in self.metrics if m in ok]
-        if not self.parameters or not names:
+        grid = self.meta.get("grid")
+        first = (grid[0] if grid else None) if isinstance(grid, list) else \
+            (self.parameters[0] if self.parameters else None)
+        if first is None or not names:
             if len(ok) == 1:
                 return ok[names].T.set_axis(["value"], axis=1)
             return ok[names].agg(["mean", "min", "max"]).T
-        groups = ok.groupby(self.parameters[0])
+        groups = ok.groupby(first)
         sizes = groups.size()
         if (sizes == 1).all():
             return groups[names].first()
@@ -55,7 +58,7 @@ class Study:
         for name in names:
             for what in ("min", "max"):
                 table.loc[sizes == 1, (name, what)] = float("nan")
-        table.insert(0, "n", sizes)
+        table.insert(0, ("n", ""), sizes)
         return table
 
     def save(self, path):
