@@ -16,7 +16,6 @@ import pytest
 
 import blocksim
 from blocksim.cli import main
-from blocksim.present.study_plot import study_figure
 from blocksim.study import Study
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -31,6 +30,11 @@ def study_of(rows, parameters, grid, units=None):
     table["member"] = [f"m{i}" for i in range(len(table))]
     return Study(table, parameters, {"x_max": "max(x.out)"},
                  {"units": units or {}, "grid": grid})
+
+
+def study_figure(study):
+    from blocksim.present.study_plot import study_figure as figure
+    return figure(study)
 
 
 def points(ax):
