@@ -34,7 +34,7 @@ def run(name, out, short):
     class Args:                     # the command line's options, as `blocksim sweep` takes them
         file = os.path.join(ROOT, "studies", f"{name}.yaml")
         grid = ["heading=2.356194490192345,3.141592653589793", "seed=1,2,3"] if short else []
-        sample, metric, n, seed = [], [], None, None
+        sample, metric, overrides, n, seed = [], [], [], None, None
         t_final = 20.0 if short else None
         mode = "accelerated"
     spec = settings(Args)

@@ -4,12 +4,12 @@
 description: HAT tip spans and operator force over the wave heading and seed, hand still
 diagram: ../diagrams/hat.yaml
 grid:
-  heading: "0:3.141592653589793:5"   # wave direction from the bow: 0, pi/4, pi/2, 3pi/4, pi rad (pi: head seas)
+  heading: {values: "0:3.141592653589793:5", unit: rad}   # wave direction from the bow: 0, pi/4, pi/2, 3pi/4, pi rad (pi: head seas)
   seed: "1:50:50"                             # the sea's random phases: seeds 1..50
   hand_motion_on: [0]                         # the hand holds still
 metrics:
-  x_span: ptp(arm.tip[:, 0])                  # m
-  y_span: ptp(arm.tip[:, 1])                  # m
-  z_span: ptp(arm.tip[:, 2])                  # m
-  force_range: ptp(human.force[:, 2])         # N, the operator's vertical force
+  x_span: {expression: "ptp(arm.tip[:, 0])", unit: m}
+  y_span: {expression: "ptp(arm.tip[:, 1])", unit: m}
+  z_span: {expression: "ptp(arm.tip[:, 2])", unit: m}
+  force_range: {expression: "ptp(human.force[:, 2])", unit: N}    # the operator's vertical force
 simulation: {t_final: 120}

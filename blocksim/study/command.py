@@ -75,7 +75,7 @@ def settings(args) -> dict:
             spec[key] = getattr(args, key)
     spec["options"].update(cli_changes(args))
     from ..files.loader import parse_overrides
-    spec["overrides"] = parse_overrides(args.overrides)
+    spec["overrides"] = parse_overrides(getattr(args, "overrides", None))
     if not spec["metrics"]:
         raise BlocksimError("a study needs at least one metric (--metric NAME=EXPR, or "
                             "metrics: in a study file)")
