@@ -92,11 +92,16 @@ class Metric:
     def _key(self, signal):
         return f"_s{self.signals.index(signal)}" if signal not in self.names else signal
 
-    def check(self, available) -> None:
+    def check(self, available, unlogged=()) -> None:
         """Refuse a metric that reads a name no member's result will hold; `available`:
-        the logged signals and Scope names of the compiled diagram."""
+        the logged signals and Scope names of the compiled diagram, `unlogged` its other
+        signals."""
         available = list(available)
         for signal in self.signals:
+            if signal in unlogged:
+                raise StudyError(f"metric '{self.name}': signal '{signal}' is not logged: add "
+                                 f"it to the diagram's log: (or give the run option log). "
+                                 + names_hint(available))
             if signal not in available:
                 close = did_you_mean(signal, available)
                 raise StudyError(f"metric '{self.name}': no logged signal or Scope '{signal}'."
@@ -132,16 +137,18 @@ def names_hint(available) -> str:
     return f"The logged signals and Scopes: {shown or '(none)'}."
 
 
-def available_names(model, log=None) -> list[str]:
+def available_names(model, log=None) -> tuple[list[str], set[str]]:
     """What a run of `model` records under `log` (None: the diagram's log, else every
-    signal): the signals by name and alias, then the Scope names."""
+    signal): the signals by name and alias, then the Scope names; and the names of the
+    signals it does not record."""
     names = log if log is not None else (model.diagram.log or None)
     if names is None:
         chosen = [s.name for s in model.signals]
     else:
         chosen = list(dict.fromkeys(model.signal(n).name for n in names))
     aliases = [a for a, target in model.aliases.items() if target in chosen]
-    return chosen + aliases + [name for _, name, _, _ in model.log_requests]
+    logged = chosen + aliases + [name for _, name, _, _ in model.log_requests]
+    return logged, set(model.signal_index) - set(logged)
 
 
 def metrics(spec) -> list[Metric]:

@@ -134,11 +134,11 @@ def _check_metrics(diagram, options, metric_list):
             **{k: v for k, v in options.items() if k != "initial_state"})
         model = diagram.compile(algebraic_loops=run.algebraic_loops,
                                 zero_crossings=run.zero_crossings)
-        available = available_names(model, run.log)
+        available, unlogged = available_names(model, run.log)
     except BlocksimError as exc:
         raise StudyError(f"the study's diagram: {exc}") from None
     for metric in metric_list:
-        metric.check(available)
+        metric.check(available, unlogged)
 
 
 def _digest(source, diagram) -> str:

@@ -104,6 +104,53 @@ def test_an_unknown_name_lists_the_signals_not_the_constants(nothing_runs):
                        "and Scopes: x.out, v.out.")
 
 
+def test_a_signal_that_is_not_logged_is_named_as_such(nothing_runs):
+    # msd.yaml logs x.out and v.out: u.out exists but no member's result holds it
+    assert refused(grid={"k": [1.0]}, metrics={"u_max": "max(u.out)"}) == (
+        "metric 'u_max': signal 'u.out' is not logged: add it to the diagram's log: (or "
+        "give the run option log). The logged signals and Scopes: x.out, v.out.")
+
+
+def test_a_metric_of_a_signal_logged_by_the_run_option():
+    study = blocksim.sweep(MSD, grid={"k": [1.0]}, metrics={"u_max": "max(u.out)"},
+                           log=["u.out"], t_final=1.0, scheduler="synchronous", progress=False)
+    r = blocksim.simulate(blocksim.load(MSD, {"k": 1.0}), t_final=1.0)
+    assert study.table["u_max"][0] == float(np.max(r["u.out"]))
+
+
+def test_sweep_takes_set_solver_dt_rtol_and_atol_as_run_does(capsys, tmp_path):
+    """Built from RunOptions' fields, as `blocksim run`'s: every member runs with them."""
+    from blocksim.cli import _parser
+    from blocksim.study.command import settings
+    argv = ["sweep", MSD, "--grid", "k=1,4", "--metric", "x_end=final(x.out)", "--set",
+            "c=0.1", "--solver", "rk4", "--dt", "0.01", "--t-final", "2"]
+    spec = settings(_parser().parse_args(argv))
+    assert spec["options"] == {"t_final": 2.0, "solver": "rk4", "dt": 0.01}
+    assert spec["overrides"] == {"c": 0.1}
+    out = tmp_path / "s"
+    assert main(argv + ["--out", str(out), "--scheduler", "synchronous", "--quiet"]) == 0
+    table = blocksim.Study.load(out).table
+    for k, value in zip((1.0, 4.0), table["x_end"]):
+        r = blocksim.simulate(blocksim.load(MSD, {"k": k, "c": 0.1}), t_final=2.0,
+                              solver="rk4", dt=0.01)
+        assert value == float(r["x.out"][-1])
+    assert list(table.columns[:2]) == ["k", "x_end"]         # --set is no column
+    assert main(["sweep", MSD, "--grid", "k=1", "--metric", "x_end=final(x.out)", "--rtol",
+                 "1e-9", "--atol", "1e-9", "--t-final", "2", "--scheduler", "synchronous",
+                 "--quiet"]) == 0
+    capsys.readouterr()
+    # msd.yaml's solver is rk45: a fixed step for it is refused before any member runs
+    assert main(["sweep", MSD, "--grid", "k=1", "--metric", "x_end=final(x.out)", "--dt",
+                 "0.01", "--scheduler", "synchronous", "--quiet"]) == 1
+    assert capsys.readouterr().err == (
+        "blocksim sweep: error: dt is for fixed-step solvers; 'rk45' is variable-step (use "
+        "max_step to bound its step)\n")
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["sweep", MSD, "--rtol", "nan"])
+    assert "argument --rtol: rtol (a relative tolerance) must be between" in \
+        capsys.readouterr().err
+
+
 SCOPED = """\
 parameters: {k: 4.0}
 blocks:
