@@ -114,7 +114,7 @@ def test_a_signal_that_is_not_logged_is_named_as_such(nothing_runs):
 def test_a_metric_of_a_signal_logged_by_the_run_option():
     study = blocksim.sweep(MSD, grid={"k": [1.0]}, metrics={"u_max": "max(u.out)"},
                            log=["u.out"], t_final=1.0, scheduler="synchronous", progress=False)
-    r = blocksim.simulate(blocksim.load(MSD, {"k": 1.0}), t_final=1.0)
+    r = blocksim.simulate(blocksim.load(MSD, {"k": 1.0}), t_final=1.0, log=["u.out"])
     assert study.table["u_max"][0] == float(np.max(r["u.out"]))
 
 
