@@ -15,7 +15,9 @@ import pickle
 
 import numpy as np
 
-NOT_NUMBERS = ("progress",)     # run options that change how a run is shown, not its numbers
+# run options that change how a run is shown or bounded, not its numbers (a member that
+# timed out is run again: rows.py)
+NOT_NUMBERS = ("progress", "timeout")
 
 
 def run_settings(diagram, options: dict) -> dict:

@@ -7,6 +7,7 @@ the message, so one member cannot take a study down.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import functools
 import os
@@ -83,10 +84,21 @@ def run_member(task: MemberTask) -> dict:
         if task.trace_path:
             result.save(task.trace_path)
     except BlocksimError as exc:
-        row.update(run="failed", error=str(exc))
+        # a run that timed out is tried again by a rerun (whose limit may be longer)
+        row.update(run="failed", error=str(exc), retry=_timed_out(exc, task))
+        partial = getattr(exc, "result", None)    # a failed or timed-out run's rows so far
+        if task.trace_path and partial is not None:
+            with contextlib.suppress(OSError):    # a courtesy: never hide the member's error
+                partial.save(task.trace_path)
     except Exception as exc:  # noqa: BLE001 - one member's bug must not end the study
         row.update(run="failed", error=f"{type(exc).__name__}: {exc}", retry=True)
     else:
         rows.evaluate(row, make_metrics(task.metrics), result)
     row["wall_time"] = time.perf_counter() - start
     return row
+
+
+def _timed_out(exc, task) -> bool:
+    from ..errors import SimulationError
+    return (isinstance(exc, SimulationError) and task.options.get("timeout") is not None
+            and str(exc).startswith("timed out after"))
