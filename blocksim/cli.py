@@ -13,7 +13,9 @@
     blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
                       [--bode PNG] [--margins] [--pade N] [--sample-time TS]
     blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
-                   [--metric NAME=EXPR] [--workers N | --scheduler ADDRESS] [--out DIR]
+                   [--metric NAME=EXPR] [--set NAME=VALUE] [--t-final T] [--solver NAME]
+                   [--dt H] [--rtol R] [--atol A] [--workers N | --scheduler ADDRESS]
+                   [--out DIR [--fresh | --resume]]
     blocksim --version
 
 Output names are checked before any work (blocksim.run.outputs). `--help`, `--version`,

@@ -245,6 +245,23 @@ def test_a_tampered_member_row_is_run_again(tmp_path, tamper, count_runs):
     assert json.loads(target.read_text())["metrics"]["x_max"]["value"] == direct(4.0, 2.0)[0]
 
 
+def test_a_failed_run_is_kept_unless_it_failed_outside_the_member(tmp_path, count_runs):
+    """m = 0 fails at load (a blocksim error: deterministic, kept); a row marked retry (a
+    lost worker, a timeout) runs again."""
+    out = tmp_path / "s"
+    kwargs = dict(grid={"m": [1.0, 0.0]}, metrics={"x_max": "max(x.out)"}, t_final=1.0,
+                  scheduler="synchronous", progress=False, out=out)
+    first = blocksim.sweep(MSD, **kwargs)
+    assert list(first.table["status"]) == ["ok", "failed"]
+    again = blocksim.sweep(MSD, **kwargs)
+    assert again.skipped == 2 and len(count_runs) == 2
+    path = out / "members" / f"{first.table['member'][1]}.json"
+    row = json.loads(path.read_text())
+    path.write_text(json.dumps({**row, "retry": True}))
+    blocksim.sweep(MSD, **kwargs)
+    assert count_runs[2:] == [{"m": 0.0}]
+
+
 def test_a_tampered_manifest_is_refused_in_one_line(tmp_path):
     out = tmp_path / "s"
     kwargs = dict(grid={"k": [1.0]}, metrics={"x_max": "max(x.out)"}, t_final=1.0,
