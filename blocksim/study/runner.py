@@ -119,6 +119,8 @@ def _options(simulate_options, t_final):
 
 
 def _fixed(overrides, parameters):
+    if overrides is not None and not isinstance(overrides, dict):
+        raise StudyError(f"overrides: expected a mapping of name to value, got {overrides!r}")
     fixed = dict(overrides or {})
     both = sorted(set(fixed) & set(parameters))
     if both:
@@ -184,7 +186,17 @@ def _files(diagram):
 def _units(diagram, parameters, metric_list, given):
     """Each parameter's and metric's unit: given, a metric's own, else a block
     parameter's declared unit ('' where none is known)."""
+    from ..errors import did_you_mean
+    if given is not None and not isinstance(given, dict):
+        raise StudyError(f"units: expected a mapping of name to unit, got {given!r}")
     given = dict(given or {})
+    names = parameters + [m.name for m in metric_list]
+    for name, unit in given.items():
+        if name not in names:
+            raise StudyError(f"units: '{name}' is no parameter or metric of the study."
+                             + did_you_mean(name, names))
+        if not isinstance(unit, str):
+            raise StudyError(f"units: the unit of '{name}' must be text, got {unit!r}")
     units = {m.name: given.get(m.name, m.unit) for m in metric_list}
     for name in parameters:
         units[name] = given[name] if name in given else _parameter_unit(diagram, name)

@@ -88,6 +88,15 @@ def test_a_metric_named_like_a_parameter_is_refused(nothing_runs):
         "metric 'c': the name is a parameter of the study's table; choose another")
 
 
+def test_units_and_overrides_are_checked(nothing_runs):
+    assert refused(grid={"k": [1.0]}, units={"kk": "N/m"}) == (
+        "units: 'kk' is no parameter or metric of the study. Did you mean 'k'?")
+    assert refused(grid={"k": [1.0]}, units={"k": 5}) == (
+        "units: the unit of 'k' must be text, got 5")
+    assert refused(grid={"k": [1.0]}, overrides={"k": 2.0}) == (
+        "['k'] both set for every member and varied by the study")
+
+
 # ---- issue 26 §2: metrics checked before any member runs ------------------------------
 def test_a_metric_typo_fails_before_any_member_runs(nothing_runs, tmp_path, capsys):
     assert main(["sweep", MSD, "--grid", "k=1,4,9", "--metric", "x_max=max(x.outt)",
