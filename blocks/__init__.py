@@ -7,6 +7,7 @@ every registered block type (see `blocksim.present.catalog`).
 
 from blocksim.present.catalog import catalog
 
+from .conditional import If, Merge, SwitchCase
 from .continuous import (PID, Derivative, Integrator, StateSpace, TransferFunction,
                          TransportDelay, ZeroPole)
 from .discontinuities import (Backlash, CoulombViscousFriction, DeadZone, HitCrossing,
@@ -39,6 +40,8 @@ __all__ = [
     "CoulombViscousFriction", "HitCrossing",
     # signal routing
     "Mux", "Demux", "Selector", "Concatenate", "RateTransition", "Goto", "From",
+    # conditional execution (ports & subsystems)
+    "If", "SwitchCase", "Merge",
     # sinks
     "Scope", "ToWorkspace", "Terminator", "Stop", "Assertion",
     # user-defined

@@ -85,7 +85,7 @@ class AcceleratedRun(_Run):
             return super()._new_context(state)
         model = self.model
         if state is None:
-            ctx = AcceleratedContext(model, self.program, model.d0, model.m0, [])
+            ctx = AcceleratedContext(model, self.program, model.d0, model.m0, model.initial_held())
         else:
             ctx = AcceleratedContext.from_state(model, state, self.program)
         if model.n_states:   # an implicit method's Jacobian columns in one call

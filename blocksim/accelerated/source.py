@@ -141,15 +141,13 @@ class AcceleratedWriter(_Writer):
         if cb.index in self.modes_done or not cb.m_size:
             return
         self.modes_done.add(cb.index)
-        fn, tail = self.callee("mu", cb.block.modes)
-        i, where = cb.index, f"block {cb.label} modes"
         if cb.modes_at_instant:   # decided at every evaluation, stored at a deciding one
-            self.call(f"m{i}", fn, self.args(cb, feedthrough) + tail, where, (), indent)
+            self.decide_modes(cb, feedthrough, indent)
             self.emit("if decide:", indent)
             self.store_mode(cb, indent + 1)
             return
         self.emit("if decide:", indent)
-        self.call(f"m{i}", fn, self.args(cb, feedthrough) + tail, where, (), indent + 1)
+        self.decide_modes(cb, feedthrough, indent + 1)
         self.store_mode(cb, indent + 1)
 
     def store_mode(self, cb, indent):

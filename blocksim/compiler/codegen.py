@@ -95,13 +95,23 @@ class _Writer:
         if not (self.store_modes or cb.modes_at_instant):
             return
         self.modes_done.add(cb.index)
-        fn, tail = self.callee("mu", cb.block.modes)
-        i = cb.index
-        self.call(f"m{i}", fn, self.args(cb, feedthrough) + tail, f"block {cb.label} modes", (),
-                  indent)
+        self.decide_modes(cb, feedthrough, indent)
         if not self.store_modes:
             return
         self.store_mode(cb, indent)
+
+    def decide_modes(self, cb, feedthrough, indent):
+        """m<i> = the block's modes decided here: its `modes` callback, or for a Merge the
+        input whose driving conditional subsystem runs now (contexts.py), else held."""
+        guards = self.model.contexts.merge_guards(cb)
+        if guards is not None:
+            for k, guard in enumerate(guards):
+                self.emit(f"if {guard}:", indent)
+                self.emit(f"m{cb.index} = {float(k)!r}", indent + 1)
+            return
+        fn, tail = self.callee("mu", cb.block.modes)
+        self.call(f"m{cb.index}", fn, self.args(cb, feedthrough) + tail,
+                  f"block {cb.label} modes", (), indent)
 
     def store_mode(self, cb, indent):
         """Store the decided modes m<i> in M, noting the old ones in MC if they changed."""
@@ -141,7 +151,11 @@ class _Writer:
             if not all(s in items for s in cb.inputs):
                 continue
             self.state_reads(cb, self.reads, True, indent)
-            self.mode_update(cb, None, indent)
+            guard = self.model.contexts.guard(cb)
+            if guard is not None:   # inside a conditional subsystem: only while it runs
+                self.emit(f"if {guard}:", indent)
+                self.emit("pass", indent + 1)
+            self.mode_update(cb, None, indent + (guard is not None))
 
     def inputs(self, cb, feedthrough) -> str:
         """For messages: the ports' names and the input tuple, 'N3, (s1, s2)'."""
@@ -210,36 +224,76 @@ class _Writer:
                   indent)
 
     def derivatives(self, done):
-        """dx = every continuous block's derivatives, into a new array."""
+        """dx = every continuous block's derivatives, into a new array (0 for a block
+        inside a conditional subsystem that does not run now: its states freeze)."""
         model, checked = self.model, self.checked
         self.emit(f"dx = empty({model.n_states})")
         for cb in model.blocks:
             if not cb.x_size:
                 continue
             self.state_reads(cb, done, False, 1)
-            fn, tail = self.callee("f", cb.block.derivatives)
             a, b = cb.x_start, cb.x_start + cb.x_size
             target = f"dx[{a}]" if cb.x_shape == () else f"dx[{a}:{b}]"
-            extra = self.cache_values(cb, "derivatives", None, 1) if cb.block.caches else ""
-            value = f"{fn}({self.args(cb, None)}{extra}{tail})"
-            if len(cb.x_shape) > 1:
-                value = f"ravel({value})"
-            if self.compiled_calls:   # the accelerated writer: every call through call()
-                self.call(f"dx{cb.index}", fn, self.args(cb, None) + extra + tail,
-                          f"block {cb.label} derivatives", (), 1)
-                ravel = "ravel" if len(cb.x_shape) > 1 else ""
-                self.emit(f"{target} = {ravel}(dx{cb.index})")
-            elif checked:
-                inputs = self.inputs(cb, None)
-                self.emit("try:")
-                self.emit(f"dx{cb.index} = {value}", 2)
-                self.emit("except Exception as exc:")
-                self.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x, "
-                          f"{inputs})", 2)
-                self.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x, {inputs})")
-                self.emit(f"{target} = dx{cb.index}")
-            else:
-                self.emit(f"{target} = {value}")
+            active = model.contexts.active(cb)
+            if active is None:
+                self.derivative(cb, target, checked, 1)
+                continue
+            saved = set(self.caches_done)   # a cache computed in the branch is no value after
+            self.emit(f"if {active}:")
+            self.derivative(cb, target, checked, 2)
+            self.caches_done = saved
+            self.emit("else:")
+            self.emit(f"{target} = 0.0", 2)
+
+    def derivative(self, cb, target, checked, indent):
+        """target = block cb's derivatives."""
+        fn, tail = self.callee("f", cb.block.derivatives)
+        extra = self.cache_values(cb, "derivatives", None, indent) if cb.block.caches else ""
+        value = f"{fn}({self.args(cb, None)}{extra}{tail})"
+        if len(cb.x_shape) > 1:
+            value = f"ravel({value})"
+        if self.compiled_calls:   # the accelerated writer: every call through call()
+            self.call(f"dx{cb.index}", fn, self.args(cb, None) + extra + tail,
+                      f"block {cb.label} derivatives", (), indent)
+            ravel = "ravel" if len(cb.x_shape) > 1 else ""
+            self.emit(f"{target} = {ravel}(dx{cb.index})", indent)
+        elif checked:
+            inputs = self.inputs(cb, None)
+            self.emit("try:", indent)
+            self.emit(f"dx{cb.index} = {value}", indent + 1)
+            self.emit("except Exception as exc:", indent)
+            self.emit(f"raise blame(exc, {f'block {cb.label} derivatives'!r}, t, x, "
+                      f"{inputs})", indent + 1)
+            self.emit(f"check(dx{cb.index}, {-1 - cb.index}, t, x, {inputs})", indent)
+            self.emit(f"{target} = dx{cb.index}", indent)
+        else:
+            self.emit(f"{target} = {value}", indent)
+
+    def guarded_task(self, task, guard, done, copy_d, indent, hold):
+        """A task inside a conditional subsystem: computed while its contexts run (at its
+        hits, for a discrete one; every time, for one that runs at a trigger's edges),
+        kept as its held value in a major pass (`hold`), else read from it."""
+        model, cb = self.model, task.block
+        self.state_reads(cb, done, copy_d, indent)   # before the branches: read in both
+        saved = set(self.caches_done)   # a cache computed in a branch is no value after
+        self.emit(f"if {guard}:", indent)
+        if task.rate.is_discrete and not model.contexts.at_edges_only(cb):
+            self.emit(f"if hits[{model.rate_index(task.rate)}]:", indent + 1)
+            self.task(task, done, copy_d, indent + 2)
+            for sid in task.signals:
+                self.hold(sid, indent + 2)
+            self.emit("else:", indent + 1)
+            for sid in task.signals:
+                self.emit(f"s{sid} = {self.held(sid)}", indent + 2)
+        else:
+            self.task(task, done, copy_d, indent + 1)
+            if hold:
+                for sid in task.signals:
+                    self.hold(sid, indent + 1)
+        self.caches_done = saved
+        self.emit("else:", indent)
+        for sid in task.signals:
+            self.emit(f"s{sid} = {self.held(sid)}", indent + 1)
 
     def compile(self, name: str, bound: bool = True):
         """The function `name`; if `bound`, a binder `bind(C)` that makes it for the run
@@ -294,8 +348,12 @@ def write_minor(w, header: str) -> None:
     for item in cone:
         if hasattr(item, "torn"):
             w.loop(item, 1)
-        else:
+            continue
+        guard = w.model.contexts.guard(item.block)
+        if guard is None:
             w.task(item, done, False, 1)
+        else:
+            w.guarded_task(item, guard, done, False, 1, hold=False)
     w.remaining_modes(needed)
     w.derivatives(done)
     w.emit("return dx")
@@ -317,6 +375,10 @@ def write_major(w, header: str) -> set:
     for item in model.order:
         if hasattr(item, "torn"):
             w.loop(item, 1)
+            continue
+        guard = model.contexts.guard(item.block)
+        if guard is not None:   # inside a conditional subsystem (contexts.py)
+            w.guarded_task(item, guard, done, True, 1, hold=True)
             continue
         rate = item.rate
         if rate.is_continuous:

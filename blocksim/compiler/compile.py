@@ -20,6 +20,7 @@ from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeErr
 from ..diagram.flatten import flatten
 from ..run.options import RunOptions, check_setting
 from ..sample_time import CONSTANT, CONTINUOUS, SampleTime
+from .contexts import build_contexts, check_loops
 from .shapes import infer_shapes
 
 
@@ -153,14 +154,17 @@ def compile_diagram(diagram, algebraic_loops: str | None = None, zero_crossings=
     for cb in blocks:
         cb.zc_located = bool(zero_crossings and cb.block.zero_crossings_enabled)
     _resolve_rates(blocks, signals)
+    contexts = build_contexts(flat, blocks, signals,   # conditional subsystems
+                              lambda forced: _resolve_rates(blocks, signals, forced))
     tasks = _make_tasks(blocks)
     order = _schedule(tasks, signals, algebraic_loops)
+    check_loops(contexts, order)
     offset = 0
     for s in signals:
         s.offset = offset
         offset += s.size
     return Model(diagram, blocks, signals, tasks, order, flat.aliases,
-                 zero_crossings=bool(zero_crossings))
+                 zero_crossings=bool(zero_crossings), contexts=contexts)
 
 
 def _check_log_names(blocks):
@@ -277,12 +281,14 @@ def _layout_states(blocks):
             cb.zc_start, nz = nz, nz + count
 
 
-def _resolve_rates(blocks, signals):
+def _resolve_rates(blocks, signals, forced=None):
     """Each block's sample time; inherited ones from their sources (work list: a block is
-    revisited when a source resolves, so the work is linear in the wiring)."""
+    revisited when a source resolves, so the work is linear in the wiring). `forced`:
+    block index -> the rate it takes whatever it declares (contexts.py's)."""
     resolved = {}
+    forced = forced or {}
     for cb in blocks:
-        st = cb.block.declared_rate
+        st = forced.get(cb.index, cb.block.declared_rate)
         if cb.x_size and not st.is_continuous:
             raise SampleTimeError(f"block {cb.label} has a continuous state but sample time {st}")
         if not st.is_inherited:

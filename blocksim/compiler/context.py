@@ -99,10 +99,13 @@ class Context:
         discrete or work state changed."""
         model = self.model
         rate_index = model._rate_index
+        contexts = model.contexts
         changed = False
         for cb in model.update_blocks:
             if cb.rate.is_discrete and not hits[rate_index[cb.rate]]:
                 continue
+            if contexts and not contexts.allows_update(cb, self.discrete):
+                continue   # inside a conditional subsystem that does not run now
             new = self._call(cb, "update", t, x, S)
             if new is not None and cb.d_size:
                 changed = self._store_discrete(cb, new, t) or changed
@@ -118,6 +121,8 @@ class Context:
     def run_events(self, t, x, S, fired) -> np.ndarray:
         """Call each block's event action for its fired signals; returns the new x."""
         x = np.array(x, dtype=float)
+        contexts = self.model.contexts
+        before = contexts.flags(self.discrete)
         for cb in self.model.zc_blocks:
             mine = fired[cb.zc_start:cb.zc_start + cb.zc_size]
             if not mine.any():
@@ -127,6 +132,8 @@ class Context:
                 x[cb.x_start:cb.x_start + cb.x_size] = np.ravel(new_x)
             if new_d is not None and cb.d_size:
                 self._store_discrete(cb, new_d, t)
+        if contexts:   # conditional subsystems switched: their resets (contexts.py)
+            x = contexts.after_events(self, x, before)
         return x
 
     def run_initial_conditions(self, t, x, S) -> np.ndarray:

@@ -23,6 +23,7 @@ if TYPE_CHECKING:
     from ..diagram.builders import Diagram
     from ..sample_time import SampleTime
     from .compile import CompiledBlock, LoopGroup, Signal, Task
+    from .contexts import ContextPlan
     from .context import Context
 
 
@@ -70,8 +71,11 @@ class Model:
 
     def __init__(self, diagram: Diagram, blocks: list[CompiledBlock], signals: list[Signal],
                  tasks: list[Task], order: list[Task | LoopGroup], aliases: dict[str, str],
-                 zero_crossings: bool = True) -> None:
+                 zero_crossings: bool = True, contexts: ContextPlan | None = None) -> None:
+        from .contexts import ContextPlan
         self.diagram = diagram
+        # conditional subsystems (contexts.py): the guards of the generated passes
+        self.contexts = contexts if contexts is not None else ContextPlan(blocks=blocks)
         self.name = diagram.name
         self.blocks, self.signals, self.tasks, self.order = blocks, signals, tasks, order
         self.aliases = aliases
@@ -145,7 +149,12 @@ class Model:
         from .context import Context
         if state is not None:
             return Context.from_state(self, state)
-        return Context(self, self.d0, self.m0, [None] * len(self.signals))
+        return Context(self, self.d0, self.m0, self.initial_held())
+
+    def initial_held(self) -> list:
+        """The held outputs a run starts from: None (not computed yet), except the outputs
+        of blocks inside conditional subsystems (their initial outputs)."""
+        return self.contexts.initial_held(len(self.signals))
 
     def block_inputs(self, cb: CompiledBlock, S: Sequence[Any]) -> tuple:
         return tuple(S[sid] for sid in cb.inputs)
@@ -265,6 +274,7 @@ class Model:
             for cb in held:
                 a = getattr(cb, start)
                 lines.append(f"  {v}[{a}:{a + getattr(cb, size)}] {cb.path} {note(cb)}")
+        lines += self.contexts.describe()
         return "\n".join(lines)
 
 

@@ -123,17 +123,33 @@ class Diagram:
 
 
 class Subsystem(Diagram):
-    """A diagram with exported ports, usable as a block; nests to any depth."""
+    """A diagram with exported ports, usable as a block; nests to any depth.
 
-    def __init__(self, name: str = "subsystem", description: str = ""):
+    Conditional execution (Simulink's enabled, triggered, resettable and action
+    subsystems; docs/diagram-format.md, "Conditional subsystems"): `enable=True`,
+    `trigger="rising" | "falling" | "either"`, `reset="rising" | "falling" | "either" |
+    "level"` or `action=True` each add an input port of that name; `states_when_enabling`
+    ("held" or "reset"), `outputs_when_disabled` ({output: "held" | "reset"}) and
+    `initial_outputs` ({output: value}) say what the states and outputs do meanwhile."""
+
+    def __init__(self, name: str = "subsystem", description: str = "", *,
+                 enable: bool = False, trigger: str | None = None, reset: str | None = None,
+                 action: bool = False, states_when_enabling: str = "held",
+                 outputs_when_disabled: dict | None = None,
+                 initial_outputs: dict | None = None):
+        from .conditional import make_conditions
         super().__init__(name, description)
         self.exported_inputs: dict[str, list[str]] = {}
         self.exported_outputs: dict[str, str] = {}
+        self.conditions = make_conditions(name, enable, trigger, reset, action,
+                                          states_when_enabling, outputs_when_disabled,
+                                          initial_outputs)
 
     def add_input(self, name: str, *destinations: str):
         """Export an input port `name` that feeds the inner inputs `destinations`."""
         check_name(name, "port")
-        if name in self.exported_inputs or name in self.exported_outputs:
+        if name in self.exported_inputs or name in self.exported_outputs \
+                or name in self.control_ports():
             raise DiagramError(f"{self.name}: port '{name}' declared twice")
         self.exported_inputs[name] = list(destinations)
         return self
@@ -146,8 +162,12 @@ class Subsystem(Diagram):
         self.exported_outputs[name] = source
         return self
 
+    def control_ports(self) -> list[str]:
+        """The inputs its conditional execution adds (enable, trigger, reset, action)."""
+        return self.conditions.ports if self.conditions is not None else []
+
     def input_names(self) -> list[str]:
-        return list(self.exported_inputs)
+        return list(self.exported_inputs) + self.control_ports()
 
     def output_names(self) -> list[str]:
         return list(self.exported_outputs)

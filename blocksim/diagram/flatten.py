@@ -3,7 +3,10 @@
 Blocks get path names ('arm/joint2/valve'); a wire to or from a subsystem port is
 replaced by the wires to or from the inner ports it stands for. Exported outputs
 become aliases ('arm/joint2.torque' → 'arm/joint2/linkage.tau') that results accept.
-From/Goto pairs become ordinary wires (tags.py).
+From/Goto pairs become ordinary wires (tags.py). A conditional subsystem
+(conditional.py) becomes a `SubsystemControl` block under its own path, fed by its
+control ports, and each block records the conditional subsystems it sits in
+(`FlatDiagram.chains`, outermost first).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from dataclasses import dataclass, field
 
 from ..block import Block
 from .builders import Diagram, Subsystem, split_endpoint
+from .conditional import SubsystemControl
 from ..errors import DiagramError, did_you_mean
 from .tags import resolve_tags
 
@@ -31,13 +35,37 @@ class FlatDiagram:
     wires: list[FlatWire] = field(default_factory=list)
     aliases: dict[str, str] = field(default_factory=dict)   # 'sub.port' -> 'path.port'
     origins: dict[str, str] = field(default_factory=dict)   # block path -> 'file:line'
+    # conditional subsystems: path -> Conditions; block path -> the paths of those it sits
+    # in, outermost first (blocks in none are not listed)
+    conditions: dict = field(default_factory=dict)
+    chains: dict[str, tuple] = field(default_factory=dict)
 
 
 def flatten(diagram: Diagram) -> FlatDiagram:
     flat = FlatDiagram()
     _flatten_into(diagram, "", flat)
+    # the control blocks last: their updates (a triggered run ending) follow their contents'
+    for path, conditions in flat.conditions.items():
+        flat.blocks[path] = SubsystemControl.of(conditions)
+    _check_control_wires(flat)
     resolve_tags(flat)
     return flat
+
+
+def _check_control_wires(flat: FlatDiagram) -> None:
+    """Refuse a conditional subsystem whose control input is not connected (by name,
+    before compile's general check would name the control block)."""
+    wired = {(w.dst, w.dst_port) for w in flat.wires}
+    for path, conditions in flat.conditions.items():
+        for port in conditions.ports:
+            if (path, port) not in wired:
+                where = f"{flat.origins[path]}: " if path in flat.origins else ""
+                setting = {"enable": "enable: true", "action": "action: true",
+                           "trigger": f"trigger: {conditions.trigger}",
+                           "reset": f"reset: {conditions.reset}"}[port]
+                raise DiagramError(f"{where}subsystem '{path}' has {setting} but its input "
+                                   f"'{port}' is not connected; connect the signal that "
+                                   f"controls it to '{path}.{port}'")
 
 
 def _where(diagram: Diagram, prefix: str, origin: str | None) -> str:
@@ -45,17 +73,23 @@ def _where(diagram: Diagram, prefix: str, origin: str | None) -> str:
     return f"{origin}: {place}" if origin else place
 
 
-def _flatten_into(diagram: Diagram, prefix: str, flat: FlatDiagram):
+def _flatten_into(diagram: Diagram, prefix: str, flat: FlatDiagram, chain: tuple = ()):
     for name, item in diagram.blocks.items():
         if name in diagram.origin:
             flat.origins[prefix + name] = diagram.origin[name]
         if isinstance(item, Subsystem):
-            _flatten_into(item, prefix + name + "/", flat)
+            inner_chain = chain
+            if item.conditions is not None:
+                flat.conditions[prefix + name] = item.conditions
+                inner_chain = chain + (prefix + name,)
+            _flatten_into(item, prefix + name + "/", flat, inner_chain)
             for port, inner in item.exported_outputs.items():
                 path, pname = _resolve_source(item, prefix + name + "/", inner, None)
                 flat.aliases[f"{prefix}{name}.{port}"] = f"{path}.{pname}"
         else:
             flat.blocks[prefix + name] = item
+            if chain:
+                flat.chains[prefix + name] = chain
     for wire in diagram.wires:
         where = _where(diagram, prefix, wire.origin)
         src = _resolve_source(diagram, prefix, wire.src if wire.src_port is None
@@ -127,8 +161,8 @@ def _resolve_destinations(diagram: Diagram, prefix: str, name: str, port: str | 
     """The flat (block path, port) inputs that input `name.port` stands for."""
     text = name if port is None else f"{name}.{port}"
     item, path, port = _resolve(diagram, prefix, text, "to", where)
-    if not isinstance(item, Subsystem):
-        return [(path, port)]
+    if not isinstance(item, Subsystem) or port in item.control_ports():
+        return [(path, port)]   # a control port feeds the subsystem's control block
     result = []
     for inner in item.exported_inputs[port]:
         iname, iport = split_endpoint(inner)

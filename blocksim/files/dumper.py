@@ -82,6 +82,8 @@ def _body(diagram: Diagram, prefix: str, objects) -> dict:
                 entry["description"] = item.description
             if item.parameters:
                 entry["parameters"] = _parameters(item, f" of '{path}'")
+            if item.conditions is not None:   # a conditional subsystem's keys
+                entry.update(_data(item.conditions.settings(), f"subsystem '{path}'"))
             entry.update(_body(item, path + "/", objects))
             entry.update(_exports(item))
         else:

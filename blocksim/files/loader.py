@@ -23,6 +23,7 @@ import numpy as np
 import yaml
 
 from ..diagram.builders import NAME_PATTERN, Diagram, Subsystem, split_endpoint
+from ..diagram.conditional import CONDITION_KEYS
 from ..errors import BlocksimError, DiagramError, DiagramFileError, did_you_mean
 from .expressions import CONSTANTS, work_budget
 from ..diagram.flatten import find_endpoint
@@ -43,8 +44,8 @@ __all__ = ["load", "DiagramFile", "DiagramFileError", "object_types", "get_objec
 TOP_KEYS = ("name", "description", "parameters", "objects", "blocks", "connections",
             "simulation", "log", "plots", "inputs", "outputs")
 INLINE_KEYS = ("type", "description", "parameters", "objects", "blocks", "connections",
-               "inputs", "outputs")
-INCLUDE_KEYS = ("include", "parameters")
+               "inputs", "outputs") + CONDITION_KEYS
+INCLUDE_KEYS = ("include", "parameters") + CONDITION_KEYS
 MAX_DEPTH = MAX_SUBSYSTEM_DEPTH   # nesting of subsystems
 _NAME = NAME_PATTERN    # the same rule as Diagram.add's
 
@@ -450,7 +451,7 @@ class _Builder:
         env, own = self.parameters(self.section(entry, "parameters", Map, file), scope.env, {},
                                    file, path, texts)
         objects = self.objects(self.section(entry, "objects", Map, file), env, scope.objects, file)
-        sub = Subsystem(name, description if isinstance(description, str) else "")
+        sub = self.subsystem(name, description, entry, scope.env, file)
         self.fill(sub, entry, _Scope(file, env, objects, scope.stack, path))
         sub.parameters, sub.objects, sub.expressions = own, objects, texts
         return sub
@@ -480,10 +481,32 @@ class _Builder:
                                    scope.env)
         objects = self.objects(self.section(doc, "objects", Map, target), env, {}, target)
         description = doc.get("description", "")
-        sub = Subsystem(name, description if isinstance(description, str) else "")
+        sub = self.subsystem(name, description, entry, scope.env, file)
         self.fill(sub, doc, _Scope(target, env, objects, scope.stack + (absolute,), path))
         sub.parameters, sub.objects, sub.source, sub.expressions = own, objects, target, texts
         return sub
+
+    def subsystem(self, name, description, entry: Map, env, file) -> Subsystem:
+        """A new Subsystem with the conditional keys of its entry (enable, trigger, reset,
+        action, ...; docs/diagram-format.md, "Conditional subsystems")."""
+        settings = {}
+        for key in CONDITION_KEYS:
+            if key not in entry:
+                continue
+            raw = plain(entry[key])
+            if key == "initial_outputs" and isinstance(raw, dict):
+                try:
+                    raw = {port: evaluate(value, env) for port, value in raw.items()}
+                except BlocksimError as exc:
+                    self.fail(f"subsystem '{name}': initial_outputs: {exc}", file,
+                              entry.line_of(key))
+            settings[key] = raw
+        try:
+            return Subsystem(name, description if isinstance(description, str) else "",
+                             **settings)
+        except DiagramError as exc:
+            named = [k for k in settings if f" {k}" in str(exc)] or list(settings)
+            self.fail(str(exc), file, entry.line_of(named[0]) if named else entry.line)
 
     # -- files the diagram names (docs/diagram-format.md, "Files")
     def resolve(self, ref, file, line):
