@@ -98,7 +98,8 @@ def if_functions(expressions, n_inputs):
     texts = tuple(e.text for e in expressions)
     key = hashlib.sha256(repr((source, texts)).encode()).hexdigest()[:16]
     if key not in _made:
-        module = _module(f"blocks_if_{key}", source, expressions)
+        # in the blocks package: the If's own methods and these kernels are one library's
+        module = _module(f"blocks._if_{key}", source, expressions)
         _made[key] = module if _agrees(module, expressions, n_inputs) else None
     module = _made[key]
     return None if module is None else (module.modes, module.zero_crossings)

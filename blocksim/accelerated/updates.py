@@ -34,15 +34,22 @@ def generate_updates(program) -> str:
     done = set()
     for cb in blocks:
         w.state_reads(cb, done, True, 1)
+        # inside a conditional subsystem: only while it runs (Context.run_updates's rule)
+        active = model.contexts.active(cb)
+        i = 1 if active is None else 2
+        if active is not None:
+            w.emit(f"if {active}:")
         fn, tail = w.callee("u", cb.block.update)
         w.call(f"new{cb.index}", fn, w.args(cb, None) + tail, f"block {cb.label} update",
-               (), 1)
+               (), i)
         if not cb.d_size:
+            if active is not None:
+                w.emit("pass", 2)
             continue
         a, b = cb.d_start, cb.d_start + cb.d_size
-        w.emit(f"new{cb.index} = asarray(new{cb.index}, dtype=float64).ravel()")
-        w.emit(f"if not (D[{a}:{b}] == new{cb.index}).all():")
-        w.emit(f"D[{a}:{b}] = new{cb.index}", 2)
-        w.emit("changed = True", 2)
+        w.emit(f"new{cb.index} = asarray(new{cb.index}, dtype=float64).ravel()", i)
+        w.emit(f"if not (D[{a}:{b}] == new{cb.index}).all():", i)
+        w.emit(f"D[{a}:{b}] = new{cb.index}", i + 1)
+        w.emit("changed = True", i + 1)
     w.emit("return changed")
     return "\n".join(w.lines)

@@ -353,6 +353,40 @@ def _tags():
     return model
 
 
+# conditional execution: the If's conditions translated, SwitchCase's tables, and in a
+# model the action subsystems' control blocks and the Merge its engine-decided mode
+case("If", lambda: (blocks.If(conditions=["u1 >= 0"]), {"in1": S}))
+case("If[two inputs, functions, no else]", lambda: (blocks.If(
+    conditions=["u1 > 0 and u2 < -1", "sin(u1) + abs(u2) > 1", "t > 2"], inputs=2,
+    show_else=False), {"in1": S, "in2": S}))
+case("SwitchCase", lambda: (blocks.SwitchCase(cases=[0, [1, 3], 2]), {"in": S}))
+case("SwitchCase[no default]", lambda: (blocks.SwitchCase(cases=[[-1, 1]], show_default=False),
+                                        {"in": S}))
+
+
+@case("If+SwitchCase+Merge")
+def _conditional():
+    """|u| from an If, two action subsystems and a Merge, with a SwitchCase beside it."""
+    from blocksim import Subsystem
+    d = Diagram("conditional")
+    d.add("u", blocks.Sine())
+    d.add("if", blocks.If(conditions=["u1 >= 0"]))
+    d.add("sw", blocks.SwitchCase(cases=[0, [1, 3]]))
+    d.connect("u.out", "if.in1", "sw.in")
+    d.add("m", blocks.Merge(inputs=3, initial=[0.0, 1.0]))
+    for k, (name, port) in enumerate((("pos", "if.if1"), ("neg", "if.else"),
+                                      ("other", "sw.default"))):
+        s = Subsystem(name, action=True)
+        s.add("g", blocks.Gain(gain=[1.0 - 2 * (k == 1), 2.0]))
+        s.add_input("u", "g.in")
+        s.add_output("y", "g.out")
+        d.add(name, s)
+        d.connect("u.out", f"{name}.u")
+        d.connect(port, f"{name}.action")
+        d.connect(f"{name}.y", f"m.in{k + 1}")
+    return d.compile()
+
+
 # sinks
 case("Scope", lambda: (blocks.Scope(), {"in": V}))
 case("ToWorkspace", lambda: (blocks.ToWorkspace(), {"in": S}))
