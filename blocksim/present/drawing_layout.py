@@ -124,14 +124,16 @@ class _Layout:
                 head, rest = text.split("/", 1)
                 if rest not in inner_taps.setdefault(head, []):
                     inner_taps[head].append(rest)
-        if isinstance(diagram, Subsystem):
-            for port in diagram.exported_inputs:
+        if isinstance(diagram, Subsystem):   # (a control port: a pill that feeds no wire)
+            for port in list(diagram.exported_inputs) + diagram.control_ports():
                 self.nodes[">" + port] = _Node(">" + port, "inport", port, outputs=["out"])
         for name, item in blocks.items():
             tapped = inner_taps.get(name, [])
             if isinstance(item, Subsystem):
                 source = getattr(item, "source", None)
                 kind_label = os.path.basename(source) if source else "Subsystem"
+                if item.conditions is not None:   # enabled, triggered, ... (conditional.py)
+                    kind_label += f" ({item.conditions.kind})"
                 if depth is None or depth > 0:
                     inner = _Layout(item, None if depth is None else depth - 1, tapped)
                     node = _Node(name, "open", name, kind_label, item.input_names(),
