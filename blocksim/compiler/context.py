@@ -26,6 +26,9 @@ class Context:
         self.discrete = np.array(discrete, dtype=float)
         self.modes = np.array(modes, dtype=float)
         self.held_values = list(held_values) + [None] * (len(model.signals) - len(held_values))
+        for sid, value in model.contexts.initial.items():   # a conditional subsystem's outputs
+            if self.held_values[sid] is None:               # before it first runs
+                self.held_values[sid] = value.copy() if value.ndim else float(value)
         self.mode_changed: list = []   # (offset, old modes) per block a deciding pass changed
         self.loop_guesses = {k: np.array(v, dtype=float) for k, v in (loop_guesses or {}).items()}
         code = model.code

@@ -151,6 +151,39 @@ class ContextPlan:
             if cb.m_size:
                 ctx.modes[cb.m_start:cb.m_start + cb.m_size] = np.ravel(cb.m0)
 
+    def start_flags(self, ctx, t, x, S) -> None:
+        """Set the flags as a run's start sets them (the control blocks' initial
+        conditions from their inputs S at t), for an operating point at the start."""
+        for c in self.contexts:
+            cb = c.control
+            _, d = cb.block.initial_conditions(t, tuple(S[sid] for sid in cb.inputs), None,
+                                               None)
+            ctx.discrete[cb.d_start:cb.d_start + cb.d_size] = d
+
+    def linear_note(self, cb, D) -> tuple[bool, str] | None:
+        """How linearisation takes block `cb` at a point with flags D: (held, note) —
+        held: its conditional subsystem does not run there (a triggered one runs only at
+        its edges), so its states are frozen and its outputs held: no dynamics, no
+        feedthrough; else linearised as it runs. None outside conditional subsystems."""
+        for c in self.contexts:
+            if c.control is cb:
+                state = "" if c.triggered or not c.conditions.conditional else \
+                    (", on" if D[c.slot(RUNS)] > 0.5 else ", off")
+                return True, f"the control of {c.conditions.kind} subsystem '{c.path}'" \
+                             f"{state} at the operating point (its switches are events)"
+        chain = [c for c in self.chain(cb) if c.conditions.conditional]
+        if not chain:
+            return None
+        for c in chain:
+            if c.triggered:
+                return True, f"held (in triggered subsystem '{c.path}', which runs only at " \
+                             f"its edges)"
+            if D[c.slot(RUNS)] <= 0.5:
+                return True, f"held ({c.conditions.kind} subsystem '{c.path}' is off at " \
+                             f"the operating point)"
+        return False, f"{chain[-1].conditions.kind} subsystem '{chain[-1].path}' on at the " \
+                      f"operating point"
+
     def describe(self) -> list[str]:
         """Lines for Model.describe()."""
         if not self.contexts:

@@ -63,6 +63,12 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
     wiring = Wiring(model, n_x, len(d_names))
     for plan in plans:
         cb = plan.cb
+        held = model.contexts.linear_note(cb, ctx.discrete) if model.contexts else None
+        if held is not None and held[0]:   # inside a conditional subsystem that is off
+            size = sum(model.signals[s].size for s in cb.outputs)
+            n_in = sum(model.signals[s].size for s in cb.inputs)
+            plan.J = np.zeros((len(plan.states) + size, len(plan.states) + n_in))
+            report[cb.path] = held[1]
         if plan.J is None and plan.kind is None and not cb.inputs:
             report[cb.path] = "held (source)"
             continue
@@ -71,6 +77,8 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
             u = tuple(S[sid] for sid in cb.inputs)
             plan.J, report[cb.path] = block_jacobian(
                 BlockFunction(model, cb, point.t, u, xb, db, plan.kind, modes))
+            if held is not None:
+                report[cb.path] += f" ({held[1]})"
         wiring.add(cb, plan.J, plan.states, plan.discrete)
     points = _points(wiring, in_elems, out_elems, cut_elems)
     A, B, C, D = continuous(wiring, points) if Ts is None else discrete(wiring, points, Ts)

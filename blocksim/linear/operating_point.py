@@ -42,7 +42,13 @@ def operating_point(model, at) -> SimState:
             steady = steady or {}
             x = steady_state(model, steady.get("hold", ()), steady.get("moving", ()),
                              steady.get("bounds"), t=t0)
-        return SimState(t0, x, model.d0.copy(), [])
+        point = SimState(t0, x, model.d0.copy(), [])
+        if model.contexts:   # conditional subsystems: on or off as a run starts them
+            ctx = model.new_context(point)
+            S = ctx.checked_major_modes()(t0, x, model.hits_at(t0, init=True))
+            model.contexts.start_flags(ctx, t0, x, S)
+            point.d = ctx.discrete.copy()
+        return point
     raise LinearizationError(f"linearize: 'at' must be None, \"steady\", a SimState or a time "
                              f"in s, got {at!r}")
 

@@ -430,3 +430,41 @@ def test_refuses_an_action_port_not_driven_by_if_or_switch_case():
     with pytest.raises(DiagramError, match="its input 'action' is driven by 'c.out' "
                                            r"\(Constant\), not by an If or a SwitchCase output"):
         d.compile()
+
+
+# ---- linearize ------------------------------------------------------------------------
+
+def _lag_in_enabled(phase_delay):
+    """x' = 2(u − x) in a subsystem enabled by a pulse high on [phase_delay, +1)."""
+    d = Diagram("lag_enabled")
+    d.add("u", blocks.Constant(0.0))
+    d.add("en", blocks.PulseGenerator(period=2.0, pulse_width=50.0, phase_delay=phase_delay))
+    s = Subsystem("s", enable=True)
+    s.add("err", blocks.Sum("+-"))
+    s.add("g", blocks.Gain(2.0))
+    s.add("x", blocks.Integrator(0.0))
+    s.connect("err", "g")
+    s.connect("g", "x")
+    s.connect("x", "err.in2")
+    s.add_input("u", "err.in1")
+    s.add_output("y", "x")
+    d.add("s", s)
+    d.connect("u", "s.u")
+    d.connect("en", "s.enable")
+    return d
+
+
+def test_linearize_takes_the_contents_in_their_state_at_the_point_and_says_so():
+    """Enabled at the point: the lag's own model, A = −2, B = 2, C = 1 (x' = 2(u − x));
+    disabled (the pulse starts at 1 s): the state frozen and the output held, A = B = C
+    = 0; the report says which and why."""
+    from blocksim import linearize
+    on = linearize(_lag_in_enabled(0.0), ["u.out"], ["s.y"])
+    assert (on.A[0, 0], on.B[0, 0], on.C[0, 0]) == (-2.0, 2.0, 1.0)
+    assert "enabled subsystem 's' on at the operating point" in on.report["s/x"]
+    off = linearize(_lag_in_enabled(1.0), ["u.out"], ["s.y"])
+    assert not off.A.any() and not off.B.any() and not off.C.any()
+    assert off.report["s/x"] == "held (enabled subsystem 's' is off at the operating point)"
+    assert off.report["s"].startswith("the control of enabled subsystem 's', off")
+    later = linearize(_lag_in_enabled(1.0), ["u.out"], ["s.y"], at=1.5)   # on by then
+    assert later.A[0, 0] == -2.0
