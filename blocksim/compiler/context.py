@@ -103,11 +103,12 @@ class Context:
         model = self.model
         rate_index = model._rate_index
         contexts = model.contexts
+        guarded = bool(contexts)
         changed = False
         for cb in model.update_blocks:
             if cb.rate.is_discrete and not hits[rate_index[cb.rate]]:
                 continue
-            if contexts and not contexts.allows_update(cb, self.discrete):
+            if guarded and not contexts.allows_update(cb, self.discrete):
                 continue   # inside a conditional subsystem that does not run now
             new = self._call(cb, "update", t, x, S)
             if new is not None and cb.d_size:

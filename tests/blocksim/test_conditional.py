@@ -468,3 +468,41 @@ def test_linearize_takes_the_contents_in_their_state_at_the_point_and_says_so():
     assert off.report["s"].startswith("the control of enabled subsystem 's', off")
     later = linearize(_lag_in_enabled(1.0), ["u.out"], ["s.y"], at=1.5)   # on by then
     assert later.A[0, 0] == -2.0
+
+
+def test_a_study_of_the_conditional_diagram():
+    """diagrams/conditional.yaml swept over the pulse period (synchronous scheduler): the
+    triggered counter counts the rising edges in (0, 10 s] (period 2: 2, 4, ..., 10 → 5;
+    period 4: 4, 8 → 2) and the enabled integrator the time the pulse is high (5 s; 2 s
+    of each 4 from 0, 4 and 8 → 6 s)."""
+    import blocksim
+    study = blocksim.sweep("diagrams/conditional.yaml", grid={"period": [2.0, 4.0]},
+                           metrics={"edges": "final(sample.n)", "on": "final(hold.y)"},
+                           scheduler="synchronous", progress=False)
+    assert list(study.table["status"]) == ["ok", "ok"]
+    assert list(study.table["edges"]) == [5.0, 2.0]
+    np.testing.assert_allclose(study.table["on"], [5.0, 6.0], rtol=0, atol=1e-12)
+
+
+def test_discrete_trigger_edge_is_seen_at_its_sample_hit():
+    """A trigger sampled every 0.25 s (a zero-order hold of sin t) rises at the hits where
+    it goes from 0 to > 0 (t = 0.25: sin 0 = 0 < sin 0.25) and from < 0 to > 0 (t = 6.5:
+    sin 6.25 < 0 < sin 6.5), Simulink's rising edge. A triggered sample of the time
+    (Clock) reads exactly those hit times."""
+    d = Diagram("discrete_trigger")
+    d.add("clock", blocks.Clock())
+    d.add("sin", blocks.Sine())
+    d.add("zoh", blocks.ZeroOrderHold(sample_time=0.25))
+    d.connect("sin", "zoh")
+    sub = Subsystem("s", trigger="rising")
+    sub.add("g", blocks.Gain(1.0))
+    sub.add_input("u", "g")
+    sub.add_output("y", "g")
+    d.add("s", sub)
+    d.connect("clock", "s.u")
+    d.connect("zoh", "s.trigger")
+    r = simulate(d, t_final=8.0, solver="rk45")
+    assert list(r.events.of("s").time) == [0.25, 6.5]
+    between = (r.t > 0.25) & (r.t < 6.5)
+    assert r["s.y"][-1] == 6.5 and np.all(r["s.y"][between] == 0.25)
+    assert np.all(r["s.y"][r.t < 0.25] == 0.0)
