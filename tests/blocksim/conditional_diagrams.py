@@ -164,3 +164,44 @@ def switch_case_expected(u):
     """The active output's number (1-based; 4 = default) for input values u."""
     v = np.trunc(u)
     return np.select([v == 0, (v == 1) | (v == 3), v == 2], [1.0, 2.0, 3.0], 4.0)
+
+
+def nested_counter():
+    """A counter in an enabled subsystem (enable high on [0, 2), [4, 6)) inside a
+    triggered one (edges at k + 0.25): it counts the edges at 0.25, 1.25, 4.25, 5.25."""
+    d = Diagram("nested")
+    d.add("p", blocks.PulseGenerator(period=1.0, pulse_width=30.0, phase_delay=0.25))
+    d.add("en", blocks.PulseGenerator(period=4.0, pulse_width=50.0))
+    outer = Subsystem("outer", trigger="rising")
+    inner = Subsystem("inner", enable=True)
+    inner.add("one", blocks.Constant(1.0))
+    inner.add("sum", blocks.Sum("++"))
+    inner.add("z", blocks.UnitDelay(0.0))
+    inner.connect("one", "sum.in1")
+    inner.connect("z", "sum.in2")
+    inner.connect("sum", "z")
+    inner.add_output("n", "sum")
+    outer.add("inner", inner)
+    outer.add_input("en", "inner.enable")
+    outer.add_output("n", "inner.n")
+    d.add("outer", outer)
+    d.connect("p", "outer.trigger")
+    d.connect("en", "outer.en")
+    return d
+
+
+def discrete_counter_enabled():
+    """A counter at 0.25 s (UnitDelay + 1) in a subsystem enabled on [0, 1), [2, 3), ..."""
+    d = Diagram("discrete_enabled")
+    d.add("en", blocks.PulseGenerator(period=2.0, pulse_width=50.0))
+    sub = Subsystem("c", enable=True)
+    sub.add("one", blocks.Constant(1.0))
+    sub.add("sum", blocks.Sum("++"))
+    sub.add("z", blocks.UnitDelay(0.0, sample_time=0.25))
+    sub.connect("one", "sum.in1")
+    sub.connect("z", "sum.in2")
+    sub.connect("sum", "z")
+    sub.add_output("n", "z")
+    d.add("c", sub)
+    d.connect("en", "c.enable")
+    return d

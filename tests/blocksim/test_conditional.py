@@ -14,8 +14,9 @@ from blocksim import DiagramError, Subsystem, Diagram, simulate
 from blocksim.errors import DiagramFileError, ParameterError
 from blocksim.files.loader import load
 
-from conditional_diagrams import (CASES, INITIAL, absolute_value, enabled_expected,
-                                   enabled_integrator, resettable_expected,
+from conditional_diagrams import (CASES, INITIAL, absolute_value, discrete_counter_enabled,
+                                   enabled_expected, enabled_integrator, nested_counter,
+                                   resettable_expected,
                                    resettable_integrator, sample_and_hold, switch_case,
                                    switch_case_expected)
 
@@ -203,24 +204,7 @@ def test_enabled_inside_triggered_runs_only_when_both_allow():
     """A counter in an enabled subsystem inside a triggered one (edges at k + 0.25, k =
     0..5): it counts an edge only while the enable (high on [0, 2) and [4, 6)) is on,
     so the edges at 0.25, 1.25, 4.25 and 5.25."""
-    d = Diagram("nested")
-    d.add("p", blocks.PulseGenerator(period=1.0, pulse_width=30.0, phase_delay=0.25))
-    d.add("en", blocks.PulseGenerator(period=4.0, pulse_width=50.0))
-    outer = Subsystem("outer", trigger="rising")
-    inner = Subsystem("inner", enable=True)
-    inner.add("one", blocks.Constant(1.0))
-    inner.add("sum", blocks.Sum("++"))
-    inner.add("z", blocks.UnitDelay(0.0))
-    inner.connect("one", "sum.in1")
-    inner.connect("z", "sum.in2")
-    inner.connect("sum", "z")
-    inner.add_output("n", "sum")
-    outer.add("inner", inner)
-    outer.add_input("en", "inner.enable")
-    outer.add_output("n", "inner.n")
-    d.add("outer", outer)
-    d.connect("p", "outer.trigger")
-    d.connect("en", "outer.en")
+    d = nested_counter()
     r = simulate(d, t_final=6.0, solver="rk45")
     counted = [r["outer.n"][right_rows(r, k + 0.25)] for k in range(6)]
     assert counted == [1.0, 2.0, 2.0, 2.0, 3.0, 4.0]
@@ -238,18 +222,7 @@ def test_discrete_block_inside_enabled_runs_at_its_hits_while_enabled():
     """A counter at 0.25 s (UnitDelay + 1) in a subsystem enabled on [0, 1), [2, 3), ...:
     it counts the hits 0, 0.25, 0.5, 0.75 of each on-interval, 4 per interval, and holds
     while off (Simulink: the contents run at their sample hits while enabled)."""
-    d = Diagram("discrete_enabled")
-    d.add("en", blocks.PulseGenerator(period=2.0, pulse_width=50.0))
-    sub = Subsystem("c", enable=True)
-    sub.add("one", blocks.Constant(1.0))
-    sub.add("sum", blocks.Sum("++"))
-    sub.add("z", blocks.UnitDelay(0.0, sample_time=0.25))
-    sub.connect("one", "sum.in1")
-    sub.connect("z", "sum.in2")
-    sub.connect("sum", "z")
-    sub.add_output("n", "z")
-    d.add("c", sub)
-    d.connect("en", "c.enable")
+    d = discrete_counter_enabled()
     r = simulate(d, t_final=5.5, solver="rk45")
     assert r.interpolate("c.n", [1.5])[0] == 4.0      # 4 hits in [0, 1)
     assert r.interpolate("c.n", [3.5])[0] == 8.0

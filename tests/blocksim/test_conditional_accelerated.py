@@ -13,8 +13,9 @@ import blocks
 from blocksim import simulate
 from mode_check import assert_same, both
 
-from conditional_diagrams import (absolute_value, enabled_integrator, resettable_integrator,
-                                  sample_and_hold, switch_case)
+from conditional_diagrams import (absolute_value, discrete_counter_enabled, enabled_integrator,
+                                  nested_counter, resettable_integrator, sample_and_hold,
+                                  switch_case)
 
 
 def check(diagram, **options):
@@ -86,6 +87,8 @@ def test_triggered_resettable_and_action_matrix(solver):
     check(absolute_value(), t_final=10.0, **options)
     for staircase in ("continuous", "discrete"):
         check(switch_case(staircase), t_final=5.0, **options)
+    check(nested_counter(), t_final=6.0, **options)
+    check(discrete_counter_enabled(), t_final=5.5, **options)
 
 
 def test_the_guards_are_in_the_compiled_source():
