@@ -12,6 +12,8 @@ block whose modes changed, appends (offset, old modes) to MC (so they can be
 restored). Blocks with zero crossings off decide their modes at every evaluation
 instead, without storing them outside a mode-deciding pass. The source holds only
 engine-made identifiers (s3, c2, ...): nothing from a user or a file is ever compiled.
+A block inside a conditional subsystem is guarded by its flags in D (contexts.py):
+computed while it runs, else read from H; its derivatives 0 while it is off.
 The `checked` variant wraps every call to name the block that fails and checks each
 value's shape and finiteness: it runs at initialisation and to diagnose a failure,
 never in the loop.
@@ -154,7 +156,7 @@ class _Writer:
             guard = self.model.contexts.guard(cb)
             if guard is not None:   # inside a conditional subsystem: only while it runs
                 self.emit(f"if {guard}:", indent)
-                self.emit("pass", indent + 1)
+                self.emit("pass", indent + 1)   # (this pass may decide none of its modes)
             self.mode_update(cb, None, indent + (guard is not None))
 
     def inputs(self, cb, feedthrough) -> str:
