@@ -239,8 +239,9 @@ def build_contexts(flat, blocks, signals, resolve_rates) -> ContextPlan:
         if cb.index in chains and any(c.conditions.conditional for c in chains[cb.index]):
             for sid in cb.outputs:
                 initial[sid] = np.zeros(signals[sid].shape)
+    by_name = {s.name: s for s in signals}
     for c in contexts:
-        _outputs(c, flat, signals, initial)
+        _outputs(c, flat, by_name, initial)
     plan = ContextPlan(contexts, chains, initial, {}, blocks)
     _check_actions(contexts, blocks, signals)
     _check_merges(plan, blocks, signals)
@@ -263,12 +264,11 @@ def _check_state(cb, chain):
                            f"subsystem enabled")
 
 
-def _outputs(c, flat, signals, initial):
+def _outputs(c, flat, by_name, initial):
     """The signals of `c`'s exported outputs: their initial values, and which reset."""
     conditions = c.conditions
     exported = {key.split(".", 1)[1]: target for key, target in flat.aliases.items()
                 if key.rpartition(".")[0] == c.path}
-    by_name = {s.name: s for s in signals}
     where = f"{c.control.origin}: " if c.control.origin else ""
     for key in ("outputs_when_disabled", "initial_outputs"):
         for port in getattr(conditions, key):
