@@ -79,8 +79,8 @@ class LevelGraph:
     # -- nodes
     def _fill(self, container, diagram, prefix, depth, top):
         taps = _taps(diagram, prefix)
-        if top and isinstance(diagram, Subsystem):
-            for port in diagram.exported_inputs:
+        if top and isinstance(diagram, Subsystem):   # (a control port: a pill that feeds no wire)
+            for port in list(diagram.exported_inputs) + diagram.control_ports():
                 container["children"].append(self._pill(prefix + ">" + port, port, "inport"))
         for name, item in diagram.blocks.items():
             path = prefix + name
@@ -137,6 +137,8 @@ class LevelGraph:
         ins, outs = sub.input_names(), sub.output_names() + taps
         source = getattr(sub, "source", None)
         caption = os.path.basename(source) if source else "Subsystem"
+        if sub.conditions is not None:   # enabled, triggered, ... (diagram/conditional.py)
+            caption += f" ({sub.conditions.kind})"
         self.info[path] = {"kind": "subsystem", "name": name, "type": caption,
                            "file": os.path.basename(source) if source else "",
                            "in": {p: p for p in ins}, "out": {p: p for p in outs},
@@ -145,8 +147,12 @@ class LevelGraph:
             node = self._node(path, 0, 0, ins, outs)
             del node["width"], node["height"]
             node["children"], node["edges"] = [], []
+            title = text_width(name, NAME_FONT) + text_width(caption, PORT_FONT) + 40.0
             node["layoutOptions"].update({"elk.padding": f"[top={TITLE + 10},left=14,"
-                                          "bottom=14,right=14]"})
+                                          "bottom=14,right=14]",
+                                          # the title row: its name and its kind side by side
+                                          "elk.nodeSize.constraints": "MINIMUM_SIZE",
+                                          "elk.nodeSize.minimum": f"({round(title)}, 0)"})
             self.info[path]["open"] = True
             self._fill(node, sub, path + "/", depth - 1, top=False)
             for tap in taps:
