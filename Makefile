@@ -6,6 +6,11 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test lint validate study bench clean
 
+# pytest-xdist: two worker processes, each test file in one of them (a file's fixtures,
+# such as a Dask cluster or a compiled model, are made once); they share the code cache
+# (tests/conftest.py)
+TEST_PARALLEL := -n 2 --dist loadfile
+
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
@@ -19,7 +24,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 
 test: $(STAMP)
 	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 5-6), 5-9 on a busy machine ('make validate' adds the slow ones)."
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(TEST_PARALLEL) --durations=15
 
 lint: $(STAMP)
 	$(BIN)/ruff check blocksim blocks

@@ -13,6 +13,11 @@
   folder removed at the end under `-p no:cacheprovider`. Every entry is keyed by the
   sha256 of its source (blocksim/compiler/code_cache.py), so a change recompiles.
   Tests of the cache's own rules point BLOCKSIM_CACHE at their tmp_path.
+* Under pytest-xdist (`make test`: -n 2) the workers use the controller's folder: it sets
+  BLOCKSIM_CACHE before it starts them and they inherit it. Two workers compiling the
+  same entry at once each write it through a temporary file and an atomic rename
+  (code_cache.write_atomic; numba's cache files the same way), so a reader sees one whole
+  file or none.
 """
 
 import os
@@ -28,6 +33,13 @@ _saved_cache_env: list = []
 
 
 def pytest_configure(config):
+    if os.environ.get("PYTEST_XDIST_WORKER") and os.environ.get("BLOCKSIM_CACHE"):
+        # an xdist worker: the controller's folder, set before it started the workers.
+        # The worker's own --cache-clear (it gets the controller's options) may have just
+        # emptied pytest's cache, before any test runs (xdist schedules tests once every
+        # worker has collected); recreate the folder, which is the same path.
+        os.makedirs(os.environ["BLOCKSIM_CACHE"], mode=0o700, exist_ok=True)
+        return
     cache = getattr(config, "cache", None)
     if cache is not None:
         folder, temporary = str(cache.mkdir("blocksim-code-cache")), False

@@ -1,18 +1,17 @@
-"""The Python snippets of docs/index.md run as written, and say what the page claims."""
+"""The Python snippets of docs/index.md say what the page claims (that every block runs as
+pasted is tests/blocksim/test_doc_blocks.py's)."""
 
 import os
-import re
 import shutil
 
+import doc_blocks
 import pytest
 
-ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
-PAGE = os.path.join(ROOT, "docs", "index.md")
+ROOT = doc_blocks.ROOT
 
 
 def snippets():
-    text = open(PAGE, encoding="utf-8").read()
-    return re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    return [b.text for b in doc_blocks.blocks("docs/index.md") if b.lang == "python"]
 
 
 def test_the_tutorial_has_snippets():

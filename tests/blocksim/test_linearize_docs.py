@@ -1,23 +1,19 @@
-"""docs/linearize.md: its Python snippets run and say what the page claims; its console
-example is what the command prints."""
+"""docs/linearize.md: its Python snippets say what the page claims (that they run as
+pasted, and that its console example is what the command prints, is
+tests/blocksim/test_doc_blocks.py's)."""
 
 import os
-import re
 import shutil
 
+import doc_blocks
 import numpy as np
 import pytest
 
-ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
-PAGE = os.path.join(ROOT, "docs", "linearize.md")
-
-
-def _text():
-    return open(PAGE, encoding="utf-8").read()
+ROOT = doc_blocks.ROOT
 
 
 def snippets():
-    return re.findall(r"```python\n(.*?)```", _text(), flags=re.S)
+    return [b.text for b in doc_blocks.blocks("docs/linearize.md") if b.lang == "python"]
 
 
 @pytest.fixture
@@ -60,9 +56,3 @@ def test_a_block_with_its_own_jacobian(in_copy):
     assert lin.report["f"] == "exact"
     np.testing.assert_allclose(lin.C, [[7.0]])
 
-
-def test_the_console_example_is_what_the_command_prints(in_copy, capsys):
-    from blocksim.cli import main
-    block = re.search(r"```console\n\$ blocksim (.*?)\n(.*?)```", _text(), flags=re.S)
-    assert main(block.group(1).split()) == 0
-    assert capsys.readouterr().out == block.group(2)
