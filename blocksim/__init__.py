@@ -9,13 +9,15 @@ The names below are imported on first use, so that `import blocksim` (and the
 
 from importlib import import_module
 
+from . import accelerated, compiler  # noqa: F401 - each plugs itself into a stage below it
+
 __version__ = "0.1.0"
 
 _WHERE = {
     "Block": "block", "Kernel": "block", "Diagram": "diagram", "Subsystem": "diagram",
     "dump": "files.dumper",
     "load": "files.loader", "Model": "compiler.model", "SimState": "compiler.model",
-    "Result": "run.result", "simulate": "run.simulate", "RunOptions": "run.options",
+    "Result": "run.result", "simulate": "run.simulate", "RunOptions": "options",
     "linearize": "linear", "loop_transfer": "linear", "LinearModel": "linear",
     "sweep": "study", "Study": "study", "StudyError": "study",
     **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",

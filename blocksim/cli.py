@@ -126,7 +126,7 @@ def _parser():
 def _run_options(run):
     """The simulation options of `blocksim run`, from RunOptions' fields, each checked as
     it is parsed."""
-    from .run.options import add_arguments
+    from .options import add_arguments
     add_arguments(run)
 
 
@@ -181,7 +181,7 @@ def cmd_run(args):
 def run_options(args, diagram):
     """The RunOptions of `blocksim run`: the file's `simulation:` settings with the
     command's options replacing them."""
-    from .run.options import RunOptions, cli_changes
+    from .options import RunOptions, cli_changes
     progress = not args.quiet and sys.stderr.isatty()
     return RunOptions.from_mapping(diagram.simulation).replace(**cli_changes(args),
                                                                 progress=progress)

@@ -18,7 +18,7 @@ import numpy as np
 from ..block import DIRECTIONS, Block
 from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError
 from ..diagram.flatten import flatten
-from ..run.options import RunOptions, check_setting
+from ..options import RunOptions, check_setting
 from ..sample_time import CONSTANT, CONTINUOUS, SampleTime
 from .shapes import infer_shapes
 
@@ -132,7 +132,7 @@ class LoopGroup:
 
 def compile_diagram(diagram, algebraic_loops: str | None = None, zero_crossings=None):
     """algebraic_loops, zero_crossings: None for the diagram's `simulation` setting, else
-    the run's default (run/options.py), checked there."""
+    the run's default (options.py), checked there."""
     from .model import Model
     settings = diagram.simulation
     if algebraic_loops is None:

@@ -45,6 +45,15 @@ def split_endpoint(text: str) -> tuple[str, str | None]:
     return block, (port if dot else None)
 
 
+_compiler: list = []   # the compiler's entry: blocksim/compiler/__init__.py registers it
+
+
+def register_compiler(compile_diagram) -> None:
+    """The function `Diagram.compile()` calls. The compiler is the stage above this one,
+    so it plugs itself in here (when blocksim is imported) rather than being imported."""
+    _compiler[:] = [compile_diagram]
+
+
 class Diagram:
     """A block diagram: `add` blocks, `connect` ports, `compile` to a Model."""
 
@@ -113,9 +122,8 @@ class Diagram:
         algebraic_loops: 'error' or 'solve'; default the diagram's `simulation` setting,
         else 'error'. zero_crossings=False turns zero-crossing location off for every
         block (default: the diagram's `simulation` setting `zero_crossings`, else on)."""
-        from ..compiler.compile import compile_diagram
-        return compile_diagram(self, algebraic_loops=algebraic_loops,
-                               zero_crossings=zero_crossings)
+        return _compiler[0](self, algebraic_loops=algebraic_loops,
+                            zero_crossings=zero_crossings)
 
     def __repr__(self):
         return (f"{type(self).__name__}({self.name!r}, {len(self.blocks)} blocks, "

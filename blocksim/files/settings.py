@@ -7,13 +7,13 @@ file, line)`, the loader's way of raising an error that points into the file.
 from __future__ import annotations
 
 from ..errors import BlocksimError
-from ..run.options import NUMERIC_SETTINGS, RunOptions
+from ..options import NUMERIC_SETTINGS, RunOptions
 from .values import describe_value, evaluate, plain
 from .yamlread import Map
 
 
 def read_simulation(section: Map, env, file, fail) -> dict:
-    """The `simulation:` mapping, as checked and stored by RunOptions (run/options.py):
+    """The `simulation:` mapping, as checked and stored by RunOptions (options.py):
     numbers (expressions allowed), `output_times` (a list of times), `jac_sparsity` as
     given, `steady_state` as read by read_steady_state, the rest as written. An unknown
     key or an impossible value is an error at its line."""
@@ -77,7 +77,7 @@ def read_steady_state(raw, env, file, line, fail) -> dict:
 
 def read_plots(section: Map, file, fail) -> dict:
     """Named plot layouts (`blocksim plot --preset NAME`), checked, as plain data."""
-    from ..present.plotting import check_preset
+    from .plot_presets import check_preset
     presets = {}
     for name, spec in section.items():
         try:

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import BlocksimError, LinearizationError
 from ..compiler.model import SimState
-from ..run.options import RunOptions
+from ..options import RunOptions
 
 
 def operating_point(model, at) -> SimState:

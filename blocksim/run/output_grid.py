@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ..errors import BlocksimError
-from .options import MAX_OUTPUT_POINTS, check_setting
+from ..options import MAX_OUTPUT_POINTS, check_setting
 
 
 def make_grid(t0: float, tf: float, output_step=None, output_times=None):
@@ -46,3 +46,45 @@ def make_grid(t0: float, tf: float, output_step=None, output_times=None):
             or times[0] < t0 or times[-1] > tf):
         raise BlocksimError(f"output_times must be increasing and within [{t0:g}, {tf:g}] s")
     return times
+
+
+class GridRecording:
+    """What the loop (run/simulate.py's `_Run`, a mixin of it) records: every major step,
+    or on an output grid its times, filled from each step's dense output."""
+
+    def _record(self, t, S, x, event=False, hits=None):
+        """Record the major step at t: always without an output grid; with one, if t is
+        its next time, or an event's side (`event`) on an output_step grid. Unrecorded
+        rows are still checked."""
+        grid = self.grid
+        if grid is not None:
+            i = self.grid_next
+            if i < len(grid) and abs(grid[i] - t) <= 1e-12 * max(1.0, abs(t)):
+                t, self.grid_next = grid[i], i + 1
+            elif not (event and self.grid_events):
+                if not math.isfinite(self.recorder.pack(S).sum()):
+                    self._non_finite_output(t, x, hits)
+                return
+        row = self.recorder.record(t, S, x)
+        if not math.isfinite(row.sum()):
+            self._non_finite_output(t, x, hits)
+
+    def _record_grid(self, t_end):
+        """Record the output grid's times before t_end from the last step's dense output."""
+        grid, i = self.grid, self.grid_next
+        limit = t_end - 1e-12 * max(1.0, abs(t_end))
+        if grid is None or i >= len(grid) or grid[i] >= limit:
+            return
+        j = i
+        while j < len(grid) and grid[j] < limit:
+            j += 1
+        self._record_dense(grid[i:j], self.stepper.dense())   # one interpolant per step
+        self.grid_next = j
+
+    def _record_dense(self, times, dense):
+        """Record the output grid's `times` (s, within the last step) from its interpolant."""
+        for t in times:
+            xi = np.array(dense(t), dtype=float)
+            S = self.ctx.major(t, xi, self.nohits)
+            if not math.isfinite(self.recorder.record(t, S, xi).sum()):
+                self._non_finite_output(t, xi, None)

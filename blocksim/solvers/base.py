@@ -27,8 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..run.options import RunOptions
-
 
 # fun(t, x) -> dx/dt, and a dense output x(t) over the last step
 RHS = Callable[[float, np.ndarray], np.ndarray]
@@ -44,9 +42,10 @@ class StepFailure(Exception):
 @dataclass
 class SolverOptions:
     """Options shared by the solvers, filled by simulate() from its RunOptions; the
-    tolerances default to a run's (Simulink's)."""
-    rtol: float = RunOptions.rtol
-    atol: float = RunOptions.atol
+    tolerances default to a run's (Simulink's; RunOptions, a stage above, holds the same
+    defaults: tests/blocksim/test_run_options.py compares them)."""
+    rtol: float = 1e-3
+    atol: float = 1e-6
     max_step: float = np.inf     # s
     first_step: float | None = None  # s
     dt: float | None = None      # s, fixed-step size

@@ -23,9 +23,9 @@ def add_parser(sub, common, overrides):
     p.add_argument("--seed", type=int, help="seed of the draws")
     p.add_argument("--metric", action="append", default=[], metavar="NAME=EXPR",
                    help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
-    from ..run.options import add_arguments
+    from ..options import add_arguments
     add_arguments(p, ("t_final", "mode"))   # of every member
-    from ..run.options import cli_type
+    from ..options import cli_type
     p.add_argument("--member-timeout", type=cli_type("timeout"), metavar="S",
                    help="wall-clock limit of each member's run, s: past it the member fails, "
                    "its partial result kept (default: the study file's timeout, else none)")
@@ -58,7 +58,7 @@ def _grid_value(text):
 
 def settings(args) -> dict:
     """sweep() keyword arguments from a study or diagram file and the options."""
-    from ..run.options import cli_changes
+    from ..options import cli_changes
     from .study_file import is_study_file, read_study
     if is_study_file(args.file):
         spec = read_study(args.file)

@@ -82,7 +82,7 @@ def _check_scheduler(scheduler):
 def _options(simulate_options, t_final):
     """The members' simulate() keyword arguments, checked once here (each member's file
     settings, which its parameters may change, are merged in by its own run)."""
-    from ..run.options import OPTIONS, RunOptions
+    from ..options import OPTIONS, RunOptions
     valid = set(OPTIONS) - {"progress"} | {"initial_state"}
     unknown = sorted(set(simulate_options) - valid)
     if unknown:

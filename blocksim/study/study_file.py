@@ -18,7 +18,7 @@ from ..files.yamlread import Map, read_yaml
 from ..files.loader import DiagramFileError, _read
 from ..files.settings import read_simulation
 from ..errors import OptionError
-from ..run.options import check_setting
+from ..options import check_setting
 from .members import StudyError, distribution, grid_values
 from .metrics import metrics as make_metrics
 

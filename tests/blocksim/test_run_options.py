@@ -1,4 +1,4 @@
-"""Run settings: one RunOptions (blocksim/run/options.py) built alike by simulate()'s
+"""Run settings: one RunOptions (blocksim/options.py) built alike by simulate()'s
 keyword arguments, a file's `simulation:` and `blocksim run`; impossible values refused
 where they are given, with exact messages; the options files and the command can set."""
 

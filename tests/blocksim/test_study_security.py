@@ -214,7 +214,7 @@ def test_the_loop_ends_a_run_past_its_timeout_in_both_modes(mode):
 
 def test_the_timeout_option_from_each_entry_point(tmp_path, capsys):
     from blocksim.cli import _parser, main
-    from blocksim.run.options import RunOptions
+    from blocksim.options import RunOptions
     from blocksim.study.command import settings
     from blocksim.study.study_file import read_study
     assert RunOptions().timeout is None                           # no limit by default

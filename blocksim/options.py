@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import BlocksimError, DiagramFileError, OptionError, did_you_mean
+from .errors import BlocksimError, DiagramFileError, OptionError, did_you_mean
 
 RTOL_FLOOR = 100 * 2.220446049250313e-16   # scipy's smallest relative tolerance
 MAX_OUTPUT_POINTS = 10_000_000              # rows an output grid may ask for
@@ -73,7 +73,7 @@ def _on_off(value):
 def _solver(value):
     if not isinstance(value, str):
         raise _Refused
-    from ..solvers import get_solver   # scipy: only when a solver is named
+    from .solvers import get_solver   # scipy: only when a solver is named
     get_solver(value)                  # an unknown name: its own did-you-mean error
     return value
 
@@ -210,7 +210,7 @@ class RunOptions:
             raise OptionError("give output_step or output_times, not both", "output_times",
                               in_file="simulation: give output_step or output_times, not both")
         if self.dt is not None and self.solver is not None:
-            from ..solvers import get_solver
+            from .solvers import get_solver
             if not get_solver(self.solver).fixed_step:
                 raise OptionError(f"dt is for fixed-step solvers; '{self.solver}' is "
                                   f"variable-step (use max_step to bound its step)", "dt")
