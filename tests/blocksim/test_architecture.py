@@ -1,14 +1,17 @@
-"""The tree's rules (docs/architecture.md, "Files"; issue 12): at most 12 modules at the
-top of `blocksim/`, no module-level import circle in `blocksim/` or `blocks/`, and the
-engine never imports the block library.
+"""The tree's rules (docs/architecture.md, "Files"; issues 12 and 26): at most 12 modules
+at the top of `blocksim/`, no module-level import circle in `blocksim/` or `blocks/`, the
+engine never imports the block library, and no module imports a stage above its own
+(import-linter's layers contract in pyproject.toml, which `make lint` runs too).
 
 The import graph is read from the source with `ast` (module-level statements only:
 an import inside a function runs later and cannot make a circle at import time)."""
 
 import ast
+import functools
 import os
 
 import networkx as nx
+import pytest
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
 PACKAGES = ("blocksim", "blocks")
@@ -30,6 +33,7 @@ def _exists(module):
     return os.path.isfile(base + ".py") or os.path.isfile(os.path.join(base, "__init__.py"))
 
 
+@functools.cache      # the tree does not change during a session: parse it once a kind
 def import_graph(module_level=True):
     """module -> the modules of blocksim/blocks it imports (at module level, or anywhere)."""
     graph = nx.DiGraph()
@@ -81,3 +85,31 @@ def test_the_engine_never_imports_the_library():
     reached = {t for s, t in graph.edges
                if s.split(".")[0] == "blocksim" and t.split(".")[0] == "blocks"}
     assert reached == set()
+
+
+def _layers():
+    tomllib = pytest.importorskip("tomllib")
+    with open(os.path.join(ROOT, "pyproject.toml"), "rb") as f:
+        config = tomllib.load(f)["tool"]["importlinter"]
+    (contract,) = [c for c in config["contracts"] if c["type"] == "layers"]
+    return [[m.strip() for m in layer.split("|")] for layer in contract["layers"]]
+
+
+def test_the_stages_stack_names_every_module_of_the_engine():
+    """A new stage or top-level module gets a place in the stack, or the check would
+    not see it."""
+    listed = {m for layer in _layers() for m in layer}
+    found = {f"blocksim.{n[:-3] if n.endswith('.py') else n}"
+             for n in os.listdir(os.path.join(ROOT, "blocksim"))
+             if (n.endswith(".py") and n != "__init__.py")
+             or os.path.isfile(os.path.join(ROOT, "blocksim", n, "__init__.py"))}
+    assert listed == found
+
+
+def test_no_module_imports_a_stage_above_its_own():
+    """import-linter reads every import of blocksim's modules, inside functions too, and
+    checks them against the layers of pyproject.toml's [tool.importlinter]."""
+    pytest.importorskip("importlinter.cli")     # configures import-linter, as its command
+    from importlinter.application import use_cases
+    assert use_cases.lint_imports(config_filename=os.path.join(ROOT, "pyproject.toml"),
+                                  cache_dir=None, no_logo=True)
