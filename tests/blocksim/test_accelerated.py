@@ -218,11 +218,13 @@ def test_the_generated_module_goes_through_the_safe_code_cache(tmp_path, monkeyp
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
     assert oct(path.stat().st_mode & 0o777) == "0o600"
     assert code_cache.read_verified(path).startswith("# blocksim accelerated model")
-    assert first.compiling   # no machine code cached yet
+    assert first.module.minor._cache.cache_path == str(folder / "numba")   # checked too
     path.write_text(path.read_text() + "raise SystemExit('planted')\n")
     assert code_cache.read_verified(path) is None
     monkeypatch.setattr(program, "_loaded", {})
-    program.AcceleratedProgram(build_msd().compile())   # does not run the planted line
+    with pytest.warns(BlocksimWarning, match=r"could not be used \(its content does not "
+                                             r"match its sha256 stamp\): written anew"):
+        program.AcceleratedProgram(build_msd().compile())   # does not run the planted line
     assert "planted" not in path.read_text()
 
 
@@ -244,7 +246,7 @@ def test_a_second_process_loads_the_compiled_code(tmp_path):
     assert "compiling" not in runs[1].stderr
     folder = tmp_path / "accelerated"
     assert oct(folder.stat().st_mode & 0o777) == "0o700"
-    assert any((folder / "__pycache__").glob("*.nbi"))
+    assert any((folder / "numba").glob("*.nbc"))
 
 
 def commanded_path():
