@@ -23,7 +23,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)
-	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 5-6), 5-9 on a busy machine ('make validate' adds the slow ones)."
+	@echo "Running the fast tests on 2 cores: about 9 minutes of CPU time in a fresh clone (it compiles), 5 once cached, so about half that on 2 idle cores; a busy machine takes longer ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest $(TEST_PARALLEL) --durations=15
 
 lint: $(STAMP)
