@@ -19,8 +19,8 @@
 * Under pytest-xdist (`make test`: -n 2) the workers use the controller's folder: it sets
   BLOCKSIM_CACHE before it starts them and they inherit it. Two workers compiling the
   same entry at once each write it through a temporary file and an atomic rename
-  (code_cache.write_atomic; numba's cache files the same way), so a reader sees one whole
-  file or none.
+  (code_cache.write_atomic / replace_atomic, numba's machine code one file per
+  signature), so a reader sees one whole file or none.
 """
 
 import os
