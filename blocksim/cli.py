@@ -132,7 +132,7 @@ def _parser():
 def _run_options(run):
     """The simulation options of `blocksim run`, from RunOptions' fields, each checked as
     it is parsed."""
-    from .run.options import add_arguments
+    from .options import add_arguments
     add_arguments(run)
 
 
@@ -187,7 +187,7 @@ def cmd_run(args):
 def run_options(args, diagram):
     """The RunOptions of `blocksim run`: the file's `simulation:` settings with the
     command's options replacing them."""
-    from .run.options import RunOptions, cli_changes
+    from .options import RunOptions, cli_changes
     progress = not args.quiet and sys.stderr.isatty()
     return RunOptions.from_mapping(diagram.simulation).replace(**cli_changes(args),
                                                                 progress=progress)
@@ -334,7 +334,7 @@ def cmd_plot(args):
     from .present.plotting import plot_result
     from .run.result import Result
     if os.path.isdir(args.results):         # a study's folder (blocksim sweep --out DIR)
-        from .study.command import plot_study
+        from .present.study_plot import plot_study
         out = check_output(args.output or os.path.join(args.results, "study.png"),
                            image_formats(), "-o")
         print(f"plotted {plot_study(args.results, out)}")

@@ -22,7 +22,7 @@ NOT_NUMBERS = ("progress", "timeout")
 
 def run_settings(diagram, options: dict) -> dict:
     """Every run setting of a study's members, as plain JSON values (sorted by name)."""
-    from ..run.options import OPTIONS, RunOptions
+    from ..options import OPTIONS, RunOptions
     given = {k: v for k, v in options.items() if k != "initial_state"}
     effective = RunOptions.from_mapping(diagram.simulation).replace(**given)
     settings = {}

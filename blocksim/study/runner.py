@@ -106,7 +106,7 @@ def _check_scheduler(scheduler):
 def _options(simulate_options, t_final):
     """The members' simulate() keyword arguments, checked once here (each member's file
     settings, which its parameters may change, are merged in by its own run)."""
-    from ..run.options import OPTIONS, RunOptions
+    from ..options import OPTIONS, RunOptions
     valid = set(OPTIONS) - {"progress"} | {"initial_state"}
     unknown = sorted(set(simulate_options) - valid)
     if unknown:
@@ -140,7 +140,7 @@ def _base(source, first_overrides, allow_outside):
 def _check_metrics(diagram, options, metric_list):
     """Each metric's names against what a member's run records, before any member runs."""
     from ..errors import BlocksimError
-    from ..run.options import RunOptions
+    from ..options import RunOptions
     if not metric_list:
         return
     try:

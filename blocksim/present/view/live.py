@@ -65,7 +65,7 @@ class LiveRun:
 
     def _chunks(self, file, overrides, allow_outside, out):
         from ...files.loader import load
-        from ...run.options import RunOptions
+        from ...options import RunOptions
         from ...run.result import Result
         from ...run.simulate import simulate
         diagram = load(file, overrides, allow_outside=allow_outside)
