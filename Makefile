@@ -6,6 +6,11 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test lint validate study bench clean
 
+# pytest-xdist: two worker processes, each test file in one of them (a file's fixtures,
+# such as a Dask cluster or a compiled model, are made once); they share the code cache
+# (tests/conftest.py)
+TEST_PARALLEL := -n 2 --dist loadfile
+
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
@@ -17,12 +22,21 @@ $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --progress-bar on -e '.[test]'
 	touch $(STAMP)
 
-test: $(STAMP)
-	@echo "Running the fast tests: about 3 minutes on 2 idle cores once their compiled code is cached (a checkout's first run: 5-6), 5-9 on a busy machine ('make validate' adds the slow ones)."
-	$(BIN)/python -m pytest
+# the view's browser tests drive Debian's chromium; as root (CI) it is installed here,
+# elsewhere they skip with a one-line reason when it is missing
+CHROMIUM := /usr/bin/chromium
+.PHONY: chromium
+chromium:
+	@if [ ! -x $(CHROMIUM) ] && [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+		apt-get update && apt-get install -y chromium; fi
+
+test: $(STAMP) chromium
+	@echo "Running the fast tests on 2 cores: about 9 minutes of CPU time in a fresh clone (it compiles), 5 once cached, so about half that on 2 idle cores; a busy machine takes longer ('make validate' adds the slow ones)."
+	$(BIN)/python -m pytest $(TEST_PARALLEL) --durations=15
 
 lint: $(STAMP)
 	$(BIN)/ruff check blocksim blocks
+	$(BIN)/lint-imports --no-cache
 
 demo: $(STAMP)
 	$(BIN)/python examples/demo.py

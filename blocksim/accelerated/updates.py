@@ -35,16 +35,27 @@ def generate_updates(program) -> str:
     done = set()
     for cb in blocks:
         w.state_reads(cb, done, True, 1)
+        # inside a conditional subsystem: only while it runs (Context.run_updates's rule),
+        # judged once, before any work state is written
+        active = model.contexts.active(cb)
+        i = 1 if active is None else 2
+        if active is not None:
+            w.emit(f"active{cb.index} = {active}")
+            w.emit(f"if active{cb.index}:")
         fn, tail = w.callee("u", cb.block.update)
         w.call(f"new{cb.index}", fn, w.args(cb, None) + tail, f"block {cb.label} update",
-               (), 1)
+               (), i)
     for cb in blocks:
         if not cb.d_size:
             continue
+        i = 1
+        if model.contexts.active(cb) is not None:
+            w.emit(f"if active{cb.index}:")
+            i = 2
         a, b = cb.d_start, cb.d_start + cb.d_size
-        w.emit(f"new{cb.index} = asarray(new{cb.index}, dtype=float64).ravel()")
-        w.emit(f"if not (D[{a}:{b}] == new{cb.index}).all():")
-        w.emit(f"D[{a}:{b}] = new{cb.index}", 2)
-        w.emit("changed = True", 2)
+        w.emit(f"new{cb.index} = asarray(new{cb.index}, dtype=float64).ravel()", i)
+        w.emit(f"if not (D[{a}:{b}] == new{cb.index}).all():", i)
+        w.emit(f"D[{a}:{b}] = new{cb.index}", i + 1)
+        w.emit("changed = True", i + 1)
     w.emit("return changed")
     return "\n".join(w.lines)
