@@ -39,12 +39,15 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
     if pade is not None and (not isinstance(pade, int) or isinstance(pade, bool) or pade < 0):
         raise LinearizationError(f"linearize: pade must be an order N >= 0, got {pade!r}")
     Ts = _sample_time(sample_time)
-    point = operating_point(model, at)
-    ctx, S = evaluate_at(model, point)
+    # the names are checked before any solve or run to the operating point
     in_elems = [e for name in inputs for e in _elements(model, name)]
     out_elems = [e for name in outputs for e in _elements(model, name)]
     cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
                  for e in _elements(model, name)]
+    point = operating_point(model, at)
+    if Ts is not None:
+        point = _running(model, point)
+    ctx, S = evaluate_at(model, point)
     return _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 
@@ -144,6 +147,18 @@ def _points(wiring, in_elems, out_elems, cut_elems) -> Points:
         row = wiring.offsets[sid] + k
         (M_read if cut[row] else M_source)[i, row] = 1.0
     return Points(E, cut, M_read, M_source)
+
+
+def _running(model, point):
+    """The point with each block's discrete state on its running branch
+    (`Block.running_state`): the update a block takes after its first hit is the one
+    linearised, not its start-up (a DiscreteIntegrator's out[0] = x0 gives 0)."""
+    point = point.copy()
+    for cb in model.blocks:
+        if cb.d_shape is not None and cb.d_size:
+            part = point.d[cb.d_start:cb.d_start + cb.d_size]
+            part[:] = np.ravel(cb.block.running_state(part.reshape(cb.d_shape)))
+    return point
 
 
 def _as_model(model):

@@ -73,6 +73,13 @@ class GridRecording:
         """Record the output grid's times before t_end from the last step's dense output."""
         grid, i = self.grid, self.grid_next
         limit = t_end - 1e-12 * max(1.0, abs(t_end))
+        if grid is None and self.refine > 1:   # refine − 1 rows evenly inside the step
+            st = self.stepper
+            h = (st.t - st.t_old) / self.refine
+            times = [st.t_old + k * h for k in range(1, self.refine) if st.t_old + k * h < limit]
+            if times:
+                self._record_dense(times, st.dense())
+            return
         if grid is None or i >= len(grid) or grid[i] >= limit:
             return
         j = i

@@ -150,6 +150,9 @@ class _Run(EventHandling, GridRecording):
         self.grid = make_grid(self.t0, self.tf, options.output_step, options.output_times)
         self.grid_next = 0   # index of the first grid time not yet recorded
         self.grid_events = options.output_times is None   # output_times: those rows only
+        # Simulink's Refine: rows inside each variable step, unless a grid says when to record
+        self.refine = (options.refine if self.grid is None and not self.fixed
+                       and model.n_states else 1)
         self.recorder = Recorder(model, options.log if options.log is not None
                                  else model.diagram.log or None)
         self.n_events = 0

@@ -119,6 +119,16 @@ def test_impossible_options_of_the_command_are_usage_errors(tmp_path, capsys, ar
     assert message in capsys.readouterr().err
 
 
+def test_a_bad_option_value_is_one_line_not_the_usage(tmp_path, capsys):
+    path = tmp_path / "lag.yaml"
+    path.write_text(LAG_FILE.replace("SETTING", ""))
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", str(path), "--dt", "1ms"])
+    assert exit_.value.code == 2
+    assert capsys.readouterr().err == ("blocksim run: error: argument --dt: expected a number, "
+                                       "got '1ms' (see blocksim run --help)\n")
+
+
 def test_set_with_an_empty_block_name_is_refused(tmp_path):
     # '.k=1' was once read as the parameter 'k'
     path = tmp_path / "lag.yaml"
@@ -236,13 +246,13 @@ def test_the_file_the_keywords_and_the_command_give_identical_options(tmp_path, 
 
 def test_every_default_lives_in_run_options():
     """RunOptions() holds Simulink's defaults (rtol 1e-3, atol 1e-6, 'Configuration
-    Parameters > Solver'); the solvers' options, simulate() and a file take them from it."""
+    Parameters > Solver'; ode45's Refine 4, 'Data Import/Export'); the solvers' options, simulate() and a file take them from it."""
     defaults = RunOptions()
     assert defaults.given() == {}
     assert {f.name: getattr(defaults, f.name) for f in fields(RunOptions)} == {
         "t_final": None, "t_start": None, "solver": None, "dt": None, "rtol": 1e-3,
         "atol": 1e-6, "max_step": None, "first_step": None, "output_step": None,
-        "output_times": None, "algebraic_loops": "error", "zero_crossings": True,
+        "output_times": None, "refine": 4, "algebraic_loops": "error", "zero_crossings": True,
         "max_consecutive_events": 1000, "steady_state": None, "jac_sparsity": "auto",
         "mode": "normal", "log": None, "progress": False, "timeout": None}
     assert (SolverOptions().rtol, SolverOptions().atol) == (defaults.rtol, defaults.atol)
