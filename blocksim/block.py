@@ -51,6 +51,10 @@ Contract for whoever writes a block (the engine relies on each point):
    - `linear_delay()` returns τ (s) if the block is a pure delay out(t) = in(t − τ);
      linearisation then refuses it, or replaces it by a Padé approximation on request.
      Default None.
+   - `running_state(d)` returns the discrete/work state `d` as the block has it on its
+     running branch, after its first hit: a block whose first hit differs (a start-up
+     flag, Simulink's out[0] = x0) is linearised in discrete time there, not on its
+     start-up branch. Default `d`.
 6. Declare direct feedthrough per output honestly: an output that reads an input at
    the same instant must list it, an output that does not must not, or the engine
    reports false algebraic loops or computes with stale values.
@@ -141,6 +145,7 @@ Contract for whoever writes a block (the engine relies on each point):
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any, NoReturn
@@ -486,6 +491,10 @@ class Block:
         """τ (s) if out(t) = in(t − τ) (a pure delay), else None."""
         return None
 
+    def running_state(self, d: Value) -> Value:
+        """The discrete/work state on the block's running branch (see the contract)."""
+        return d
+
     def modes(self, t: float, u: tuple, x: Value | None, d: Value | None,
               m: Value) -> Value:
         """The modes decided at the instant, from the held modes m (blocks with modes)."""
@@ -512,9 +521,13 @@ class Block:
 
     @classmethod
     def description(cls) -> str:
-        """The first line of the class docstring."""
+        """The first sentence of the class docstring, whole even where it runs over
+        several lines (up to its first blank line)."""
         doc = (cls.__doc__ or "").strip()
-        return doc.splitlines()[0] if doc else ""
+        paragraph = " ".join(doc.split("\n\n", 1)[0].split())
+        # a sentence ends at . ! or ? before a capital, a backquote or the end
+        end = re.search(r"[.!?](?=\s+[A-Z`(]|$)", paragraph)
+        return paragraph[:end.end()] if end else paragraph
 
     def params(self) -> dict[str, Any]:
         """The block's parameter values by name."""

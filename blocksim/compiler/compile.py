@@ -16,10 +16,11 @@ import networkx as nx
 import numpy as np
 
 from ..block import DIRECTIONS, Block
-from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError
+from ..errors import AlgebraicLoopError, DiagramError, SampleTimeError, ShapeError, did_you_mean
 from ..diagram.flatten import flatten
-from ..run.options import RunOptions, check_setting
+from ..options import RunOptions, check_setting
 from ..sample_time import CONSTANT, CONTINUOUS, SampleTime
+from .contexts import build_contexts, check_loops
 from .shapes import infer_shapes
 
 
@@ -132,7 +133,7 @@ class LoopGroup:
 
 def compile_diagram(diagram, algebraic_loops: str | None = None, zero_crossings=None):
     """algebraic_loops, zero_crossings: None for the diagram's `simulation` setting, else
-    the run's default (run/options.py), checked there."""
+    the run's default (options.py), checked there."""
     from .model import Model
     settings = diagram.simulation
     if algebraic_loops is None:
@@ -153,14 +154,22 @@ def compile_diagram(diagram, algebraic_loops: str | None = None, zero_crossings=
     for cb in blocks:
         cb.zc_located = bool(zero_crossings and cb.block.zero_crossings_enabled)
     _resolve_rates(blocks, signals)
+    contexts = build_contexts(flat, blocks, signals,   # conditional subsystems
+                              lambda forced: _resolve_rates(blocks, signals, forced))
     tasks = _make_tasks(blocks)
     order = _schedule(tasks, signals, algebraic_loops)
+    check_loops(contexts, order)
     offset = 0
     for s in signals:
         s.offset = offset
         offset += s.size
-    return Model(diagram, blocks, signals, tasks, order, flat.aliases,
-                 zero_crossings=bool(zero_crossings))
+    model = Model(diagram, blocks, signals, tasks, order, flat.aliases,
+                  zero_crossings=bool(zero_crossings), contexts=contexts)
+    for name in diagram.log:   # a Python API's `d.log`; a file's is checked at load
+        if name not in model.signal_index:
+            raise DiagramError(f"log: no signal '{name}' in diagram '{diagram.name}'."
+                               + did_you_mean(name, model.signal_index))
+    return model
 
 
 def _check_log_names(blocks):
@@ -214,7 +223,7 @@ def _bind_inputs(blocks, by_path, wires, signals):
     if missing:
         raise DiagramError("unconnected input" + ("s" if len(missing) > 1 else "") + ": "
                            + ", ".join(missing) + "; connect each input to an output "
-                           "(a Constant or Terminator-style source if it is unused)")
+                           "(a Constant source where no signal is meant)")
 
 
 def _state_shape(decl, cb, in_shapes, what):
@@ -277,12 +286,14 @@ def _layout_states(blocks):
             cb.zc_start, nz = nz, nz + count
 
 
-def _resolve_rates(blocks, signals):
+def _resolve_rates(blocks, signals, forced=None):
     """Each block's sample time; inherited ones from their sources (work list: a block is
-    revisited when a source resolves, so the work is linear in the wiring)."""
+    revisited when a source resolves, so the work is linear in the wiring). `forced`:
+    block index -> the rate it takes whatever it declares (contexts.py's)."""
     resolved = {}
+    forced = forced or {}
     for cb in blocks:
-        st = cb.block.declared_rate
+        st = forced.get(cb.index, cb.block.declared_rate)
         if cb.x_size and not st.is_continuous:
             raise SampleTimeError(f"block {cb.label} has a continuous state but sample time {st}")
         if not st.is_inherited:

@@ -39,12 +39,15 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
     if pade is not None and (not isinstance(pade, int) or isinstance(pade, bool) or pade < 0):
         raise LinearizationError(f"linearize: pade must be an order N >= 0, got {pade!r}")
     Ts = _sample_time(sample_time)
-    point = operating_point(model, at)
-    ctx, S = evaluate_at(model, point)
+    # the names are checked before any solve or run to the operating point
     in_elems = [e for name in inputs for e in _elements(model, name)]
     out_elems = [e for name in outputs for e in _elements(model, name)]
     cut_elems = [e for name in _names(open_loops, "open_loops", empty=True)
                  for e in _elements(model, name)]
+    point = operating_point(model, at)
+    if Ts is not None:
+        point = _running(model, point)
+    ctx, S = evaluate_at(model, point)
     return _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 
@@ -64,6 +67,12 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
     wiring = Wiring(model, n_x, len(d_names))
     for plan in plans:
         cb = plan.cb
+        held = model.contexts.linear_note(cb, ctx.discrete) if model.contexts else None
+        if held is not None and held[0]:   # inside a conditional subsystem that is off
+            size = sum(model.signals[s].size for s in cb.outputs)
+            n_in = sum(model.signals[s].size for s in cb.inputs)
+            plan.J = np.zeros((len(plan.states) + size, len(plan.states) + n_in))
+            report[cb.path] = held[1]
         if plan.J is None and plan.kind is None and not cb.inputs:
             report[cb.path] = "held (source)"
             continue
@@ -72,6 +81,8 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
             u = tuple(S[sid] for sid in cb.inputs)
             plan.J, report[cb.path] = block_jacobian(
                 BlockFunction(model, cb, point.t, u, xb, db, plan.kind, modes))
+            if held is not None:
+                report[cb.path] += f" ({held[1]})"
         wiring.add(cb, plan.J, plan.states, plan.discrete)
     points = _points(wiring, in_elems, out_elems, cut_elems)
     A, B, C, D = continuous(wiring, points) if Ts is None else discrete(wiring, points, Ts)
@@ -136,6 +147,18 @@ def _points(wiring, in_elems, out_elems, cut_elems) -> Points:
         row = wiring.offsets[sid] + k
         (M_read if cut[row] else M_source)[i, row] = 1.0
     return Points(E, cut, M_read, M_source)
+
+
+def _running(model, point):
+    """The point with each block's discrete state on its running branch
+    (`Block.running_state`): the update a block takes after its first hit is the one
+    linearised, not its start-up (a DiscreteIntegrator's out[0] = x0 gives 0)."""
+    point = point.copy()
+    for cb in model.blocks:
+        if cb.d_shape is not None and cb.d_size:
+            part = point.d[cb.d_start:cb.d_start + cb.d_size]
+            part[:] = np.ravel(cb.block.running_state(part.reshape(cb.d_shape)))
+    return point
 
 
 def _as_model(model):

@@ -24,12 +24,11 @@ found by name too. matplotlib is used without a display (the Agg backend).
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
 
 from ..atomic import save_figure
 from ..errors import BlocksimError, did_you_mean
+from ..files.plot_presets import check_preset
 
 MAX_AXES = 12   # a plot of everything shows at most this many panels
 SHARE_RATIO = 10.0   # traces share a panel if each range is >= 1/SHARE_RATIO of their span
@@ -144,9 +143,12 @@ def plot_result(result, signals=None, preset=None, path=None, title=None):
     panels = panels[:MAX_AXES]
     fig, axes = plt.subplots(len(panels), 1, sharex=True, squeeze=False, layout="constrained",
                              figsize=(8.0, 1.2 + PANEL_HEIGHT * len(panels)))
-    for ax, panel in zip(axes[:, 0], panels):
-        _draw_panel(ax, result, panel)
-    axes[-1, 0].set_xlabel("time [s]")
+    unknown = [panel.get("title") or ", ".join(panel["signals"]) for ax, panel
+               in zip(axes[:, 0], panels) if not _draw_panel(ax, result, panel)]
+    # a missing unit is said once for the figure, not as '[any]' on each axis
+    note = (f"\nno unit known for {', '.join(unknown)} (a block's `unit:` in the file gives one)"
+            if unknown else "")
+    axes[-1, 0].set_xlabel("time [s]" + note)
     heading = title or (result.meta or {}).get("model") or ""
     if dropped > 0:
         heading += f" (first {MAX_AXES} panels of {MAX_AXES + dropped}; choose with --signals)"
@@ -187,6 +189,7 @@ def _draw_panel(ax, result, panel):
     ax.grid(True, alpha=0.3)
     if k > 1:
         outside_legend(ax, k)
+    return bool(unit)
 
 
 def outside_legend(ax, entries, height=PANEL_HEIGHT):
@@ -208,13 +211,10 @@ def _component(name):
         return name, None
 
 
-_RELATIVE_UNIT = re.compile(r"(?<![A-Za-z])(in|out|any)(?![A-Za-z])|∫")
-
-
 def _axis_unit(unit) -> str:
     """A declared unit fit for an axis: SI text, not one relative to another signal."""
-    unit = unit if isinstance(unit, str) else ""
-    return "" if _RELATIVE_UNIT.search(unit) else unit
+    from .units import is_absolute
+    return unit if is_absolute(unit) else ""
 
 
 def _info(result, name) -> dict:
@@ -240,50 +240,13 @@ def _preset(result, name):
     return check_preset(name, found[name])
 
 
-def check_preset(name, spec) -> dict:
-    """`spec` if it is a valid preset, else a BlocksimError saying the expected form."""
-    ok = isinstance(spec, dict) and isinstance(spec.get("panels"), list) and all(
-        isinstance(p, dict) and isinstance(p.get("signals"), list) and p["signals"]
-        for p in spec["panels"])
-    if not ok:
-        raise BlocksimError(f"plot preset '{name}' must be {{'panels': [{{'signals': [...], "
-                            f"'title', 'ylabel', 'unit', 'labels'}}, ...]}}")
-    for text in _texts(spec):
-        _check_mathtext(name, text)
-    return spec
-
-
-def _texts(spec):
-    yield spec.get("title")
-    for panel in spec["panels"]:
-        yield from (panel.get("title"), panel.get("ylabel"), panel.get("unit"))
-        labels = panel.get("labels")
-        yield from (labels if isinstance(labels, list) else [labels])
-
-
-def _check_mathtext(name, text):
-    """Refuse text that matplotlib would parse as mathtext ($...$) and fail on."""
-    if not isinstance(text, str) or text.count("$") < 2:
-        return
-    from matplotlib import cbook
-    from matplotlib.mathtext import MathTextParser
-    if not cbook.is_math_text(text):
-        return
-    try:
-        MathTextParser("path").parse(text)
-    except ValueError as exc:
-        why = str(exc).strip().splitlines()[-1] if str(exc).strip() else "a syntax error"
-        shown = text if len(text) <= 60 else text[:57] + "..."
-        raise BlocksimError(f"plot preset '{name}': {shown!r} is not valid mathtext: "
-                            f"{why}") from None
-
-
 def signal_metadata(model) -> dict:
     """{signal name: {'unit', 'type', 'discrete'}} of a compiled model, for result.meta."""
+    from .units import signal_units
+    units = signal_units(model)
     info = {}
     for sig in model.signals:
         cb = model.blocks[sig.block]
-        port = cb.block.output_ports[sig.port]
-        info[sig.name] = {"unit": port.unit or "", "type": cb.type_name,
+        info[sig.name] = {"unit": units[sig.name], "type": cb.type_name,
                           "discrete": bool(cb.rate.is_discrete or cb.rate.is_constant)}
     return info

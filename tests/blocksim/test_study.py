@@ -75,12 +75,14 @@ def test_synchronous_scheduler_gives_the_same_table(client):
 
 
 def test_a_failing_member_is_kept_apart_with_its_error():
-    # m = 0 makes wn = sqrt(k / m) divide by zero: that member fails at load
+    # m = 0 makes acc's gain 1 / m divide by zero: that member fails at load (wn =
+    # sqrt(k / m), which no block reads, is no error: test_lazy_parameters.py)
     study = blocksim.sweep(MSD, grid={"m": [1.0, 0.0, 2.0]}, metrics=METRICS, t_final=2.0,
                            scheduler="synchronous", progress=False)
     assert list(study.table["status"]) == ["ok", "failed", "ok"]
     error = study.table["error"][1]
-    assert "parameter 'wn': cannot evaluate 'sqrt(k / m)': ZeroDivisionError" in error
+    assert "block 'acc' (Gain) parameter 'gain': cannot evaluate '1 / m': ZeroDivisionError" \
+        in error
     assert list(study.table["error"][[0, 2]]) == ["", ""]
     assert np.isnan(study.table["x_max"][1])
     assert study.table["x_max"][2] == direct({"m": 2.0}, t_final=2.0)["x_max"]
@@ -168,10 +170,11 @@ def test_bad_studies_are_refused_before_any_member_runs(kwargs, message):
 
 
 def test_metric_errors_name_the_metric_and_the_signal():
-    study = blocksim.sweep(MSD, grid={"k": [1.0]}, t_final=1.0, scheduler="synchronous",
-                           progress=False, metrics={"a": "max(x.outt)", "b": "x.out"})
-    error = study.table["error"][0]
-    assert error.startswith("metric 'a': no logged signal 'x.outt'. Did you mean 'x.out'?")
+    with pytest.raises(StudyError) as err:     # before any member runs
+        blocksim.sweep(MSD, grid={"k": [1.0]}, t_final=1.0, scheduler="synchronous",
+                       progress=False, metrics={"a": "max(x.outt)", "b": "x.out"})
+    assert str(err.value).startswith(
+        "metric 'a': no logged signal or Scope 'x.outt'. Did you mean 'x.out'?")
     study = blocksim.sweep(MSD, grid={"k": [1.0]}, t_final=1.0, scheduler="synchronous",
                            progress=False, metrics={"b": "x.out"})
     assert "only scalars go in the table" in study.table["error"][0]
@@ -201,11 +204,11 @@ def test_blocksim_sweep_command_prints_the_summary_and_writes_the_table(tmp_path
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("4 members: 4 ok, 0 failed\n")
     table = blocksim.Study.load(out).table
-    for k in (1.0, 4.0):       # the summary's min/max over the first grid parameter
+    for k in (1.0, 4.0):       # the summary's n, mean/min/max over the first grid parameter
         values = table.loc[table["k"] == k, "x_max"]
         line = next(ln for ln in proc.stdout.splitlines()[1:] if ln.split()[:1] == [f"{k:g}"])
         assert [float(v) for v in line.split()[1:]] == pytest.approx(
-            [values.mean(), values.min(), values.max()], rel=1e-5)
+            [2, values.mean(), values.min(), values.max()], rel=1e-5)
     proc = subprocess.run([sys.executable, "-m", "blocksim.cli", "plot", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
