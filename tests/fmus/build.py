@@ -85,6 +85,7 @@ def fmpy_headers() -> str:
 
 def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) -> str:
     """Compile and zip the FMU; returns its path. interfaces: ("me",), ("cs",) or both."""
+    folder = os.path.abspath(folder)   # the compiler runs in this folder, not the caller's
     os.makedirs(folder, exist_ok=True)
     tag = "mecs" if len(interfaces) == 2 else interfaces[0]
     path = os.path.join(folder, f"{model}_fmi{fmi}_{tag}.fmu")
