@@ -100,16 +100,16 @@ def test_unknown_port_gets_the_usual_message(fmu):
     d.add("f", blocks.Constant(1.0))
     d.add("plant", blocks.FMU(fmu("msd", 3, ("me", "cs"))))
     d.add("show", blocks.Terminator())
-    d.connect("f", "plant.G")
-    with pytest.raises(BlocksimError) as info:
+    with pytest.raises(BlocksimError) as info:   # at connect or at compile
+        d.connect("f", "plant.G")
         d.compile()
     assert str(info.value) == ("in diagram 'd': block 'plant' (FMU) has no input 'G'. "
                                "Valid names: 'F'.")
     d2 = blocksim.Diagram("d2")
     d2.add("plant", blocks.FMU(fmu("msd", 3, ("me", "cs"))))
     d2.add("show", blocks.Terminator())
-    d2.connect("plant.yy", "show")
     with pytest.raises(BlocksimError, match=r"has no output 'yy'\. Did you mean 'y'\?"):
+        d2.connect("plant.yy", "show")
         d2.compile()
 
 
