@@ -137,6 +137,8 @@ def _parser():
     add_sweep(sub, common, overrides)
     from .present.view.command import add_parser as add_view
     add_view(sub, common, overrides)
+    from .export.command import add_parser as add_export_fmu
+    add_export_fmu(sub, common, overrides)
     return parser
 
 
