@@ -24,6 +24,7 @@ from . import updates
 from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
 from .source import NotCompilable
+from . import variable_step
 
 CHUNK = 4096   # native steps per call (bounds the buffers; the progress bar moves between)
 
@@ -56,6 +57,10 @@ class AcceleratedRun(_Run):
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
                             np.empty((CHUNK, model.n_states)))
             self.native_grid = self.grid if self.grid is not None else np.zeros(0)
+        self.native_variable = None   # a variable-step solver's own compiled module
+        if not self.fixed and model.n_states and updates.compilable(model) and \
+                variable_step.supported(self.solver_name, self.options):
+            self._use_native_solver(recorded)
         self.scope_columns = []
         offset = self.recorder.width
         for sig in scoped:
@@ -93,8 +98,31 @@ class AcceleratedRun(_Run):
             self.options.solve_lu = solve_lu_compiled
         return ctx
 
+    def _use_native_solver(self, recorded):
+        """Step with the variable-step solver compiled with the diagram (variable_step.py)."""
+        module, fresh = variable_step.build_module(self.program, self.model, self.solver_name,
+                                                   recorded)
+        if self.progress and fresh and not self.program.compiling:
+            sys.stderr.write(f"blocksim: compiling '{self.model.name}' for the accelerated mode\n")
+        self.program.compiling = self.program.compiling or fresh
+        self.native_variable = module
+        self.native_grid = self.grid if self.grid is not None else np.zeros(0)
+        self.variable_buffers = variable_step.buffers(CHUNK, self.row_width, self.model.n_states,
+                                                      self.grid)
+        name, n = self.solver_name, self.model.n_states
+
+        def make(minor, t0, x0, t_bound, options):
+            stepper = variable_step.NativeStepper(module, name, minor, t0, x0, t_bound,
+                                                  options, n)
+            stepper.ctx = self.ctx
+            return stepper
+        self.cls = make
+
     def _fast_forward(self, t, x, S, g):
-        """The plain fixed steps from t up to the next stop the loop must take itself."""
+        """The plain fixed steps from t up to the next stop the loop must take itself
+        (a variable-step solver's: its native steps, variable_step.py)."""
+        if self.native_variable is not None and self.zero_dir is None:
+            return variable_step.run_segment(self, t, x, S, g, self.variable_buffers)
         if not self.native or self.zero_dir is not None:
             return t, x, S, g
         model, ctx, stepper = self.model, self.ctx, self.stepper

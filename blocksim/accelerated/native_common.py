@@ -1,0 +1,30 @@
+"""What the native variable-step solvers share: the slots of their scalar state W, scipy's
+RMS norm, and the name of the diagram's pass they call.
+
+W (float64) is held by the Python stepper (variable_step.py) and read and written by
+the compiled code, so a step the Python loop takes and the native segment's steps
+continue one another. Slots past the common ones are each method's own.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+TNOW, TOLD, HABS, TB, MAXS, RTOL, FIRST, INIT, NRHS, NREJ, HPREV, DENSE, ORDER = range(13)
+SLOTS = 32   # the size of W
+
+
+@njit(cache=True)
+def rms(x):
+    """scipy's `norm` (integrate/_ivp/common.py): ‖x‖₂ / √n."""
+    acc = 0.0
+    for v in x.ravel():
+        acc += v * v
+    return np.sqrt(acc) / x.size ** 0.5
+
+
+def minor(t, x, D, M, H, P, FB):   # pragma: no cover - never called
+    """The diagram's minor pass: the solvers' compiled functions are compiled inside the
+    diagram's generated module, where this name is its compiled `minor`."""
+    raise NotImplementedError("compiled in the diagram's module only")

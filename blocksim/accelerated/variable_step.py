@@ -1,0 +1,274 @@
+"""The variable-step solvers' native stepping loop, and the stepper the Python loop drives.
+
+rk23, rk45, dop853 (native_rk.py) and radau (native_radau.py) are scipy's algorithms
+compiled with the diagram: their functions' source goes into a generated module beside
+the diagram's passes, where `minor` is the diagram's compiled pass. `vsegment` takes
+their steps between the Python loop's stops, as a fixed-step segment does
+(fixed_step.py): after each accepted step the major pass with the modes decided, the
+zero-crossing signals, the logged row (or the output grid's rows from the step's dense
+output, a major pass at each with the modes held), and the per-step work-state updates.
+It stops at a step the Python loop must take itself — one ending at or within the loop's
+tolerance of the next stop (a sample hit, a time event, t_final), a mode change, a
+crossing signal's sign change, a non-finite value, a stalled or failed step, full
+buffers — and hands that step back *taken but not committed*: the stepper's next
+`step()` returns it, so the loop's own checks, event location (`dense()`: the same
+interpolant) and recording run on exactly that step.
+
+The solver's state (W and the arrays Ar) is the stepper's, so the Python loop's single
+steps (after an event that left a signal at zero, the re-integration to an event's
+left side) and native segments continue one another.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..solvers.base import Stepper
+from . import native_common as common
+from . import native_rk
+from .fixed_step import GRID_TOL, _read_crossings
+from .source import generate_pack
+from .updates import step_updaters
+
+METHODS = {"rk23": native_rk, "rk45": native_rk, "dop853": native_rk}
+SLOT_NAMES = ("TNOW", "TOLD", "HABS", "TB", "MAXS", "RTOL", "FIRST", "INIT", "NRHS", "NREJ",
+              "HPREV", "DENSE", "ORDER")
+FAILURES = {1: "Required step size is less than spacing between numbers.",
+            2: "The solver's Newton iterations did not converge."}
+
+
+def supported(solver_name, options) -> bool:
+    """Whether the accelerated mode takes this solver's steps natively (lsoda stays
+    scipy's Fortran; an implicit method with a sparsity pattern or a Jacobian callable
+    stays scipy's too)."""
+    if solver_name not in METHODS:
+        return False
+    return solver_name != "radau" or (options.jac is None and options.jac_sparsity is None)
+
+
+def generate_vsegment(model, recorded, method) -> str:
+    """vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, g, TT, R, X, XD, limit)
+    -> (steps committed, rows written, next grid index, 0 / 1: a step taken and handed
+    back / 2: a failed step handed back, crossings at the last committed step)."""
+    advance, dense = f"{method.PREFIX}_advance", f"{method.PREFIX}_dense"
+    nz = model.n_zero_crossings
+    lines = ["def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, g, TT, R, X, XD,",
+             "             limit):",
+             "    n = 0",
+             "    m = 0",
+             "    handed = 0",
+             "    Ms = M.copy()",
+             "    hold = limit < 0   # not a literal: fixed_step.py says why",
+             "    decide = not hold",
+             "    row = empty(R.shape[1])",
+             "    y = Ar[0]",
+             "    while n < limit:",
+             "        t = W[TNOW]",
+             f"        if {advance}(W, Ar, D, M, H, P, FB) != 0:",
+             "            handed = 2",
+             "            break",
+             "        handed = 1",
+             "        t_new = W[TNOW]",
+             "        stalled = not t_new - t > 1e-15 * abs(t)",
+             "        if t_new >= guard or stalled or not isfinite(y.sum()):",
+             "            break",
+             "        Ms[:] = M",
+             "        S, _ = major(t_new, y, hits, decide, D, M, H, P, FB)",
+             "        if not (M == Ms).all():",
+             "            M[:] = Ms",
+             "            break",
+             "        S_end = S"]
+    if nz:
+        lines += [f"        g_new = crossings(t_new, y, {_read_crossings(model)}, D, M, H, P, FB)",
+                  "        if ((g < 0) != (g_new < 0)).any() or ((g > 0) != (g_new > 0)).any():",
+                  "            break"]
+    lines += ["        " + line for line in generate_pack(recorded, "row")]
+    lines += ["        if not isfinite(row.sum()):",
+              "            break",
+              "        j = m",
+              "        if gridded:",
+              f"            near = {GRID_TOL!r} * max(1.0, abs(t_new))",
+              "            k = 0",
+              "            while gi + k < G.size and G[gi + k] < t_new - near:",
+              "                k += 1",
+              "            if j + k + 1 > TT.size or k > XD.shape[0]:",
+              "                break",
+              "            ok = True",
+              "            if k > 0:",
+              f"                {dense}(W, Ar, G[gi:gi + k], XD, D, M, H, P, FB)",
+              "                for q in range(k):",
+              "                    S, _ = major(G[gi + q], XD[q], hits, hold, D, M, H, P, FB)"]
+    lines += ["                    " + line for line in generate_pack(recorded, "R", "j")]
+    lines += ["                    if not isfinite(R[j].sum()):",
+              "                        ok = False",
+              "                        break",
+              "                    TT[j] = G[gi + q]",
+              "                    X[j] = XD[q]",
+              "                    j += 1",
+              "            if not ok:",
+              "                break",
+              "            gi += k",
+              "            if gi < G.size and abs(G[gi] - t_new) <= near:",
+              "                TT[j] = G[gi]",
+              "                R[j] = row",
+              "                X[j] = y",
+              "                j += 1",
+              "                gi += 1",
+              "        else:",
+              "            if j == TT.size:",
+              "                break",
+              "            TT[j] = t_new",
+              "            R[j] = row",
+              "            X[j] = y",
+              "            j += 1",
+              "        handed = 0",
+              "        m = j"]
+    if step_updaters(model):   # the Python loop's run_updates at its next pass
+        call = "updates(t_new, y, S_end, D, M, H, P, FB)"
+        lines += ([f"        if {call}:",   # a changed work state may move a crossing signal
+                   "            S, _ = major(t_new, y, hits, hold, D, M, H, P, FB)",
+                   f"            g_new = crossings(t_new, y, {_read_crossings(model)}, D, M, H, "
+                   "P, FB)"] if nz else [f"        {call}"])
+    if nz:
+        lines.append("        g = g_new")
+    lines += ["        n += 1",
+              "    return n, m, gi, handed, g"]
+    return "\n".join(lines)
+
+
+def build_module(program, model, method_name, recorded):
+    """The generated module of the solver's functions and the segment over `program`'s
+    compiled passes (one per diagram, method family and logged signals)."""
+    from .program import _module
+    method = METHODS[method_name]
+    passes = {n: getattr(program.module, n) for n in ("minor", "major", "crossings", "updates")
+              if hasattr(program.module, n)}
+    passes.update(method.HELPERS)
+    passes["rms"] = common.rms
+    head = "\n".join(f"{name} = {i}" for i, name in enumerate(SLOT_NAMES))
+    parts = [head, method.source(), generate_vsegment(model, recorded, method)]
+    names = [f.__name__ for f in method.COMPILED] + ["vsegment"]
+    module, fresh = _module([f"# passes {program.module.__name__}", f"# {method.PREFIX}"],
+                            parts, names, passes)
+    return module, fresh
+
+
+class NativeStepper(Stepper):
+    """A variable-step solver whose state lives in arrays the compiled code steps: the
+    Python loop's `step()`, `dense()`, `reset()` work on it as on scipy's solver, and
+    `segment()` takes native steps on the same state."""
+
+    fixed_step = False
+
+    def __init__(self, module, method_name, minor, t0, x0, t_bound, options, n_states):
+        super().__init__(minor, t0, x0, t_bound, options)
+        self.name = method_name
+        method = METHODS[method_name]
+        self.method = method
+        self.advance = getattr(module, f"{method.PREFIX}_advance")
+        self.dense_fn = getattr(module, f"{method.PREFIX}_dense")
+        self.vsegment = module.vsegment
+        self.W = np.zeros(common.SLOTS)
+        self.Ar = method.arrays(method_name, n_states, options.atol)
+        self.W[common.RTOL] = max(options.rtol, 100 * np.finfo(float).eps)   # validate_tol
+        self.W[common.MAXS] = options.max_step
+        self.W[common.FIRST] = options.first_step if options.first_step is not None else -1.0
+        method.configure(self.W, method_name, self.W[common.RTOL])
+        self.handed = 0   # a step the segment took and handed back (1), or failed at (2)
+        self.ctx = None   # the run's context, whose arrays the compiled code reads
+        self._start(self.t, self.x)
+        self.set_bound(t_bound)
+
+    def _start(self, t, x):
+        W, y = self.W, self.Ar[0]
+        W[common.TNOW] = W[common.TOLD] = t
+        y[:] = x
+        self.Ar[2][:] = x
+        W[common.INIT] = 1.0
+        self.method.restart(W, self.Ar)
+
+    def set_bound(self, t_bound):
+        super().set_bound(t_bound)
+        self.W[common.TB] = self.t_bound
+
+    def reset(self, t, x):
+        super().reset(t, x)
+        self.handed = 0
+        self._start(self.t, self.x)
+
+    def _step_impl(self):
+        handed, self.handed = self.handed, 0
+        status = 2 if handed == 2 else (0 if handed else self.advance(
+            self.W, self.Ar, *self.passes_args))
+        if status:
+            return FAILURES.get(int(status), "step failed")
+        W, Ar = self.W, self.Ar
+        self.t_old, self.x_old = W[common.TOLD], Ar[2].copy()
+        self.t, self.x = W[common.TNOW], Ar[0].copy()
+        return None
+
+    def dense(self):
+        W, Ar, fn, args = self.W, self.Ar, self.dense_fn, self.passes_args
+        n = Ar[0].size
+
+        def interpolant(t):
+            T = np.atleast_1d(np.asarray(t, dtype=float))
+            X = fn(W, Ar, T, np.empty((T.size, n)), *args)
+            return X[0].copy() if np.ndim(t) == 0 else X.T.copy()
+        return interpolant
+
+    @property
+    def passes_args(self):
+        """(D, M, H, P, FB): the compiled passes' arguments after (t, x)."""
+        ctx = self.ctx
+        return (ctx.discrete, ctx.modes, ctx.held_values.flat, ctx.program.params,
+                ctx.fallback_table)
+
+    def stats(self):
+        out = super().stats()
+        W = self.W
+        out["rhs_evaluations"] = int(W[common.NRHS])
+        out["rejected_steps"] = int(W[common.NREJ])
+        out["jacobian_evaluations"] = self.method.jacobians(W)
+        return out
+
+
+def run_segment(run, t, x, S, g, buffers):
+    """The native steps from (t, x) up to the Python loop's next stop; returns
+    (t, x, S, g) at the last step the segment committed (the loop's own if none)."""
+    stepper, ctx, model = run.stepper, run.ctx, run.model
+    stop, _, _ = run._next_stop(t)
+    guard = stop - 1e-12 * max(1.0, abs(stop))
+    for r, n in zip(model.rates, run.next_hit):
+        guard = min(guard, r.time_of(n) - 1e-9 * r.period)
+    stepper.set_bound(stop)
+    TT, R, X, XD = buffers
+    g0 = g if g is not None else np.zeros(0)
+    gridded = run.grid is not None
+    n, m, run.grid_next, handed, g_n = stepper.vsegment(
+        stepper.W, stepper.Ar, guard, ctx.hits_array(run.nohits), *stepper.passes_args,
+        run.native_grid, run.grid_next, gridded, g0, TT, R, X, XD, TT.size)
+    stepper.handed = handed
+    if m:
+        run._record_rows(TT[:m], R[:m], X[:m])
+    if n == 0:
+        return t, x, S, g
+    W, Ar = stepper.W, stepper.Ar
+    if handed:   # the last committed step is the handed-back one's start
+        t_n, x_n = W[common.TOLD], Ar[2].copy()
+    else:
+        t_n, x_n = W[common.TNOW], Ar[0].copy()
+    stepper.t, stepper.x = t_n, x_n
+    stepper.t_old, stepper.x_old = t_n, x_n
+    stepper.n_steps += n
+    run.native_steps += n
+    run.t, run.x = t_n, x_n
+    return t_n, x_n, ctx.major(t_n, x_n, run.nohits), (g_n if g is not None else None)
+
+
+def buffers(chunk, row_width, n_states, grid):
+    """The segment's row buffers (TT, R, X) and the dense states of a step's grid times."""
+    per_step = 1 if grid is None or len(grid) < 2 else max(1, min(chunk, len(grid)))
+    return (np.empty(chunk), np.empty((chunk, row_width)), np.empty((chunk, n_states)),
+            np.empty((per_step, n_states)))
+
