@@ -4,6 +4,10 @@ all in this process, as ratios (lower is faster), and the compile time.
 * mass-spring-damper (examples/msd_api.py), rk4 at dt = 1 ms for 100 s, against a numpy
   RK4 loop of the same ODE (goal: accelerated ≤ 0.2×);
 * 50-lag chain, rk4 at dt = 1 ms for 10 s, against a vectorised numpy RK4 loop (≤ 1×);
+* the flagship (diagrams/hat.yaml, sea and hand on), 120 s under radau at rtol 1e-6 with
+  its settings, against benchmarks/hat_reference.py's hand-written model under scipy's
+  Radau at the same tolerances from the same rest state (goal, issue 25: ≤ 0.05×), with
+  the machine's load average beside it;
 * compile time: the first accelerated run of the MSD in a fresh process with an empty
   cache (cold) and again with the cache filled (warm; goal ≤ 1 s), numba's import
   included, Python's and blocksim's not.
@@ -57,6 +61,29 @@ def speed_row(name, diagram, rhs, y0, t_final, signal, index):
     return name, w_numpy, w_normal, w_accel, diff, err
 
 
+def flagship_row(t_final=120.0):
+    """(hand-written s, accelerated s, their steps, tip difference m, load averages)."""
+    import warnings
+
+    from scipy.integrate import solve_ivp
+
+    import blocksim
+    from hat_reference import HatReference
+    model = blocksim.load(os.path.join(HERE, "..", "diagrams", "hat.yaml")).compile()
+    grid = np.linspace(0.0, t_final, int(round(t_final / 0.05)) + 1)
+    with warnings.catch_warnings():   # the fallbacks' warning; compiled (or loaded) first
+        warnings.simplefilter("ignore")
+        simulate(model, t_final=0.1, mode="accelerated")
+        w_accel, accel = timed(lambda: simulate(model, t_final=t_final, mode="accelerated"))
+    ref = HatReference(seed=1)
+    w_hand, sol = timed(lambda: solve_ivp(ref, (0.0, t_final), accel.states[0], method="Radau",
+                                          rtol=1e-6, atol=1e-6, max_step=t_final / 50,
+                                          t_eval=grid))
+    tip = np.max(np.abs(ref.tip(sol.y.T) - accel["arm.tip"]))
+    return w_hand, w_accel, accel.stats["steps"], accel.stats["native_steps"], tip, \
+        os.getloadavg()
+
+
 def first_run_seconds(cache):
     code = FIRST_RUN.format(examples=os.path.join(HERE, "..", "examples"))
     env = dict(os.environ, BLOCKSIM_CACHE=cache)
@@ -79,8 +106,11 @@ def main(quick=False):
     for name, wn, wo, wa, diff, err in rows:
         print(f"{name:26s} {wn:8.3f} {wo:9.3f} {wa:8.3f} {wo / wn:9.2f} {wa / wn:9.3f} "
               f"{wo / wa:12.1f} {diff:8.1e} {err:8.1e}")
-    print(f"{'HAT 120 s, radau':26s} in benchmarks/hat.py (row 'blocksim radau rtol=1e-6 "
-          f"accel', beside the hand-written model)")
+    w_hand, w_accel, steps, native, tip, load = flagship_row(120.0 * scale)
+    print(f"{'HAT ' + format(120 * scale, 'g') + ' s, radau rtol 1e-6':26s} {w_hand:8.3f} "
+          f"{'-':>9s} {w_accel:8.3f} {'-':>9s} {w_accel / w_hand:9.3f}   (numpy: the hand-"
+          f"written model under scipy's Radau; {native} of {steps} steps native; tip "
+          f"{tip:.1e} m apart; load average {load[0]:.1f}, {load[1]:.1f})")
     print(f"{'PathSim, MSD rk4 1 ms':26s} in benchmarks/vs_pathsim.py (the same MSD built in "
           f"PathSim, 100 s; `make bench` installs it)")
     with tempfile.TemporaryDirectory() as cache:

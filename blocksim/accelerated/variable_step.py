@@ -25,12 +25,13 @@ import numpy as np
 
 from ..solvers.base import Stepper
 from . import native_common as common
-from . import native_rk
+from . import native_radau, native_rk
 from .fixed_step import GRID_TOL, _read_crossings
 from .source import generate_pack
 from .updates import step_updaters
 
-METHODS = {"rk23": native_rk, "rk45": native_rk, "dop853": native_rk}
+METHODS = {"rk23": native_rk, "rk45": native_rk, "dop853": native_rk,
+           "radau": native_radau}
 SLOT_NAMES = ("TNOW", "TOLD", "HABS", "TB", "MAXS", "RTOL", "FIRST", "INIT", "NRHS", "NREJ",
               "HPREV", "DENSE", "ORDER")
 FAILURES = {1: "Required step size is less than spacing between numbers.",
