@@ -1,0 +1,166 @@
+"""The variable-step solvers compiled with the diagram (issue 25 §1): rk23, rk45, dop853
+and radau run scipy's algorithms natively (blocksim/accelerated/native_rk.py,
+native_radau.py). The expected values are the normal mode's, i.e. scipy's own solvers on
+the same diagram (an independent implementation of the same algorithm), and the
+published stiff test problems' reference values (Hairer & Wanner, Solving ODEs II, and
+the Bari test set: Robertson, HIRES, Van der Pol).
+
+Where the two modes' step counts differ, it is rounding: the derivatives are the same
+expressions compiled by numba instead of evaluated by numpy, and sums (the stages'
+combinations, the norms, LU's substitutions) are loops instead of BLAS, so values agree
+to a few ulp; a step-size decision at the edge of a threshold (an error norm near 1, a
+Newton rate near a test, radau's `factor < 1.2` keeping its LU) can then go the other
+way and the two step sequences part, each still within the tolerance.
+"""
+
+import numpy as np
+import pytest
+
+import blocks
+from blocksim import Diagram, simulate
+from blocksim.accelerated import native_radau
+
+
+def ode(name, expression, x0):
+    """x' = expression(u = x), as an Integrator fed back through an Fcn."""
+    d = Diagram(name)
+    d.add("x", blocks.Integrator(x0=list(x0)))
+    d.add("f", blocks.Fcn(expression=expression))
+    d.connect("x", "f")
+    d.connect("f", "x")
+    return d
+
+
+def robertson():
+    """Robertson's chemical kinetics (Hairer & Wanner II, IV.1: stiff, 3 states)."""
+    return ode("robertson", "[-0.04 * u[0] + 1e4 * u[1] * u[2], "
+                            "0.04 * u[0] - 1e4 * u[1] * u[2] - 3e7 * u[1] ** 2, "
+                            "3e7 * u[1] ** 2]", [1.0, 0.0, 0.0])
+
+
+def hires():
+    """HIRES (Schäfer 1975; Hairer & Wanner II, IV.10; Bari test set: 8 states)."""
+    return ode("hires", "[-1.71 * u[0] + 0.43 * u[1] + 8.32 * u[2] + 0.0007, "
+                        "1.71 * u[0] - 8.75 * u[1], "
+                        "-10.03 * u[2] + 0.43 * u[3] + 0.035 * u[4], "
+                        "8.32 * u[1] + 1.71 * u[2] - 1.12 * u[3], "
+                        "-1.745 * u[4] + 0.43 * u[5] + 0.43 * u[6], "
+                        "-280.0 * u[5] * u[7] + 0.69 * u[3] + 1.71 * u[4] - 0.43 * u[5] "
+                        "+ 0.69 * u[6], "
+                        "280.0 * u[5] * u[7] - 1.81 * u[6], "
+                        "-280.0 * u[5] * u[7] + 1.81 * u[6]]",
+                [1.0, 0, 0, 0, 0, 0, 0, 0.0057])
+
+
+def van_der_pol(mu=1000.0):
+    """Van der Pol's oscillator, y'' − mu (1 − y²) y' + y = 0, at mu = 1000 (stiff)."""
+    return ode("vdp", f"[u[1], {mu!r} * (1 - u[0] ** 2) * u[1] - u[0]]", [2.0, 0.0])
+
+
+def both(diagram, **options):
+    normal = simulate(diagram, **options)
+    accelerated = simulate(diagram, mode="accelerated", **options)
+    return normal, accelerated
+
+
+def assert_same_solver(normal, accelerated, rtol, atol, steps=0.05):
+    """The native solver took the normal mode's steps (±`steps`), most of them natively,
+    and its traces on the output grid agree within the tolerance."""
+    n, a = normal.stats, accelerated.stats
+    assert a["mode"] == "accelerated"
+    assert abs(a["steps"] - n["steps"]) <= steps * n["steps"], (a["steps"], n["steps"])
+    assert a["native_steps"] >= 0.9 * a["steps"] - 2
+    np.testing.assert_array_equal(accelerated.t, normal.t)
+    x_n, x_a = normal.states, accelerated.states
+    bound = 10 * (rtol * np.abs(x_n).max(axis=0) + atol)   # a component's own scale
+    assert np.all(np.abs(x_a - x_n) <= bound), np.abs(x_a - x_n).max(axis=0) / bound
+
+
+# ---- fast tier: short spans ----------------------------------------------------------
+
+@pytest.mark.parametrize("solver", ["rk23", "rk45", "dop853"])
+def test_explicit_methods_on_van_der_pol_take_scipys_steps(solver):
+    # mu = 1000 over 0.05 s: the fast start-up transient, ~hundreds of explicit steps
+    normal, accelerated = both(van_der_pol(), t_final=0.05, solver=solver, rtol=1e-6,
+                               atol=1e-9, output_step=0.005)
+    assert normal.stats["steps"] > 20
+    assert accelerated.stats["steps"] == normal.stats["steps"]   # none differ here
+    assert accelerated.stats["rejected_steps"] == normal.stats["rejected_steps"]
+    assert accelerated.stats["rhs_evaluations"] == normal.stats["rhs_evaluations"]
+    assert_same_solver(normal, accelerated, 1e-6, 1e-9)
+
+
+@pytest.mark.parametrize("solver", ["rk45", "dop853"])
+def test_explicit_methods_on_hires(solver):
+    normal, accelerated = both(hires(), t_final=5.0, solver=solver, rtol=1e-6, atol=1e-10,
+                               output_step=0.5)
+    assert_same_solver(normal, accelerated, 1e-6, 1e-10)
+
+
+def test_radau_on_robertson_takes_scipys_steps_and_the_published_values():
+    normal, accelerated = both(robertson(), t_final=40.0, solver="radau", rtol=1e-6,
+                               atol=1e-10, output_step=4.0)
+    assert accelerated.stats["steps"] == normal.stats["steps"]   # none differ here
+    assert accelerated.stats["jacobian_evaluations"] == normal.stats["jacobian_evaluations"]
+    assert_same_solver(normal, accelerated, 1e-6, 1e-10)
+    # Hairer & Wanner II, IV.1, Table 1.2 (Robertson at t = 40):
+    # y = (0.7158270687, 9.185534765e-6, 0.2841637457)
+    expected = [0.7158270687, 9.185534765e-6, 0.2841637457]
+    np.testing.assert_allclose(accelerated.states[-1], expected, rtol=1e-5)
+    assert abs(accelerated.states[-1].sum() - 1.0) < 1e-9   # mass is conserved
+
+
+def test_radau_on_hires_takes_scipys_steps():
+    normal, accelerated = both(hires(), t_final=321.8122, solver="radau", rtol=1e-7,
+                               atol=1e-10, output_step=321.8122 / 10)
+    assert_same_solver(normal, accelerated, 1e-7, 1e-10)
+    # the Bari test set's reference at t = 321.8122 (Mazzia & Magherini, HIRES: y1, y7, y8)
+    np.testing.assert_allclose(accelerated.states[-1][[0, 6, 7]],
+                               [0.7371312573325668e-3, 0.2849998395185769e-2,
+                                0.2850001604814231e-2], rtol=1e-4)
+    x = accelerated.states   # y7' + y8' = 0: their sum stays 0.0057
+    np.testing.assert_allclose(x[:, 6] + x[:, 7], 0.0057, rtol=1e-9)
+
+
+def test_radau_on_van_der_pol_takes_scipys_steps():
+    normal, accelerated = both(van_der_pol(), t_final=300.0, solver="radau", rtol=1e-6,
+                               atol=1e-8, output_step=10.0)
+    assert normal.stats["steps"] > 50   # the slow drift: large steps
+    assert_same_solver(normal, accelerated, 1e-6, 1e-8)
+
+
+def test_the_compiled_lu_solves_as_scipys():
+    # lu_factor_into's factors and plain_lu's substitution solve what scipy.linalg does
+    import scipy.linalg
+    from blocksim.accelerated.plain_lu import _substitute
+    rng = np.random.default_rng(3)
+    for dtype in (float, complex):
+        for n in (1, 3, 24):
+            a = rng.normal(size=(n, n)) + (1j * rng.normal(size=(n, n)) if dtype is complex
+                                           else 0)
+            b = rng.normal(size=n).astype(dtype)
+            lu, piv = a.copy(), np.zeros(n, dtype=np.int64)
+            native_radau.lu_factor_into(lu, piv)
+            ref_lu, ref_piv = scipy.linalg.lu_factor(a)
+            np.testing.assert_array_equal(piv, ref_piv)   # the same pivots as LAPACK
+            np.testing.assert_allclose(lu, ref_lu, rtol=1e-10, atol=1e-12)
+            np.testing.assert_allclose(_substitute(lu, piv, b.copy()),
+                                       scipy.linalg.solve(a, b), rtol=1e-9, atol=1e-12)
+
+
+# ---- slow tier: the full spans -------------------------------------------------------
+
+@pytest.mark.slow
+@pytest.mark.parametrize("solver", ["rk23", "rk45", "dop853"])
+def test_explicit_methods_on_robertson_and_van_der_pol_full(solver):
+    for diagram, t_final in ((robertson(), 0.3), (van_der_pol(), 0.6)):
+        normal, accelerated = both(diagram, t_final=t_final, solver=solver, rtol=1e-6,
+                                   atol=1e-10, output_step=t_final / 10)
+        assert_same_solver(normal, accelerated, 1e-6, 1e-10)
+
+
+@pytest.mark.slow
+def test_radau_on_van_der_pol_over_two_periods():
+    normal, accelerated = both(van_der_pol(), t_final=3000.0, solver="radau", rtol=1e-6,
+                               atol=1e-8, output_step=100.0)
+    assert_same_solver(normal, accelerated, 1e-6, 1e-8)
