@@ -15,7 +15,7 @@ TNOW, TOLD, HABS, TB, MAXS, RTOL, FIRST, INIT, NRHS, NREJ, HPREV, DENSE, ORDER =
 SLOTS = 32   # the size of W
 
 
-@njit(cache=True)
+@njit   # compiled into the generated modules that call it (cached with them)
 def rms(x):
     """scipy's `norm` (integrate/_ivp/common.py): ‖x‖₂ / √n."""
     acc = 0.0

@@ -53,7 +53,7 @@ NUM_JAC = {"NUM_JAC_DIFF_REJECT": NUM_JAC_DIFF_REJECT, "NUM_JAC_DIFF_SMALL": NUM
 substitute = _substitute
 
 
-@njit(cache=True)
+@njit   # compiled into the generated modules that call it (cached with them)
 def lu_factor_into(a, piv):
     """a ← its LU factors with partial pivoting, as scipy.linalg.lu_factor's (lu, piv):
     row k was interchanged with row piv[k]. A zero pivot is left in place (the
@@ -80,7 +80,7 @@ def lu_factor_into(a, piv):
                     a[i, j] -= lik * a[k, j]
 
 
-@njit(cache=True)
+@njit   # compiled into the generated modules that call it (cached with them)
 def predict_factor(h_abs, h_abs_old, error_norm, error_norm_old):
     """scipy's predict_factor (NaN for its None)."""
     if np.isnan(error_norm_old) or np.isnan(h_abs_old) or error_norm == 0:

@@ -138,8 +138,8 @@ def generate_vsegment(model, recorded, method) -> str:
 
 
 def build_module(program, model, method_name, recorded):
-    """The generated module of the solver's functions and the segment over `program`'s
-    compiled passes (one per diagram, method family and logged signals)."""
+    """(the generated module of the solver's functions and the segment over `program`'s
+    compiled passes: one per diagram, method family and logged signals; its lines)."""
     from .program import _module
     method = METHODS[method_name]
     passes = {n: getattr(program.module, n) for n in ("minor", "major", "crossings", "updates")
@@ -149,9 +149,9 @@ def build_module(program, model, method_name, recorded):
     head = "\n".join(f"{name} = {i}" for i, name in enumerate(SLOT_NAMES))
     parts = [head, method.source(), generate_vsegment(model, recorded, method)]
     names = [f.__name__ for f in method.COMPILED] + ["vsegment"]
-    module, fresh = _module([f"# passes {program.module.__name__}", f"# {method.PREFIX}"],
-                            parts, names, passes)
-    return module, fresh
+    module = _module([f"# passes {program.module.__name__}", f"# {method.PREFIX}"], parts,
+                     names, passes)
+    return module, sum(part.count("\n") + 1 for part in parts)
 
 
 class NativeStepper(Stepper):
