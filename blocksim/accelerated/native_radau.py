@@ -24,6 +24,7 @@ factors, work arrays and scipy's constants.
 
 from __future__ import annotations
 
+import functools
 import inspect
 
 import numpy as np
@@ -406,6 +407,7 @@ COMPILED = (initial_step, radau_jac, radau_start, tol_of, radau_newton, radau_fa
             radau_predict, radau_advance, radau_dense)
 
 
+@functools.cache   # read once a process (inspect's tokenizer: ~40 ms)
 def source() -> str:
     """The compiled functions' source, with the constants they read."""
     mu = MU_COMPLEX

@@ -20,6 +20,7 @@ the Python loop takes and a native segment's steps continue one another:
 
 from __future__ import annotations
 
+import functools
 import inspect
 
 import numpy as np
@@ -273,6 +274,7 @@ def jacobians(W):
 COMPILED = (initial_step, rk_start, rk_error_norm, rk_advance, rk_dense)
 
 
+@functools.cache   # read once a process (inspect's tokenizer: ~40 ms)
 def source() -> str:
     """The compiled functions' source, with the constants they read."""
     head = [f"SAFETY = {SAFETY!r}", f"MIN_FACTOR = {MIN_FACTOR!r}",

@@ -39,9 +39,11 @@ class AcceleratedRun(_Run):
         recorded = list(self.recorder.chosen) + scoped
         tableau = getattr(self.cls, "tableau", None) if self.native else None
         self.native = tableau is not None
-        try:
+        variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
+                    and variable_step.supported(self.solver_name, self.options))
+        try:   # a native variable-step solver records its grid rows in its own segment
             self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
-                                              and self.grid is not None)
+                                              and self.grid is not None and not variable)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
@@ -56,8 +58,7 @@ class AcceleratedRun(_Run):
                             np.empty((CHUNK, model.n_states)))
             self.native_grid = self.grid if self.grid is not None else np.zeros(0)
         self.native_variable = None   # a variable-step solver's own compiled module
-        if not self.fixed and model.n_states and updates.compilable(model) and \
-                variable_step.supported(self.solver_name, self.options):
+        if variable:
             self._use_native_solver(recorded)
         self.scope_columns = []
         offset = self.recorder.width
