@@ -9,15 +9,17 @@ The names below are imported on first use, so that `import blocksim` (and the
 
 from importlib import import_module
 
+from . import accelerated, compiler  # noqa: F401 - each plugs itself into a stage below it
+
 __version__ = "0.1.0"
 
 _WHERE = {
     "Block": "block", "Kernel": "block", "Diagram": "diagram", "Subsystem": "diagram",
     "dump": "files.dumper",
     "load": "files.loader", "Model": "compiler.model", "SimState": "compiler.model",
-    "Result": "run.result", "simulate": "run.simulate", "RunOptions": "run.options",
+    "Result": "run.result", "simulate": "run.simulate", "RunOptions": "options",
     "linearize": "linear", "loop_transfer": "linear", "LinearModel": "linear",
-    "sweep": "study", "Study": "study", "StudyError": "study",
+    "sweep": "study", "Study": "study", "StudyError": "study", "view": "present.view",
     **dict.fromkeys(["AlgebraicLoopError", "AssertionFailure", "BlocksimError", "DiagramError",
                      "EventStormError", "ExpressionError", "LinearizationError", "ParameterError",
                      "SampleTimeError", "ShapeError", "SimulationError", "StopSimulation",
@@ -31,7 +33,7 @@ __all__ = [
     "Block", "Kernel", "Diagram", "Subsystem", "Model", "SimState", "Result", "simulate",
     "RunOptions", "load",
     "dump",
-    "linearize", "loop_transfer", "LinearModel", "sweep", "Study", "StudyError",
+    "linearize", "loop_transfer", "LinearModel", "sweep", "Study", "StudyError", "view",
     "Param", "Number", "Array", "Rate", "Text", "FilePath", "Flag", "Function", "Data", "Ref",
     "REQUIRED",
     "SampleTime", "CONTINUOUS", "CONSTANT", "INHERITED",

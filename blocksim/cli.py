@@ -10,10 +10,14 @@
     blocksim blocks [NAME]
     blocksim plot RESULTS [--signals a.out,b.out] [--preset NAME] [-o out.png]
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
+    blocksim view FILE [--result R.npz | --study DIR] [-o PAGE.html] [--open] [--set ...]
+    blocksim view FILE --serve [--port N] [--open]
     blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
                       [--bode PNG] [--margins] [--pade N] [--sample-time TS]
     blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
-                   [--metric NAME=EXPR] [--workers N | --scheduler ADDRESS] [--out DIR]
+                   [--metric NAME=EXPR] [--set NAME=VALUE] [--t-final T] [--solver NAME]
+                   [--dt H] [--rtol R] [--atol A] [--workers N | --scheduler ADDRESS]
+                   [--out DIR [--fresh | --resume]]
     blocksim --version
 
 Output names are checked before any work (blocksim.run.outputs). `--help`, `--version`,
@@ -120,13 +124,15 @@ def _parser():
     _add_linearize(sub, common, overrides)
     from .study.command import add_parser as add_sweep
     add_sweep(sub, common, overrides)
+    from .present.view.command import add_parser as add_view
+    add_view(sub, common, overrides)
     return parser
 
 
 def _run_options(run):
     """The simulation options of `blocksim run`, from RunOptions' fields, each checked as
     it is parsed."""
-    from .run.options import add_arguments
+    from .options import add_arguments
     add_arguments(run)
 
 
@@ -181,7 +187,7 @@ def cmd_run(args):
 def run_options(args, diagram):
     """The RunOptions of `blocksim run`: the file's `simulation:` settings with the
     command's options replacing them."""
-    from .run.options import RunOptions, cli_changes
+    from .options import RunOptions, cli_changes
     progress = not args.quiet and sys.stderr.isatty()
     return RunOptions.from_mapping(diagram.simulation).replace(**cli_changes(args),
                                                                 progress=progress)
@@ -328,7 +334,7 @@ def cmd_plot(args):
     from .present.plotting import plot_result
     from .run.result import Result
     if os.path.isdir(args.results):         # a study's folder (blocksim sweep --out DIR)
-        from .study.command import plot_study
+        from .present.study_plot import plot_study
         out = check_output(args.output or os.path.join(args.results, "study.png"),
                            image_formats(), "-o")
         print(f"plotted {plot_study(args.results, out)}")

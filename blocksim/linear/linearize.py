@@ -13,6 +13,7 @@ from .interconnect import Points, Wiring, continuous, discrete
 from .linear_model import LinearModel
 from .operating_point import evaluate_at, operating_point
 from .pade import pade_state_space
+from ..sample_time import check_period
 
 _ELEMENT = re.compile(r"^(.*)\[(\d+)\]$")
 
@@ -63,6 +64,12 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
     wiring = Wiring(model, n_x, len(d_names))
     for plan in plans:
         cb = plan.cb
+        held = model.contexts.linear_note(cb, ctx.discrete) if model.contexts else None
+        if held is not None and held[0]:   # inside a conditional subsystem that is off
+            size = sum(model.signals[s].size for s in cb.outputs)
+            n_in = sum(model.signals[s].size for s in cb.inputs)
+            plan.J = np.zeros((len(plan.states) + size, len(plan.states) + n_in))
+            report[cb.path] = held[1]
         if plan.J is None and plan.kind is None and not cb.inputs:
             report[cb.path] = "held (source)"
             continue
@@ -71,6 +78,8 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
             u = tuple(S[sid] for sid in cb.inputs)
             plan.J, report[cb.path] = block_jacobian(
                 BlockFunction(model, cb, point.t, u, xb, db, plan.kind, modes))
+            if held is not None:
+                report[cb.path] += f" ({held[1]})"
         wiring.add(cb, plan.J, plan.states, plan.discrete)
     points = _points(wiring, in_elems, out_elems, cut_elems)
     A, B, C, D = continuous(wiring, points) if Ts is None else discrete(wiring, points, Ts)
@@ -165,6 +174,10 @@ def _sample_time(value):
         Ts = float("nan")
     if not (np.isfinite(Ts) and Ts > 0):
         raise LinearizationError(f"linearize: sample_time must be a period > 0 in s, got {value!r}")
+    try:
+        check_period(Ts)
+    except ValueError as exc:
+        raise LinearizationError(f"linearize: sample_time: {exc}") from None
     return Ts
 
 

@@ -14,6 +14,7 @@ def add_parser(sub, common, overrides):
                        description="Run a diagram once per member of a parameter grid "
                        "and/or Monte Carlo samples on Dask; print and save a table of metrics.")
     p.add_argument("file", help="a study file (studies/*.yaml) or a diagram file")
+    overrides(p)        # --set NAME=VALUE (every member), --allow-outside
     p.add_argument("--grid", action="append", default=[], metavar="NAME=a,b,c",
                    help="grid values, or NAME=start:stop:count; repeatable")
     p.add_argument("--sample", action="append", default=[], metavar="NAME=LAW",
@@ -23,9 +24,9 @@ def add_parser(sub, common, overrides):
     p.add_argument("--seed", type=int, help="seed of the draws")
     p.add_argument("--metric", action="append", default=[], metavar="NAME=EXPR",
                    help="a metric, e.g. z_span='ptp(arm.tip[:, 2])'; repeatable")
-    from ..run.options import add_arguments
-    add_arguments(p, ("t_final", "mode"))   # of every member
-    from ..run.options import cli_type
+    from ..options import add_arguments
+    add_arguments(p, ("t_final", "solver", "dt", "rtol", "atol", "mode"))   # of every member
+    from ..options import cli_type
     p.add_argument("--member-timeout", type=cli_type("timeout"), metavar="S",
                    help="wall-clock limit of each member's run, s: past it the member fails, "
                    "its partial result kept (default: the study file's timeout, else none)")
@@ -33,7 +34,12 @@ def add_parser(sub, common, overrides):
                    "(default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
                    "(tcp://host:8786), or 'synchronous' (in-process)")
-    p.add_argument("--out", metavar="DIR", help="folder for table.parquet; rerun to resume")
+    p.add_argument("--out", metavar="DIR", help="the study's folder (table.parquet, member "
+                   "rows); a rerun reuses what holds, and refuses a folder of other settings")
+    p.add_argument("--fresh", action="store_true", help="start over in --out DIR, deleting "
+                   "the study there")
+    p.add_argument("--resume", action="store_true", help="continue the same study in --out "
+                   "DIR (refused if DIR holds no study or another one)")
     p.add_argument("--keep-traces", action="store_true", help="save each member's result in DIR")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)
@@ -58,12 +64,13 @@ def _grid_value(text):
 
 def settings(args) -> dict:
     """sweep() keyword arguments from a study or diagram file and the options."""
-    from ..run.options import cli_changes
+    from ..options import cli_changes
     from .study_file import is_study_file, read_study
     if is_study_file(args.file):
         spec = read_study(args.file)
     else:
-        spec = {"source": args.file, "grid": {}, "samples": {}, "metrics": {}, "options": {}}
+        spec = {"source": args.file, "grid": {}, "samples": {}, "metrics": {}, "options": {},
+                "units": {}}
     spec["grid"].update({k: _grid_value(v) for k, v in _pairs(args.grid, "--grid").items()})
     spec["samples"].update(_pairs(args.sample, "--sample"))
     spec["metrics"].update(_pairs(args.metric, "--metric"))
@@ -71,7 +78,9 @@ def settings(args) -> dict:
         if getattr(args, key) is not None:
             spec[key] = getattr(args, key)
     spec["options"].update(cli_changes(args))
-    if args.member_timeout is not None:
+    from ..files.loader import parse_overrides
+    spec["overrides"] = parse_overrides(getattr(args, "overrides", None))
+    if getattr(args, "member_timeout", None) is not None:
         spec["options"]["timeout"] = args.member_timeout
     if not spec["metrics"]:
         raise BlocksimError("a study needs at least one metric (--metric NAME=EXPR, or "
@@ -87,48 +96,23 @@ def cmd_sweep(args):
     options = spec.pop("options")
     study = sweep(spec.pop("source"), **spec, workers=args.workers, scheduler=args.scheduler,
                   out=args.out, keep_traces=args.keep_traces, progress=not args.quiet,
+                  fresh=args.fresh, resume=args.resume, allow_outside=args.allow_outside,
                   **options)
     table = study.table
     ok = int((table["status"] == "ok").sum())
     print(f"{len(table)} members: {ok} ok, {len(table) - ok} failed"
-          + (f"; {study.skipped} already finished in {args.out} were skipped"
+          + (f"; {study.skipped} not run, their results were in {args.out}"
              if study.skipped else ""))
+    if args.quiet:      # else sweep() said so on stderr before the work
+        for note in study.notes:
+            print(note)
     if ok:
         with pd.option_context("display.width", 120, "display.max_columns", 30):
-            print(study.summary().to_string(float_format=lambda v: f"{v:.6g}"))
+            print(study.summary().to_string(
+                float_format=lambda v: "" if v != v else f"{v:.6g}"))
     for _, row in study.failed.head(5).iterrows():
         print(f"failed {row['member']}: {row['error']}", file=sys.stderr)
     if args.out:
         print(f"wrote {os.path.join(args.out, 'table.parquet')}")
     return 0 if ok == len(table) else 1
 
-
-def plot_study(folder, output=None):
-    """Each metric's distribution against the first parameter (box plots) as a PNG."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from .study import Study
-    study = Study.load(folder)
-    table = study.table[study.table["status"] == "ok"]
-    names = list(study.metrics)
-    if table.empty or not names:
-        raise BlocksimError(f"{folder}: no finished member to plot")
-    first = study.parameters[0] if study.parameters else None
-    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), squeeze=False,
-                             layout="constrained")
-    for ax, name in zip(axes[:, 0], names):
-        groups = sorted(table[first].unique()) if first else ["all"]
-        ax.boxplot([table.loc[table[first] == g, name] if first else table[name] for g in groups])
-        ax.set_xticks(range(1, len(groups) + 1),
-                      [f"{g:g}" if isinstance(g, float) else str(g) for g in groups])
-        if first:
-            ax.set_xlabel(first)
-        ax.set_ylabel(name)
-        ax.set_title(study.metrics[name], fontsize=9)
-        ax.grid(True, alpha=0.3)
-    from ..atomic import save_figure
-    out = save_figure(fig, output or os.path.join(folder, "study.png"), dpi=110)
-    plt.close(fig)
-    return out
