@@ -42,9 +42,9 @@ class AcceleratedRun(_Run):
         self.native = tableau is not None
         variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
                     and variable_step.supported(self.solver_name, self.options))
-        try:   # a native variable-step solver records its grid rows in its own segment
+        try:   # dense_rows: also a native variable-step solver's, for a step handed back
             self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
-                                              and self.grid is not None and not variable)
+                                              and self.grid is not None)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)

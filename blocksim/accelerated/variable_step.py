@@ -246,9 +246,19 @@ def run_segment(run, t, x, S, g, buffers):
     TT, R, X, XD = buffers
     g0 = g if g is not None else np.zeros(0)
     gridded = run.grid is not None
-    n, m, run.grid_next, handed, g_n = stepper.vsegment(
-        stepper.W, stepper.Ar, guard, ctx.hits_array(run.nohits), *stepper.passes_args,
-        run.native_grid, run.grid_next, gridded, g0, TT, R, X, XD, TT.size)
+    arrays = (stepper.W, *stepper.Ar, ctx.discrete, ctx.modes, ctx.held_values.flat)
+    saved = [a.copy() for a in arrays]
+    try:
+        n, m, grid_next, handed, g_n = stepper.vsegment(
+            stepper.W, stepper.Ar, guard, ctx.hits_array(run.nohits), *stepper.passes_args,
+            run.native_grid, run.grid_next, gridded, g0, TT, R, X, XD, TT.size)
+    except Exception:   # a pass raised (faults: context.py): nothing of this call stands,
+        for a, b in zip(arrays, saved):   # the Python loop takes the step with its passes
+            a[...] = b
+        if hasattr(ctx, "fault"):
+            ctx.fault[0] = 0.0
+        return t, x, S, g
+    run.grid_next = grid_next
     stepper.handed = handed
     if m:
         run._record_rows(TT[:m], R[:m], X[:m])
