@@ -2,7 +2,7 @@
 
     blocksim run FILE [--set NAME=VALUE ...] [--t-final T] [--t-start T] [--solver NAME]
                       [--dt H] [--rtol R] [--atol A] [--max-step H] [--first-step H]
-                      [--output-step H] [--algebraic-loops error|solve]
+                      [--output-step H] [--refine N] [--algebraic-loops error|solve]
                       [--zero-crossings on|off] [--max-consecutive-events N]
                       [--mode normal|accelerated]
                       [--out results.npz] [--plot traces.png] [--quiet]
@@ -12,8 +12,9 @@
     blocksim draw FILE [-o diagram.svg|png] [--depth N] [--set ...]
     blocksim view FILE [--result R.npz | --study DIR] [-o PAGE.html] [--open] [--set ...]
     blocksim view FILE --serve [--port N] [--open]
-    blocksim linearize FILE --input SIG --output SIG [--at steady|T] [--set ...] [--json]
-                      [--bode PNG] [--margins] [--pade N] [--sample-time TS]
+    blocksim linearize FILE (--input SIG --output SIG | --open-loop SIG) [--at steady|T]
+                      [--set ...] [--json] [--bode PNG] [--margins] [--pade N]
+                      [--sample-time TS]
     blocksim sweep STUDY|FILE [--grid NAME=a,b,c] [--sample NAME=uniform(a,b) --n N --seed S]
                    [--metric NAME=EXPR] [--set NAME=VALUE] [--t-final T] [--solver NAME]
                    [--dt H] [--rtol R] [--atol A] [--workers N | --scheduler ADDRESS]
@@ -52,7 +53,8 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return EXIT_USAGE
     try:
-        return args.func(args) or EXIT_OK
+        with _concise_warnings(args.command):   # every command's, library ones included
+            return args.func(args) or EXIT_OK
     except BlocksimError as exc:
         if getattr(args, "debug", False):
             raise
@@ -66,12 +68,21 @@ def main(argv=None) -> int:
         return 130
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a bad option value (`--dt 1ms`) told in one line, not the usage."""
+
+    def error(self, message):
+        if message.startswith("argument "):
+            self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        super().error(message)
+
+
 def _parser():
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                         help="show tracebacks of errors")
-    parser = argparse.ArgumentParser(prog="blocksim", parents=[common],
-                                     description="Simulink-like block-diagram simulation.")
+    parser = _Parser(prog="blocksim", parents=[common],
+                     description="Simulink-like block-diagram simulation.")
     parser.add_argument("--version", action="version", version=f"blocksim {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
@@ -210,9 +221,11 @@ def _save_partial(result, out) -> str:
 
 @contextlib.contextmanager
 def _concise_warnings(command):
-    """Show warnings as one line each, 'blocksim run: warning: ...', without source paths."""
+    """Show warnings as one line each, 'blocksim run: warning: ...', without the source
+    path and line Python adds (numpy's, scipy's, matplotlib's and Dask's too)."""
     def show(message, category, filename, lineno, file=None, line=None):
-        print(f"blocksim {command}: warning: {message}", file=sys.stderr)
+        text = " ".join(str(message).split())
+        print(f"blocksim {command}: warning: {text}", file=sys.stderr)
     with warnings.catch_warnings():
         warnings.showwarning = show
         yield
@@ -368,11 +381,14 @@ def _add_linearize(sub, common, overrides):
                          description="Linearise a diagram file: poles, DC gain, transfer "
                                      "function and margins (see docs/linearize.md).")
     lin.add_argument("file", help="diagram file (.yaml)")
-    lin.add_argument("--input", dest="inputs", action="append", required=True, metavar="SIG",
+    lin.add_argument("--input", dest="inputs", action="append", default=[], metavar="SIG",
                      help="a signal where a perturbation is added (block.port, block.port[i]); "
                           "repeatable")
-    lin.add_argument("--output", dest="outputs", action="append", required=True, metavar="SIG",
+    lin.add_argument("--output", dest="outputs", action="append", default=[], metavar="SIG",
                      help="a signal measured; repeatable")
+    lin.add_argument("--open-loop", dest="open_loops", action="append", default=[],
+                     metavar="SIG", help="cut the loop open at this signal; alone: the loop "
+                     "transfer L there (with --margins, the loop's margins); repeatable")
     lin.add_argument("--at", metavar="steady|T", help="operating point: 'steady' (solve the "
                      "steady state) or a time T in s of a run (default: the initial state)")
     lin.add_argument("--pade", type=int, metavar="N", help="replace transport delays by an "
@@ -405,12 +421,29 @@ def cmd_linearize(args):
 
     from .errors import LinearizationError
 
+    loop = args.open_loops and not args.inputs and not args.outputs
+    if not loop and not (args.inputs and args.outputs):
+        print("blocksim linearize: error: give --input and --output, or --open-loop SIG "
+              "alone for the loop transfer at SIG", file=sys.stderr)
+        return EXIT_USAGE
+    if loop and len(args.open_loops) > 1:
+        print("blocksim linearize: error: the loop transfer is taken at one signal: give one "
+              "--open-loop (or --input and --output with it)", file=sys.stderr)
+        return EXIT_USAGE
+    if args.bode:
+        check_output(args.bode, image_formats(), "--bode")
     model = _load(args).compile()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            lin = linearize(model, args.inputs, args.outputs, at=_operating_point(args.at),
-                            pade=args.pade, sample_time=args.sample_time)
+            if loop:
+                from .linear import loop_transfer
+                lin = loop_transfer(model, args.open_loops[0], at=_operating_point(args.at),
+                                    pade=args.pade, sample_time=args.sample_time)
+            else:
+                lin = linearize(model, args.inputs, args.outputs, at=_operating_point(args.at),
+                                pade=args.pade, sample_time=args.sample_time,
+                                open_loops=args.open_loops)
         except LinearizationError as exc:
             raise LinearizationError(str(exc).removeprefix("linearize: ")) from exc
     for w in caught:
@@ -432,6 +465,8 @@ def cmd_linearize(args):
     if args.bode:
         import matplotlib.pyplot as plt
         plt.close(lin.bode(path=args.bode))
+        print(f"wrote the Bode plot of {', '.join(lin.outputs)} from {', '.join(lin.inputs)} "
+              f"to {args.bode}", file=sys.stderr if args.json else sys.stdout)
     return EXIT_OK
 
 
