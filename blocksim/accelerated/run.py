@@ -62,7 +62,8 @@ class AcceleratedRun(_Run):
                                                             model.n_zero_crossings)),
                                      np.empty(model.m0.size))
         self.native_variable = None   # a variable-step solver's own compiled module
-        if variable and not self.program.fallbacks:   # a callback's faults: scipy's loop
+        # a callback's faults, and Refine's rows inside each step: scipy's, in this loop
+        if variable and not self.program.fallbacks and getattr(self, "refine", 1) <= 1:
             self._use_native_solver(recorded)
         self.scope_columns = []
         offset = self.recorder.width
