@@ -25,6 +25,7 @@ from .fixed_step import progress, progress_size
 from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
 from .source import NotCompilable
+from . import variable_step
 
 CHUNK = 4096   # native steps per call (bounds the buffers; the progress bar moves between)
 
@@ -39,7 +40,9 @@ class AcceleratedRun(_Run):
         recorded = list(self.recorder.chosen) + scoped
         tableau = getattr(self.cls, "tableau", None) if self.native else None
         self.native = tableau is not None
-        try:
+        variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
+                    and variable_step.supported(self.solver_name, self.options))
+        try:   # dense_rows: also a native variable-step solver's, for a step handed back
             self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
                                               and self.grid is not None)
         except NotCompilable as exc:
@@ -58,6 +61,10 @@ class AcceleratedRun(_Run):
             self.progress_buffers = (np.zeros(progress_size(model.n_states,
                                                             model.n_zero_crossings)),
                                      np.empty(model.m0.size))
+        self.native_variable = None   # a variable-step solver's own compiled module
+        # a callback's faults, and Refine's rows inside each step: scipy's, in this loop
+        if variable and not self.program.fallbacks and getattr(self, "refine", 1) <= 1:
+            self._use_native_solver(recorded)
         self.scope_columns = []
         offset = self.recorder.width
         for sig in scoped:
@@ -114,8 +121,29 @@ class AcceleratedRun(_Run):
             self.options.solve_lu = solve_lu_compiled
         return ctx
 
+    def _use_native_solver(self, recorded):
+        """Step with the variable-step solver compiled with the diagram (variable_step.py)."""
+        module, lines = variable_step.build_module(self.program, self.model, self.solver_name,
+                                                   recorded)
+        self.program.lines += lines   # the compile record's size
+        self.native_variable = module
+        self.native_grid = self.grid if self.grid is not None else np.zeros(0)
+        self.variable_buffers = variable_step.buffers(CHUNK, self.row_width, self.model.n_states,
+                                                      self.grid)
+        name, n = self.solver_name, self.model.n_states
+
+        def make(minor, t0, x0, t_bound, options):
+            stepper = variable_step.NativeStepper(module, name, minor, t0, x0, t_bound,
+                                                  options, n)
+            stepper.ctx = self.ctx
+            return stepper
+        self.cls = make
+
     def _fast_forward(self, t, x, S, g):
-        """The plain fixed steps from t up to the next stop the loop must take itself."""
+        """The plain fixed steps from t up to the next stop the loop must take itself
+        (a variable-step solver's: its native steps, variable_step.py)."""
+        if self.native_variable is not None and self.zero_dir is None:
+            return variable_step.run_segment(self, t, x, S, g, self.variable_buffers)
         if not self.native or self.zero_dir is not None:
             return t, x, S, g
         model, ctx, stepper = self.model, self.ctx, self.stepper
