@@ -100,9 +100,8 @@ def test_unknown_port_gets_the_usual_message(fmu):
     d.add("f", blocks.Constant(1.0))
     d.add("plant", blocks.FMU(fmu("msd", 3, ("me", "cs"))))
     d.add("show", blocks.Terminator())
-    with pytest.raises(BlocksimError) as info:   # at connect or at compile
+    with pytest.raises(BlocksimError) as info:   # at connect(), where the mistake is made
         d.connect("f", "plant.G")
-        d.compile()
     assert str(info.value) == ("in diagram 'd': block 'plant' (FMU) has no input 'G'. "
                                "Valid names: 'F'.")
     d2 = blocksim.Diagram("d2")
@@ -110,7 +109,6 @@ def test_unknown_port_gets_the_usual_message(fmu):
     d2.add("show", blocks.Terminator())
     with pytest.raises(BlocksimError, match=r"has no output 'yy'\. Did you mean 'y'\?"):
         d2.connect("plant.yy", "show")
-        d2.compile()
 
 
 def test_describe_lists_the_ports_with_units(fmu):
