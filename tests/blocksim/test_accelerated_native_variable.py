@@ -78,7 +78,10 @@ def assert_same_solver(normal, accelerated, rtol, atol, steps=0.05):
 
 # ---- fast tier: short spans ----------------------------------------------------------
 
-@pytest.mark.parametrize("solver", ["rk23", "rk45", "dop853"])
+# fast tier: one solver a problem (each diagram x solver compiles its own native module,
+# ~15 s of CPU cold); the others in the slow tier
+@pytest.mark.parametrize("solver", [pytest.param("rk23", marks=pytest.mark.slow), "rk45",
+                                    pytest.param("dop853", marks=pytest.mark.slow)])
 def test_explicit_methods_on_van_der_pol_take_scipys_steps(solver):
     # mu = 1000 over 0.05 s: the fast start-up transient, ~hundreds of explicit steps
     normal, accelerated = both(van_der_pol(), t_final=0.05, solver=solver, rtol=1e-6,
@@ -90,7 +93,7 @@ def test_explicit_methods_on_van_der_pol_take_scipys_steps(solver):
     assert_same_solver(normal, accelerated, 1e-6, 1e-9)
 
 
-@pytest.mark.parametrize("solver", ["rk45", "dop853"])
+@pytest.mark.parametrize("solver", [pytest.param("rk45", marks=pytest.mark.slow), "dop853"])
 def test_explicit_methods_on_hires(solver):
     normal, accelerated = both(hires(), t_final=5.0, solver=solver, rtol=1e-6, atol=1e-10,
                                output_step=0.5)
@@ -110,6 +113,7 @@ def test_radau_on_robertson_takes_scipys_steps_and_the_published_values():
     assert abs(accelerated.states[-1].sum() - 1.0) < 1e-9   # mass is conserved
 
 
+@pytest.mark.slow
 def test_radau_on_hires_takes_scipys_steps():
     normal, accelerated = both(hires(), t_final=321.8122, solver="radau", rtol=1e-7,
                                atol=1e-10, output_step=321.8122 / 10)
@@ -122,6 +126,7 @@ def test_radau_on_hires_takes_scipys_steps():
     np.testing.assert_allclose(x[:, 6] + x[:, 7], 0.0057, rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_radau_on_van_der_pol_takes_scipys_steps():
     normal, accelerated = both(van_der_pol(), t_final=300.0, solver="radau", rtol=1e-6,
                                atol=1e-8, output_step=10.0)
