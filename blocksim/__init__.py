@@ -10,6 +10,16 @@ The names below are imported on first use, so that `import blocksim` (and the
 from importlib import import_module
 
 from . import accelerated, compiler  # noqa: F401 - each plugs itself into a stage below it
+from .run.solver_jacobian import register_solver_jacobian
+
+
+def _solver_jacobian(model, ctx):
+    # linearisation's joining of the blocks' Jacobians, for the implicit solvers of a run
+    # (blocksim.linear, a stage above the run: imported at the first such run, with scipy)
+    return import_module(".linear.solver_jacobian", __name__).build(model, ctx)
+
+
+register_solver_jacobian(_solver_jacobian)
 
 __version__ = "0.1.0"
 

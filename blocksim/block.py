@@ -48,6 +48,12 @@ Contract for whoever writes a block (the engine relies on each point):
      and concatenated in declaration order; a part may be None when the block has no
      state. Return None (the default) to let the engine differentiate the callbacks
      numerically; return it also where the block is not smooth at the point.
+   - `solver_jacobian()` returns True when the implicit solvers (radau, bdf) should
+     take the model's Jacobian d(dx/dt)/dx from the blocks' Jacobians, joined through
+     the wiring as `linearize` joins them (this block's `jacobian`, the others
+     differentiated one by one), instead of finite differences of the whole model:
+     where `jacobian` is exact and a difference column is costly (an FMU's directional
+     derivatives). Default False.
    - `linear_delay()` returns τ (s) if the block is a pure delay out(t) = in(t − τ);
      linearisation then refuses it, or replaces it by a Padé approximation on request.
      Default None.
@@ -486,6 +492,10 @@ class Block:
                  d: Value | None) -> tuple | None:
         """The exact (A, B, C, D) at a point (see the contract), or None: differentiate."""
         return None
+
+    def solver_jacobian(self) -> bool:
+        """True: the implicit solvers join the blocks' Jacobians (see the contract)."""
+        return False
 
     def linear_delay(self) -> float | None:
         """τ (s) if out(t) = in(t − τ) (a pure delay), else None."""

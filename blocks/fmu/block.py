@@ -182,11 +182,17 @@ class FMU(Block):
             return np.append(z, -1.0)
         return np.append(z, fmu.next_event - t if np.isfinite(fmu.next_event) else 1.0)
 
+    def solver_jacobian(self) -> bool:
+        """The implicit solvers take the FMU's directional derivatives where it has them."""
+        spec = self.spec
+        return (spec is not None and spec.directional
+                and not any(p.shape for p in spec.inputs + spec.outputs))
+
     def jacobian(self, t, u, x, d):
         """(A, B, C, D) from the FMU's directional derivatives where it provides them (for
         scalar ports), else None: the engine differentiates the callbacks."""
         spec = self.spec
-        if not spec.directional or any(p.shape for p in spec.inputs + spec.outputs):
+        if not self.solver_jacobian():
             return None
         fmu = self._at(t, u, x, d, "to give its directional derivatives")
         xs, ins = spec.state_vrs, [p.vr for p in spec.inputs]

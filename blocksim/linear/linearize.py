@@ -51,7 +51,7 @@ def linearize(model, inputs, outputs, at=None, pade=None, sample_time=None,
     return _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts)
 
 
-class _Plan:
+class Plan:
     """How one block enters the linear model: its Jacobian J (given, or found from `kind`:
     'x' its continuous state, 'd' its discrete state, None stateless) and the indices of
     its state in the linear model's x (continuous) or d (discrete) part."""
@@ -61,29 +61,35 @@ class _Plan:
             cb, kind, list(states), discrete, J
 
 
-def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
-    plans, report, extra_names, d_names = _plan(model, pade, Ts)
-    n_x = model.n_states + len(extra_names)
-    wiring = Wiring(model, n_x, len(d_names))
+def join(model, ctx, t, x, S, plans, wiring, report):
+    """Each plan's block Jacobian at (t, x) (its given J, else found; the signals S, the
+    discrete states and modes in ctx) added to `wiring`; how each was found into `report`."""
     for plan in plans:
-        cb = plan.cb
+        cb, J = plan.cb, plan.J
         held = model.contexts.linear_note(cb, ctx.discrete) if model.contexts else None
         if held is not None and held[0]:   # inside a conditional subsystem that is off
             size = sum(model.signals[s].size for s in cb.outputs)
             n_in = sum(model.signals[s].size for s in cb.inputs)
-            plan.J = np.zeros((len(plan.states) + size, len(plan.states) + n_in))
+            J = np.zeros((len(plan.states) + size, len(plan.states) + n_in))
             report[cb.path] = held[1]
-        if plan.J is None and plan.kind is None and not cb.inputs:
+        if J is None and plan.kind is None and not cb.inputs:
             report[cb.path] = "held (source)"
             continue
-        if plan.J is None:
-            xb, db, *modes = ctx.block_states(cb, point.x)
+        if J is None:
+            xb, db, *modes = ctx.block_states(cb, x)
             u = tuple(S[sid] for sid in cb.inputs)
-            plan.J, report[cb.path] = block_jacobian(
-                BlockFunction(model, cb, point.t, u, xb, db, plan.kind, modes))
+            J, report[cb.path] = block_jacobian(
+                BlockFunction(model, cb, t, u, xb, db, plan.kind, modes))
             if held is not None:
                 report[cb.path] += f" ({held[1]})"
-        wiring.add(cb, plan.J, plan.states, plan.discrete)
+        wiring.add(cb, J, plan.states, plan.discrete)
+
+
+def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
+    plans, report, extra_names, d_names = _plan(model, pade, Ts)
+    n_x = model.n_states + len(extra_names)
+    wiring = Wiring(model, n_x, len(d_names))
+    join(model, ctx, point.t, point.x, S, plans, wiring, report)
     points = _points(wiring, in_elems, out_elems, cut_elems)
     A, B, C, D = continuous(wiring, points) if Ts is None else discrete(wiring, points, Ts)
     for name, value in zip("ABCD", (A, B, C, D)):
@@ -95,7 +101,7 @@ def _linearize(model, ctx, point, S, in_elems, out_elems, cut_elems, pade, Ts):
 
 
 def _plan(model, pade, Ts):
-    """Each block's _Plan; the report of the blocks decided already; the names of the
+    """Each block's Plan; the report of the blocks decided already; the names of the
     Padé states and of the discrete states."""
     plans, report, held, extra_names, d_names = [], {}, [], [], []
     for cb in model.blocks:
@@ -109,7 +115,7 @@ def _plan(model, pade, Ts):
             A, B, C, D = pade_state_space(float(tau), pade, model.signals[cb.outputs[0]].size)
             first = model.n_states + len(extra_names)
             extra_names += [f"{cb.path}.pade[{i}]" for i in range(A.shape[0])]
-            plans.append(_Plan(cb, states=range(first, first + A.shape[0]),
+            plans.append(Plan(cb, states=range(first, first + A.shape[0]),
                                J=np.block([[A, B], [C, D]])))
             report[cb.path] = f"Padé order {pade}"
         elif cb.rate.is_discrete:
@@ -122,11 +128,11 @@ def _plan(model, pade, Ts):
                     f"linearize: block {cb.label} runs at {cb.rate}, not at sample_time = "
                     f"{Ts:g} s: a discrete-time model needs one rate (multirate is not supported)")
             n = cb.d_size if cb.block.has_update() else 0
-            plans.append(_Plan(cb, "d" if n else None, range(len(d_names), len(d_names) + n),
+            plans.append(Plan(cb, "d" if n else None, range(len(d_names), len(d_names) + n),
                                discrete=True))
             d_names += _element_names(cb.path, n)
         else:   # continuous, or constant: a perturbed input reaches constant blocks too
-            plans.append(_Plan(cb, "x" if cb.x_size else None,
+            plans.append(Plan(cb, "x" if cb.x_size else None,
                                range(cb.x_start, cb.x_start + cb.x_size)))
     if held:
         warnings.warn("linearize: discrete blocks held at their values (pass sample_time=Ts "

@@ -31,6 +31,7 @@ from ..options import RunOptions
 from .backends import loop_class
 from .recorder import Recorder
 from .result import Result
+from .solver_jacobian import solver_jacobian
 from .warning_log import collected
 from ..sample_time import check_multiple, fundamental_step
 from ..solvers import NoStates, SolverOptions, StepFailure, get_solver
@@ -142,7 +143,8 @@ class _Run(EventHandling, GridRecording):
         if cls.fixed_step:
             o.max_step = math.inf   # the grid bounds the step
         self.dt = self._fixed_step(options.dt, span) if self.fixed else None
-        if cls.__dict__.get("stiff") or getattr(cls, "stiff", False):
+        self.stiff = bool(cls.__dict__.get("stiff") or getattr(cls, "stiff", False))
+        if self.stiff:
             o.jac_sparsity = self._sparsity(options.jac_sparsity)
         self.options = o
         self.cls = cls if model.n_states else NoStates
@@ -209,6 +211,8 @@ class _Run(EventHandling, GridRecording):
             ctx = self.ctx
             self.t, self.x = t, x
             self._record(t, S, x)
+            if self.stiff and self.options.jac is None:   # None: finite differences
+                self.options.jac = solver_jacobian(model, ctx)
             stepper = self.cls(ctx.minor, t, x, self.tf, self.options)
             self.stepper = stepper
             bar = self._progress_bar()

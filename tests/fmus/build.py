@@ -66,6 +66,7 @@ VANDERPOL = dict(
     ],
     dependencies={5: [1], 3: [2], 4: [1, 2]},
     event_indicators=[],
+    directional=True,   # vanderpol.c's partial() gives fmi*GetDirectionalDerivative
     stop_time=3000.0, step=1.0)
 
 MODELS = {"msd": MSD, "bouncing_ball": BOUNCING_BALL, "vanderpol": VANDERPOL}
@@ -83,11 +84,14 @@ def fmpy_headers() -> str:
     return os.path.join(os.path.dirname(fmpy.__file__), "c-code")
 
 
-def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) -> str:
-    """Compile and zip the FMU; returns its path. interfaces: ("me",), ("cs",) or both."""
+def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str,
+              directional: bool = True) -> str:
+    """Compile and zip the FMU; returns its path. interfaces: ("me",), ("cs",) or both;
+    directional=False: the model description does not offer the directional derivatives
+    the C code has (the same binary, for comparing with finite differences)."""
     folder = os.path.abspath(folder)   # the compiler runs in this folder, not the caller's
     os.makedirs(folder, exist_ok=True)
-    tag = "mecs" if len(interfaces) == 2 else interfaces[0]
+    tag = ("mecs" if len(interfaces) == 2 else interfaces[0]) + ("" if directional else "_nodd")
     path = os.path.join(folder, f"{model}_fmi{fmi}_{tag}.fmu")
     if os.path.exists(path):
         return path
@@ -97,7 +101,7 @@ def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) ->
         subprocess.run([compiler(), "-std=c99", "-shared", "-fPIC", "-O2", "-I", fmpy_headers(),
                         f'-DMODEL_SOURCE="{model}.c"', *[os.path.join(HERE, s) for s in sources],
                         "-o", library], check=True, cwd=HERE)
-    xml = model_description(model, fmi, interfaces)
+    xml = model_description(model, fmi, interfaces, directional)
     tmp = path + ".part"
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", xml)
@@ -106,19 +110,22 @@ def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) ->
     return path
 
 
-def model_description(model: str, fmi: int, interfaces: tuple[str, ...]) -> str:
-    """The modelDescription.xml of `model` for FMI `fmi` (2 or 3)."""
+def model_description(model: str, fmi: int, interfaces: tuple[str, ...],
+                      directional: bool = True) -> str:
+    """The modelDescription.xml of `model` for FMI `fmi` (2 or 3); directional=False
+    leaves out the directional derivatives the model offers."""
     spec = MODELS[model]
     token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"blocksim-test-{model}")) + "}"
     units = sorted({v[5] for v in spec["variables"]})
     lines = ['<?xml version="1.0" encoding="UTF-8"?>']
     head = (f'<fmiModelDescription fmiVersion="{fmi}.0" modelName="{model}" '
             f'description={quoteattr(spec["description"])} generationTool="blocksim tests" ')
-    lines.append(head + (f'guid="{token}" numberOfEventIndicators="{len(spec["event_indicators"])}">'
+    n_z = len(spec["event_indicators"])
+    lines.append(head + (f'guid="{token}" numberOfEventIndicators="{n_z}">'
                          if fmi == 2 else f'instantiationToken="{token}">'))
     if "me" in interfaces:
         flag = "providesDirectionalDerivative" + ("s" if fmi == 3 else "")
-        offers = f' {flag}="true"' if spec.get("directional") else ""
+        offers = f' {flag}="true"' if spec.get("directional") and directional else ""
         lines.append(f'  <ModelExchange modelIdentifier="{model}"{offers}/>')
     if "cs" in interfaces:
         lines.append(f'  <CoSimulation modelIdentifier="{model}" '

@@ -19,7 +19,13 @@ static int on_event(double *v) { (void)v; return 0; }
 
 static const char *step_refused(const double *v) { (void)v; return 0; }
 
-/* Not offered (the model description says so). */
+/* d(unknown)/d(known) at the point, for fmi*GetDirectionalDerivative (offered). */
 static double partial(const double *v, unsigned unknown, unsigned known) {
-    (void)v; (void)unknown; (void)known; return 0.0;
+    if (unknown == 3) return known == 2 ? 1.0 : 0.0;
+    if (unknown == 5) return known == 1 ? 1.0 : 0.0;
+    if (unknown == 4) {
+        if (known == 1) return -2.0 * v[0] * v[1] * v[2] - 1.0;
+        if (known == 2) return v[0] * (1.0 - v[1] * v[1]);
+    }
+    return 0.0;
 }

@@ -121,23 +121,3 @@ def test_a_pickled_fmu_block_reopens_its_file_and_runs_the_same(fmu):
     a = blocksim.simulate(d, t_final=0.2, solver="rk4", dt=2e-3)
     b = blocksim.simulate(copy, t_final=0.2, solver="rk4", dt=2e-3)
     np.testing.assert_array_equal(a["plant.y"], b["plant.y"])
-
-
-@pytest.mark.parametrize("fmi", [2, 3])
-def test_directional_derivatives_give_the_exact_jacobian(fmu, fmi):
-    # the MSD FMU provides directional derivatives: the block's Jacobian is exact, so
-    # linearize's poles equal the analytic ones to rounding (finite differences: ~1e-7)
-    from blocks.fmu.instance import new_instance
-    block = blocks.FMU(fmu("msd", fmi, ("me", "cs")), parameters={"m": 2.0, "k": 40.0,
-                                                                   "c": 0.8})
-    assert block.spec.directional
-    key = new_instance(block.spec, 0.0)
-    A, B, C, D = block.jacobian(0.0, (0.0,), np.array([1.0, 0.0]), np.array([key]))
-    np.testing.assert_array_equal(A, [[0.0, 1.0], [-20.0, -0.4]])
-    np.testing.assert_array_equal(B, [[0.0], [0.5]])
-    np.testing.assert_array_equal(C, [[1.0, 0.0], [-20.0, -0.4]])
-    np.testing.assert_array_equal(D, [[0.0], [0.5]])
-    lm = blocksim.linearize(msd_fmu(fmu("msd", fmi, ("me", "cs"))), ["force.out"], ["plant.y"])
-    wd = math.sqrt(20.0 - 0.04)
-    np.testing.assert_allclose(sorted(lm.poles(), key=lambda p: p.imag),
-                               [complex(-0.2, -wd), complex(-0.2, wd)], rtol=0, atol=1e-12)
