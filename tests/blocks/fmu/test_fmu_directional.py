@@ -112,3 +112,18 @@ def test_without_the_offer_radau_differences_the_whole_model(fmu, directional_ca
     assert r.stats["jacobian_evaluations"] == ref.njev
     assert r.stats["rhs_evaluations"] == ref.nfev + 2 * ref.njev
     assert directional_calls[0] == 0
+
+
+def test_the_joined_jacobian_of_a_loop_around_the_fmu_is_the_analytic_one(fmu):
+    # the PI loop of diagrams.py around the MSD FMU (m = 1 kg, k = 40 N/m, c = 0.8 N·s/m,
+    # kp = 20, ki = 40): i' = r − x, x' = v, v' = (kp (r − x) + ki i − c v − k x) / m
+    from blocksim.linear.solver_jacobian import build
+    from tests.blocks.fmu.diagrams import pi_loop
+    model = pi_loop(blocks.FMU(fmu("msd", 3, ("me", "cs"))), "y").compile()
+    assert model.state_names() == ["i", "plant[0]", "plant[1]"]
+    ctx = model.new_context()
+    t, x = 0.1, np.array([0.3, -0.2, 0.5])
+    ctx.checked_major_modes()(t, x, model.hits_at(t, init=True))   # the held constant
+    np.testing.assert_allclose(build(model, ctx)(t, x), [[0.0, -1.0, 0.0], [0.0, 0.0, 1.0],
+                                                         [40.0, -60.0, -0.8]],
+                               rtol=0, atol=1e-12)
