@@ -16,13 +16,18 @@ static void calc(double *v) {
 
 static void indicators(const double *v, double *z) { z[0] = v[2]; }
 
-static int on_event(double *v) {
+static int on_event(double *v, double t) {
+    (void)t;
     if (v[2] <= 0.0 && v[3] < 0.0) {   /* an impact, not the ball leaving the floor */
         v[3] = -v[1] * v[3];
         return 1;
     }
     return 0;
 }
+
+/* No time events (a negative next time) and no step events. */
+static double next_time(const double *v) { (void)v; return -1.0; }
+static int step_event(const double *v) { (void)v; return 0; }
 
 static const char *step_refused(const double *v) { (void)v; return 0; }
 

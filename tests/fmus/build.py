@@ -69,7 +69,22 @@ VANDERPOL = dict(
     directional=True,   # vanderpol.c's partial() gives fmi*GetDirectionalDerivative
     stop_time=3000.0, step=1.0)
 
-MODELS = {"msd": MSD, "bouncing_ball": BOUNCING_BALL, "vanderpol": VANDERPOL}
+TIMER = dict(
+    description="a ramp whose slope flips at t = T, 2T, ... and which resets at reset_at",
+    variables=[
+        ("T", 0, "parameter", "fixed", 0.3, "s", None),
+        ("reset_at", 1, "parameter", "fixed", 0.0, "m", None),
+        ("x", 2, "local", "continuous", 0.0, "m", None),
+        ("der(x)", 3, "local", "continuous", None, "m/s", 2),
+        ("level", 4, "local", "discrete", 1.0, "m/s", None),
+        ("flips", 5, "local", "discrete", 0.0, "1", None),
+        ("y", 6, "output", "continuous", None, "m", None),
+    ],
+    dependencies={6: [2], 3: []},
+    event_indicators=[],
+    stop_time=1.0, step=1e-2)
+
+MODELS = {"msd": MSD, "bouncing_ball": BOUNCING_BALL, "vanderpol": VANDERPOL, "timer": TIMER}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 
 

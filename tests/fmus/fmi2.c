@@ -121,20 +121,24 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 fmi2Status fmi2EnterEventMode(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     Instance *s = c;
-    int changed = on_event(s->v);
+    int changed = on_event(s->v, s->time);
+    double next = next_time(s->v);
     calc(s->v);
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
     info->valuesOfContinuousStatesChanged = changed ? fmi2True : fmi2False;
-    info->nextEventTimeDefined = fmi2False;
-    info->nextEventTime = 0.0;
+    info->nextEventTimeDefined = next >= 0.0 ? fmi2True : fmi2False;
+    info->nextEventTime = next >= 0.0 ? next : 0.0;
     return fmi2OK;
 }
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSet, fmi2Boolean *enter,
                                        fmi2Boolean *term) {
-    (void)c; (void)noSet; *enter = fmi2False; *term = fmi2False; return fmi2OK;
+    (void)noSet;
+    *enter = step_event(((Instance *)c)->v) ? fmi2True : fmi2False;
+    *term = fmi2False;
+    return fmi2OK;
 }
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real t) { ((Instance *)c)->time = t; return fmi2OK; }
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {

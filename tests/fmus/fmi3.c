@@ -104,22 +104,26 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference
 /* ---- model exchange ---- */
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi3Boolean *term,
                                     fmi3Boolean *nominalsChanged, fmi3Boolean *valuesChanged,
-                                    fmi3Boolean *nextDefined, fmi3Float64 *next) {
+                                    fmi3Boolean *nextDefined, fmi3Float64 *nextTime) {
     Instance *s = c;
-    int changed = on_event(s->v);
+    int changed = on_event(s->v, s->time);
+    double next = next_time(s->v);
     calc(s->v);
     *needUpdate = fmi3False;
     *term = fmi3False;
     *nominalsChanged = fmi3False;
     *valuesChanged = changed ? fmi3True : fmi3False;
-    *nextDefined = fmi3False;
-    *next = 0.0;
+    *nextDefined = next >= 0.0 ? fmi3True : fmi3False;
+    *nextTime = next >= 0.0 ? next : 0.0;
     return fmi3OK;
 }
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { (void)c; return fmi3OK; }
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noSet, fmi3Boolean *enter,
                                        fmi3Boolean *term) {
-    (void)c; (void)noSet; *enter = fmi3False; *term = fmi3False; return fmi3OK;
+    (void)noSet;
+    *enter = step_event(((Instance *)c)->v) ? fmi3True : fmi3False;
+    *term = fmi3False;
+    return fmi3OK;
 }
 fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 t) { ((Instance *)c)->time = t; return fmi3OK; }
 fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t nx) {

@@ -15,7 +15,11 @@ static void calc(double *v) {
 
 static void indicators(const double *v, double *z) { (void)v; (void)z; }
 
-static int on_event(double *v) { (void)v; return 0; }
+static int on_event(double *v, double t) { (void)v; (void)t; return 0; }
+
+/* No time events (a negative next time) and no step events. */
+static double next_time(const double *v) { (void)v; return -1.0; }
+static int step_event(const double *v) { (void)v; return 0; }
 
 static const char *step_refused(const double *v) { (void)v; return 0; }
 

@@ -11,7 +11,8 @@ from fmpy.validation import validate_fmu  # noqa: E402
 
 BUILDS = [("msd", 2, ("me", "cs")), ("msd", 3, ("me", "cs")), ("msd", 2, ("cs",)),
           ("msd", 3, ("cs",)), ("bouncing_ball", 2, ("me",)), ("bouncing_ball", 3, ("me",)),
-          ("vanderpol", 2, ("me",)), ("vanderpol", 3, ("me",))]
+          ("vanderpol", 2, ("me",)), ("vanderpol", 3, ("me",)), ("timer", 2, ("me",)),
+          ("timer", 3, ("me",))]
 
 
 @pytest.mark.parametrize("model,fmi,interfaces", BUILDS)
@@ -28,3 +29,11 @@ def test_msd_under_fmpy_matches_the_analytic_free_response(fmu, fmi):
     s, wd = 0.4, math.sqrt(40 - 0.16)
     expected = math.exp(-s) * (math.cos(wd) + s / wd * math.sin(wd))
     assert result["y"][-1] == pytest.approx(expected, abs=1e-5)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_timer_under_fmpy_flips_its_slope_at_its_time_events(fmu, fmi):
+    # x' = +1 on [0, 0.3), −1 on [0.3, 0.6), +1 on [0.6, 0.9), −1 after: x(1) = 0.2 m
+    result = fmpy.simulate_fmu(fmu("timer", fmi), fmi_type="ModelExchange", stop_time=1.0,
+                               output=["y"])
+    assert result["y"][-1] == pytest.approx(0.2, abs=1e-6)
