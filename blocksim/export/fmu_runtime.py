@@ -6,7 +6,9 @@ exported input from a HeldInput block whose value lives in the run's discrete st
 and `step(t, h, inputs)` runs the diagram from t to t + h with the inputs held,
 continuing from the state the last step left: the integrator restarts at each
 communication point, so on a fixed-step solver whose step divides h the values equal
-one `blocksim run` of the file.
+one `blocksim run` of the file. The defaults a run takes from its span (a variable-step
+solver's max_step, a fixed step's dt without sample times: (t_final − t_start)/50) are
+the file's own run's, not a communication step's.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ class DiagramStepper:
                         if k not in _RUN_KEYS and v is not None}
         self.log = [f"model.{name}" for name in outputs]
         self._compile(start_inputs)
+        self._span_defaults()
         self.state = None
         r = self._run(t0, t0 + 1e-9 * max(1.0, abs(t0)), None)
         self.values = {name: float(np.ravel(r[f"model.{name}"])[0]) for name in outputs}
@@ -62,6 +65,18 @@ class DiagramStepper:
         self.start_inputs = dict(inputs)
         self.slots = {cb.path[len("input_"):]: cb.d_start for cb in self.model.blocks
                       if cb.path.startswith("input_")}
+
+    def _span_defaults(self):
+        sim, o = self.file_model.simulation or {}, self.options
+        if sim.get("t_final") is None:
+            return
+        span = float(sim["t_final"]) - float(sim.get("t_start") or 0.0)
+        from ..solvers import get_solver
+        if get_solver(o.get("solver") or ("rk4" if o.get("dt") else "rk45")).fixed_step:
+            if o.get("dt") is None and not self.model.rates:
+                o["dt"] = span / 50
+        elif o.get("max_step") is None:
+            o["max_step"] = span / 50
 
     def _run(self, t0, t1, state):
         from ..run.simulate import simulate
