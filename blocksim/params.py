@@ -194,10 +194,13 @@ class Function(Kind):
 
 
 class Data(Kind):
-    """Structured data (lists, mappings) taken as given; `check` may validate it."""
+    """Structured data (lists, mappings) taken as given; `check` may validate it.
+    values_evaluated=True: a mapping whose values a diagram file may write as
+    expressions of its parameters (an FMU's parameters: {k: 2 * k0})."""
 
-    def __init__(self, check=None, description="data"):
+    def __init__(self, check=None, description="data", values_evaluated=False):
         self.check, self.description = check, description
+        self.values_evaluated = values_evaluated
 
     def convert(self, value):
         return self.check(value) if self.check else value

@@ -58,8 +58,10 @@ class FMU(Block):
                  "without one (the block reference's instance) the block has no ports")
     interface = Param(Text(INTERFACES), "auto",
                       "auto (model exchange if offered), co-simulation or model-exchange")
-    parameters = Param(Data(_parameters, "mapping of FMU parameter names to numbers"), None,
-                       "start values of the FMU's parameters, by name")
+    parameters = Param(Data(_parameters, "mapping of FMU parameter names to numbers",
+                            values_evaluated=True), None,
+                       "start values of the FMU's parameters, by name (in a file, numbers "
+                       "or expressions of its parameters)")
     step = Param(Number(min=0, min_exclusive=True, optional=True), None,
                  "co-simulation communication step (s); default: the FMU's own", unit="s")
 

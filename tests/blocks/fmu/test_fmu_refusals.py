@@ -148,3 +148,25 @@ def test_model_description_with_a_doctype_is_refused(fmu, tmp_path):
     path = _rezip(fmu("msd", 3, ("me", "cs")), tmp_path / "doctype.fmu", change)
     assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: modelDescription.xml "
                               f"declares a DOCTYPE; refused")
+
+
+def test_fmu_parameters_in_a_file_are_expressions_of_its_parameters(fmu, tmp_path):
+    import shutil
+    shutil.copy(fmu("msd", 3, ("me", "cs")), tmp_path / "msd.fmu")
+    (tmp_path / "d.yaml").write_text(
+        "parameters: {k0: 10.0}\n"
+        "blocks:\n  plant: {type: FMU, path: msd.fmu, parameters: {k: 2 * k0, m: 3}}\n")
+    d = blocksim.load(tmp_path / "d.yaml", {"k0": 7.0})
+    assert d.blocks["plant"].spec.start_values == [(1, 14.0), (0, 3.0)]   # k, m (msd.c)
+    blocksim.dump(d, tmp_path / "again.yaml")   # the text is kept, and gives the same
+    assert "parameters: {k: 2 * k0, m: 3}" in (tmp_path / "again.yaml").read_text()
+    again = blocksim.load(tmp_path / "again.yaml", {"k0": 7.0})
+    assert again.blocks["plant"].spec.start_values == [(1, 14.0), (0, 3.0)]
+    (tmp_path / "bad.yaml").write_text(
+        "parameters: {k0: 10.0}\n"
+        "blocks:\n  plant: {type: FMU, path: msd.fmu, parameters: {k: 2 * k1}}\n")
+    with pytest.raises(BlocksimError) as info:
+        blocksim.load(tmp_path / "bad.yaml")
+    assert str(info.value) == (f"{tmp_path / 'bad.yaml'}:3: block 'plant' (FMU) parameter "
+                               f"'parameters': unknown name 'k1' in expression '2 * k1'. Did "
+                               f"you mean 'k0'?")
