@@ -72,6 +72,10 @@ class FmuSpec:
                 from blocksim.errors import did_you_mean
                 raise FmuRefused(f"{path} has no parameter '{name}'."
                                  + did_you_mean(name, self.parameter_names))
+            if variables[name].type not in REAL_TYPES:
+                raise FmuRefused(f"{path}: parameter '{name}' is of type "
+                                 f"{variables[name].type}; blocksim sets real (Float64/Real) "
+                                 f"parameters only")
             self.start_values.append((variables[name].valueReference, float(value)))
         cs = d.coSimulation
         default = d.defaultExperiment.stepSize if d.defaultExperiment else None
