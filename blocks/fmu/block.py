@@ -148,8 +148,7 @@ class FMU(Block):
         return self._call("to initialise", t, fmu.states, self.spec.n_states), np.array([key])
 
     def _read_outputs(self, t, fmu):
-        vrs = [p.vr for p in self.spec.outputs]
-        return self._call("to give its outputs", t, fmu.get, vrs, int(self.out_slices[-1]))
+        return self._call("to give its outputs", t, fmu.get, self.spec.outputs)
 
     def _split(self, values):
         outs = [np.asarray(values[a:b]).reshape(p.shape) if p.shape else float(values[a])
@@ -169,7 +168,7 @@ class FMU(Block):
         """Model exchange: output port k at the point (its own feedthrough)."""
         fmu = self._at(t, u, x, d, "to give its outputs")
         p = self.spec.outputs[k]
-        value = self._call("to give its outputs", t, fmu.get, [p.vr], p.size)
+        value = self._call("to give its outputs", t, fmu.get, [p])
         return value.reshape(p.shape) if p.shape else float(value[0])
 
     def derivatives(self, t, u, x, d):
@@ -188,11 +187,11 @@ class FMU(Block):
         """The implicit solvers take the FMU's directional derivatives where it has them."""
         spec = self.spec
         return (spec is not None and spec.directional
-                and not any(p.shape for p in spec.inputs + spec.outputs))
+                and all(p.real and not p.shape for p in spec.inputs + spec.outputs))
 
     def jacobian(self, t, u, x, d):
         """(A, B, C, D) from the FMU's directional derivatives where it provides them (for
-        scalar ports), else None: the engine differentiates the callbacks."""
+        real scalar ports), else None: the engine differentiates the callbacks."""
         spec = self.spec
         if not self.solver_jacobian():
             return None

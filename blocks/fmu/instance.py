@@ -20,6 +20,8 @@ from ctypes import POINTER, byref, c_double
 
 import numpy as np
 
+from .spec import REAL_TYPES
+
 MAX_LIVE = 64
 
 _live: OrderedDict[int, Instance] = OrderedDict()
@@ -108,8 +110,8 @@ class Instance:
         fmu, spec = self.fmu, self.spec
         if not self.fmi3:
             fmu.setupExperiment(startTime=t0)
-        for vr, value in spec.start_values:
-            self._set([vr], [value])
+        for (vr, value), kind in zip(spec.start_values, spec.start_types):
+            self._set(kind, [vr], [value])
         self.call(fmu.enterInitializationMode, *(() if not self.fmi3 else (None, t0)))
         self.call(fmu.exitInitializationMode)
         if spec.interface == "model-exchange":
@@ -142,25 +144,52 @@ class Instance:
                                f"{_STATUS.get(exc.status, exc.status)}: {said}") from None
 
     # ---- values ----------------------------------------------------------------
-    def _set(self, vrs, values) -> None:
-        if self.fmi3:
-            self.call(self.fmu.setFloat64, list(vrs), list(values))
-        else:
-            self.call(self.fmu.setReal, list(vrs), list(values))
+    def _function(self, verb: str, kind: str):
+        """FMPy's get/set function of FMI type `kind` (fmi2 Real/Integer/Boolean, fmi3
+        Float64/Int32/.../Boolean)."""
+        if not self.fmi3:
+            kind = "Real" if kind in REAL_TYPES else kind
+        return getattr(self.fmu, verb + kind)
 
-    def get(self, vrs, count: int) -> np.ndarray:
-        if self.fmi3:
-            return np.array(self.call(self.fmu.getFloat64, list(vrs), count), dtype=float)
-        return np.array(self.call(self.fmu.getReal, list(vrs)), dtype=float)
+    def _set(self, kind: str, vrs, values) -> None:
+        if kind in REAL_TYPES:
+            values = [float(v) for v in values]
+        elif kind == "Boolean":
+            values = [bool(v != 0) for v in values]
+        else:   # an integer type: the signal rounded
+            values = [int(round(float(v))) for v in values]
+        self.call(self._function("set", kind), list(vrs), values)
+
+    def _get(self, kind: str, vrs, count: int) -> np.ndarray:
+        function = self._function("get", kind)
+        values = self.call(function, list(vrs), count) if self.fmi3 else \
+            self.call(function, list(vrs))
+        return np.array(values, dtype=float)
+
+    def get(self, ports) -> np.ndarray:
+        """The values of `ports` (spec Ports), flattened and concatenated, as floats."""
+        sizes = [p.size for p in ports]
+        starts = np.cumsum([0] + sizes)
+        out = np.zeros(int(starts[-1]))
+        for kind in dict.fromkeys(p.type for p in ports):   # one call per type
+            chosen = [k for k, p in enumerate(ports) if p.type == kind]
+            values = self._get(kind, [ports[k].vr for k in chosen],
+                               sum(sizes[k] for k in chosen))
+            at = 0
+            for k in chosen:
+                out[starts[k]:starts[k + 1]] = values[at:at + sizes[k]]
+                at += sizes[k]
+        return out
 
     def set_inputs(self, u, ports) -> None:
-        vrs, values = [], []
+        given = {}
         for value, port in zip(u, ports):
             if port is not None:
+                vrs, values = given.setdefault(port.type, ([], []))
                 vrs.append(port.vr)
                 values.extend(np.ravel(value))
-        if vrs:
-            self._set(vrs, values)
+        for kind, (vrs, values) in given.items():
+            self._set(kind, vrs, values)
 
     def set_point(self, t: float, u, ports, x) -> None:
         """Model exchange: the time, the inputs given (None in `ports`: skip) and states."""

@@ -13,17 +13,26 @@ from dataclasses import dataclass
 from .archive import FmuRefused, open_fmu
 
 REAL_TYPES = ("Real", "Float64", "Float32")
+INTEGER_TYPES = ("Integer", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64",
+                 "UInt64")
+VALUE_TYPES = REAL_TYPES + INTEGER_TYPES + ("Boolean",)   # what blocksim connects and sets
 
 
 @dataclass(frozen=True)
 class Port:
-    """An FMU input or output: name, value reference, shape, unit, description."""
+    """An FMU input or output: name, value reference, shape, unit, description, and its
+    FMI type (a signal is a float: an integer or boolean port rounds or tests it ≠ 0)."""
     name: str
     vr: int
     shape: tuple
     unit: str
     doc: str
     depends_on: tuple | None = None   # outputs: the input names it reads (None: all)
+    type: str = "Float64"
+
+    @property
+    def real(self) -> bool:
+        return self.type in REAL_TYPES
 
     @property
     def size(self) -> int:
@@ -66,17 +75,23 @@ class FmuSpec:
         self.x0 = [_start(u.variable.derivative) for u in d.derivatives] if self.n_states else []
         self.parameter_names = [v.name for v in d.modelVariables
                                 if v.causality == "parameter" and v.variability != "constant"]
-        self.start_values = []
+        self.start_values, self.start_types = [], []
         for name, value in parameters.items():
             if name not in self.parameter_names:
                 from blocksim.errors import did_you_mean
                 raise FmuRefused(f"{path} has no parameter '{name}'."
                                  + did_you_mean(name, self.parameter_names))
-            if variables[name].type not in REAL_TYPES:
-                raise FmuRefused(f"{path}: parameter '{name}' is of type "
-                                 f"{variables[name].type}; blocksim sets real (Float64/Real) "
-                                 f"parameters only")
+            kind = variables[name].type
+            if kind not in VALUE_TYPES:
+                raise FmuRefused(f"{path}: parameter '{name}' is of type {kind}; blocksim "
+                                 f"sets real, integer and boolean parameters only")
+            if kind not in REAL_TYPES and not (float(value).is_integer() and (
+                    kind != "Boolean" or value in (0, 1))):
+                raise FmuRefused(f"{path}: parameter '{name}' is of type {kind}: give "
+                                 f"{'0 or 1' if kind == 'Boolean' else 'a whole number'}, "
+                                 f"not {value!r}")
             self.start_values.append((variables[name].valueReference, float(value)))
+            self.start_types.append(kind)
         cs = d.coSimulation
         default = d.defaultExperiment.stepSize if d.defaultExperiment else None
         self.step = step if step is not None else (float(default) if default else None)
@@ -86,14 +101,14 @@ class FmuSpec:
         self.can_vary_step = bool(cs and cs.canHandleVariableCommunicationStepSize)
 
     def _port(self, v, deps=None) -> Port:
-        if v.type not in REAL_TYPES:
+        if v.type not in VALUE_TYPES:
             raise FmuRefused(f"{self.path}: {v.causality} '{v.name}' is of type {v.type}; "
-                             f"blocksim connects real (Float64/Real) ports only")
+                             f"blocksim connects real, integer and boolean ports only")
         shape = tuple(int(dim.start) if dim.start is not None else int(
             _start(dim.variable)) for dim in (v.dimensions or ()))
         return Port(v.name, v.valueReference, shape, v.unit or
                     (v.declaredType.unit if v.declaredType is not None else "") or "",
-                    v.description or "", deps)
+                    v.description or "", deps, v.type)
 
     def __reduce__(self):
         return (FmuSpec, self.settings)

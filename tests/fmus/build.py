@@ -77,10 +77,13 @@ TIMER = dict(
         ("x", 2, "local", "continuous", 0.0, "m", None),
         ("der(x)", 3, "local", "continuous", None, "m/s", 2),
         ("level", 4, "local", "discrete", 1.0, "m/s", None),
-        ("flips", 5, "local", "discrete", 0.0, "1", None),
+        ("flips", 5, "output", "discrete", None, "1", None),
         ("y", 6, "output", "continuous", None, "m", None),
+        ("run", 7, "input", "discrete", True, "1", None),
+        ("limit", 8, "parameter", "fixed", 0, "1", None),
     ],
-    dependencies={6: [2], 3: []},
+    types={5: "Integer", 7: "Boolean", 8: "Integer"},   # the others are Real / Float64
+    dependencies={6: [2], 5: [], 3: [7]},
     event_indicators=[],
     stop_time=1.0, step=1e-2)
 
@@ -163,16 +166,19 @@ def model_description(model: str, fmi: int, interfaces: tuple[str, ...],
             attrs += ' initial="exact"' if causality != "input" else ""
         elif causality == "output" or der is not None:
             attrs += ' initial="calculated"'
+        kind = spec.get("types", {}).get(vr, "Real")
+        text = ("true" if start else "false") if kind == "Boolean" else repr(start)
         if fmi == 2:
-            real = f'unit={quoteattr(unit)}'
-            real += f' start="{start!r}"' if start is not None else ""
+            real = f'unit={quoteattr(unit)}' if kind == "Real" else ""
+            real += f' start="{text}"' if start is not None else ""
             real += f' derivative="{index[der]}"' if der is not None else ""
-            lines.append(f"    <ScalarVariable {attrs}><Real {real}/></ScalarVariable>")
+            lines.append(f"    <ScalarVariable {attrs}><{kind} {real.strip()}/></ScalarVariable>")
         else:
-            attrs += f' unit={quoteattr(unit)}'
-            attrs += f' start="{start!r}"' if start is not None else ""
+            attrs += f' unit={quoteattr(unit)}' if kind == "Real" else ""
+            attrs += f' start="{text}"' if start is not None else ""
             attrs += f' derivative="{der}"' if der is not None else ""
-            lines.append(f"    <Float64 {attrs}/>")
+            tag = {"Real": "Float64", "Integer": "Int32"}.get(kind, kind)
+            lines.append(f"    <{tag} {attrs}/>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     outputs = [v[1] for v in spec["variables"] if v[2] == "output"]

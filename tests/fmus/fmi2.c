@@ -74,20 +74,35 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     for (size_t i = 0; i < n; i++) s->v[vr[i]] = value[i];
     return fmi2OK;
 }
+/* Integer and Boolean variables are held as doubles too (whole numbers, 0 or 1). */
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK;
+    Instance *s = c;
+    if (check_vr(s, vr, n) != fmi2OK) return fmi2Error;
+    calc(s->v);
+    for (size_t i = 0; i < n; i++) v[i] = (fmi2Integer)s->v[vr[i]];
+    return fmi2OK;
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK;
+    Instance *s = c;
+    if (check_vr(s, vr, n) != fmi2OK) return fmi2Error;
+    calc(s->v);
+    for (size_t i = 0; i < n; i++) v[i] = s->v[vr[i]] != 0.0 ? fmi2True : fmi2False;
+    return fmi2OK;
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
     (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK;
 }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
-    (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK;
+    Instance *s = c;
+    if (check_vr(s, vr, n) != fmi2OK) return fmi2Error;
+    for (size_t i = 0; i < n; i++) s->v[vr[i]] = (double)v[i];
+    return fmi2OK;
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
-    (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK;
+    Instance *s = c;
+    if (check_vr(s, vr, n) != fmi2OK) return fmi2Error;
+    for (size_t i = 0; i < n; i++) s->v[vr[i]] = v[i] ? 1.0 : 0.0;
+    return fmi2OK;
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
     (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK;

@@ -86,6 +86,50 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     return fmi3OK;
 }
 
+/* Int32 and Boolean variables are held as doubles too (whole numbers, 0 or 1). */
+fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                        fmi3Int32 value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    calc(s->v);
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        value[i] = (fmi3Int32)s->v[vr[i]];
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                        const fmi3Int32 value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        s->v[vr[i]] = (double)value[i];
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                          fmi3Boolean value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    calc(s->v);
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        value[i] = s->v[vr[i]] != 0.0 ? fmi3True : fmi3False;
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                          const fmi3Boolean value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        s->v[vr[i]] = value[i] ? 1.0 : 0.0;
+    }
+    return fmi3OK;
+}
+
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[],
                                         size_t nu, const fmi3ValueReference knowns[],
                                         size_t nk, const fmi3Float64 seed[], size_t nseed,

@@ -8,12 +8,10 @@ int fmi3ExitConfigurationMode(void) { return 3; }
 int fmi3FreeFMUState(void) { return 3; }
 int fmi3GetAdjointDerivative(void) { return 3; }
 int fmi3GetBinary(void) { return 3; }
-int fmi3GetBoolean(void) { return 3; }
 int fmi3GetClock(void) { return 3; }
 int fmi3GetFMUState(void) { return 3; }
 int fmi3GetFloat32(void) { return 3; }
 int fmi3GetInt16(void) { return 3; }
-int fmi3GetInt32(void) { return 3; }
 int fmi3GetInt64(void) { return 3; }
 int fmi3GetInt8(void) { return 3; }
 int fmi3GetIntervalDecimal(void) { return 3; }
@@ -32,12 +30,10 @@ int fmi3InstantiateScheduledExecution(void) { return 3; }
 int fmi3SerializeFMUState(void) { return 3; }
 int fmi3SerializedFMUStateSize(void) { return 3; }
 int fmi3SetBinary(void) { return 3; }
-int fmi3SetBoolean(void) { return 3; }
 int fmi3SetClock(void) { return 3; }
 int fmi3SetFMUState(void) { return 3; }
 int fmi3SetFloat32(void) { return 3; }
 int fmi3SetInt16(void) { return 3; }
-int fmi3SetInt32(void) { return 3; }
 int fmi3SetInt64(void) { return 3; }
 int fmi3SetInt8(void) { return 3; }
 int fmi3SetIntervalDecimal(void) { return 3; }

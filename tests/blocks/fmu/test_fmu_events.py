@@ -15,7 +15,9 @@ T = 0.3   # s, the timer's default period
 
 def _timer(path, t_final=1.0, parameters=None, **options):
     d = Diagram("timer")
+    d.add("run", blocks.Constant(1.0))   # the timer's Boolean input: true
     d.add("timer", blocks.FMU(path, parameters=parameters or {}))
+    d.connect("run", "timer.run")
     return blocksim.simulate(d, t_final=t_final, **options)
 
 

@@ -172,28 +172,27 @@ def test_fmu_parameters_in_a_file_are_expressions_of_its_parameters(fmu, tmp_pat
                                f"you mean 'k0'?")
 
 
-# the MSD's variables retyped in its model description: (FMI, variable, its XML, retyped)
+# the MSD's variables retyped as strings in its model description: {(FMI, variable): (its
+# XML, retyped)}
 RETYPED = {
     (2, "a"): ('variability="continuous" initial="calculated"><Real unit="m/s2"/>',
-               'variability="discrete" initial="calculated"><Integer/>'),
+               'variability="discrete" initial="calculated"><String/>'),
     (2, "F"): ('causality="input" variability="continuous"><Real unit="N" start="0.0"/>',
-               'causality="input" variability="discrete"><Boolean start="false"/>'),
-    (2, "k"): ('<Real unit="N/m" start="40.0"/>', '<Integer start="40"/>'),
+               'causality="input" variability="discrete"><String start=""/>'),
+    (2, "k"): ('<Real unit="N/m" start="40.0"/>', '<String start="40"/>'),
     (3, "a"): ('<Float64 name="a" valueReference="9" causality="output" variability='
                '"continuous" initial="calculated" unit="m/s2"/>',
-               '<Int32 name="a" valueReference="9" causality="output" variability="discrete" '
+               '<String name="a" valueReference="9" causality="output" variability="discrete" '
                'initial="calculated"/>'),
     (3, "F"): ('<Float64 name="F" valueReference="3" causality="input" variability='
                '"continuous" unit="N" start="0.0"/>',
-               '<Boolean name="F" valueReference="3" causality="input" variability="discrete" '
-               'start="false"/>'),
+               '<String name="F" valueReference="3" causality="input" variability="discrete">'
+               '<Start value=""/></String>'),
     (3, "k"): ('<Float64 name="k" valueReference="1" causality="parameter" variability="fixed" '
                'initial="exact" unit="N/m" start="40.0"/>',
-               '<Int32 name="k" valueReference="1" causality="parameter" variability="fixed" '
-               'initial="exact" start="40"/>'),
+               '<String name="k" valueReference="1" causality="parameter" variability="fixed" '
+               'initial="exact"><Start value="40"/></String>'),
 }
-TYPE_NAMES = {(2, "a"): "Integer", (2, "F"): "Boolean", (2, "k"): "Integer",
-              (3, "a"): "Int32", (3, "F"): "Boolean", (3, "k"): "Int32"}
 
 
 def _retyped(fmu, tmp_path, fmi, name):
@@ -209,20 +208,20 @@ def _retyped(fmu, tmp_path, fmi, name):
 
 @pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("name,causality", [("a", "output"), ("F", "input")])
-def test_integer_and_boolean_ports_are_refused_naming_the_variable(fmu, tmp_path, fmi, name,
-                                                                    causality):
+def test_string_ports_are_refused_naming_the_variable(fmu, tmp_path, fmi, name, causality):
+    # integer and boolean ports are connected (test_fmu_ports.py); strings are not
     path = _retyped(fmu, tmp_path, fmi, name)
     assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: {causality} '{name}' is "
-                              f"of type {TYPE_NAMES[fmi, name]}; blocksim connects real "
-                              f"(Float64/Real) ports only")
+                              f"of type String; blocksim connects real, integer and boolean "
+                              f"ports only")
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_an_integer_parameter_given_is_refused_naming_it(fmu, tmp_path, fmi):
+def test_a_string_parameter_given_is_refused_naming_it(fmu, tmp_path, fmi):
     path = _retyped(fmu, tmp_path, fmi, "k")
-    blocks.FMU(path, parameters={"m": 2.0})   # the real ones are set as before
+    blocks.FMU(path, parameters={"m": 2.0})   # the others are set as before
     with pytest.raises(ParameterError) as info:
         blocks.FMU(path, parameters={"k": 20.0})
     assert str(info.value) == (f"FMU: parameter 'parameters' refused: {path}: parameter 'k' "
-                               f"is of type {TYPE_NAMES[fmi, 'k']}; blocksim sets real "
-                               f"(Float64/Real) parameters only")
+                               f"is of type String; blocksim sets real, integer and boolean "
+                               f"parameters only")
