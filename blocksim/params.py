@@ -30,6 +30,7 @@ class Kind:
     """How a parameter's value is read and checked. `convert` raises ValueError."""
 
     evaluated = False  # True: a text value in a diagram file is an expression
+    values_evaluated = False  # True: so is each text value of a mapping (Data)
 
     def convert(self, value):
         return value

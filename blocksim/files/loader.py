@@ -411,7 +411,7 @@ class _Builder:
             kwargs[pname] = self.value(name, type_name, param, raw, scope,
                                        entry.line_of(pname) if pname in entry else line, where)
             if (param.kind.evaluated and _has_text(raw)) or (
-                    getattr(param.kind, "values_evaluated", False) and isinstance(raw, dict)
+                    param.kind.values_evaluated and isinstance(raw, dict)
                     and _has_text(list(raw.values()))):
                 texts[pname] = plain(raw)
         try:
@@ -472,7 +472,7 @@ class _Builder:
                     self.fail(f"{label}: no object {_kind(raw)} in 'objects'."
                               + did_you_mean(str(raw), scope.objects), scope.file, line)
                 return scope.objects[raw]
-            if getattr(kind, "values_evaluated", False) and isinstance(raw, dict):
+            if kind.values_evaluated and isinstance(raw, dict):
                 return {k: evaluate(v, scope.env) for k, v in raw.items()}
             if isinstance(kind, FilePath) and isinstance(raw, str) and raw.strip():
                 # relative to the file that names it; absolute, so a dump elsewhere still works
