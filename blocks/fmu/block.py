@@ -58,8 +58,10 @@ class FMU(Block):
                  "without one (the block reference's instance) the block has no ports")
     interface = Param(Text(INTERFACES), "auto",
                       "auto (model exchange if offered), co-simulation or model-exchange")
-    parameters = Param(Data(_parameters, "mapping of FMU parameter names to numbers"), None,
-                       "start values of the FMU's parameters, by name")
+    parameters = Param(Data(_parameters, "mapping of FMU parameter names to numbers",
+                            values_evaluated=True), None,
+                       "start values of the FMU's parameters, by name (in a file, numbers "
+                       "or expressions of its parameters)")
     step = Param(Number(min=0, min_exclusive=True, optional=True), None,
                  "co-simulation communication step (s); default: the FMU's own", unit="s")
 
@@ -146,8 +148,7 @@ class FMU(Block):
         return self._call("to initialise", t, fmu.states, self.spec.n_states), np.array([key])
 
     def _read_outputs(self, t, fmu):
-        vrs = [p.vr for p in self.spec.outputs]
-        return self._call("to give its outputs", t, fmu.get, vrs, int(self.out_slices[-1]))
+        return self._call("to give its outputs", t, fmu.get, self.spec.outputs)
 
     def _split(self, values):
         outs = [np.asarray(values[a:b]).reshape(p.shape) if p.shape else float(values[a])
@@ -167,7 +168,7 @@ class FMU(Block):
         """Model exchange: output port k at the point (its own feedthrough)."""
         fmu = self._at(t, u, x, d, "to give its outputs")
         p = self.spec.outputs[k]
-        value = self._call("to give its outputs", t, fmu.get, [p.vr], p.size)
+        value = self._call("to give its outputs", t, fmu.get, [p])
         return value.reshape(p.shape) if p.shape else float(value[0])
 
     def derivatives(self, t, u, x, d):
@@ -182,11 +183,17 @@ class FMU(Block):
             return np.append(z, -1.0)
         return np.append(z, fmu.next_event - t if np.isfinite(fmu.next_event) else 1.0)
 
+    def solver_jacobian(self) -> bool:
+        """The implicit solvers take the FMU's directional derivatives where it has them."""
+        spec = self.spec
+        return (spec is not None and spec.directional
+                and all(p.real and not p.shape for p in spec.inputs + spec.outputs))
+
     def jacobian(self, t, u, x, d):
         """(A, B, C, D) from the FMU's directional derivatives where it provides them (for
-        scalar ports), else None: the engine differentiates the callbacks."""
+        real scalar ports), else None: the engine differentiates the callbacks."""
         spec = self.spec
-        if not spec.directional or any(p.shape for p in spec.inputs + spec.outputs):
+        if not self.solver_jacobian():
             return None
         fmu = self._at(t, u, x, d, "to give its directional derivatives")
         xs, ins = spec.state_vrs, [p.vr for p in spec.inputs]

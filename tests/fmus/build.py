@@ -66,9 +66,28 @@ VANDERPOL = dict(
     ],
     dependencies={5: [1], 3: [2], 4: [1, 2]},
     event_indicators=[],
+    directional=True,   # vanderpol.c's partial() gives fmi*GetDirectionalDerivative
     stop_time=3000.0, step=1.0)
 
-MODELS = {"msd": MSD, "bouncing_ball": BOUNCING_BALL, "vanderpol": VANDERPOL}
+TIMER = dict(
+    description="a ramp whose slope flips at t = T, 2T, ... and which resets at reset_at",
+    variables=[
+        ("T", 0, "parameter", "fixed", 0.3, "s", None),
+        ("reset_at", 1, "parameter", "fixed", 0.0, "m", None),
+        ("x", 2, "local", "continuous", 0.0, "m", None),
+        ("der(x)", 3, "local", "continuous", None, "m/s", 2),
+        ("level", 4, "local", "discrete", 1.0, "m/s", None),
+        ("flips", 5, "output", "discrete", None, "1", None),
+        ("y", 6, "output", "continuous", None, "m", None),
+        ("run", 7, "input", "discrete", True, "1", None),
+        ("limit", 8, "parameter", "fixed", 0, "1", None),
+    ],
+    types={5: "Integer", 7: "Boolean", 8: "Integer"},   # the others are Real / Float64
+    dependencies={6: [2], 5: [], 3: [7]},
+    event_indicators=[],
+    stop_time=1.0, step=1e-2)
+
+MODELS = {"msd": MSD, "bouncing_ball": BOUNCING_BALL, "vanderpol": VANDERPOL, "timer": TIMER}
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 
 
@@ -83,11 +102,14 @@ def fmpy_headers() -> str:
     return os.path.join(os.path.dirname(fmpy.__file__), "c-code")
 
 
-def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) -> str:
-    """Compile and zip the FMU; returns its path. interfaces: ("me",), ("cs",) or both."""
+def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str,
+              directional: bool = True) -> str:
+    """Compile and zip the FMU; returns its path. interfaces: ("me",), ("cs",) or both;
+    directional=False: the model description does not offer the directional derivatives
+    the C code has (the same binary, for comparing with finite differences)."""
     folder = os.path.abspath(folder)   # the compiler runs in this folder, not the caller's
     os.makedirs(folder, exist_ok=True)
-    tag = "mecs" if len(interfaces) == 2 else interfaces[0]
+    tag = ("mecs" if len(interfaces) == 2 else interfaces[0]) + ("" if directional else "_nodd")
     path = os.path.join(folder, f"{model}_fmi{fmi}_{tag}.fmu")
     if os.path.exists(path):
         return path
@@ -97,7 +119,7 @@ def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) ->
         subprocess.run([compiler(), "-std=c99", "-shared", "-fPIC", "-O2", "-I", fmpy_headers(),
                         f'-DMODEL_SOURCE="{model}.c"', *[os.path.join(HERE, s) for s in sources],
                         "-o", library], check=True, cwd=HERE)
-    xml = model_description(model, fmi, interfaces)
+    xml = model_description(model, fmi, interfaces, directional)
     tmp = path + ".part"
     with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("modelDescription.xml", xml)
@@ -106,19 +128,22 @@ def build_fmu(model: str, fmi: int, interfaces: tuple[str, ...], folder: str) ->
     return path
 
 
-def model_description(model: str, fmi: int, interfaces: tuple[str, ...]) -> str:
-    """The modelDescription.xml of `model` for FMI `fmi` (2 or 3)."""
+def model_description(model: str, fmi: int, interfaces: tuple[str, ...],
+                      directional: bool = True) -> str:
+    """The modelDescription.xml of `model` for FMI `fmi` (2 or 3); directional=False
+    leaves out the directional derivatives the model offers."""
     spec = MODELS[model]
     token = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"blocksim-test-{model}")) + "}"
     units = sorted({v[5] for v in spec["variables"]})
     lines = ['<?xml version="1.0" encoding="UTF-8"?>']
     head = (f'<fmiModelDescription fmiVersion="{fmi}.0" modelName="{model}" '
             f'description={quoteattr(spec["description"])} generationTool="blocksim tests" ')
-    lines.append(head + (f'guid="{token}" numberOfEventIndicators="{len(spec["event_indicators"])}">'
+    n_z = len(spec["event_indicators"])
+    lines.append(head + (f'guid="{token}" numberOfEventIndicators="{n_z}">'
                          if fmi == 2 else f'instantiationToken="{token}">'))
     if "me" in interfaces:
         flag = "providesDirectionalDerivative" + ("s" if fmi == 3 else "")
-        offers = f' {flag}="true"' if spec.get("directional") else ""
+        offers = f' {flag}="true"' if spec.get("directional") and directional else ""
         lines.append(f'  <ModelExchange modelIdentifier="{model}"{offers}/>')
     if "cs" in interfaces:
         lines.append(f'  <CoSimulation modelIdentifier="{model}" '
@@ -141,16 +166,19 @@ def model_description(model: str, fmi: int, interfaces: tuple[str, ...]) -> str:
             attrs += ' initial="exact"' if causality != "input" else ""
         elif causality == "output" or der is not None:
             attrs += ' initial="calculated"'
+        kind = spec.get("types", {}).get(vr, "Real")
+        text = ("true" if start else "false") if kind == "Boolean" else repr(start)
         if fmi == 2:
-            real = f'unit={quoteattr(unit)}'
-            real += f' start="{start!r}"' if start is not None else ""
+            real = f'unit={quoteattr(unit)}' if kind == "Real" else ""
+            real += f' start="{text}"' if start is not None else ""
             real += f' derivative="{index[der]}"' if der is not None else ""
-            lines.append(f"    <ScalarVariable {attrs}><Real {real}/></ScalarVariable>")
+            lines.append(f"    <ScalarVariable {attrs}><{kind} {real.strip()}/></ScalarVariable>")
         else:
-            attrs += f' unit={quoteattr(unit)}'
-            attrs += f' start="{start!r}"' if start is not None else ""
+            attrs += f' unit={quoteattr(unit)}' if kind == "Real" else ""
+            attrs += f' start="{text}"' if start is not None else ""
             attrs += f' derivative="{der}"' if der is not None else ""
-            lines.append(f"    <Float64 {attrs}/>")
+            tag = {"Real": "Float64", "Integer": "Int32"}.get(kind, kind)
+            lines.append(f"    <{tag} {attrs}/>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     outputs = [v[1] for v in spec["variables"] if v[2] == "output"]

@@ -86,6 +86,50 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     return fmi3OK;
 }
 
+/* Int32 and Boolean variables are held as doubles too (whole numbers, 0 or 1). */
+fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                        fmi3Int32 value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    calc(s->v);
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        value[i] = (fmi3Int32)s->v[vr[i]];
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                        const fmi3Int32 value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        s->v[vr[i]] = (double)value[i];
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3GetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                          fmi3Boolean value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    calc(s->v);
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        value[i] = s->v[vr[i]] != 0.0 ? fmi3True : fmi3False;
+    }
+    return fmi3OK;
+}
+fmi3Status fmi3SetBoolean(fmi3Instance c, const fmi3ValueReference vr[], size_t n,
+                          const fmi3Boolean value[], size_t nv) {
+    Instance *s = c;
+    if (nv != n) return fmi3Error;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] >= NV) return fmi3Error;
+        s->v[vr[i]] = value[i] ? 1.0 : 0.0;
+    }
+    return fmi3OK;
+}
+
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknowns[],
                                         size_t nu, const fmi3ValueReference knowns[],
                                         size_t nk, const fmi3Float64 seed[], size_t nseed,
@@ -104,22 +148,26 @@ fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference
 /* ---- model exchange ---- */
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi3Boolean *term,
                                     fmi3Boolean *nominalsChanged, fmi3Boolean *valuesChanged,
-                                    fmi3Boolean *nextDefined, fmi3Float64 *next) {
+                                    fmi3Boolean *nextDefined, fmi3Float64 *nextTime) {
     Instance *s = c;
-    int changed = on_event(s->v);
+    int changed = on_event(s->v, s->time);
+    double next = next_time(s->v);
     calc(s->v);
     *needUpdate = fmi3False;
     *term = fmi3False;
     *nominalsChanged = fmi3False;
     *valuesChanged = changed ? fmi3True : fmi3False;
-    *nextDefined = fmi3False;
-    *next = 0.0;
+    *nextDefined = next >= 0.0 ? fmi3True : fmi3False;
+    *nextTime = next >= 0.0 ? next : 0.0;
     return fmi3OK;
 }
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) { (void)c; return fmi3OK; }
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noSet, fmi3Boolean *enter,
                                        fmi3Boolean *term) {
-    (void)c; (void)noSet; *enter = fmi3False; *term = fmi3False; return fmi3OK;
+    (void)noSet;
+    *enter = step_event(((Instance *)c)->v) ? fmi3True : fmi3False;
+    *term = fmi3False;
+    return fmi3OK;
 }
 fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 t) { ((Instance *)c)->time = t; return fmi3OK; }
 fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64 x[], size_t nx) {

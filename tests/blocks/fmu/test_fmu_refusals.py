@@ -148,3 +148,80 @@ def test_model_description_with_a_doctype_is_refused(fmu, tmp_path):
     path = _rezip(fmu("msd", 3, ("me", "cs")), tmp_path / "doctype.fmu", change)
     assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: modelDescription.xml "
                               f"declares a DOCTYPE; refused")
+
+
+def test_fmu_parameters_in_a_file_are_expressions_of_its_parameters(fmu, tmp_path):
+    import shutil
+    shutil.copy(fmu("msd", 3, ("me", "cs")), tmp_path / "msd.fmu")
+    (tmp_path / "d.yaml").write_text(
+        "parameters: {k0: 10.0}\n"
+        "blocks:\n  plant: {type: FMU, path: msd.fmu, parameters: {k: 2 * k0, m: 3}}\n")
+    d = blocksim.load(tmp_path / "d.yaml", {"k0": 7.0})
+    assert d.blocks["plant"].spec.start_values == [(1, 14.0), (0, 3.0)]   # k, m (msd.c)
+    blocksim.dump(d, tmp_path / "again.yaml")   # the text is kept, and gives the same
+    assert "parameters: {k: 2 * k0, m: 3}" in (tmp_path / "again.yaml").read_text()
+    again = blocksim.load(tmp_path / "again.yaml", {"k0": 7.0})
+    assert again.blocks["plant"].spec.start_values == [(1, 14.0), (0, 3.0)]
+    (tmp_path / "bad.yaml").write_text(
+        "parameters: {k0: 10.0}\n"
+        "blocks:\n  plant: {type: FMU, path: msd.fmu, parameters: {k: 2 * k1}}\n")
+    with pytest.raises(BlocksimError) as info:
+        blocksim.load(tmp_path / "bad.yaml")
+    assert str(info.value) == (f"{tmp_path / 'bad.yaml'}:3: block 'plant' (FMU) parameter "
+                               f"'parameters': unknown name 'k1' in expression '2 * k1'. Did "
+                               f"you mean 'k0'?")
+
+
+# the MSD's variables retyped as strings in its model description: {(FMI, variable): (its
+# XML, retyped)}
+RETYPED = {
+    (2, "a"): ('variability="continuous" initial="calculated"><Real unit="m/s2"/>',
+               'variability="discrete" initial="calculated"><String/>'),
+    (2, "F"): ('causality="input" variability="continuous"><Real unit="N" start="0.0"/>',
+               'causality="input" variability="discrete"><String start=""/>'),
+    (2, "k"): ('<Real unit="N/m" start="40.0"/>', '<String start="40"/>'),
+    (3, "a"): ('<Float64 name="a" valueReference="9" causality="output" variability='
+               '"continuous" initial="calculated" unit="m/s2"/>',
+               '<String name="a" valueReference="9" causality="output" variability="discrete" '
+               'initial="calculated"/>'),
+    (3, "F"): ('<Float64 name="F" valueReference="3" causality="input" variability='
+               '"continuous" unit="N" start="0.0"/>',
+               '<String name="F" valueReference="3" causality="input" variability="discrete">'
+               '<Start value=""/></String>'),
+    (3, "k"): ('<Float64 name="k" valueReference="1" causality="parameter" variability="fixed" '
+               'initial="exact" unit="N/m" start="40.0"/>',
+               '<String name="k" valueReference="1" causality="parameter" variability="fixed" '
+               'initial="exact"><Start value="40"/></String>'),
+}
+
+
+def _retyped(fmu, tmp_path, fmi, name):
+    old, new = RETYPED[fmi, name]
+
+    def change(member, data):
+        if member == "modelDescription.xml":
+            assert old.encode() in data
+            return member, data.replace(old.encode(), new.encode())
+        return None if member is None else (member, data)
+    return _rezip(fmu("msd", fmi, ("me", "cs")), tmp_path / f"{name}{fmi}.fmu", change)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("name,causality", [("a", "output"), ("F", "input")])
+def test_string_ports_are_refused_naming_the_variable(fmu, tmp_path, fmi, name, causality):
+    # integer and boolean ports are connected (test_fmu_ports.py); strings are not
+    path = _retyped(fmu, tmp_path, fmi, name)
+    assert _refusal(path) == (f"FMU: parameter 'path' refused: {path}: {causality} '{name}' is "
+                              f"of type String; blocksim connects real, integer and boolean "
+                              f"ports only")
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_string_parameter_given_is_refused_naming_it(fmu, tmp_path, fmi):
+    path = _retyped(fmu, tmp_path, fmi, "k")
+    blocks.FMU(path, parameters={"m": 2.0})   # the others are set as before
+    with pytest.raises(ParameterError) as info:
+        blocks.FMU(path, parameters={"k": 20.0})
+    assert str(info.value) == (f"FMU: parameter 'parameters' refused: {path}: parameter 'k' "
+                               f"is of type String; blocksim sets real, integer and boolean "
+                               f"parameters only")
