@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import LinearizationError, SimulationError
 from .interconnect import Points, Wiring, continuous
 from .linearize import Plan, join
 
@@ -28,7 +29,11 @@ def build(model, ctx):
     def jac(t, x):
         S = ctx.major(t, x, no_hits)
         wiring = Wiring(model, n, 0)
-        join(model, ctx, t, x, S, plans, wiring, {})
+        try:
+            join(model, ctx, t, x, S, plans, wiring, {})
+        except LinearizationError as exc:   # its words are linearize's; this is a run
+            raise SimulationError(f"the implicit solver's Jacobian at t = {t:g} s: "
+                                  f"{str(exc).removeprefix('linearize: ')}") from None
         n_s = wiring.n_s
         nowhere = Points(np.zeros((n_s, 0)), np.ones(n_s), np.zeros((0, n_s)),
                          np.zeros((0, n_s)))
