@@ -62,8 +62,7 @@ class AcceleratedRun(_Run):
                                                             model.n_zero_crossings)),
                                      np.empty(model.m0.size))
         self.native_variable = None   # a variable-step solver's own compiled module
-        # a callback's faults, and Refine's rows inside each step: scipy's, in this loop
-        if variable and not self.program.fallbacks and getattr(self, "refine", 1) <= 1:
+        if variable and not self.program.fallbacks:   # a callback's faults: scipy's, here
             self._use_native_solver(recorded)
         self.scope_columns = []
         offset = self.recorder.width
@@ -129,7 +128,7 @@ class AcceleratedRun(_Run):
         self.native_variable = module
         self.native_grid = self.grid if self.grid is not None else np.zeros(0)
         self.variable_buffers = variable_step.buffers(CHUNK, self.row_width, self.model.n_states,
-                                                      self.grid)
+                                                      self.grid, self.refine)
         name, n = self.solver_name, self.model.n_states
 
         def make(minor, t0, x0, t_bound, options):

@@ -48,13 +48,15 @@ def supported(solver_name, options) -> bool:
 
 
 def generate_vsegment(model, recorded, method) -> str:
-    """vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, g, TT, R, X, XD, limit)
-    -> (steps committed, rows written, next grid index, 0 / 1: a step taken and handed
-    back / 2: a failed step handed back, crossings at the last committed step)."""
+    """vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT, R, X,
+    XD, limit) -> (steps committed, rows written, next grid index, 0 / 1: a step taken and
+    handed back / 2: a failed step handed back, crossings at the last committed step).
+    The rows inside a step are at Q[:k] (Q, XD: the buffers of their times and states):
+    the output grid's times, or without a grid Refine's `refine` − 1 evenly spaced ones."""
     advance, dense = f"{method.PREFIX}_advance", f"{method.PREFIX}_dense"
     nz = model.n_zero_crossings
-    lines = ["def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, g, TT, R, X, XD,",
-             "             limit):",
+    lines = ["def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT,",
+             "             R, X, XD, limit):",
              "    n = 0",
              "    m = 0",
              "    handed = 0",
@@ -87,27 +89,37 @@ def generate_vsegment(model, recorded, method) -> str:
     lines += ["        if not isfinite(row.sum()):",
               "            break",
               "        j = m",
+              f"        near = {GRID_TOL!r} * max(1.0, abs(t_new))",
+              "        k = 0",   # Q[:k]: the rows' times inside the step
               "        if gridded:",
-              f"            near = {GRID_TOL!r} * max(1.0, abs(t_new))",
-              "            k = 0",
               "            while gi + k < G.size and G[gi + k] < t_new - near:",
               "                k += 1",
-              "            if j + k + 1 > TT.size or k > XD.shape[0]:",
+              "            if k > Q.size:",
               "                break",
-              "            ok = True",
-              "            if k > 0:",
-              f"                {dense}(W, Ar, G[gi:gi + k], XD, D, M, H, P, FB)",
-              "                for q in range(k):",
-              "                    S, _ = major(G[gi + q], XD[q], hits, hold, D, M, H, P, FB)"]
-    lines += ["                    " + line for line in generate_pack(recorded, "R", "j")]
-    lines += ["                    if not isfinite(R[j].sum()):",
-              "                        ok = False",
-              "                        break",
-              "                    TT[j] = G[gi + q]",
-              "                    X[j] = XD[q]",
-              "                    j += 1",
-              "            if not ok:",
-              "                break",
+              "            Q[:k] = G[gi:gi + k]",
+              "        elif refine > 1:   # output_grid.py's _record_grid: Refine's rows",
+              "            h = (t_new - W[TOLD]) / refine",
+              "            for q in range(1, refine):",
+              "                if W[TOLD] + q * h < t_new - near:",
+              "                    Q[k] = W[TOLD] + q * h",
+              "                    k += 1",
+              "        if j + k + 1 > TT.size:",
+              "            break",
+              "        ok = True",
+              "        if k > 0:",
+              f"            {dense}(W, Ar, Q[:k], XD, D, M, H, P, FB)",
+              "            for q in range(k):",
+              "                S, _ = major(Q[q], XD[q], hits, hold, D, M, H, P, FB)"]
+    lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
+    lines += ["                if not isfinite(R[j].sum()):",
+              "                    ok = False",
+              "                    break",
+              "                TT[j] = Q[q]",
+              "                X[j] = XD[q]",
+              "                j += 1",
+              "        if not ok:",
+              "            break",
+              "        if gridded:",
               "            gi += k",
               "            if gi < G.size and abs(G[gi] - t_new) <= near:",
               "                TT[j] = G[gi]",
@@ -116,8 +128,6 @@ def generate_vsegment(model, recorded, method) -> str:
               "                j += 1",
               "                gi += 1",
               "        else:",
-              "            if j == TT.size:",
-              "                break",
               "            TT[j] = t_new",
               "            R[j] = row",
               "            X[j] = y",
@@ -243,7 +253,7 @@ def run_segment(run, t, x, S, g, buffers):
     for r, n in zip(model.rates, run.next_hit):
         guard = min(guard, r.time_of(n) - 1e-9 * r.period)
     stepper.set_bound(stop)
-    TT, R, X, XD = buffers
+    TT, R, X, XD, Q = buffers
     g0 = g if g is not None else np.zeros(0)
     gridded = run.grid is not None
     arrays = (stepper.W, *stepper.Ar, ctx.discrete, ctx.modes, ctx.held_values.flat)
@@ -251,7 +261,7 @@ def run_segment(run, t, x, S, g, buffers):
     try:
         n, m, grid_next, handed, g_n = stepper.vsegment(
             stepper.W, stepper.Ar, guard, ctx.hits_array(run.nohits), *stepper.passes_args,
-            run.native_grid, run.grid_next, gridded, g0, TT, R, X, XD, TT.size)
+            run.native_grid, run.grid_next, gridded, run.refine, Q, g0, TT, R, X, XD, TT.size)
     except Exception:   # a pass raised (faults: context.py): nothing of this call stands,
         for a, b in zip(arrays, saved):   # the Python loop takes the step with its passes
             a[...] = b
@@ -277,9 +287,10 @@ def run_segment(run, t, x, S, g, buffers):
     return t_n, x_n, ctx.major(t_n, x_n, run.nohits), (g_n if g is not None else None)
 
 
-def buffers(chunk, row_width, n_states, grid):
-    """The segment's row buffers (TT, R, X) and the dense states of a step's grid times."""
-    per_step = 1 if grid is None or len(grid) < 2 else max(1, min(chunk, len(grid)))
+def buffers(chunk, row_width, n_states, grid, refine):
+    """The segment's row buffers (TT, R, X), and the times and dense states of the rows
+    inside a step (XD, Q: the output grid's times, or Refine's)."""
+    inside = (max(1, min(chunk, len(grid))) if grid is not None and len(grid) >= 2
+              else max(1, refine - 1))
     return (np.empty(chunk), np.empty((chunk, row_width)), np.empty((chunk, n_states)),
-            np.empty((per_step, n_states)))
-
+            np.empty((inside, n_states)), np.empty(inside))

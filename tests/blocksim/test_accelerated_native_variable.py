@@ -18,7 +18,7 @@ import pytest
 
 import blocks
 from blocksim import Diagram, simulate
-from blocksim.accelerated import native_radau
+from blocksim.accelerated import native_radau, variable_step
 
 
 def ode(name, expression, x0):
@@ -132,6 +132,40 @@ def test_radau_on_van_der_pol_takes_scipys_steps():
                                atol=1e-8, output_step=10.0)
     assert normal.stats["steps"] > 50   # the slow drift: large steps
     assert_same_solver(normal, accelerated, 1e-6, 1e-8)
+
+
+# the same diagrams x solvers as the fast tests above: their compiled modules (the
+# refine count is an argument of the segment, not in its source)
+@pytest.mark.parametrize("solver, diagram, t_final, atol", [
+    ("rk45", van_der_pol, 0.05, 1e-9), ("radau", robertson, 40.0, 1e-10)])
+def test_refine_rows_are_written_natively_as_the_python_loop_writes_them(
+        solver, diagram, t_final, atol, monkeypatch):
+    # no output grid: Refine's 4 rows a step (the default), from the native segment
+    d, options = diagram(), dict(t_final=t_final, solver=solver, rtol=1e-6, atol=atol)
+    refined = simulate(d, mode="accelerated", **options)
+    steps_only = simulate(d, mode="accelerated", refine=1, **options)
+    n = refined.stats["steps"]
+    assert n == steps_only.stats["steps"]   # the rows inside a step never change the steps
+    assert refined.stats["native_steps"] == steps_only.stats["native_steps"] >= 0.9 * n - 2
+    assert len(refined.t) == 4 * n + 1   # the start, then 3 rows inside each step and its end
+    for got, want in ((refined.t, steps_only.t), (refined.values, steps_only.values),
+                      (refined.states, steps_only.states)):
+        np.testing.assert_array_equal(got[::4], want)   # the step rows, bit for bit
+    # the Python loop's rows (output_grid.py's _record_grid) over the same native steps,
+    # one step a call: the segment's rows are the same bits
+    monkeypatch.setattr(variable_step, "run_segment", lambda run, t, x, S, g, b: (t, x, S, g))
+    python = simulate(d, mode="accelerated", **options)
+    assert python.stats["native_steps"] == 0 and python.stats["steps"] == n
+    np.testing.assert_array_equal(refined.t, python.t)
+    np.testing.assert_array_equal(refined.values, python.values)
+    np.testing.assert_array_equal(refined.states, python.states)
+    # and the normal mode's (scipy's solver, its interpolant): within the tolerance
+    normal = simulate(d, **options)
+    assert abs(normal.stats["steps"] - n) <= 0.05 * n
+    if normal.stats["steps"] == n:
+        np.testing.assert_allclose(refined.t, normal.t, rtol=1e-6)
+        bound = 10 * (1e-6 * np.abs(normal.states).max(axis=0) + atol)
+        assert np.all(np.abs(refined.states - normal.states) <= bound)
 
 
 def test_the_compiled_lu_solves_as_scipys():
