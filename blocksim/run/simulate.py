@@ -184,10 +184,12 @@ class _Run(EventHandling, GridRecording):
         if choice is None or choice is False:
             return None
         if choice is True or choice == "auto":
-            pattern = self.model.jacobian_sparsity()
             n = self.model.n_states
-            if choice == "auto" and (n < 40 or pattern.nnz > 0.3 * n * n):
-                return None   # dense LU is faster than sparse for small or dense systems
+            if choice == "auto" and n < 40:
+                return None   # dense LU is faster than sparse for small systems ...
+            pattern = self.model.jacobian_sparsity()
+            if choice == "auto" and pattern.nnz > 0.3 * n * n:
+                return None   # ... and for dense ones
             return pattern
         return choice
 
