@@ -1,9 +1,9 @@
 """The variable-step solvers' native stepping loop, and the stepper the Python loop drives.
 
-rk23, rk45, dop853 (native_rk.py) and radau (native_radau.py) are scipy's algorithms
-compiled with the diagram: their functions' source goes into a generated module beside
-the diagram's passes, where `minor` is the diagram's compiled pass. `vsegment` takes
-their steps between the Python loop's stops, as a fixed-step segment does
+rk23, rk45, dop853 (native_rk.py), radau (native_radau.py) and bdf (native_bdf.py) are
+scipy's algorithms compiled with the diagram: their functions' source goes into a
+generated module beside the diagram's passes, where `minor` is the diagram's compiled
+pass. `vsegment` takes their steps between the Python loop's stops, as a fixed-step segment does
 (fixed_step.py): after each accepted step the major pass with the modes decided, the
 zero-crossing signals, the logged row (or the output grid's rows from the step's dense
 output, a major pass at each with the modes held), and the per-step work-state updates.
@@ -25,13 +25,13 @@ import numpy as np
 
 from ..solvers.base import Stepper
 from . import native_common as common
-from . import native_radau, native_rk
+from . import native_bdf, native_radau, native_rk
 from .fixed_step import GRID_TOL, _read_crossings
 from .source import generate_pack
 from .updates import step_updaters
 
 METHODS = {"rk23": native_rk, "rk45": native_rk, "dop853": native_rk,
-           "radau": native_radau}
+           "radau": native_radau, "bdf": native_bdf}
 SLOT_NAMES = ("TNOW", "TOLD", "HABS", "TB", "MAXS", "RTOL", "FIRST", "INIT", "NRHS", "NREJ",
               "HPREV", "DENSE", "ORDER")
 FAILURES = {1: "Required step size is less than spacing between numbers.",
@@ -44,7 +44,8 @@ def supported(solver_name, options) -> bool:
     stays scipy's too)."""
     if solver_name not in METHODS:
         return False
-    return solver_name != "radau" or (options.jac is None and options.jac_sparsity is None)
+    return (solver_name not in ("radau", "bdf")
+            or (options.jac is None and options.jac_sparsity is None))
 
 
 def generate_vsegment(model, recorded, method) -> str:

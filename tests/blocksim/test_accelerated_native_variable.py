@@ -1,7 +1,7 @@
-"""The variable-step solvers compiled with the diagram (issue 25 §1): rk23, rk45, dop853
-and radau run scipy's algorithms natively (blocksim/accelerated/native_rk.py,
-native_radau.py). The expected values are the normal mode's, i.e. scipy's own solvers on
-the same diagram (an independent implementation of the same algorithm), and the
+"""The variable-step solvers compiled with the diagram (issue 25 §1): rk23, rk45, dop853,
+radau and bdf run scipy's algorithms natively (blocksim/accelerated/native_rk.py,
+native_radau.py, native_bdf.py). The expected values are the normal mode's, i.e. scipy's
+own solvers on the same diagram (an independent implementation of the same algorithm), and the
 published stiff test problems' reference values (Hairer & Wanner, Solving ODEs II, and
 the Bari test set: Robertson, HIRES, Van der Pol).
 
@@ -132,6 +132,30 @@ def test_radau_on_van_der_pol_takes_scipys_steps():
                                atol=1e-8, output_step=10.0)
     assert normal.stats["steps"] > 50   # the slow drift: large steps
     assert_same_solver(normal, accelerated, 1e-6, 1e-8)
+
+
+# bdf (native_bdf.py, scipy's bdf.py): one problem in the fast tier, the others slow
+@pytest.mark.parametrize("diagram, t_final, rtol, atol, reference", [
+    # Hairer & Wanner II, IV.1, Table 1.2 (Robertson at t = 40)
+    (robertson, 40.0, 1e-6, 1e-10, ([0, 1, 2], [0.7158270687, 9.185534765e-6, 0.2841637457])),
+    # the Bari test set's reference at t = 321.8122 (Mazzia & Magherini, HIRES: y1, y7, y8)
+    pytest.param(hires, 321.8122, 1e-7, 1e-10,
+                 ([0, 6, 7], [0.7371312573325668e-3, 0.2849998395185769e-2,
+                              0.2850001604814231e-2]), marks=pytest.mark.slow),
+    pytest.param(van_der_pol, 300.0, 1e-6, 1e-8, None, marks=pytest.mark.slow)])
+def test_bdf_takes_scipys_steps(diagram, t_final, rtol, atol, reference):
+    normal, accelerated = both(diagram(), t_final=t_final, solver="bdf", rtol=rtol, atol=atol,
+                               output_step=t_final / 10)
+    # measured: the same steps and Jacobians as scipy's BDF on all three (Robertson 155,
+    # HIRES 422, Van der Pol 115); Robertson's Newton iterations differ by rounding in
+    # two evaluations of 394
+    assert accelerated.stats["steps"] == normal.stats["steps"]
+    assert accelerated.stats["jacobian_evaluations"] == normal.stats["jacobian_evaluations"]
+    assert abs(accelerated.stats["rhs_evaluations"] - normal.stats["rhs_evaluations"]) <= 2
+    assert_same_solver(normal, accelerated, rtol, atol)
+    if reference is not None:
+        index, values = reference
+        np.testing.assert_allclose(accelerated.states[-1][index], values, rtol=1e-4)
 
 
 # the same diagrams x solvers as the fast tests above: their compiled modules (the
