@@ -73,6 +73,20 @@ class AcceleratedProgram:
         where = disk_cache.folder()
         self.folder = None if where is None else where.parent    # the compile records'
 
+    @classmethod
+    def of(cls, model, tableau=None, recorded=(), dense_rows=False):
+        """The program for these choices, made once per model and cache folder: its
+        source holds no parameter value, and a model's kernels and their parameters are
+        fixed when it is compiled, so a model's later runs reuse it (generating the
+        source is ~25 ms of the flagship's run)."""
+        where = disk_cache.folder()
+        key = (id(tableau), tuple(s.id for s in recorded), bool(dense_rows),
+               None if where is None else str(where))
+        made = model.__dict__.setdefault("_accelerated_programs", {})
+        if key not in made:   # tableau: a solver class's own, alive while the process is
+            made[key] = cls(model, tableau, recorded, dense_rows)
+        return made[key]
+
     def function(self, name):
         if name in ("segment", "dense_rows"):
             return getattr(self.run_module, name)

@@ -43,8 +43,8 @@ class AcceleratedRun(_Run):
         variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
                     and variable_step.supported(self.solver_name, self.options))
         try:   # dense_rows: also a native variable-step solver's, for a step handed back
-            self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
-                                              and self.grid is not None)
+            self.program = AcceleratedProgram.of(model, tableau, recorded, dense_rows=not
+                                                 self.fixed and self.grid is not None)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
@@ -53,6 +53,7 @@ class AcceleratedRun(_Run):
         labels = list(dict.fromkeys(where for where, _ in self.program.fallbacks))
         if labels:
             warnings.warn(BlocksimWarning(fallback_message(labels)), stacklevel=3)
+        self.lines = self.program.lines   # the compile record's size
         self.row_width = sum(s.size for s in recorded)
         if self.native:
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
@@ -98,11 +99,11 @@ class AcceleratedRun(_Run):
             finally:
                 if self.watch.compiled:
                     compile_record.store(self.program.folder, self.model.name,
-                                         self.program.lines, self.watch.seconds)
+                                         self.lines, self.watch.seconds)
 
     def _compile_starts(self):
         line = compile_record.compile_line(self.model.name, self.program.folder,
-                                           self.program.lines, self.progress)
+                                           self.lines, self.progress)
         if line:   # on stderr even when piped: a long wait is never unexplained
             sys.stderr.write(line)
             sys.stderr.flush()
@@ -124,7 +125,7 @@ class AcceleratedRun(_Run):
         """Step with the variable-step solver compiled with the diagram (variable_step.py)."""
         module, lines = variable_step.build_module(self.program, self.model, self.solver_name,
                                                    recorded)
-        self.program.lines += lines   # the compile record's size
+        self.lines += lines
         self.native_variable = module
         self.native_grid = self.grid if self.grid is not None else np.zeros(0)
         self.variable_buffers = variable_step.buffers(CHUNK, self.row_width, self.model.n_states,
