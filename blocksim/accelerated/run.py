@@ -42,9 +42,12 @@ class AcceleratedRun(_Run):
         self.native = tableau is not None
         variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
                     and variable_step.supported(self.solver_name, self.options))
-        try:   # dense_rows: also a native variable-step solver's, for a step handed back
+        # dense_rows: scipy's variable steps' grid rows (a native solver's are its
+        # segment's, and a step it hands back takes the compiled major a row: no compile)
+        try:
             self.program = AcceleratedProgram.of(model, tableau, recorded, dense_rows=not
-                                                 self.fixed and self.grid is not None)
+                                                 self.fixed and self.grid is not None
+                                                 and not variable)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
