@@ -133,7 +133,7 @@ class AcceleratedWriter(_Writer):
         if sig.shape == ():
             self.emit(f"H[{a}] = s{sid}", indent)
         else:
-            self.emit(f"H[{a}:{a + sig.size}] = ravel(s{sid})", indent)
+            self.emit(f"H[{a}:{a + sig.size}] = asarray(s{sid}, dtype=float64).ravel()", indent)
 
     def mode_update(self, cb, feedthrough, indent):
         """As the normal writer's; in `major` (runtime_decide) the pass decides and stores
@@ -302,7 +302,8 @@ def generate_pack(signals, target="R", row=None) -> list[str]:
         if sig.shape == ():
             lines.append(f"{at}{offset}] = S[{sig.id}]")
         else:
-            lines.append(f"{at}{offset}:{offset + sig.size}] = ravel(S[{sig.id}])")
+            lines.append(f"{at}{offset}:{offset + sig.size}] = "
+                         f"asarray(S[{sig.id}], dtype=float64).ravel()")   # or a tuple
         offset += sig.size
     return lines
 

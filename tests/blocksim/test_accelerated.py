@@ -169,6 +169,34 @@ def test_a_zero_crossing_and_a_mode():
     assert accelerated["y.out"][-1] == pytest.approx(0.0, abs=1e-9)   # 2 − 2
 
 
+def pair_out(t, u, x, d):
+    return 1.0 * x, 2.0 * x   # a vector output as a tuple (as a hydraulic chamber's cavities)
+
+
+def pair_rates(t, u, x, d):
+    return -x
+
+
+class Pair(Block):
+    """x' = −x with the output (x, 2x), its kernel returning a tuple."""
+
+    def setup(self):
+        self.add_output("out", shape=(2,), feedthrough=False)
+        self.add_continuous_state(1.0)
+        self.add_kernel("outputs", pair_out)
+        self.add_kernel("derivatives", pair_rates)
+
+
+def test_a_kernel_returning_its_vector_output_as_a_tuple_compiles():
+    d = Diagram("pair")
+    d.add("p", Pair())
+    normal, accelerated = both(d, t_final=1.0, solver="rk4", dt=0.01)
+    assert accelerated.stats["mode"] == "accelerated"   # the finiteness check sums a tuple
+    assert_same(normal, accelerated)
+    # x = e^(−t): rk4 at 0.01 s is within 1e-9 of it
+    assert accelerated["p.out"][-1] == pytest.approx([np.exp(-1.0), 2 * np.exp(-1.0)], rel=1e-9)
+
+
 class Doubler(Block):
     """A user's block without a kernel: its method runs in Python in both modes."""
 
