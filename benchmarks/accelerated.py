@@ -62,7 +62,8 @@ def speed_row(name, diagram, rhs, y0, t_final, signal, index):
 
 
 def flagship_row(t_final=120.0):
-    """(hand-written s, accelerated s, their steps, tip difference m, load averages)."""
+    """(hand-written s, accelerated s, their steps, tip difference m, load averages, the
+    accelerated run's fixed cost s: a run of 1 ms, its set-up and rest-state solve)."""
     import warnings
 
     from scipy.integrate import solve_ivp
@@ -75,13 +76,15 @@ def flagship_row(t_final=120.0):
         warnings.simplefilter("ignore")
         simulate(model, t_final=0.1, mode="accelerated")
         w_accel, accel = timed(lambda: simulate(model, t_final=t_final, mode="accelerated"))
+        w_fixed = min(timed(lambda: simulate(model, t_final=1e-3, mode="accelerated"))[0]
+                      for _ in range(3))
     ref = HatReference(seed=1)
     w_hand, sol = timed(lambda: solve_ivp(ref, (0.0, t_final), accel.states[0], method="Radau",
                                           rtol=1e-6, atol=1e-6, max_step=t_final / 50,
                                           t_eval=grid))
     tip = np.max(np.abs(ref.tip(sol.y.T) - accel["arm.tip"]))
     return w_hand, w_accel, accel.stats["steps"], accel.stats["native_steps"], tip, \
-        os.getloadavg()
+        os.getloadavg(), w_fixed
 
 
 def first_run_seconds(cache):
@@ -107,11 +110,12 @@ def main(quick=False):
     for name, wn, wo, wa, diff, err in rows:
         print(f"{name:26s} {wn:8.3f} {wo:9.3f} {wa:8.3f} {wo / wn:9.2f} {wa / wn:9.3f} "
               f"{wo / wa:12.1f} {diff:8.1e} {err:8.1e}")
-    w_hand, w_accel, steps, native, tip, load = flagship_row(120.0 * scale)
+    w_hand, w_accel, steps, native, tip, load, fixed = flagship_row(120.0 * scale)
     print(f"{'HAT ' + format(120 * scale, 'g') + ' s, radau rtol 1e-6':26s} {w_hand:8.3f} "
           f"{'-':>9s} {w_accel:8.3f} {'-':>9s} {w_accel / w_hand:9.3f}   (numpy: the hand-"
-          f"written model under scipy's Radau; {native} of {steps} steps native; tip "
-          f"{tip:.1e} m apart; load average {load[0]:.1f}, {load[1]:.1f})")
+          f"written model under scipy's Radau; {native} of {steps} steps native; fixed cost "
+          f"{fixed:.3f} s (a 1-ms run); tip {tip:.1e} m apart; load average {load[0]:.1f}, "
+          f"{load[1]:.1f})")
     print(f"{'PathSim, MSD rk4 1 ms':26s} in benchmarks/vs_pathsim.py (the same MSD built in "
           f"PathSim, 100 s; `make bench` installs it)")
     with tempfile.TemporaryDirectory() as cache:
