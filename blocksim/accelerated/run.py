@@ -42,9 +42,12 @@ class AcceleratedRun(_Run):
         self.native = tableau is not None
         variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
                     and variable_step.supported(self.solver_name, self.options))
-        try:   # dense_rows: also a native variable-step solver's, for a step handed back
-            self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
-                                              and self.grid is not None)
+        # dense_rows: scipy's variable steps' grid rows (a native solver's are its
+        # segment's, and a step it hands back takes the compiled major a row: no compile)
+        try:
+            self.program = AcceleratedProgram.of(model, tableau, recorded, dense_rows=not
+                                                 self.fixed and self.grid is not None
+                                                 and not variable)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
@@ -53,6 +56,7 @@ class AcceleratedRun(_Run):
         labels = list(dict.fromkeys(where for where, _ in self.program.fallbacks))
         if labels:
             warnings.warn(BlocksimWarning(fallback_message(labels)), stacklevel=3)
+        self.lines = self.program.lines   # the compile record's size
         self.row_width = sum(s.size for s in recorded)
         if self.native:
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
@@ -62,8 +66,7 @@ class AcceleratedRun(_Run):
                                                             model.n_zero_crossings)),
                                      np.empty(model.m0.size))
         self.native_variable = None   # a variable-step solver's own compiled module
-        # a callback's faults, and Refine's rows inside each step: scipy's, in this loop
-        if variable and not self.program.fallbacks and getattr(self, "refine", 1) <= 1:
+        if variable and not self.program.fallbacks:   # a callback's faults: scipy's, here
             self._use_native_solver(recorded)
         self.scope_columns = []
         offset = self.recorder.width
@@ -99,11 +102,11 @@ class AcceleratedRun(_Run):
             finally:
                 if self.watch.compiled:
                     compile_record.store(self.program.folder, self.model.name,
-                                         self.program.lines, self.watch.seconds)
+                                         self.lines, self.watch.seconds)
 
     def _compile_starts(self):
         line = compile_record.compile_line(self.model.name, self.program.folder,
-                                           self.program.lines, self.progress)
+                                           self.lines, self.progress)
         if line:   # on stderr even when piped: a long wait is never unexplained
             sys.stderr.write(line)
             sys.stderr.flush()
@@ -125,11 +128,11 @@ class AcceleratedRun(_Run):
         """Step with the variable-step solver compiled with the diagram (variable_step.py)."""
         module, lines = variable_step.build_module(self.program, self.model, self.solver_name,
                                                    recorded)
-        self.program.lines += lines   # the compile record's size
+        self.lines += lines
         self.native_variable = module
         self.native_grid = self.grid if self.grid is not None else np.zeros(0)
         self.variable_buffers = variable_step.buffers(CHUNK, self.row_width, self.model.n_states,
-                                                      self.grid)
+                                                      self.grid, self.refine)
         name, n = self.solver_name, self.model.n_states
 
         def make(minor, t0, x0, t_bound, options):

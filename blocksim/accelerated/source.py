@@ -133,7 +133,7 @@ class AcceleratedWriter(_Writer):
         if sig.shape == ():
             self.emit(f"H[{a}] = s{sid}", indent)
         else:
-            self.emit(f"H[{a}:{a + sig.size}] = ravel(s{sid})", indent)
+            self.emit(f"H[{a}:{a + sig.size}] = asarray(s{sid}, dtype=float64).ravel()", indent)
 
     def mode_update(self, cb, feedthrough, indent):
         """As the normal writer's; in `major` (runtime_decide) the pass decides and stores
@@ -249,7 +249,9 @@ def generate_major(program):
     done = write_major(w, "def major(t, x, hits, decide, D, M, H, P, FB):")
     signals = "(" + "".join(f"s{s.id}, " for s in model.signals) + ")"
     w.derivatives(done)
-    w.lines += _finite_or_raise([f"s{s.id}" if s.shape == () else f"s{s.id}.sum()"
+    # a kernel's vector output may be a tuple (a hydraulic chamber's cavities)
+    w.lines += _finite_or_raise([f"s{s.id}" if s.shape == () else
+                                 f"asarray(s{s.id}, dtype=float64).sum()"
                                  for s in model.signals] + ["dx.sum()"])
     w.emit(f"return {signals}, dx")
     return "\n".join(w.lines)
@@ -300,7 +302,8 @@ def generate_pack(signals, target="R", row=None) -> list[str]:
         if sig.shape == ():
             lines.append(f"{at}{offset}] = S[{sig.id}]")
         else:
-            lines.append(f"{at}{offset}:{offset + sig.size}] = ravel(S[{sig.id}])")
+            lines.append(f"{at}{offset}:{offset + sig.size}] = "
+                         f"asarray(S[{sig.id}], dtype=float64).ravel()")   # or a tuple
         offset += sig.size
     return lines
 
