@@ -1,69 +1,212 @@
-"""Studies on Dask: the speed-up of 2 workers over 1, and the scheduler's cost per member.
+"""Studies in the accelerated mode: members in batches against member by member (issue 25).
 
-    python benchmarks/sweep.py [--quick]
+    python benchmarks/sweep.py [--quick] [msd] [hat] [thermostat]
 
-Runs 8 flagship members (diagrams/hat.yaml, 4 headings x 2 seeds, 120 s; --quick: 20 s)
-three ways in this script: a plain loop of `simulate` in this process (the baseline), a
-study on a local cluster of 1 worker, and of 2 workers. Each cluster is started before
-its clock starts, so the figures are the study's own cost. Prints a table of wall time,
-time per member, the speed-up over 1 worker (goal ≥ 1.7× on 2 cores) and the overhead
-per member against the plain loop.
+Each case runs the same study twice on one local Dask cluster of 2 worker processes
+(started, and warmed with a short run of the case so that each worker has the compiled
+code loaded, before the clocks start): member by member (`batch=1`: one Dask task a
+member, as studies ran before batches) and in batches (the default batch size). Cases:
+
+* msd: diagrams/msd.yaml, a grid of k x c, 10,000 members x 10 s, rk4 at 1 ms (goal:
+  batches >= 10x member by member, <= 10 s);
+* hat: the flagship sea-state study (studies/hat_sea_states.yaml's grid of headings x
+  seeds), 500 members x 120 s under radau (goal <= 60 s end to end);
+* thermostat: a Monte Carlo of the relay thermostat (modes and zero crossings), 1,000
+  members x 30 s, rk45 (goal: >= 10x member by member).
+
+--quick: msd 1,000 members, hat 10 members x 20 s, thermostat 200 members; the figures
+then stand for themselves, and "scaled" gives the full case's time at the same time per
+member (members / members run).
+
+Anchors, as a knowledgeable user would write the case by hand, run in this process one
+member after another on a subset and scaled to the case's members on 2 cores (time per
+member x members / 2): on the MSD a numba-compiled RHS under scipy's solve_ivp (Radau,
+rtol 1e-6) and numbalsoda's LSODA with a numba cfunc RHS (rtol 1e-6; numbalsoda is in
+the `bench` extra); on the flagship benchmarks/hat_reference.py's hand-written RHS under
+scipy's Radau (rtol 1e-6, as benchmarks/accelerated.py). Printed as one table, ratios
+against the batched study of the same run.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
+import warnings
 
 import numpy as np
 
 import blocksim
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DIAGRAM = os.path.join(HERE, "..", "diagrams", "hat.yaml")
-GRID = {"heading": list(np.linspace(0, np.pi, 4)), "seed": [1, 2]}
-METRICS = {"z_span": "ptp(arm.tip[:, 2])", "force_range": "ptp(human.force[:, 2])"}
+sys.path.insert(0, HERE)
+ROOT = os.path.join(HERE, "..")
+MSD = os.path.join(ROOT, "diagrams", "msd.yaml")
+HAT = os.path.join(ROOT, "diagrams", "hat.yaml")
+WORKERS = 2
+ANCHOR_MEMBERS = {"msd": 200, "hat": 2}
 
 
-def plain_loop(t_final):
+THERMOSTAT = """# T' = -0.45 T + 2.5 r, r a Relay of T (on at 25, off at 23): tests' engine_helpers
+name: thermostat
+blocks:
+  T:      {type: Integrator, x0: 0.0}
+  loss:   {type: Gain, gain: -0.45}
+  relay:  {type: Relay, on_point: 25.0, off_point: 23.0, on_value: 0.0, off_value: 5.0}
+  heater: {type: Gain, gain: 2.5}
+  sum:    {type: Sum, signs: "++"}
+connections:
+  - T -> loss
+  - T -> relay -> heater
+  - loss -> sum.in1
+  - heater -> sum.in2
+  - sum -> T
+log: [T.out]
+"""
+
+
+def thermostat(folder):
+    """The thermostat as a diagram file (a study's source: a file, or a Diagram that pickles)."""
+    path = os.path.join(folder, "thermostat.yaml")
+    with open(path, "w") as f:
+        f.write(THERMOSTAT)
+    return path
+
+
+def cases(quick, folder):
+    """{name: (source, sweep keyword arguments, members, goal)}."""
+    n_msd = 1_000 if quick else 10_000
+    side = int(round(math.sqrt(n_msd)))
+    msd = {"grid": {"k": list(np.linspace(1.0, 10.0, side)),
+                    "c": list(np.linspace(0.1, 1.0, side))},
+           "metrics": {"x_max": "max(x.out)"}, "t_final": 10.0, "solver": "rk4", "dt": 1e-3}
+    headings, seeds = (2, 5) if quick else (5, 100)
+    hat = {"grid": {"heading": list(np.linspace(0, np.pi, headings)),
+                    "seed": list(range(1, seeds + 1))},
+           "metrics": {"z_span": "ptp(arm.tip[:, 2])", "force_range": "ptp(human.force[:, 2])"},
+           "t_final": 20.0 if quick else 120.0}
+    n_th = 200 if quick else 1_000
+    therm = {"samples": {"loss.gain": "uniform(-0.6, -0.3)", "heater.gain": "uniform(2.0, 3.0)"},
+             "n": n_th, "seed": 7, "metrics": {"T_max": "max(T.out)"}, "t_final": 30.0,
+             "solver": "rk45"}
+    return {"msd": (MSD, msd, side * side, "batched >= 10x member by member, <= 10 s"),
+            "hat": (HAT, hat, headings * seeds, "batched <= 60 s (500 x 120 s)"),
+            "thermostat": (thermostat(folder), therm, n_th, "batched >= 10x member by member")}
+
+
+def warm(source, kwargs):
+    """One short accelerated run of the case (compiles or loads its code where it runs)."""
+    options = {k: v for k, v in kwargs.items() if k in ("solver", "dt")}
+    diagram = blocksim.load(source) if isinstance(source, str) else source
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        blocksim.simulate(diagram, t_final=0.05, mode="accelerated", **options)
+
+
+def study_seconds(client, source, kwargs, batch):
     start = time.perf_counter()
-    for heading in GRID["heading"]:
-        for seed in GRID["seed"]:
-            r = blocksim.simulate(blocksim.load(DIAGRAM, {"heading": heading, "seed": seed}),
-                                  t_final=t_final)
-            np.ptp(r["arm.tip"][:, 2])
-    return time.perf_counter() - start
+    study = blocksim.sweep(source, scheduler=client, progress=False, mode="accelerated",
+                           batch=batch, **kwargs)
+    wall = time.perf_counter() - start
+    assert (study.table["status"] == "ok").all(), list(study.table["error"])[:3]
+    return wall, study
 
 
-def on_cluster(workers, t_final):
+def msd_anchors(kwargs, members):
+    """{anchor: s per member} on the first ANCHOR_MEMBERS members of the MSD grid."""
+    import numba
+    from scipy.integrate import solve_ivp
+    points = [(k, c) for k in kwargs["grid"]["k"] for c in kwargs["grid"]["c"]][:members]
+    t_final = kwargs["t_final"]
+
+    @numba.njit
+    def rhs(t, y, m, c, k):
+        return np.array([y[1], (math.sin(t) - c * y[1] - k * y[0]) / m])
+    rhs(0.0, np.zeros(2), 1.0, 0.5, 4.0)
+    out = {}
+    start = time.perf_counter()
+    for k, c in points:
+        solve_ivp(rhs, (0.0, t_final), np.zeros(2), method="Radau", rtol=1e-6, atol=1e-6,
+                  args=(1.0, c, k))
+    out["numba RHS, scipy Radau"] = (time.perf_counter() - start) / len(points)
+    try:
+        from numbalsoda import lsoda, lsoda_sig
+    except ImportError:
+        out["numbalsoda LSODA"] = "not installed (pip install -e '.[bench]')"
+        return out
+
+    @numba.cfunc(lsoda_sig)
+    def cfunc(t, u, du, p):
+        du[0] = u[1]
+        du[1] = (math.sin(t) - p[1] * u[1] - p[2] * u[0]) / p[0]
+    grid = np.linspace(0.0, t_final, int(round(t_final / 1e-3)) + 1)   # rk4's rows
+    start = time.perf_counter()
+    for k, c in points:
+        _, ok = lsoda(cfunc.address, np.zeros(2), grid, data=np.array([1.0, c, k]),
+                      rtol=1e-6, atol=1e-6)
+        assert ok
+    out["numbalsoda LSODA"] = (time.perf_counter() - start) / len(points)
+    return out
+
+
+def hat_anchors(kwargs, members):
+    from scipy.integrate import solve_ivp
+
+    from hat_reference import HatReference
+    t_final = kwargs["t_final"]
+    x0 = blocksim.simulate(blocksim.load(HAT), t_final=0.0).states[0]   # the rest state
+    start = time.perf_counter()
+    for seed in kwargs["grid"]["seed"][:members]:
+        solve_ivp(HatReference(seed=seed), (0.0, t_final), x0, method="Radau", rtol=1e-6,
+                  atol=1e-6, max_step=t_final / 50)
+    return {"hand-written numpy RHS, scipy Radau": (time.perf_counter() - start) / members,
+            "numba RHS, scipy Radau": "not written: the flagship by hand in numba (arm, "
+                                      "sea, 3 valves) is not in the repo",
+            "numbalsoda LSODA": "not written: needs the same hand-written numba RHS"}
+
+
+def main(argv):
+    quick = "--quick" in argv
+    chosen = [a for a in argv if not a.startswith("--")] or ["msd", "hat", "thermostat"]
     from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=workers, threads_per_worker=1, host="127.0.0.1",
+    import tempfile
+    folder = tempfile.mkdtemp(prefix="blocksim-sweep-bench-")
+    table = cases(quick, folder)
+    lines = []
+    with LocalCluster(n_workers=WORKERS, threads_per_worker=1, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster) as client:
-        client.run(lambda: blocksim.load(DIAGRAM))   # warm each worker: imports, arm cache
-        start = time.perf_counter()
-        study = blocksim.sweep(DIAGRAM, grid=GRID, metrics=METRICS, t_final=t_final,
-                               scheduler=client, progress=False)
-        wall = time.perf_counter() - start
-    assert (study.table["status"] == "ok").all(), list(study.table["error"])
-    return wall
-
-
-def main(quick=False):
-    t_final = 20.0 if quick else 120.0
-    n = len(GRID["heading"]) * len(GRID["seed"])
-    blocksim.load(DIAGRAM)                        # warm this process too
-    loop = plain_loop(t_final)
-    one, two = on_cluster(1, t_final), on_cluster(2, t_final)
-    print(f"\n{n} HAT members of {t_final:g} s, {os.cpu_count()} cores\n")
-    print(f"{'run':<22}{'wall s':>9}{'s/member':>10}{'speed-up':>10}{'overhead s/member':>19}")
-    for name, wall in (("plain loop", loop), ("study, 1 worker", one), ("study, 2 workers", two)):
-        speedup = one / wall if name != "plain loop" else float("nan")
-        workers = 2 if "2" in name else 1
-        overhead = (wall * workers - loop) / n if name != "plain loop" else 0.0
-        print(f"{name:<22}{wall:>9.2f}{wall / n:>10.3f}{speedup:>10.2f}{overhead:>19.3f}")
-    print("\nspeed-up: over the 1-worker study; overhead: (wall × workers − plain loop) / members")
+        for name in chosen:
+            source, kwargs, members, goal = table[name]
+            client.run(warm, source, kwargs)
+            warm(source, kwargs)
+            one, _ = study_seconds(client, source, kwargs, batch=1)
+            batched, study = study_seconds(client, source, kwargs, batch=None)
+            anchors = {}
+            if name in ANCHOR_MEMBERS:
+                n = min(ANCHOR_MEMBERS[name], members)
+                anchors = (msd_anchors if name == "msd" else hat_anchors)(kwargs, n)
+            lines.append((name, members, kwargs["t_final"], one, batched, goal, anchors))
+    print(f"\n{WORKERS} workers, {os.cpu_count()} cores, load average "
+          f"{os.getloadavg()[0]:.1f}{' (--quick)' if quick else ''}\n")
+    print("| case | members | member by member s | batched s | speed-up | members/s | goal |")
+    print("|---|---|---|---|---|---|---|")
+    for name, members, t_final, one, batched, goal, _ in lines:
+        print(f"| {name}, {t_final:g} s | {members} | {one:.2f} | {batched:.2f} | "
+              f"{one / batched:.1f}x | {members / batched:.0f} | {goal} |")
+    print("\nanchors (s per member in this process, scaled to the case on 2 cores; ratio: "
+          "batched study / anchor, lower is faster)\n")
+    print("| case | anchor | s per member | scaled s | batched / anchor |")
+    print("|---|---|---|---|---|")
+    for name, members, _, _, batched, _, anchors in lines:
+        for anchor, per in anchors.items():
+            if isinstance(per, str):
+                print(f"| {name} | {anchor} | {per} | | |")
+                continue
+            scaled = per * members / WORKERS
+            print(f"| {name} | {anchor} | {per * 1e3:.2f} ms | {scaled:.2f} | "
+                  f"{batched / scaled:.2f} |")
 
 
 if __name__ == "__main__":
-    main(quick="--quick" in sys.argv)
+    main(sys.argv[1:])

@@ -32,6 +32,8 @@ def add_parser(sub, common, overrides):
                    "its partial result kept (default: the study file's timeout, else none)")
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes "
                    "(default: the cores)")
+    p.add_argument("--batch", type=int, metavar="B", help="members per Dask task (default: "
+                   "from the members and the workers)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler "
                    "(tcp://host:8786), or 'synchronous' (in-process)")
     p.add_argument("--out", metavar="DIR", help="the study's folder (table.parquet, member "
@@ -95,9 +97,9 @@ def cmd_sweep(args):
     spec = settings(args)
     options = spec.pop("options")
     study = sweep(spec.pop("source"), **spec, workers=args.workers, scheduler=args.scheduler,
-                  out=args.out, keep_traces=args.keep_traces, progress=not args.quiet,
-                  fresh=args.fresh, resume=args.resume, allow_outside=args.allow_outside,
-                  **options)
+                  batch=args.batch, out=args.out, keep_traces=args.keep_traces,
+                  progress=not args.quiet, fresh=args.fresh, resume=args.resume,
+                  allow_outside=args.allow_outside, **options)
     table = study.table
     ok = int((table["status"] == "ok").sum())
     print(f"{len(table)} members: {ok} ok, {len(table) - ok} failed"

@@ -26,7 +26,7 @@ from .study import COLUMNS_AFTER, Study
 def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_final=None,
           workers=None, scheduler=None, out=None, keep_traces=False, progress=True,
           overrides=None, units=None, fresh=False, resume=False, allow_outside=False,
-          **simulate_options) -> Study:
+          batch=None, **simulate_options) -> Study:
     """Run `source` (a diagram file, or a Diagram that pickles) once per member.
 
     grid: {name: [values]} (Cartesian product); samples: {name: 'uniform(a, b)'} with `n`
@@ -39,9 +39,12 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
     'tcp://host:port' or a `distributed.Client`. out: the study's folder (folder.py):
     running again with the same out reuses what its members computed, and refuses a
     folder of other settings; fresh=True starts over there, resume=True requires a study
-    there to continue. simulate_options: passed to `simulate()` for every member.
+    there to continue. batch: members per Dask task (batches.py; default: from the
+    members and the workers). simulate_options: passed to `simulate()` for every member.
     """
     _check_scheduler(scheduler)
+    from .batches import batch_size
+    batch_size(1, 1, batch)             # a bad batch= is refused before anything runs
     metric_list = make_metrics(metrics or {})
     options = _options(simulate_options, t_final)
     points = make_members(grid, samples, n, seed)
@@ -79,7 +82,7 @@ def sweep(source, grid=None, samples=None, n=None, seed=None, metrics=None, t_fi
     meta = {"source": source_name, "options": {k: repr(v) for k, v in options.items()},
             "units": _units(base, parameters, metric_list, units), "grid": list(grid or {})}
     try:
-        for row in _execute(todo, scheduler, workers, progress):
+        for row in _execute(todo, scheduler, workers, progress, batch):
             rows[row["member"]] = row
             if folder:
                 write_row(folder, row)
@@ -268,7 +271,7 @@ def _read_row(folder, member):
     return "damaged" if row_format.problem(row, member) else row
 
 
-def _execute(tasks, scheduler, workers, progress):
+def _execute(tasks, scheduler, workers, progress, batch=None):
     """Yield each task's row as it finishes, in whatever order Dask finishes them."""
     from tqdm import tqdm
     bar = tqdm(total=len(tasks), desc="members", unit="member", disable=not progress or not tasks)
@@ -280,14 +283,16 @@ def _execute(tasks, scheduler, workers, progress):
             return
         if not tasks:
             return
-        yield from _on_dask(tasks, scheduler, workers, bar)
+        yield from _on_dask(tasks, scheduler, workers, bar, batch)
     finally:
         bar.close()
 
 
-def _on_dask(tasks, scheduler, workers, bar):
+def _on_dask(tasks, scheduler, workers, bar, batch):
+    """Dask runs batches of members (batches.py); each batch's rows come back together."""
     from distributed import as_completed
 
+    from .batches import batch_size, batches, run_batch
     from .cluster import connect, local_cluster
     with contextlib.ExitStack() as stack:
         if scheduler is None:
@@ -297,18 +302,21 @@ def _on_dask(tasks, scheduler, workers, bar):
             stack.callback(client.close)
         else:
             client = scheduler          # a distributed.Client the caller owns
-        futures = [client.submit(run_member, task, key=f"member-{task.member}", pure=False)
-                   for task in tasks]
-        by_key = {f.key: t for f, t in zip(futures, tasks)}
+        size = batch_size(len(tasks), len(client.scheduler_info().get("workers", {})), batch)
+        groups = batches(tasks, size)
+        futures = [client.submit(run_batch, group, key=f"batch-{group[0].member}", pure=False)
+                   for group in groups]
+        by_key = {f.key: g for f, g in zip(futures, groups)}
         for future in as_completed(futures):
             try:
-                row = future.result()
+                rows = future.result()
             except Exception as exc:  # noqa: BLE001 - a worker lost, a task not unpickled
-                row = row_format.failed_row(by_key[future.key].member,
-                                            f"{type(exc).__name__}: {exc}", retry=True)
+                rows = [row_format.failed_row(task.member, f"{type(exc).__name__}: {exc}",
+                                              retry=True) for task in by_key[future.key]]
             future.release()
-            bar.update()
-            yield row
+            for row in rows:
+                bar.update()
+                yield row
 
 
 def _table(tasks, rows, parameters, metric_list):
