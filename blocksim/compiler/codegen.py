@@ -21,6 +21,7 @@ never in the loop.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import linecache
 
@@ -306,15 +307,23 @@ class _Writer:
                       "    H, D, M, MC = C.held_values, C.discrete, C.modes, C.mode_changed"]
                      + ["    " + line for line in lines] + [f"    return {name}"])
         source = "\n".join(lines) + "\n"
-        filename = f"<blocksim {self.model.name} {name} {next(_counter)}>"
-        linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
         if self.checked:
             self.ns["blame"] = self.model.blame
             self.ns["check"] = self.model.check_value
-        exec(compile(source, filename, "exec"), self.ns)
+        exec(_code(source, f"{self.model.name} {name}"), self.ns)
         fn = self.ns["bind" if bound else name]
         fn.source = source
         return fn
+
+
+@functools.lru_cache(maxsize=256)
+def _code(source: str, label: str):
+    """The code object of a generated pass, compiled once per source text: a study's
+    members that differ only in values generate the same text (the values are in the
+    namespace it runs in, never in the text), and Python's compile is most of the cost."""
+    filename = f"<blocksim {label} {next(_counter)}>"
+    linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+    return compile(source, filename, "exec")
 
 
 def _minor_cone(model):
