@@ -155,7 +155,9 @@ def hat_anchors(kwargs, members):
 
     from hat_reference import HatReference
     t_final = kwargs["t_final"]
-    x0 = blocksim.simulate(blocksim.load(HAT), t_final=0.0).states[0]   # the rest state
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        x0 = blocksim.simulate(blocksim.load(HAT), t_final=0.05).states[0]   # the rest state
     start = time.perf_counter()
     for seed in kwargs["grid"]["seed"][:members]:
         solve_ivp(HatReference(seed=seed), (0.0, t_final), x0, method="Radau", rtol=1e-6,
@@ -174,6 +176,10 @@ def main(argv):
     folder = tempfile.mkdtemp(prefix="blocksim-sweep-bench-")
     table = cases(quick, folder)
     lines = []
+    print(f"\n{WORKERS} workers, {os.cpu_count()} cores{' (--quick)' if quick else ''}\n")
+    print("| case | members | member by member s | batched s | speed-up | members/s | goal "
+          "| load average |")
+    print("|---|---|---|---|---|---|---|---|", flush=True)
     with LocalCluster(n_workers=WORKERS, threads_per_worker=1, host="127.0.0.1",
                       dashboard_address=None) as cluster, Client(cluster) as client:
         for name in chosen:
@@ -181,24 +187,19 @@ def main(argv):
             client.run(warm, source, kwargs)
             warm(source, kwargs)
             one, _ = study_seconds(client, source, kwargs, batch=1)
-            batched, study = study_seconds(client, source, kwargs, batch=None)
-            anchors = {}
+            batched, _ = study_seconds(client, source, kwargs, batch=None)
+            print(f"| {name}, {kwargs['t_final']:g} s | {members} | {one:.2f} | "
+                  f"{batched:.2f} | {one / batched:.1f}x | {members / batched:.0f} | {goal} "
+                  f"| {os.getloadavg()[0]:.1f} |", flush=True)
             if name in ANCHOR_MEMBERS:
                 n = min(ANCHOR_MEMBERS[name], members)
                 anchors = (msd_anchors if name == "msd" else hat_anchors)(kwargs, n)
-            lines.append((name, members, kwargs["t_final"], one, batched, goal, anchors))
-    print(f"\n{WORKERS} workers, {os.cpu_count()} cores, load average "
-          f"{os.getloadavg()[0]:.1f}{' (--quick)' if quick else ''}\n")
-    print("| case | members | member by member s | batched s | speed-up | members/s | goal |")
-    print("|---|---|---|---|---|---|---|")
-    for name, members, t_final, one, batched, goal, _ in lines:
-        print(f"| {name}, {t_final:g} s | {members} | {one:.2f} | {batched:.2f} | "
-              f"{one / batched:.1f}x | {members / batched:.0f} | {goal} |")
+                lines.append((name, members, batched, anchors))
     print("\nanchors (s per member in this process, scaled to the case on 2 cores; ratio: "
           "batched study / anchor, lower is faster)\n")
     print("| case | anchor | s per member | scaled s | batched / anchor |")
     print("|---|---|---|---|---|")
-    for name, members, _, _, batched, _, anchors in lines:
+    for name, members, batched, anchors in lines:
         for anchor, per in anchors.items():
             if isinstance(per, str):
                 print(f"| {name} | {anchor} | {per} | | |")

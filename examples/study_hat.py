@@ -3,8 +3,9 @@
     python examples/study_hat.py [out] [--short]
 
 Runs studies/hat_sea_states.yaml and studies/hat_sea_states_hand_still.yaml (5 headings
-x 50 seeds, 120 s each) on a local Dask cluster, resuming from out/<study>/ when run
-again, then draws docs/validation/images/hat_study_spans.png (the tip spans per heading,
+x 50 seeds, 120 s each) on a local Dask cluster in batches of members (one Dask task a
+batch: blocksim/study/batches.py), the progress bar giving the members per second as it
+runs and a last line the study's rate, resuming from out/<study>/ when run again, then draws docs/validation/images/hat_study_spans.png (the tip spans per heading,
 with the published 14/9/40 mm marked) and prints the tables of docs/validation/hat_study.md.
 --short: 2 headings x 3 seeds of 20 s, to try it out.
 """
@@ -13,6 +14,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 import numpy as np
 
@@ -42,9 +44,13 @@ def run(name, out, short):
     options = spec.pop("options")
     folder = os.path.join(out, name + ("_short" if short else ""))
     print(f"study {name}: {folder}")
+    start = time.perf_counter()
     study = blocksim.sweep(spec.pop("source"), **spec, out=folder, **options)
+    wall = time.perf_counter() - start
+    ran = len(study.table) - study.skipped
     print(f"  {len(study.table)} members, {len(study.failed)} failed, "
-          f"{study.skipped} already finished")
+          f"{study.skipped} already finished; {ran} run in {wall:.1f} s end to end "
+          f"({ran / wall:.2f} members/s, the cluster's start included)")
     return study
 
 
