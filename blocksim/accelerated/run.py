@@ -27,6 +27,7 @@ from .program import AcceleratedProgram
 from .source import NotCompilable
 from . import variable_step
 
+_not_compiled: dict = {}   # AcceleratedRun._compiled_key() -> why numba could not compile it
 CHUNK = 4096   # native steps per call (bounds the buffers; the progress bar moves between)
 
 
@@ -42,12 +43,17 @@ class AcceleratedRun(_Run):
         self.native = tableau is not None
         variable = (not self.fixed and model.n_states > 0 and updates.compilable(model)
                     and variable_step.supported(self.solver_name, self.options))
+        self.native_variable = None   # a variable-step solver's own compiled module
         try:   # dense_rows: also a native variable-step solver's, for a step handed back
             self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
                                               and self.grid is not None)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
+            self.program, self.native = None, False
+            return
+        if self._compiled_key() in _not_compiled:   # a study's next member
+            warnings.warn(BlocksimWarning(_not_compiled[self._compiled_key()]), stacklevel=3)
             self.program, self.native = None, False
             return
         labels = list(dict.fromkeys(where for where, _ in self.program.fallbacks))
@@ -61,7 +67,6 @@ class AcceleratedRun(_Run):
             self.progress_buffers = (np.zeros(progress_size(model.n_states,
                                                             model.n_zero_crossings)),
                                      np.empty(model.m0.size))
-        self.native_variable = None   # a variable-step solver's own compiled module
         # a callback's faults, and Refine's rows inside each step: scipy's, in this loop
         if variable and not self.program.fallbacks and getattr(self, "refine", 1) <= 1:
             self._use_native_solver(recorded)
@@ -82,12 +87,20 @@ class AcceleratedRun(_Run):
                                                       numba.core.errors.NumbaError):
                 raise
             first = str(err.__cause__).strip().splitlines()
-            warnings.warn(BlocksimWarning(
-                f"accelerated mode: numba could not compile '{self.model.name}' "
-                f"({first[0] if first else type(err.__cause__).__name__}); it runs in the "
-                f"normal mode"), stacklevel=4)
+            message = (f"accelerated mode: numba could not compile '{self.model.name}' "
+                       f"({first[0] if first else type(err.__cause__).__name__}); it runs in "
+                       f"the normal mode")
+            # the same module fails alike: a study's other members skip the attempt
+            _not_compiled[self._compiled_key()] = message
+            warnings.warn(BlocksimWarning(message), stacklevel=4)
             settings, named = self.settings
             return _Run(self.model, *settings, **named).run()
+
+    def _compiled_key(self):
+        """What numba compiles for this run: the passes' module, the run's own, the solver."""
+        run_module = self.program.run_module
+        return (self.program.module.__name__, getattr(run_module, "__name__", None),
+                self.solver_name)
 
     def _run(self):
         """The loop, watching what numba compiles (stats, the compiling line, its record)."""

@@ -249,7 +249,8 @@ def generate_major(program):
     done = write_major(w, "def major(t, x, hits, decide, D, M, H, P, FB):")
     signals = "(" + "".join(f"s{s.id}, " for s in model.signals) + ")"
     w.derivatives(done)
-    w.lines += _finite_or_raise([f"s{s.id}" if s.shape == () else f"s{s.id}.sum()"
+    # asarray: a kernel may return an array signal as a tuple (chamber_cavities' (Vc1, Vc2))
+    w.lines += _finite_or_raise([f"s{s.id}" if s.shape == () else f"asarray(s{s.id}).sum()"
                                  for s in model.signals] + ["dx.sum()"])
     w.emit(f"return {signals}, dx")
     return "\n".join(w.lines)

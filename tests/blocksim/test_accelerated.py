@@ -518,6 +518,17 @@ def test_a_kernel_numba_cannot_compile_runs_the_normal_mode_instead():
         accelerated = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
     assert_same(normal, accelerated)
     assert accelerated["y.out"][-1] == pytest.approx(1 - np.cos(1.0), rel=1e-8)   # ∫ sin
+    # a second run of the same code (a study's next member) skips numba's attempt: the
+    # failure is remembered for its module, and it warns alike
+    from blocksim.accelerated import run as accelerated_run
+    assert any(key[0].startswith("blocksim_accelerated_") and message.startswith(
+        "accelerated mode: numba could not compile 'refused'")
+        for key, message in accelerated_run._not_compiled.items())
+    with pytest.warns(BlocksimWarning, match=r"^accelerated mode: numba could not compile "
+                                             r"'refused' \(.+\); it runs in the normal mode$"):
+        again = simulate(d, t_final=1.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert again.stats["mode"] == "normal"
+    assert_same(normal, again)
 
 
 @pytest.mark.slow
