@@ -184,7 +184,10 @@ def main(argv):
                       dashboard_address=None) as cluster, Client(cluster) as client:
         for name in chosen:
             source, kwargs, members, goal = table[name]
-            client.run(warm, source, kwargs)
+            # in each worker's task thread, where the members run (client.run's thread
+            # is another, and a first run there still loads the code)
+            client.gather([client.submit(warm, source, kwargs, workers=[w], pure=False)
+                           for w in client.scheduler_info()["workers"]])
             warm(source, kwargs)
             one, _ = study_seconds(client, source, kwargs, batch=1)
             batched, _ = study_seconds(client, source, kwargs, batch=None)
