@@ -31,11 +31,16 @@ def ode(name, expression, x0):
     return d
 
 
-def robertson():
-    """Robertson's chemical kinetics (Hairer & Wanner II, IV.1: stiff, 3 states)."""
-    return ode("robertson", "[-0.04 * u[0] + 1e4 * u[1] * u[2], "
-                            "0.04 * u[0] - 1e4 * u[1] * u[2] - 3e7 * u[1] ** 2, "
-                            "3e7 * u[1] ** 2]", [1.0, 0.0, 0.0])
+def robertson(scope=False):
+    """Robertson's chemical kinetics (Hairer & Wanner II, IV.1: stiff, 3 states); with
+    `scope`, its state logged by a Scope 'seen' of every 2nd recorded row."""
+    d = ode("robertson", "[-0.04 * u[0] + 1e4 * u[1] * u[2], "
+                         "0.04 * u[0] - 1e4 * u[1] * u[2] - 3e7 * u[1] ** 2, "
+                         "3e7 * u[1] ** 2]", [1.0, 0.0, 0.0])
+    if scope:
+        d.add("scope", blocks.Scope(name="seen", decimation=2))
+        d.connect("x", "scope")
+    return d
 
 
 def hires():
@@ -101,11 +106,19 @@ def test_explicit_methods_on_hires(solver):
 
 
 def test_radau_on_robertson_takes_scipys_steps_and_the_published_values():
-    normal, accelerated = both(robertson(), t_final=40.0, solver="radau", rtol=1e-6,
-                               atol=1e-10, output_step=4.0)
+    # with a Scope: its log within the native steps is the normal mode's (the fast tier's
+    # check of test_accelerated_variable_step.py::test_output_grid_rows_and_scope_logs_...)
+    normal, accelerated = both(robertson(scope=True), t_final=40.0, solver="radau",
+                               rtol=1e-6, atol=1e-10, output_step=4.0)
     assert accelerated.stats["steps"] == normal.stats["steps"]   # none differ here
     assert accelerated.stats["jacobian_evaluations"] == normal.stats["jacobian_evaluations"]
     assert_same_solver(normal, accelerated, 1e-6, 1e-10)
+    times, values = accelerated.logs["seen"]
+    np.testing.assert_array_equal(times, normal.logs["seen"][0])
+    np.testing.assert_array_equal(times, accelerated.t[::2])   # every 2nd grid row
+    np.testing.assert_array_equal(values, accelerated.states[::2])   # the Scope sees x
+    bound = 10 * (1e-6 * np.abs(normal.states).max(axis=0) + 1e-10)
+    assert np.all(np.abs(values - normal.logs["seen"][1]) <= bound)
     # Hairer & Wanner II, IV.1, Table 1.2 (Robertson at t = 40):
     # y = (0.7158270687, 9.185534765e-6, 0.2841637457)
     expected = [0.7158270687, 9.185534765e-6, 0.2841637457]

@@ -21,7 +21,10 @@ sys.path.insert(0, str(ROOT / "examples"))
 from msd_api import build as build_msd  # noqa: E402
 
 
-@pytest.mark.parametrize("solver", ["radau", "bdf"])
+# radau in the slow tier: on an output grid it is the native radau now (its own compiled
+# module, ~20 s of CPU cold), whose steps and Jacobian evaluations equal scipy's in the
+# fast tier's test_accelerated_native_variable.py::test_radau_on_robertson_...
+@pytest.mark.parametrize("solver", [pytest.param("radau", marks=pytest.mark.slow), "bdf"])
 def test_implicit_methods_take_the_normal_modes_steps(solver):
     # the same num_jac over the same RHS: the same Newton matrices, so the same steps,
     # evaluations and Jacobians as the normal mode, and its numbers to rounding
@@ -66,6 +69,10 @@ def scoped_lag():
     return d
 
 
+# slow: the native radau's own module for this diagram (~25 s of CPU cold); the fast
+# tier's test_accelerated_native_variable.py::test_radau_on_robertson_... checks the grid
+# rows and a Scope's log of the native radau against the normal mode's
+@pytest.mark.slow
 def test_output_grid_rows_and_scope_logs_within_variable_steps():
     options = dict(t_final=3.0, solver="radau", rtol=1e-8, atol=1e-10, output_step=0.01)
     normal = simulate(scoped_lag(), **options)

@@ -219,13 +219,15 @@ ARGV = ["--t-final", "2.5", "--t-start", "0.5", "--solver", "radau", "--rtol", "
 
 
 def _cli_options(monkeypatch, argv):
-    """The RunOptions `blocksim run` hands to simulate() (the run itself goes on)."""
+    """The RunOptions `blocksim run` hands to simulate() (the run itself goes on, in the
+    normal mode: what is checked is the options given, and compiling the accelerated
+    mode's native radau for this lag would cost ~25 s of CPU in a cold cache)."""
     import blocksim.run.simulate as module
     seen, real = [], module.simulate
 
     def spy(model, options=None, **kwargs):
         seen.append(options)
-        return real(model, options, **kwargs)
+        return real(model, options.replace(mode="normal"), **kwargs)
     monkeypatch.setattr(module, "simulate", spy)
     assert main(["run", *argv, "--quiet"]) == 0
     return seen[0]
