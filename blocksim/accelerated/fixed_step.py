@@ -4,9 +4,10 @@
 rows the Python loop would record into preallocated arrays, exactly as that loop makes
 them: the stages from the same tableau in the same order, then the step end's major pass
 with the modes decided, whose dx/dt is the next step's first stage. With an output grid
-(`gridded`), the grid times inside a step come first, each from the step's cubic Hermite
-(the solver's dense output, `solvers/base.py::Hermite`, its end slope one more minor
-pass) and a major pass there with the modes held (`run/simulate.py::_record_grid`);
+(a segment generated `gridded`: a run without one compiles none of the grid's code), the
+grid times inside a step come first, each from the step's cubic Hermite (the solver's
+dense output, `solvers/base.py::Hermite`, its end slope one more minor pass) and a
+major pass there with the modes held (`run/simulate.py::_record_grid`);
 the step end is a row only if it is the next grid time (`_record`). It stops before
 committing a step at which anything the Python loop must handle happens — a mode
 changes, a zero-crossing signal changes sign, a state or logged value is not finite, the
@@ -28,11 +29,13 @@ from .updates import step_updaters
 GRID_TOL = 1e-12
 
 
-def generate_segment(model, tableau, recorded) -> str:
-    """The segment function for `tableau` (A, b, c, order) recording signals `recorded`.
+def generate_segment(model, tableau, recorded, gridded) -> str:
+    """The segment function for `tableau` (A, b, c, order) recording signals `recorded`,
+    on an output grid if `gridded` (else the grid's code is left out: a third of the
+    segment's compile time).
 
-    segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, gi, gridded,
-    T, R, X): G is the output grid (s), gi its next time's index; FL the context's fault
+    segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, gi, T, R, X):
+    G is the output grid (s), gi its next time's index; FL the context's fault
     flag (a fallback raised, fallback.py); Ms scratch for the modes. It writes where it
     stands into W after each step it takes (`progress` reads it), so that when a pass
     raises — numba's exceptions leave compiled code at once — the loop keeps the steps
@@ -45,7 +48,7 @@ def generate_segment(model, tableau, recorded) -> str:
     A, b, c, _ = tableau
     nz = model.n_zero_crossings
     lines = ["def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, gi,",
-             "            gridded, T, R, X):",
+             "            T, R, X):",
              "    n = 0",
              "    m = 0",
              "    n_dense = 0",
@@ -82,46 +85,7 @@ def generate_segment(model, tableau, recorded) -> str:
               "            break",
               "        j = m",
               "        gi0 = gi",
-              "        if gridded:",
-              f"            near = {GRID_TOL!r} * max(1.0, abs(t_new))",
-              "            inside = gi < G.size and G[gi] < t_new - near",
-              "            f_end = f_new",
-              "            if inside:   # the dense output's end slope, as the stepper's",
-              "                f_end = minor(t_new, x_new, D, M, H, P, FB)",
-              "            while gi < G.size and G[gi] < t_new - near and j < T.size:",
-              "                s = (G[gi] - t) / h",
-              "                xi = ((1 + 2 * s) * (1 - s) ** 2 * x + s * (1 - s) ** 2 * h * f0",
-              "                      + s * s * (3 - 2 * s) * x_new + s * s * (s - 1) * h * f_end)",
-              "                S, _ = major(G[gi], xi, hits, hold, D, M, H, P, FB)"]
-    lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
-    lines += ["                if not isfinite(R[j].sum()):",
-              "                    break",
-              "                T[j] = G[gi]",
-              "                X[j] = xi",
-              "                j += 1",
-              "                gi += 1",
-              "            if gi < G.size and G[gi] < t_new - near:",
-              "                gi = gi0   # a grid row failed or did not fit: not this step",
-              "                break",
-              "            at_grid = gi < G.size and abs(G[gi] - t_new) <= near",
-              "            if at_grid and j == T.size:",
-              "                gi = gi0",
-              "                break",
-              "            if inside:",
-              "                n_dense += 1",
-              "            if at_grid:",
-              "                T[j] = G[gi]",
-              "                R[j] = row",
-              "                X[j] = x_new",
-              "                j += 1",
-              "                gi += 1",
-              "        else:",
-              "            if j == T.size:",
-              "                break",
-              "            T[j] = t_new",
-              "            R[j] = row",
-              "            X[j] = x_new",
-              "            j += 1",
+              *(_grid_rows(recorded) if gridded else _step_row()),
               "        if FL[0] != 0.0:   # a fallback raised: the loop takes this step",
               "            FL[0] = 0.0",
               "            M[:] = Ms",
@@ -136,6 +100,53 @@ def generate_segment(model, tableau, recorded) -> str:
               *_updates(model),
               "    return n"]
     return "\n".join(lines)
+
+
+def _step_row() -> list[str]:
+    """Lines recording the step end's row (no output grid: every step is a row)."""
+    return ["        if j == T.size:",
+            "            break",
+            "        T[j] = t_new",
+            "        R[j] = row",
+            "        X[j] = x_new",
+            "        j += 1"]
+
+
+def _grid_rows(recorded) -> list[str]:
+    """Lines recording the output grid's rows within the step (its Hermite, a major pass
+    with the modes held at each), and the step end's row if it is the next grid time."""
+    return [f"        near = {GRID_TOL!r} * max(1.0, abs(t_new))",
+            "        inside = gi < G.size and G[gi] < t_new - near",
+            "        f_end = f_new",
+            "        if inside:   # the dense output's end slope, as the stepper's",
+            "            f_end = minor(t_new, x_new, D, M, H, P, FB)",
+            "        while gi < G.size and G[gi] < t_new - near and j < T.size:",
+            "            s = (G[gi] - t) / h",
+            "            xi = ((1 + 2 * s) * (1 - s) ** 2 * x + s * (1 - s) ** 2 * h * f0",
+            "                  + s * s * (3 - 2 * s) * x_new + s * s * (s - 1) * h * f_end)",
+            "            S, _ = major(G[gi], xi, hits, hold, D, M, H, P, FB)",
+            *["            " + line for line in generate_pack(recorded, "R", "j")],
+            "            if not isfinite(R[j].sum()):",
+            "                break",
+            "            T[j] = G[gi]",
+            "            X[j] = xi",
+            "            j += 1",
+            "            gi += 1",
+            "        if gi < G.size and G[gi] < t_new - near:",
+            "            gi = gi0   # a grid row failed or did not fit: not this step",
+            "            break",
+            "        at_grid = gi < G.size and abs(G[gi] - t_new) <= near",
+            "        if at_grid and j == T.size:",
+            "            gi = gi0",
+            "            break",
+            "        if inside:",
+            "            n_dense += 1",
+            "        if at_grid:",
+            "            T[j] = G[gi]",
+            "            R[j] = row",
+            "            X[j] = x_new",
+            "            j += 1",
+            "            gi += 1"]
 
 
 def progress(W, n_states, n_crossings):

@@ -33,11 +33,12 @@ LLVM_OPT = 1   # LLVM's optimisation level while numba compiles them (numba's de
 
 
 class AcceleratedProgram:
-    """The compiled passes of one model (and, for a fixed-step run, its segment, or for a
-    variable-step run on an output grid, its dense rows: a module of its own, so runs with
-    any solver share the passes' compiled code)."""
+    """The compiled passes of one model (and, for a fixed-step run, its segment — with
+    the output grid's code if `gridded` —, or for a variable-step run on an output grid,
+    its dense rows: a module of its own, so runs with any solver share the passes'
+    compiled code)."""
 
-    def __init__(self, model, tableau=None, recorded=(), dense_rows=False):
+    def __init__(self, model, tableau=None, recorded=(), dense_rows=False, gridded=False):
         self.model = model
         program = Program(model)
         parts = [generate_minor(program), generate_major(program)]
@@ -63,7 +64,7 @@ class AcceleratedProgram:
         self.run_module = None
         if model.n_states and (tableau is not None or dense_rows):
             passes = {n: getattr(self.module, n) for n in names}
-            name, source = (("segment", generate_segment(model, tableau, recorded))
+            name, source = (("segment", generate_segment(model, tableau, recorded, gridded))
                             if tableau is not None else
                             ("dense_rows", generate_dense_rows(recorded)))
             self.run_module = _module([f"# passes {self.module.__name__}"], [source], [name],

@@ -44,7 +44,8 @@ class AcceleratedRun(_Run):
                     and variable_step.supported(self.solver_name, self.options))
         try:   # dense_rows: also a native variable-step solver's, for a step handed back
             self.program = AcceleratedProgram(model, tableau, recorded, dense_rows=not self.fixed
-                                              and self.grid is not None)
+                                              and self.grid is not None,
+                                              gridded=self.grid is not None)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
@@ -168,8 +169,7 @@ class AcceleratedRun(_Run):
             self.program.function("segment")(
                 t, x, f0, g0, t0, dt, k, k_end, ctx.hits_array(self.nohits), ctx.discrete,
                 ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table,
-                ctx.fault, Ms, W, self.native_grid, self.grid_next, self.grid is not None,
-                T, R, X)
+                ctx.fault, Ms, W, self.native_grid, self.grid_next, T, R, X)
         except Exception as exc:   # a pass raised within a step: the steps before it stand
             ctx.normal_passes(exc)   # (numba's own errors go on up)
             ctx.modes[:] = Ms
