@@ -44,6 +44,9 @@ def test_mass_spring_damper_variable_step_same_steps():
     assert_same(normal, accelerated, rtol=1e-9)
 
 
+# slow: its own compile (~5 s of CPU cold); a compiled diagram equal to the normal one is
+# test_mass_spring_damper_api_rk4's, a `log=` subset test_a_scope_records_the_same_points'
+@pytest.mark.slow
 def test_lag_chain_rk4():
     # 10 lags (21 blocks; each call site costs numba ~40 ms to compile: the benchmark
     # runs the 50-lag chain)
@@ -54,6 +57,11 @@ def test_lag_chain_rk4():
     assert accelerated["x0.out"][-1] == pytest.approx(1 - np.exp(-1.0), rel=1e-10)
 
 
+# slow: its own compile (~9 s of CPU cold); in the fast tier Mux's and Demux's kernels
+# are checked compiled against Python (tests/blocks/test_kernels_routing.py), that they
+# leave nothing to Python (test_every_block_accelerated.py), and a sampled signal in the
+# native segment (test_accelerated_grid.py::test_a_grid_with_a_sample_rate_block)
+@pytest.mark.slow
 def test_mux_and_demux_kernels_chosen_by_the_shapes_at_a_sample_rate(recwarn):
     # Sine → ZOH (50 ms) → Demux(3) → Mux(3) → Gain: every block compiled (no fallback
     # warning), the sampled vector through unchanged: out = 2·(sin t, 2 sin t, 3 sin t)
@@ -360,6 +368,10 @@ def test_llvm_optimises_less_only_while_the_passes_compile(tmp_path, monkeypatch
     assert int(config.OPT) == before
     assert result["y.out"][-1] == pytest.approx(1.5, rel=1e-12)   # ∫ 0.5·3 dt over 1 s
 
+# slow: its own compile (~8 s of CPU cold); in the fast tier a mode with its located
+# crossing in the native segment is test_a_zero_crossing_and_a_mode's, the limited
+# Integrator's kernels compiled against Python test_kernels_general.py's
+@pytest.mark.slow
 def test_a_limited_integrator():
     """x' = 2 up to the limit x = 1 at t = 0.5 s (a located crossing, a mode), then x
     rests there."""
