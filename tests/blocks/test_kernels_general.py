@@ -86,6 +86,7 @@ def test_limited_integrator():
             check(limited, callback, 0.0, (v,), x, None, m)
 
 
+@pytest.mark.slow   # as the other vector variants here: the scalar one is test_limited_integrator
 def test_limited_integrator_of_a_vector():
     check = assert_compiled_equals_python
     vector = Integrator(x0=[0.0, 0.5, 0.0], upper=[1.0, 2.0, 3.0], lower=-1.0)
