@@ -39,8 +39,8 @@ class Recorder:
                         "every": max(1, dec), "count": 0, "t": [], "v": []}
                        for cb, name, port, dec in model.log_requests]
 
-    def _grow(self):
-        cap = 2 * len(self._t)
+    def _grow(self, need=0):
+        cap = max(2 * len(self._t), need)
         self._t = np.resize(self._t, cap)
         self._rows = np.resize(self._rows, (cap, self.width))
         self._x = np.resize(self._x, (cap, self.model.n_states))
@@ -69,8 +69,8 @@ class Recorder:
         """Record len(t) time points whose packed rows and states are given (the
         accelerated mode's native steps; the caller records their Scope logs)."""
         m = len(t)
-        while self.n + m > len(self._t):
-            self._grow()
+        if self.n + m > len(self._t):   # one copy, however many rows come
+            self._grow(self.n + m)
         n = self.n
         self._t[n:n + m] = t
         self._rows[n:n + m] = rows

@@ -114,5 +114,7 @@ def test_the_flagship_120_s_under_radau_in_both_modes():
     options = dict(t_final=120.0, solver="radau", rtol=1e-9, atol=1e-9)
     normal = simulate(model, **options)
     accelerated = simulate(model, mode="accelerated", **options)
+    assert accelerated.stats["mode"] == "accelerated"   # compiled, not the normal mode's run
+    assert accelerated.stats["native_steps"] >= accelerated.stats["steps"] - 2
     np.testing.assert_array_equal(accelerated.t, normal.t)   # the file's 50-ms grid
     assert np.max(np.abs(accelerated["arm.tip"] - normal["arm.tip"])) <= 1e-9
