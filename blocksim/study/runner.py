@@ -302,7 +302,9 @@ def _on_dask(tasks, scheduler, workers, bar, batch):
             stack.callback(client.close)
         else:
             client = scheduler          # a distributed.Client the caller owns
-        size = batch_size(len(tasks), len(client.scheduler_info().get("workers", {})), batch)
+        known = (workers or os.cpu_count() or 1) if scheduler is None else \
+            len(client.scheduler_info().get("workers", {}))   # those connected by now
+        size = batch_size(len(tasks), known, batch)
         groups = batches(tasks, size)
         futures = [client.submit(run_batch, group, key=f"batch-{group[0].member}", pure=False)
                    for group in groups]

@@ -140,3 +140,15 @@ def test_a_short_flagship_study_in_batches_equals_single_runs(client):
                            scheduler=client, batch=2, progress=False, **options)
     checks = {"z_span": ("arm.tip", lambda a: float(np.ptp(a[:, 2])))}
     check_members(study, HAT, grid, options, checks)
+
+
+def test_blocksim_sweep_takes_batch(client, tmp_path, capsys):
+    from blocksim.cli import main
+    out = tmp_path / "cli"
+    assert main(["sweep", MSD, "--grid", "k=1,4,9", "--metric", "x_max=max(x.out)",
+                 "--t-final", "1", "--batch", "2", "--scheduler", client.scheduler.address,
+                 "--out", str(out), "--quiet"]) == 0
+    assert "3 members: 3 ok, 0 failed" in capsys.readouterr().out
+    table = blocksim.Study.load(out).table
+    for k, value in zip((1.0, 4.0, 9.0), table["x_max"]):
+        assert value == float(np.max(single(MSD, {"k": k}, t_final=1.0)["x.out"]))
