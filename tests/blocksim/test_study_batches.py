@@ -118,6 +118,7 @@ def test_a_failing_member_of_a_batch_has_its_own_error_and_time(client):
         assert study.table["x_max"][i] == float(np.max(single(MSD, {"k": k}, **FIXED)["x.out"]))
 
 
+@pytest.mark.slow   # its own compile in each of three processes, cold
 def test_thermostat_monte_carlo_in_batches_equals_single_runs(client, tmp_path):
     # modes (the relay) and zero crossings: each member its own switching times
     path = tmp_path / "thermostat.yaml"
