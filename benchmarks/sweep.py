@@ -1,6 +1,6 @@
 """Studies in the accelerated mode: members in batches against member by member (issue 25).
 
-    python benchmarks/sweep.py [--quick] [msd] [hat] [thermostat]
+    python benchmarks/sweep.py [--quick] [--seeds=S] [msd] [hat] [thermostat]
 
 Each case runs the same study twice on one local Dask cluster of 2 worker processes
 (started, and warmed with a short run of the case so that each worker has the compiled
@@ -14,9 +14,9 @@ member, as studies ran before batches) and in batches (the default batch size). 
 * thermostat: a Monte Carlo of the relay thermostat (modes and zero crossings), 1,000
   members x 30 s, rk45 (goal: >= 10x member by member).
 
---quick: msd 1,000 members, hat 10 members x 20 s, thermostat 200 members; the figures
-then stand for themselves, and "scaled" gives the full case's time at the same time per
-member (members / members run).
+--quick: msd 1,024 members, hat 10 members x 20 s, thermostat 200 members. --seeds=S:
+the flagship's 5 headings x S seeds of 120 s (the full case's members; 500 at S = 100),
+whose time then scales with the members.
 
 Anchors, as a knowledgeable user would write the case by hand, run in this process one
 member after another on a subset and scaled to the case's members on 2 cores (time per
@@ -74,14 +74,14 @@ def thermostat(folder):
     return path
 
 
-def cases(quick, folder):
+def cases(quick, folder, seeds=None):
     """{name: (source, sweep keyword arguments, members, goal)}."""
     n_msd = 1_000 if quick else 10_000
     side = int(round(math.sqrt(n_msd)))
     msd = {"grid": {"k": list(np.linspace(1.0, 10.0, side)),
                     "c": list(np.linspace(0.1, 1.0, side))},
            "metrics": {"x_max": "max(x.out)"}, "t_final": 10.0, "solver": "rk4", "dt": 1e-3}
-    headings, seeds = (2, 5) if quick else (5, 100)
+    headings, seeds = (2, 5) if quick else (5, seeds or 100)
     hat = {"grid": {"heading": list(np.linspace(0, np.pi, headings)),
                     "seed": list(range(1, seeds + 1))},
            "metrics": {"z_span": "ptp(arm.tip[:, 2])", "force_range": "ptp(human.force[:, 2])"},
@@ -174,7 +174,8 @@ def main(argv):
     from distributed import Client, LocalCluster
     import tempfile
     folder = tempfile.mkdtemp(prefix="blocksim-sweep-bench-")
-    table = cases(quick, folder)
+    seeds = next((int(a.split('=')[1]) for a in argv if a.startswith('--seeds=')), None)
+    table = cases(quick, folder, seeds)
     lines = []
     print(f"\n{WORKERS} workers, {os.cpu_count()} cores{' (--quick)' if quick else ''}\n")
     print("| case | members | member by member s | batched s | speed-up | members/s | goal "
