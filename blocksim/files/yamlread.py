@@ -13,6 +13,9 @@ add more than MAX_ALIAS_NODES nodes when expanded.
 
 from __future__ import annotations
 
+import copy
+import functools
+
 import yaml
 
 from ..limits import MAX_ALIAS_NODES, MAX_YAML_DEPTH, MAX_YAML_NODES
@@ -138,5 +141,12 @@ _LineLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_SEQUENCE_TAG, _co
 
 
 def read_yaml(text: str):
-    """Parse one YAML document into Map/Seq/scalars (yaml.YAMLError, DuplicateKey)."""
+    """Parse one YAML document into Map/Seq/scalars (yaml.YAMLError, DuplicateKey): a
+    copy of the text's parse, made once per process (a study's members read the same
+    included files; parsing them was a third of a flagship member's time)."""
+    return copy.deepcopy(_parsed(text))
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed(text: str):
     return yaml.load(text, Loader=_LineLoader)  # noqa: S506 - a SafeLoader subclass
