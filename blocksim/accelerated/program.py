@@ -16,6 +16,7 @@ import hashlib
 import os
 import sys
 import types
+import weakref
 from pathlib import Path
 
 from ..compiler import code_cache
@@ -31,6 +32,8 @@ _loaded: dict = {}   # sha256 of a module's source -> the module (one per proces
 PREFIX = "blocksim_accelerated_"   # the generated modules' names
 LLVM_OPT = 1   # LLVM's optimisation level while numba compiles them (numba's default: 3)
 
+
+_PROGRAMS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # model -> {choices: program}
 
 class AcceleratedProgram:
     """The compiled passes of one model (and, for a fixed-step run, its segment — with
@@ -83,7 +86,7 @@ class AcceleratedProgram:
         where = disk_cache.folder()
         key = (id(tableau), tuple(s.id for s in recorded), bool(dense_rows), bool(gridded),
                None if where is None else str(where))
-        made = model.__dict__.setdefault("_accelerated_programs", {})
+        made = _PROGRAMS.setdefault(model, {})   # beside the model: a run leaves it as it was
         if key not in made:   # tableau: a solver class's own, alive while the process is
             made[key] = cls(model, tableau, recorded, dense_rows, gridded)
         return made[key]
