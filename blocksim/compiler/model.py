@@ -8,8 +8,6 @@ runs at once (threads), each with its own Context.
 
 from __future__ import annotations
 
-import functools
-
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -50,49 +48,21 @@ class SimState:
 
 
 class GeneratedCode:
-    """The Model's hot path: each a binder `bind(context) -> function`
-    (`blocksim/compiler/codegen.py`); a run's Context binds them to its own state. Each
-    is generated when first asked for, once: the accelerated mode uses only the checked
-    ones (initialisation, diagnosis) unless a compiled pass fails, and a study's member
-    would otherwise generate eight passes and use three."""
+    """The Model's hot path, generated once: each a binder `bind(context) -> function`
+    (`blocksim/compiler/codegen.py`); a run's Context binds them to its own state."""
 
     def __init__(self, model: Model) -> None:
-        self.model = model
-
-    @functools.cached_property
-    def minor(self):
-        return generate_minor(self.model)
-
-    @functools.cached_property
-    def major(self):                                        # modes held
-        return generate_major(self.model)
-
-    @functools.cached_property
-    def major_modes(self):                                  # modes decided first
-        return generate_major(self.model, modes=True)
-
-    @functools.cached_property
-    def major_dx(self):
-        """(signals, dx/dt) in one pass, for fixed-step runs (the next step's first stage)."""
-        return (generate_major(self.model, derivatives=True, modes=True)
-                if self.model.n_states else None)
-
-    @functools.cached_property
-    def crossings(self):
-        return generate_crossings(self.model) if self.model.n_zero_crossings else None
-
-    # with per-call checks, for initialisation and diagnosis
-    @functools.cached_property
-    def minor_checked(self):
-        return generate_minor(self.model, checked=True)
-
-    @functools.cached_property
-    def major_checked(self):
-        return generate_major(self.model, checked=True)
-
-    @functools.cached_property
-    def major_modes_checked(self):
-        return generate_major(self.model, checked=True, modes=True)
+        self.minor = generate_minor(model)
+        self.major = generate_major(model)                     # modes held
+        self.major_modes = generate_major(model, modes=True)   # modes decided first
+        # (signals, dx/dt) in one pass, for fixed-step runs (first stage of the next step)
+        self.major_dx = (generate_major(model, derivatives=True, modes=True)
+                         if model.n_states else None)
+        self.crossings = generate_crossings(model) if model.n_zero_crossings else None
+        # with per-call checks, for initialisation and diagnosis
+        self.minor_checked = generate_minor(model, checked=True)
+        self.major_checked = generate_major(model, checked=True)
+        self.major_modes_checked = generate_major(model, checked=True, modes=True)
 
 
 class Model:
