@@ -49,10 +49,14 @@ validate: $(STAMP)
 study: $(STAMP)
 	$(BIN)/python examples/study_hat.py
 
-# PathSim, for benchmarks/vs_pathsim.py: the optional extra `bench`, not a test dependency
+# PathSim (benchmarks/vs_pathsim.py) and numbalsoda (benchmarks/sweep.py's anchor): the
+# optional extra `bench`, not a test dependency. numbalsoda builds from source where no
+# wheel fits and needs a Fortran compiler (apt-get install gfortran): without it, PathSim
+# alone, and benchmarks/sweep.py says the numbalsoda column is missing
 BENCH_STAMP := $(VENV)/.bench-installed
 $(BENCH_STAMP): $(STAMP)
-	$(BIN)/python -m pip install --progress-bar on -e '.[bench]'
+	$(BIN)/python -m pip install --progress-bar on -e '.[bench]' || \
+		$(BIN)/python -m pip install --progress-bar on 'pathsim>=0.27'
 	touch $(BENCH_STAMP)
 
 bench: $(BENCH_STAMP)
