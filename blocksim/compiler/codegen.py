@@ -211,7 +211,11 @@ class _Writer:
                   sids, indent, self.inputs(cb, task.feedthrough) if self.checked else "")
 
     def loop(self, group, indent):
-        solver = self.model.loop_solvers[id(group)]   # the model's (model.py)
+        from .algebraic import LoopSolver
+        solvers = self.model.loop_solvers
+        if id(group) not in solvers:
+            solvers[id(group)] = LoopSolver(self.model, group, key=len(solvers))
+        solver = solvers[id(group)]
         fn = self.const("L", solver)
         ext = ", ".join(f"s{s}" for s in solver.external)
         ext += "," if len(solver.external) == 1 else ""

@@ -108,10 +108,6 @@ class Model:
         self.log_requests = [(cb, name or cb.path, port, dec) for cb in blocks
                              for (port, name, dec) in cb.block.logs]
         self.code = GeneratedCode(self)
-        for item in order:   # here, not when a pass is first generated: a run writes nothing
-            if hasattr(item, "torn"):
-                from .algebraic import LoopSolver
-                self.loop_solvers[id(item)] = LoopSolver(self, item, key=len(self.loop_solvers))
         held = [s.id for cb in blocks if not cb.rate.is_continuous for s in
                 (signals[i] for i in cb.outputs)]
         self.held_signals = held

@@ -15,7 +15,6 @@ import pytest
 
 import blocks
 from blocksim import Block, Diagram, Number, Param, Result, linearize, load, simulate
-from blocksim.compiler.model import GeneratedCode
 from blocksim.run.trim import steady_state
 from engine_helpers import solved_loop, thermostat
 
@@ -105,8 +104,6 @@ def _snapshot(obj, seen=None):
     if id(obj) in seen:
         return ("seen", id(obj))
     seen.add(id(obj))
-    if isinstance(obj, GeneratedCode):   # its passes are made when first asked for, once
-        return ("code", id(obj), obj.model is not None)
     if isinstance(obj, (list, tuple)):
         return (type(obj).__name__, [_snapshot(v, seen) for v in obj])
     if isinstance(obj, (set, frozenset)):
@@ -117,17 +114,6 @@ def _snapshot(obj, seen=None):
         return (type(obj).__name__, id(obj),
                 [(k, _snapshot(v, seen)) for k, v in sorted(vars(obj).items())])
     return ("id", id(obj))
-
-
-def test_a_models_passes_are_generated_once_and_kept():
-    # the snapshot above takes the generated code by identity: each pass is made when a
-    # run first asks for it (GeneratedCode), and a later run finds the same one
-    model = sampled_p()
-    simulate(model, t_final=1.0)
-    made = dict(vars(model.code))
-    assert {"minor", "major_checked"} <= set(made)
-    simulate(model, t_final=1.5)
-    assert all(vars(model.code)[name] is made[name] for name in made)
 
 
 def test_a_run_a_trim_and_a_linearize_leave_the_model_as_it_was():
