@@ -220,7 +220,10 @@ class NativeStepper(Stepper):
         return None
 
     def dense(self):
-        W, Ar, fn, args = self.W, self.Ar, self.dense_fn, self.passes_args
+        # the step's own copy, as scipy's dense_output(): an event's re-integration steps
+        # this stepper again before the loop asks the interpolant for the state after it
+        W, Ar = self.W.copy(), tuple(a.copy() for a in self.Ar)
+        fn, args = self.dense_fn, self.passes_args
         n = Ar[0].size
 
         def interpolant(t):

@@ -240,3 +240,33 @@ def test_radau_on_van_der_pol_over_two_periods():
     normal, accelerated = both(van_der_pol(), t_final=3000.0, solver="radau", rtol=1e-6,
                                atol=1e-8, output_step=100.0)
     assert_same_solver(normal, accelerated, 1e-6, 1e-8)
+
+
+def test_events_inside_native_steps_are_the_normal_modes():
+    # the relay thermostat (engine_helpers): each switch is one event, at the normal
+    # mode's instant. The state after an event comes from the located step's interpolant
+    # when the fresh re-integration has not crossed yet (events.py _state_after); the
+    # native stepper's interpolant once read the re-integrated step instead, which put the
+    # state short of the crossing and logged every switch twice.
+    from engine_helpers import thermostat
+    runs = [simulate(thermostat(), t_final=12.0, solver="rk45", rtol=1e-9, atol=1e-12,
+                     mode=mode) for mode in ("normal", "accelerated")]
+    normal, accelerated = (r.stats for r in runs)
+    assert accelerated["native_steps"] > 0
+    # analytic: heating T = a (1 − e^(−0.45 t)) + ..., a = 2.5 · 5 / 0.45 °C, reaches 25
+    # first at ln(a / (a − 25)) / 0.45; then it cools from 25 to 23 in ln(25/23) / 0.45
+    # and heats from 23 to 25 in ln((a − 23) / (a − 25)) / 0.45, and so on
+    a = 12.5 / 0.45
+    t, cool, heat = (np.log(a / (a - 25)) / 0.45, np.log(25 / 23) / 0.45,
+                     np.log((a - 23) / (a - 25)) / 0.45)
+    expected = [t]
+    while True:
+        t += cool if len(expected) % 2 else heat
+        if t > 12.0:
+            break
+        expected.append(t)
+    assert accelerated["events"] == normal["events"] == len(expected) == 10
+    np.testing.assert_allclose(normal["event_times"], expected, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(accelerated["event_times"], normal["event_times"],
+                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(runs[1]["T.out"], runs[0]["T.out"], rtol=0, atol=1e-9)
