@@ -32,7 +32,7 @@ from scipy.integrate._ivp import bdf as scipy_bdf
 
 from . import native_radau
 from .native_common import (HABS, INIT, NRHS, NREJ, ORDER, RTOL, TNOW, TB, TOLD, FIRST, MAXS,
-                            minor, rms)
+                            rms)
 from .native_radau import NEWTON_TOL, LU, NJEV, JFAC, radau_jac, lu_factor_into, substitute
 from .native_rk import initial_step
 
@@ -75,7 +75,7 @@ def jacobians(W):
     return int(W[NJEV])
 
 
-# ---- compiled in the diagram's module (they call `minor`) ----------------------------
+# ---- compiled once (`minor`: the diagram's pass, a first-class function argument) ----
 
 def bdf_R(order, factor):
     """scipy's compute_R: the matrix that changes the differences array."""
@@ -108,7 +108,7 @@ def bdf_change_D(Dd, order, factor):
         Dd[j] = acc
 
 
-def bdf_start(W, Ar, D, M, H, P, FB):
+def bdf_start(W, Ar, D, M, H, P, FB, minor):
     """BDF.__init__ at (W[TNOW], y): the first step size, the Jacobian, D = (y, h·f)."""
     y, f, Dd, atol = Ar[0], Ar[1], Ar[3], Ar[4]
     t = W[TNOW]
@@ -117,11 +117,12 @@ def bdf_start(W, Ar, D, M, H, P, FB):
     if W[FIRST] > 0:
         W[HABS] = min(W[FIRST], max(W[TB] - t, 1e-300))
     else:
-        W[HABS] = initial_step(t, y, f0, W[TB], W[MAXS], 1, W[RTOL], atol, D, M, H, P, FB)
+        W[HABS] = initial_step(t, y, f0, W[TB], W[MAXS], 1, W[RTOL], atol,
+                               D, M, H, P, FB, minor)
         W[NRHS] += 1
     f[:] = minor(t, y, D, M, H, P, FB)   # jac_wrapped's own f
     W[NRHS] += 1
-    radau_jac(W, Ar, t, y, f, D, M, H, P, FB)
+    radau_jac(W, Ar, t, y, f, D, M, H, P, FB, minor)
     Dd[0] = y
     Dd[1] = f0 * W[HABS]
     W[ORDER] = 1.0
@@ -130,7 +131,7 @@ def bdf_start(W, Ar, D, M, H, P, FB):
     W[INIT] = 0.0
 
 
-def bdf_newton(W, Ar, t_new, y_predict, c, psi, scale, D, M, H, P, FB):
+def bdf_newton(W, Ar, t_new, y_predict, c, psi, scale, D, M, H, P, FB, minor):
     """scipy's solve_bdf_system: (converged, iterations, y, d)."""
     LUm, piv = Ar[6], Ar[7]
     tol = W[NEWTON_TOL]
@@ -172,13 +173,13 @@ def bdf_order_factor(norm, k):
     return norm ** (-1 / k)
 
 
-def bdf_advance(W, Ar, D, M, H, P, FB):
+def bdf_advance(W, Ar, D, M, H, P, FB, minor):
     """One accepted step (BDF._step_impl): 0, or 1 if the step size fell below 10 ulp
     of t (scipy's TOO_SMALL_STEP)."""
     y, f, y_old, Dd, atol, J, LUm, piv = Ar[0], Ar[1], Ar[2], Ar[3], Ar[4], Ar[5], Ar[6], Ar[7]
     gamma, alpha, error_const = Ar[8], Ar[9], Ar[10]
     if W[INIT] != 0.0:
-        bdf_start(W, Ar, D, M, H, P, FB)
+        bdf_start(W, Ar, D, M, H, P, FB, minor)
     t, rtol, t_bound, max_step = W[TNOW], W[RTOL], W[TB], W[MAXS]
     n = y.size
     order = int(W[ORDER])
@@ -228,13 +229,13 @@ def bdf_advance(W, Ar, D, M, H, P, FB):
                 lu_factor_into(LUm, piv)
                 lu_ok = True
             converged, n_iter, y_new, d = bdf_newton(W, Ar, t_new, y_predict, c, psi, scale,
-                                                     D, M, H, P, FB)
+                                                     D, M, H, P, FB, minor)
             if not converged:
                 if current_jac:
                     break
                 f[:] = minor(t_new, y_predict, D, M, H, P, FB)   # jac_wrapped's own f
                 W[NRHS] += 1
-                radau_jac(W, Ar, t_new, y_predict, f, D, M, H, P, FB)
+                radau_jac(W, Ar, t_new, y_predict, f, D, M, H, P, FB, minor)
                 lu_ok = False
                 current_jac = True
         if not converged:
@@ -285,7 +286,7 @@ def bdf_advance(W, Ar, D, M, H, P, FB):
     return 0
 
 
-def bdf_dense(W, Ar, Ts, X, D, M, H, P, FB):
+def bdf_dense(W, Ar, Ts, X, D, M, H, P, FB, minor):
     """X[k] ← BdfDenseOutput at Ts[k]: D[0] + Σ D[i+1]·Π_{j≤i} (t − (t_n − j·h))/((j+1)·h),
     with the order and step size the last step left for the next (D is rescaled to it)."""
     Dd = Ar[3]

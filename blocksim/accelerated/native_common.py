@@ -1,5 +1,5 @@
 """What the native variable-step solvers share: the slots of their scalar state W, scipy's
-RMS norm, and the name of the diagram's pass they call.
+RMS norm.
 
 W (float64) is held by the Python stepper (variable_step.py) and read and written by
 the compiled code, so a step the Python loop takes and the native segment's steps
@@ -23,8 +23,3 @@ def rms(x):
         acc += v * v
     return np.sqrt(acc) / x.size ** 0.5
 
-
-def minor(t, x, D, M, H, P, FB):   # pragma: no cover - never called
-    """The diagram's minor pass: the solvers' compiled functions are compiled inside the
-    diagram's generated module, where this name is its compiled `minor`."""
-    raise NotImplementedError("compiled in the diagram's module only")

@@ -35,7 +35,7 @@ from scipy.integrate._ivp.common import (NUM_JAC_DIFF_BIG, NUM_JAC_DIFF_REJECT,
                                          NUM_JAC_FACTOR_INCREASE, NUM_JAC_MIN_FACTOR)
 
 from .native_common import (HABS, INIT, NRHS, NREJ, RTOL, TNOW, TB, TOLD, FIRST, MAXS,
-                            minor, rms)
+                            rms)
 from .native_rk import initial_step
 from .plain_lu import _substitute
 
@@ -121,9 +121,9 @@ def jacobians(W):
     return int(W[NJEV])
 
 
-# ---- compiled in the diagram's module (they call `minor`) ----------------------------
+# ---- compiled once (`minor`: the diagram's pass, a first-class function argument) ----
 
-def radau_jac(W, Ar, t, y, f, D, M, H, P, FB):
+def radau_jac(W, Ar, t, y, f, D, M, H, P, FB, minor):
     """J ← scipy's dense num_jac at (t, y) (threshold: atol), its factors kept."""
     atol, J, factor = Ar[4], Ar[5], Ar[11]
     n = y.size
@@ -185,7 +185,7 @@ def radau_jac(W, Ar, t, y, f, D, M, H, P, FB):
         factor[j] = max(factor[j], NUM_JAC_MIN_FACTOR)
 
 
-def radau_start(W, Ar, D, M, H, P, FB):
+def radau_start(W, Ar, D, M, H, P, FB, minor):
     """Radau.__init__ at (W[TNOW], y): f, the first step size, the first Jacobian."""
     y, f, atol = Ar[0], Ar[1], Ar[4]
     t = W[TNOW]
@@ -194,14 +194,15 @@ def radau_start(W, Ar, D, M, H, P, FB):
     if W[FIRST] > 0:
         W[HABS] = min(W[FIRST], max(W[TB] - t, 1e-300))
     else:
-        W[HABS] = initial_step(t, y, f, W[TB], W[MAXS], 3, W[RTOL], atol, D, M, H, P, FB)
+        W[HABS] = initial_step(t, y, f, W[TB], W[MAXS], 3, W[RTOL], atol,
+                               D, M, H, P, FB, minor)
         W[NRHS] += 1
-    radau_jac(W, Ar, t, y, f, D, M, H, P, FB)
+    radau_jac(W, Ar, t, y, f, D, M, H, P, FB, minor)
     W[CURJAC] = 1.0
     W[INIT] = 0.0
 
 
-def radau_newton(W, Ar, t, y, h, scale, D, M, H, P, FB):
+def radau_newton(W, Ar, t, y, h, scale, D, M, H, P, FB, minor):
     """scipy's solve_collocation_system from the stages in Z (their prediction), which
     it overwrites: (converged, iterations, rate; NaN for None)."""
     Z, LUr, pr, LUc, pc, F, Wt = Ar[3], Ar[6], Ar[7], Ar[8], Ar[9], Ar[12], Ar[13]
@@ -289,13 +290,13 @@ def radau_predict(W, Ar, t, h):
         Z[i] = (Q[0] * x + Q[1] * (x * x) + Q[2] * (x * x * x)) + y_old - y
 
 
-def radau_advance(W, Ar, D, M, H, P, FB):
+def radau_advance(W, Ar, D, M, H, P, FB, minor):
     """One accepted step (Radau._step_impl): 0, or 1 if the step size fell below 10 ulp
     of t (scipy's TOO_SMALL_STEP)."""
     y, f, y_old, Z, atol, LUr, pr = Ar[0], Ar[1], Ar[2], Ar[3], Ar[4], Ar[6], Ar[7]
     Q, E, Pm = Ar[10], Ar[15], Ar[18]
     if W[INIT] != 0.0:
-        radau_start(W, Ar, D, M, H, P, FB)
+        radau_start(W, Ar, D, M, H, P, FB, minor)
     t, rtol, t_bound, max_step = W[TNOW], W[RTOL], W[TB], W[MAXS]
     n = y.size
     min_step = 10 * abs(np.nextafter(t, np.inf) - t)
@@ -327,11 +328,12 @@ def radau_advance(W, Ar, D, M, H, P, FB):
             if not lu_ok:
                 radau_factor(W, Ar, h)
                 lu_ok = True
-            converged, n_iter, rate = radau_newton(W, Ar, t, y, h, scale, D, M, H, P, FB)
+            converged, n_iter, rate = radau_newton(W, Ar, t, y, h, scale,
+                                                   D, M, H, P, FB, minor)
             if not converged:
                 if current_jac:
                     break
-                radau_jac(W, Ar, t, y, f, D, M, H, P, FB)
+                radau_jac(W, Ar, t, y, f, D, M, H, P, FB, minor)
                 current_jac = True
                 lu_ok = False
                 radau_predict(W, Ar, t, h)   # scipy's Newton restarts from Z0
@@ -369,7 +371,7 @@ def radau_advance(W, Ar, D, M, H, P, FB):
     f_new = minor(t_new, y_new, D, M, H, P, FB)
     W[NRHS] += 1
     if recompute_jac:
-        radau_jac(W, Ar, t_new, y_new, f_new, D, M, H, P, FB)
+        radau_jac(W, Ar, t_new, y_new, f_new, D, M, H, P, FB, minor)
         current_jac = True
     else:
         current_jac = False
@@ -389,7 +391,7 @@ def radau_advance(W, Ar, D, M, H, P, FB):
     return 0
 
 
-def radau_dense(W, Ar, Ts, X, D, M, H, P, FB):
+def radau_dense(W, Ar, Ts, X, D, M, H, P, FB, minor):
     """X[k] ← the last step's collocation polynomial at Ts[k] (RadauDenseOutput)."""
     y, y_old, Q = Ar[0], Ar[2], Ar[10]
     t_old = W[TOLD]

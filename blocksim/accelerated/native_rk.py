@@ -8,9 +8,10 @@ MAX_FACTOR and a rejected step's `factor ≤ 1`, and the dense output from the `
 matrix (DOP853: its three extra stages and `D` matrix). Only the rounding of sums
 differs (loops here, BLAS's `dot` there).
 
-The functions that evaluate the derivatives call the diagram's `minor` pass: their
-source is compiled inside the diagram's generated module (variable_step.py), where that
-name is bound. The solver's state lives in arrays the Python stepper holds, so a step
+The functions that evaluate the derivatives call the diagram's `minor` pass, their last
+argument (a numba first-class function): they are compiled once, in a module of their
+own shared by every diagram whose passes take arguments of the same types
+(variable_step.py). The solver's state lives in arrays the Python stepper holds, so a step
 the Python loop takes and a native segment's steps continue one another:
 
     W: the scalars (slots below); Ar = (y, f, y_old, K, atol, A, B, C, E, E3, Pd, A_x,
@@ -28,7 +29,7 @@ from scipy.integrate import DOP853, RK23, RK45
 from scipy.integrate._ivp import dop853_coefficients
 
 from .native_common import (HABS, INIT, NRHS, NREJ, RTOL, TNOW, TB, TOLD, FIRST, MAXS, HPREV,
-                            DENSE, ORDER, minor, rms)
+                            DENSE, ORDER, rms)
 
 SAFETY = 0.9       # rk.py's
 MIN_FACTOR = 0.2
@@ -63,9 +64,9 @@ def arrays(method, n, atol):
             np.zeros((f_rows, n)), np.zeros(n))
 
 
-# ---- compiled in the diagram's module (they call `minor`) ----------------------------
+# ---- compiled once (`minor`: the diagram's pass, a first-class function argument) ----
 
-def initial_step(t, y, f, t_bound, max_step, order, rtol, atol, D, M, H, P, FB):
+def initial_step(t, y, f, t_bound, max_step, order, rtol, atol, D, M, H, P, FB, minor):
     """scipy's select_initial_step (Hairer, Nørsett & Wanner I, II.4), one evaluation."""
     n = y.size
     interval = abs(t_bound - t)
@@ -90,7 +91,7 @@ def initial_step(t, y, f, t_bound, max_step, order, rtol, atol, D, M, H, P, FB):
     return min(100 * h0, h1, interval, max_step)
 
 
-def rk_start(W, Ar, D, M, H, P, FB):
+def rk_start(W, Ar, D, M, H, P, FB, minor):
     """RungeKutta.__init__ at (W[TNOW], y): f, and the first step size."""
     y, f, atol = Ar[0], Ar[1], Ar[4]
     t = W[TNOW]
@@ -100,7 +101,7 @@ def rk_start(W, Ar, D, M, H, P, FB):
         W[HABS] = min(W[FIRST], max(W[TB] - t, 1e-300))
     else:
         W[HABS] = initial_step(t, y, f, W[TB], W[MAXS], W[ORDER], W[RTOL], atol,
-                               D, M, H, P, FB)
+                               D, M, H, P, FB, minor)
         W[NRHS] += 1
     W[INIT] = 0.0
 
@@ -132,12 +133,12 @@ def rk_error_norm(W, K, E, E3, h, scale):
     return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * n)
 
 
-def rk_advance(W, Ar, D, M, H, P, FB):
+def rk_advance(W, Ar, D, M, H, P, FB, minor):
     """One accepted step (RungeKutta._step_impl): 0, or 1 if the step size fell below
     10 ulp of t (scipy's TOO_SMALL_STEP)."""
     y, f, y_old, K, atol, A, B, C, E, E3 = Ar[:10]
     if W[INIT] != 0.0:
-        rk_start(W, Ar, D, M, H, P, FB)
+        rk_start(W, Ar, D, M, H, P, FB, minor)
     t, rtol, t_bound = W[TNOW], W[RTOL], W[TB]
     n, s_count = y.size, B.size
     exponent = -1.0 / (W[ORDER] + 1)
@@ -195,7 +196,7 @@ def rk_advance(W, Ar, D, M, H, P, FB):
     return 0
 
 
-def rk_dense(W, Ar, Ts, X, D, M, H, P, FB):
+def rk_dense(W, Ar, Ts, X, D, M, H, P, FB, minor):
     """X[k] ← the last step's dense output at Ts[k] (scipy's RkDenseOutput, DOP853's
     Dop853DenseOutput with its three extra stages, evaluated once a step)."""
     y, f, y_old, K, Pd, A_x, C_x, Dd, F = (Ar[0], Ar[1], Ar[2], Ar[3], Ar[10], Ar[11],

@@ -19,6 +19,8 @@ import types
 import weakref
 from pathlib import Path
 
+from numba.core.extending import _Intrinsic
+
 from ..compiler import code_cache
 from . import disk_cache
 from .dense_rows import generate_dense_rows
@@ -61,7 +63,9 @@ class AcceleratedProgram:
         stamp = [f"# {name} = {f.__module__}.{f.__qualname__} {fingerprint(f)}"
                  for f, name in program.kernels.items()]
         kernels = {name: f for f, name in program.kernels.items()}
-        self.module = _module(stamp, parts, names, kernels)
+        # minor with numba's C wrapper: the native variable-step solvers take it as a
+        # first-class function (variable_step.py), which needs the wrapper's address
+        self.module = _module(stamp, parts, names, kernels, wrapped=("minor",))
         # the run's own pass, over the logged signals: a fixed-step solver's native
         # segment, or a variable-step solver's rows at output-grid times
         self.run_module = None
@@ -97,12 +101,14 @@ class AcceleratedProgram:
         return getattr(self.module, name)
 
 
-def _module(stamp, parts, names, functions):
+def _module(stamp, parts, names, functions, wrapped=()):
     """The module of these generated functions (`functions`: the globals it calls), its
-    compiled functions' machine code cached in the checked folder (disk_cache.py)."""
+    compiled functions' machine code cached in the checked folder (disk_cache.py); those
+    named in `wrapped` keep numba's C wrapper."""
     body = "\n".join(["# blocksim accelerated model (generated: engine identifiers only)"]
                      + stamp + module_header() + ["", ""] + ["\n\n\n".join(parts)] + [""]
-                     + [f"{n} = njit(no_cfunc_wrapper=True)({n})" for n in names]) + "\n"
+                     + [f"{n} = njit(no_cfunc_wrapper={n not in wrapped})({n})"
+                        for n in names]) + "\n"
     sha = hashlib.sha256(body.encode()).hexdigest()
     if sha in _loaded:
         return _loaded[sha]
@@ -112,8 +118,8 @@ def _module(stamp, parts, names, functions):
         _write_module(path, body)
     _install_optimise_less()
     module = types.ModuleType(f"{PREFIX}{sha[:16]}")
-    module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f, python=False)
-                            for name, f in functions.items()})
+    module.__dict__.update({name: f if hasattr(f, "py_func") or isinstance(f, _Intrinsic)
+                            else jitted(f, python=False) for name, f in functions.items()})
     filename = str(path) if path is not None else f"<blocksim accelerated {sha[:16]}>"
     module.__file__ = filename
     # numba's object-mode code (a fallback) finds its globals by the module's name

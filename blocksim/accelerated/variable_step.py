@@ -1,9 +1,11 @@
 """The variable-step solvers' native stepping loop, and the stepper the Python loop drives.
 
 rk23, rk45, dop853 (native_rk.py), radau (native_radau.py) and bdf (native_bdf.py) are
-scipy's algorithms compiled with the diagram: their functions' source goes into a
-generated module beside the diagram's passes, where `minor` is the diagram's compiled
-pass. `vsegment` takes their steps between the Python loop's stops, as a fixed-step segment does
+scipy's algorithms compiled once for every diagram: their functions take the diagram's
+compiled `minor` pass as a numba first-class function (their last argument), so one
+module per method family (`solver_module`) holds them and its machine code is cached
+once; only `vsegment`, the diagram's own, is compiled with the diagram. It takes
+their steps between the Python loop's stops, as a fixed-step segment does
 (fixed_step.py): after each accepted step the major pass with the modes decided, the
 zero-crossing signals, the logged row (or the output grid's rows from the step's dense
 output, a major pass at each with the modes held), and the per-step work-state updates.
@@ -26,6 +28,7 @@ import numpy as np
 from ..solvers.base import Stepper
 from . import native_common as common
 from . import native_bdf, native_radau, native_rk
+from .first_class import function_value
 from .fixed_step import GRID_TOL, _read_crossings
 from .source import generate_pack
 from .updates import step_updaters
@@ -58,6 +61,7 @@ def generate_vsegment(model, recorded, method) -> str:
     nz = model.n_zero_crossings
     lines = ["def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT,",
              "             R, X, XD, limit):",
+             "    f = minor_value()   # minor, for the solver's functions",
              "    n = 0",
              "    m = 0",
              "    handed = 0",
@@ -68,7 +72,7 @@ def generate_vsegment(model, recorded, method) -> str:
              "    y = Ar[0]",
              "    while n < limit:",
              "        t = W[TNOW]",
-             f"        if {advance}(W, Ar, D, M, H, P, FB) != 0:",
+             f"        if {advance}(W, Ar, D, M, H, P, FB, f) != 0:",
              "            handed = 2",
              "            break",
              "        handed = 1",
@@ -108,7 +112,7 @@ def generate_vsegment(model, recorded, method) -> str:
               "            break",
               "        ok = True",
               "        if k > 0:",
-              f"            {dense}(W, Ar, Q[:k], XD, D, M, H, P, FB)",
+              f"            {dense}(W, Ar, Q[:k], XD, D, M, H, P, FB, f)",
               "            for q in range(k):",
               "                S, _ = major(Q[q], XD[q], hits, hold, D, M, H, P, FB)"]
     lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
@@ -148,20 +152,67 @@ def generate_vsegment(model, recorded, method) -> str:
     return "\n".join(lines)
 
 
+def solver_module(method):
+    """The generated module of the method family's functions: one for every diagram (the
+    diagram's `minor` is their last argument, a first-class function), so its source's
+    sha256 and its machine code in the disk cache are the same for all."""
+    from .program import _module
+    helpers = dict(method.HELPERS, rms=common.rms)
+    names = [f.__name__ for f in method.COMPILED]
+    return _module([f"# {method.PREFIX} solver"], [_slots(), method.source()], names, helpers)
+
+
+def _slots() -> str:
+    return "\n".join(f"{name} = {i}" for i, name in enumerate(SLOT_NAMES))
+
+
+def _compile_for(function, args):
+    """`function` compiled for `args` (loaded from the disk cache if there), and then
+    closed to compiling: a caller passing the diagram's `minor` dispatcher (the segment,
+    or the Python stepper) is then matched to the first-class function signature instead
+    of numba compiling the solver anew for that one dispatcher."""
+    args = tuple(args)
+    if args not in function.overloads:
+        function.disable_compile(False)
+        function.compile(args)
+    function.disable_compile(True)
+
+
+def compile_solver(solver, method, method_name, program, n_states):
+    """The solver's advance and dense compiled for the types of the diagram's pass
+    arguments (D, M, H, P, FB): P's other values (P[1:]) have types of their own, so a
+    signature is compiled per set of them — most diagrams share the one of P = (P[0],)."""
+    from numba import typeof, types
+    vector, matrix = types.float64[::1], types.float64[:, ::1]
+    tail = (vector, vector, vector, typeof(program.params), types.int64)
+    minor = program.module.minor
+    minor_args = (types.float64, vector, *tail)
+    minor.compile(minor_args)
+    signature = minor.overloads[minor_args].signature
+    minor_type = types.FunctionType(signature)
+    state = (vector, typeof(method.arrays(method_name, n_states, 1.0)))
+    _compile_for(getattr(solver, f"{method.PREFIX}_advance"), (*state, *tail, minor_type))
+    _compile_for(getattr(solver, f"{method.PREFIX}_dense"),
+                 (*state, vector, matrix, *tail, minor_type))
+    return signature
+
+
 def build_module(program, model, method_name, recorded):
-    """(the generated module of the solver's functions and the segment over `program`'s
-    compiled passes: one per diagram, method family and logged signals; its lines)."""
+    """(the generated module of the segment over `program`'s compiled passes, which calls
+    the method family's compiled functions (solver_module): one per diagram, method
+    family and logged signals; its lines)."""
     from .program import _module
     method = METHODS[method_name]
+    solver = solver_module(method)
+    signature = compile_solver(solver, method, method_name, program, model.n_states)
     passes = {n: getattr(program.module, n) for n in ("minor", "major", "crossings", "updates")
               if hasattr(program.module, n)}
-    passes.update(method.HELPERS)
-    passes["rms"] = common.rms
-    head = "\n".join(f"{name} = {i}" for i, name in enumerate(SLOT_NAMES))
-    parts = [head, method.source(), generate_vsegment(model, recorded, method)]
-    names = [f.__name__ for f in method.COMPILED] + ["vsegment"]
-    module = _module([f"# passes {program.module.__name__}", f"# {method.PREFIX}"], parts,
-                     names, passes)
+    for name in ("advance", "dense"):
+        passes[f"{method.PREFIX}_{name}"] = getattr(solver, f"{method.PREFIX}_{name}")
+    passes["minor_value"] = function_value(program.module.minor, signature)
+    parts = [_slots(), generate_vsegment(model, recorded, method)]
+    module = _module([f"# passes {program.module.__name__}", f"# solver {solver.__name__}"],
+                     parts, ["vsegment"], passes)
     return module, sum(part.count("\n") + 1 for part in parts)
 
 
@@ -179,6 +230,7 @@ class NativeStepper(Stepper):
         self.method = method
         self.advance = getattr(module, f"{method.PREFIX}_advance")
         self.dense_fn = getattr(module, f"{method.PREFIX}_dense")
+        self.minor_pass = module.minor   # the compiled functions' last argument
         self.vsegment = module.vsegment
         self.W = np.zeros(common.SLOTS)
         self.Ar = method.arrays(method_name, n_states, options.atol)
@@ -211,7 +263,7 @@ class NativeStepper(Stepper):
     def _step_impl(self):
         handed, self.handed = self.handed, 0
         status = 2 if handed == 2 else (0 if handed else self.advance(
-            self.W, self.Ar, *self.passes_args))
+            self.W, self.Ar, *self.passes_args, self.minor_pass))
         if status:
             return FAILURES.get(int(status), "step failed")
         W, Ar = self.W, self.Ar
@@ -221,11 +273,12 @@ class NativeStepper(Stepper):
 
     def dense(self):
         W, Ar, fn, args = self.W, self.Ar, self.dense_fn, self.passes_args
+        minor = self.minor_pass
         n = Ar[0].size
 
         def interpolant(t):
             T = np.atleast_1d(np.asarray(t, dtype=float))
-            X = fn(W, Ar, T, np.empty((T.size, n)), *args)
+            X = fn(W, Ar, np.ascontiguousarray(T), np.empty((T.size, n)), *args, minor)
             return X[0].copy() if np.ndim(t) == 0 else X.T.copy()
         return interpolant
 
