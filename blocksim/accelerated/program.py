@@ -19,8 +19,6 @@ import types
 import weakref
 from pathlib import Path
 
-from numba.core.extending import _Intrinsic
-
 from ..compiler import code_cache
 from . import disk_cache
 from .dense_rows import generate_dense_rows
@@ -118,8 +116,8 @@ def _module(stamp, parts, names, functions, wrapped=()):
         _write_module(path, body)
     _install_optimise_less()
     module = types.ModuleType(f"{PREFIX}{sha[:16]}")
-    module.__dict__.update({name: f if hasattr(f, "py_func") or isinstance(f, _Intrinsic)
-                            else jitted(f, python=False) for name, f in functions.items()})
+    module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f, python=False)
+                            for name, f in functions.items()})
     filename = str(path) if path is not None else f"<blocksim accelerated {sha[:16]}>"
     module.__file__ = filename
     # numba's object-mode code (a fallback) finds its globals by the module's name

@@ -28,7 +28,6 @@ import numpy as np
 from ..solvers.base import Stepper
 from . import native_common as common
 from . import native_bdf, native_radau, native_rk
-from .first_class import function_value
 from .fixed_step import GRID_TOL, _read_crossings
 from .source import generate_pack
 from .updates import step_updaters
@@ -53,15 +52,14 @@ def supported(solver_name, options) -> bool:
 
 def generate_vsegment(model, recorded, method) -> str:
     """vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT, R, X,
-    XD, limit) -> (steps committed, rows written, next grid index, 0 / 1: a step taken and
-    handed back / 2: a failed step handed back, crossings at the last committed step).
+    XD, limit, minor, advance, dense) -> (steps committed, rows written, next grid index,
+    0 / 1: a step taken and handed back / 2: a failed step handed back, crossings at the
+    last committed step).
     The rows inside a step are at Q[:k] (Q, XD: the buffers of their times and states):
     the output grid's times, or without a grid Refine's `refine` − 1 evenly spaced ones."""
-    advance, dense = f"{method.PREFIX}_advance", f"{method.PREFIX}_dense"
     nz = model.n_zero_crossings
     lines = ["def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT,",
-             "             R, X, XD, limit):",
-             "    f = minor_value()   # minor, for the solver's functions",
+             "             R, X, XD, limit, minor, advance, dense):",
              "    n = 0",
              "    m = 0",
              "    handed = 0",
@@ -72,7 +70,7 @@ def generate_vsegment(model, recorded, method) -> str:
              "    y = Ar[0]",
              "    while n < limit:",
              "        t = W[TNOW]",
-             f"        if {advance}(W, Ar, D, M, H, P, FB, f) != 0:",
+             "        if advance(W, Ar, D, M, H, P, FB, minor) != 0:",
              "            handed = 2",
              "            break",
              "        handed = 1",
@@ -112,7 +110,7 @@ def generate_vsegment(model, recorded, method) -> str:
               "            break",
               "        ok = True",
               "        if k > 0:",
-              f"            {dense}(W, Ar, Q[:k], XD, D, M, H, P, FB, f)",
+              "            dense(W, Ar, Q[:k], XD, D, M, H, P, FB, minor)",
               "            for q in range(k):",
               "                S, _ = major(Q[q], XD[q], hits, hold, D, M, H, P, FB)"]
     lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
@@ -155,11 +153,13 @@ def generate_vsegment(model, recorded, method) -> str:
 def solver_module(method):
     """The generated module of the method family's functions: one for every diagram (the
     diagram's `minor` is their last argument, a first-class function), so its source's
-    sha256 and its machine code in the disk cache are the same for all."""
+    sha256 and its machine code in the disk cache are the same for all. advance and
+    dense keep numba's C wrapper: the segment gets them as first-class functions too."""
     from .program import _module
     helpers = dict(method.HELPERS, rms=common.rms)
     names = [f.__name__ for f in method.COMPILED]
-    return _module([f"# {method.PREFIX} solver"], [_slots(), method.source()], names, helpers)
+    return _module([f"# {method.PREFIX} solver"], [_slots(), method.source()], names, helpers,
+                   wrapped=(f"{method.PREFIX}_advance", f"{method.PREFIX}_dense"))
 
 
 def _slots() -> str:
@@ -168,52 +168,77 @@ def _slots() -> str:
 
 def _compile_for(function, args):
     """`function` compiled for `args` (loaded from the disk cache if there), and then
-    closed to compiling: a caller passing the diagram's `minor` dispatcher (the segment,
-    or the Python stepper) is then matched to the first-class function signature instead
-    of numba compiling the solver anew for that one dispatcher."""
+    closed to compiling: a caller passing a dispatcher where `args` has a first-class
+    function (the segment, the Python stepper) is then matched to that signature instead
+    of numba compiling `function` anew for that one dispatcher. The signature."""
     args = tuple(args)
     if args not in function.overloads:
         function.disable_compile(False)
-        function.compile(args)
+        try:
+            function.compile(args)
+        finally:
+            function.disable_compile(True)
     function.disable_compile(True)
+    return function.overloads[args].signature
 
 
 def compile_solver(solver, method, method_name, program, n_states):
-    """The solver's advance and dense compiled for the types of the diagram's pass
-    arguments (D, M, H, P, FB): P's other values (P[1:]) have types of their own, so a
-    signature is compiled per set of them — most diagrams share the one of P = (P[0],)."""
+    """The first-class function types of (minor, advance, dense), the solver's functions
+    compiled for the types of the diagram's pass arguments (D, M, H, P, FB): P's other
+    values (P[1:]) have types of their own, so a signature is compiled per set of them —
+    diagrams whose kernels take only numbers and float arrays share the one of
+    P = (P[0],)."""
     from numba import typeof, types
     vector, matrix = types.float64[::1], types.float64[:, ::1]
     tail = (vector, vector, vector, typeof(program.params), types.int64)
     minor = program.module.minor
     minor_args = (types.float64, vector, *tail)
     minor.compile(minor_args)
-    signature = minor.overloads[minor_args].signature
-    minor_type = types.FunctionType(signature)
+    minor_type = types.FunctionType(minor.overloads[minor_args].signature)
     state = (vector, typeof(method.arrays(method_name, n_states, 1.0)))
-    _compile_for(getattr(solver, f"{method.PREFIX}_advance"), (*state, *tail, minor_type))
-    _compile_for(getattr(solver, f"{method.PREFIX}_dense"),
-                 (*state, vector, matrix, *tail, minor_type))
-    return signature
+    advance = _compile_for(getattr(solver, f"{method.PREFIX}_advance"),
+                           (*state, *tail, minor_type))
+    dense = _compile_for(getattr(solver, f"{method.PREFIX}_dense"),
+                         (*state, vector, matrix, *tail, minor_type))
+    return minor_type, types.FunctionType(advance), types.FunctionType(dense)
 
 
 def build_module(program, model, method_name, recorded):
     """(the generated module of the segment over `program`'s compiled passes, which calls
-    the method family's compiled functions (solver_module): one per diagram, method
-    family and logged signals; its lines)."""
+    the method family's compiled functions (solver_module) as first-class functions, its
+    arguments: one per diagram, method family and logged signals; its lines). The
+    module's `function_types`: those arguments' types."""
     from .program import _module
     method = METHODS[method_name]
     solver = solver_module(method)
-    signature = compile_solver(solver, method, method_name, program, model.n_states)
+    function_types = compile_solver(solver, method, method_name, program, model.n_states)
     passes = {n: getattr(program.module, n) for n in ("minor", "major", "crossings", "updates")
               if hasattr(program.module, n)}
     for name in ("advance", "dense"):
         passes[f"{method.PREFIX}_{name}"] = getattr(solver, f"{method.PREFIX}_{name}")
-    passes["minor_value"] = function_value(program.module.minor, signature)
     parts = [_slots(), generate_vsegment(model, recorded, method)]
     module = _module([f"# passes {program.module.__name__}", f"# solver {solver.__name__}"],
                      parts, ["vsegment"], passes)
+    module.function_types = function_types
     return module, sum(part.count("\n") + 1 for part in parts)
+
+
+def call_segment(stepper, args):
+    """stepper's vsegment(*args, minor, advance, dense), compiled (or loaded) for these
+    argument types with the functions as first-class ones when they are new: numba
+    would otherwise compile it for the dispatchers themselves, the solver's code linked
+    in (compiled again) and the dispatchers' addresses in it (never cached)."""
+    from numba import typeof
+    from numba.core.errors import TypingError
+    fn, functions = stepper.vsegment, stepper.functions
+    if fn.signatures:   # closed to compiling (_compile_for)
+        try:
+            return fn(*args, *functions)
+        except TypeError as exc:   # numba's "No matching definition for argument type(s)"
+            if isinstance(exc, TypingError) or "No matching definition" not in str(exc):
+                raise
+    _compile_for(fn, (*(typeof(a) for a in args), *stepper.function_types))
+    return fn(*args, *functions)
 
 
 class NativeStepper(Stepper):
@@ -231,6 +256,8 @@ class NativeStepper(Stepper):
         self.advance = getattr(module, f"{method.PREFIX}_advance")
         self.dense_fn = getattr(module, f"{method.PREFIX}_dense")
         self.minor_pass = module.minor   # the compiled functions' last argument
+        self.functions = (module.minor, self.advance, self.dense_fn)
+        self.function_types = module.function_types
         self.vsegment = module.vsegment
         self.W = np.zeros(common.SLOTS)
         self.Ar = method.arrays(method_name, n_states, options.atol)
@@ -313,9 +340,9 @@ def run_segment(run, t, x, S, g, buffers):
     arrays = (stepper.W, *stepper.Ar, ctx.discrete, ctx.modes, ctx.held_values.flat)
     saved = [a.copy() for a in arrays]
     try:
-        n, m, grid_next, handed, g_n = stepper.vsegment(
+        n, m, grid_next, handed, g_n = call_segment(stepper, (
             stepper.W, stepper.Ar, guard, ctx.hits_array(run.nohits), *stepper.passes_args,
-            run.native_grid, run.grid_next, gridded, run.refine, Q, g0, TT, R, X, XD, TT.size)
+            run.native_grid, run.grid_next, gridded, run.refine, Q, g0, TT, R, X, XD, TT.size))
     except Exception:   # a pass raised (faults: context.py): nothing of this call stands,
         for a, b in zip(arrays, saved):   # the Python loop takes the step with its passes
             a[...] = b
