@@ -214,7 +214,7 @@ def build_module(program, model, method_name, recorded):
     function_types = compile_solver(solver, method, method_name, program, model.n_states)
     passes = {n: getattr(program.module, n) for n in ("minor", "major", "crossings", "updates")
               if hasattr(program.module, n)}
-    for name in ("advance", "dense"):
+    for name in ("advance", "dense"):   # for NativeStepper (vsegment gets them as arguments)
         passes[f"{method.PREFIX}_{name}"] = getattr(solver, f"{method.PREFIX}_{name}")
     parts = [_slots(), generate_vsegment(model, recorded, method)]
     module = _module([f"# passes {program.module.__name__}", f"# solver {solver.__name__}"],
