@@ -83,8 +83,9 @@ def assert_same_solver(normal, accelerated, rtol, atol, steps=0.05):
 
 # ---- fast tier: short spans ----------------------------------------------------------
 
-# fast tier: one solver a problem (each diagram x solver compiles its own native module,
-# ~15 s of CPU cold); the others in the slow tier
+# fast tier: one solver a problem (each diagram x solver family compiles its own segment,
+# the first diagram the solver's functions too: ~15 s of CPU cold); the others in the
+# slow tier
 @pytest.mark.parametrize("solver", [pytest.param("rk23", marks=pytest.mark.slow), "rk45",
                                     pytest.param("dop853", marks=pytest.mark.slow)])
 def test_explicit_methods_on_van_der_pol_take_scipys_steps(solver):
@@ -203,6 +204,23 @@ def test_refine_rows_are_written_natively_as_the_python_loop_writes_them(
         np.testing.assert_allclose(refined.t, normal.t, rtol=1e-6)
         bound = 10 * (1e-6 * np.abs(normal.states).max(axis=0) + atol)
         assert np.all(np.abs(refined.states - normal.states) <= bound)
+
+
+def test_a_second_diagram_reuses_the_solvers_compiled_code():
+    # issue 25 §4: the solver's functions are compiled once (their module is the same for
+    # every diagram), for the pass arguments' types, which van der Pol's and this decay's
+    # passes share: the second diagram compiles its passes and segment, no new solver
+    # signature, and still takes scipy's steps (the normal mode's counts)
+    from blocksim.accelerated import native_rk
+    simulate(van_der_pol(), t_final=0.01, solver="rk45", mode="accelerated")
+    advance = variable_step.solver_module(native_rk).rk_advance
+    signatures = list(advance.signatures)
+    normal, accelerated = both(ode("decay", "[-3.0 * u[0] + 1.0]", [2.0]), t_final=2.0,
+                               solver="rk45", rtol=1e-6, atol=1e-9)
+    assert advance.signatures == signatures
+    assert accelerated.stats["steps"] == normal.stats["steps"]
+    assert accelerated.stats["native_steps"] >= accelerated.stats["steps"] - 2
+    assert_same_solver(normal, accelerated, 1e-6, 1e-9)
 
 
 def test_the_compiled_lu_solves_as_scipys():
