@@ -18,6 +18,7 @@ import pytest
 import blocksim
 from blocksim.study import StudyError
 from blocksim.study import runner as sweep_module
+from study_cluster import client  # noqa: F401 - the module's two-worker cluster
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MSD = os.path.join(HERE, "..", "..", "diagrams", "msd.yaml")
@@ -30,18 +31,6 @@ def direct(overrides, t_final=5.0):
     x, v = r["x.out"], r["v.out"]
     return {"x_max": float(np.max(x)), "v_end": float(v[-1]),
             "x_at3": float(np.interp(3.0, r.t, x))}
-
-
-@pytest.fixture(scope="module")
-def client():
-    """One local cluster of two worker processes for the tests that share it."""
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
-    c = distributed.Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
 
 
 def check_equal_to_direct(study, grid_names):

@@ -16,6 +16,7 @@ import pytest
 import blocksim
 from blocksim.study import StudyError
 from blocksim.study.batches import MAX_BATCH, batch_size, batches
+from study_cluster import client  # noqa: F401 - the module's two-worker cluster
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 MSD = os.path.join(HERE, "..", "..", "diagrams", "msd.yaml")
@@ -36,17 +37,6 @@ connections:
   - sum -> T
 log: [T.out]
 """
-
-
-@pytest.fixture(scope="module")
-def client():
-    distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
-    c = distributed.Client(cluster)
-    yield c
-    c.close()
-    cluster.close()
 
 
 def single(source, overrides, **options):
