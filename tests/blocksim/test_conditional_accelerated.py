@@ -7,6 +7,7 @@ tier; the cross-solver matrix is slow (each model compiles with numba once per c
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import blocks
@@ -23,9 +24,37 @@ def check(diagram, **options):
     event tables (times, subsystems, directions) exactly."""
     normal, accelerated = both(diagram, **options)
     assert accelerated.stats["mode"] == "accelerated"
+    if options.get("solver") == "radau":
+        assert_radau_alike(normal, accelerated, options)
+        return normal, accelerated
     assert_same(normal, accelerated, rtol=1e-12, counts=True)
     assert list(accelerated.events) == list(normal.events)
     return normal, accelerated
+
+
+def assert_radau_alike(normal, accelerated, options):
+    """Native radau (blocksim/accelerated/native_radau.py) against scipy's: its sums are
+    loops, not BLAS, so its error estimates agree with scipy's to rounding; where an
+    estimate is itself rounding (~1e-14: a state reset to a constant, whose steps are
+    exact), scipy's exact 0 against a native 3e-14 takes MAX_FACTOR once and the
+    predictive controller the other time, and the step sequences part. So, as issue 25
+    §1 asks of the native solvers: steps within ±5 %, the same events (subsystem,
+    direction) at the same times, and the traces midway between events within a few
+    of the solver's tolerances (two runs, each with its own local error control)."""
+    assert abs(accelerated.stats["steps"] - normal.stats["steps"]) <= 0.05 * normal.stats["steps"]
+    assert [e[1:] for e in accelerated.events] == [e[1:] for e in normal.events]
+    np.testing.assert_allclose([e[0] for e in accelerated.events],
+                               [e[0] for e in normal.events], rtol=0, atol=1e-9)
+    # the traces midway between events (where both are smooth: interpolation holds)
+    cuts = np.unique(np.concatenate([[normal.t[0]], [e[0] for e in normal.events],
+                                     [normal.t[-1]]]))
+    probes = 0.5 * (cuts[:-1] + cuts[1:])
+    rtol, atol = options.get("rtol", 1e-3), options.get("atol", 1e-6)
+    for name in normal.names:
+        scale = np.max(np.abs(normal[name]))
+        np.testing.assert_allclose(np.interp(probes, accelerated.t, accelerated[name]),
+                                   np.interp(probes, normal.t, normal[name]), rtol=0,
+                                   atol=10 * (rtol * scale + atol), err_msg=name)
 
 
 def sampled_count():
