@@ -156,6 +156,14 @@ class AcceleratedRun(_Run):
             return stepper
         self.cls = make
 
+    def _locate(self, t_a, t_b, g_a, fired, leave_zero):
+        """A native solver's step's crossing located in one compiled call."""
+        if isinstance(self.stepper, variable_step.NativeStepper):
+            located = variable_step.locate(self, t_a, t_b, g_a, fired, leave_zero)
+            if located is not None:
+                return located
+        return super()._locate(t_a, t_b, g_a, fired, leave_zero)
+
     def _fast_forward(self, t, x, S, g):
         """The plain fixed steps from t up to the next stop the loop must take itself
         (a variable-step solver's: its native steps, variable_step.py)."""

@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..solvers.base import Stepper
-from . import native_common as common
+from . import function_args, native_common as common
 from . import native_bdf, native_radau, native_rk
 from .fixed_step import GRID_TOL, _read_crossings
 from .source import generate_pack
@@ -150,6 +150,38 @@ def generate_vsegment(model, recorded, method) -> str:
     return "\n".join(lines)
 
 
+def generate_vlocate(model) -> str:
+    """vlocate(W, Ar, t_a, t_b, g_a, fired, mask, directions, leave_zero, hits, D, M, H,
+    P, FB, T1, X1, minor, dense) -> (t just before the earliest crossing, t just after
+    it, the signals crossed by then): run/events.py's `_locate`, the same bisection on
+    the step's dense output with the modes held, in one compiled call (T1, X1: one
+    time's buffers for `dense`)."""
+    return "\n".join([
+        "def vlocate(W, Ar, t_a, t_b, g_a, fired, mask, directions, leave_zero, hits, D, M,",
+        "            H, P, FB, T1, X1, minor, dense):",
+        "    tol = 1e-12 * max(1.0, abs(t_b))",
+        "    lo, hi = t_a, t_b",
+        "    while hi - lo > tol:",
+        "        mid = lo + 0.5 * (hi - lo)",
+        "        T1[0] = mid",
+        "        dense(W, Ar, T1, X1, D, M, H, P, FB, minor)",
+        "        x_mid = X1[0].copy()",
+        "        S, _ = major(mid, x_mid, hits, False, D, M, H, P, FB)",
+        f"        g = crossings(mid, x_mid, {_read_crossings(model)}, D, M, H, P, FB)",
+        "        rising = (g_a < 0) & (g >= 0)",
+        "        falling = (g_a > 0) & (g <= 0)",
+        "        if leave_zero:",
+        "            rising |= (g_a == 0) & (g > 0)",
+        "            falling |= (g_a == 0) & (g < 0)",
+        "        now = np.where(directions > 0, rising,",
+        "                       np.where(directions < 0, falling, rising | falling)) & mask",
+        "        if now.any():",
+        "            hi, fired = mid, now",
+        "        else:",
+        "            lo = mid",
+        "    return lo, hi, fired"])
+
+
 def solver_module(method):
     """The generated module of the method family's functions: one for every diagram (the
     diagram's `minor` is their last argument, a first-class function), so its source's
@@ -209,6 +241,7 @@ def build_module(program, model, method_name, recorded):
     arguments: one per diagram, method family and logged signals; its lines). The
     module's `function_types`: those arguments' types."""
     from .program import _module
+    function_args.install()   # the functions passed from Python: addresses looked up once
     method = METHODS[method_name]
     solver = solver_module(method)
     function_types = compile_solver(solver, method, method_name, program, model.n_states)
@@ -217,28 +250,54 @@ def build_module(program, model, method_name, recorded):
     for name in ("advance", "dense"):   # for NativeStepper (vsegment gets them as arguments)
         passes[f"{method.PREFIX}_{name}"] = getattr(solver, f"{method.PREFIX}_{name}")
     parts = [_slots(), generate_vsegment(model, recorded, method)]
+    names = ["vsegment"]
+    if model.n_zero_crossings:
+        parts.append(generate_vlocate(model))
+        names.append("vlocate")
     module = _module([f"# passes {program.module.__name__}", f"# solver {solver.__name__}"],
-                     parts, ["vsegment"], passes)
+                     parts, names, passes)
     module.function_types = function_types
     return module, sum(part.count("\n") + 1 for part in parts)
 
 
 def call_segment(stepper, args):
-    """stepper's vsegment(*args, minor, advance, dense), compiled (or loaded) for these
-    argument types with the functions as first-class ones when they are new: numba
-    would otherwise compile it for the dispatchers themselves, the solver's code linked
-    in (compiled again) and the dispatchers' addresses in it (never cached)."""
+    """stepper's vsegment(*args, minor, advance, dense) (call_native)."""
+    return call_native(stepper.vsegment, args, stepper.functions, stepper.function_types)
+
+
+def call_native(fn, args, functions, function_types):
+    """fn(*args, *functions), compiled (or loaded) for these argument types with the
+    functions as first-class ones (of `function_types`) when they are new: numba would
+    otherwise compile it for the dispatchers themselves, the solver's code linked in
+    (compiled again) and the dispatchers' addresses in it (never cached)."""
     from numba import typeof
     from numba.core.errors import TypingError
-    fn, functions = stepper.vsegment, stepper.functions
     if fn.signatures:   # closed to compiling (_compile_for)
         try:
             return fn(*args, *functions)
         except TypeError as exc:   # numba's "No matching definition for argument type(s)"
             if isinstance(exc, TypingError) or "No matching definition" not in str(exc):
                 raise
-    _compile_for(fn, (*(typeof(a) for a in args), *stepper.function_types))
+    _compile_for(fn, (*(typeof(a) for a in args), *function_types))
     return fn(*args, *functions)
+
+
+def locate(run, t_a, t_b, g_a, fired, leave_zero):
+    """run/events.py's `_locate` for a native stepper's step, in one compiled call
+    (vlocate); None where a pass raised (the Python loop then locates it itself)."""
+    stepper, ctx, model = run.stepper, run.ctx, run.model
+    W, Ar = stepper.W.copy(), tuple(a.copy() for a in stepper.Ar)   # as dense() does
+    minor_type, _, dense_type = stepper.function_types
+    try:
+        return call_native(stepper.vlocate, (
+            W, Ar, float(t_a), float(t_b), g_a, fired, model.zc_located, model.zc_directions,
+            bool(leave_zero), ctx.hits_array(run.nohits), *stepper.passes_args, np.empty(1),
+            np.empty((1, model.n_states))), (stepper.minor_pass, stepper.dense_fn),
+            (minor_type, dense_type))
+    except Exception:   # noqa: BLE001 - the Python loop's own passes say what went wrong
+        if hasattr(ctx, "fault"):
+            ctx.fault[0] = 0.0
+        return None
 
 
 class NativeStepper(Stepper):
@@ -259,6 +318,7 @@ class NativeStepper(Stepper):
         self.functions = (module.minor, self.advance, self.dense_fn)
         self.function_types = module.function_types
         self.vsegment = module.vsegment
+        self.vlocate = getattr(module, "vlocate", None)   # with zero crossings
         self.W = np.zeros(common.SLOTS)
         self.Ar = method.arrays(method_name, n_states, options.atol)
         self.W[common.RTOL] = max(options.rtol, 100 * np.finfo(float).eps)   # validate_tol

@@ -288,3 +288,25 @@ def test_events_inside_native_steps_are_the_normal_modes():
     np.testing.assert_allclose(accelerated["event_times"], normal["event_times"],
                                rtol=0, atol=1e-9)
     np.testing.assert_allclose(runs[1]["T.out"], runs[0]["T.out"], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("solver", ["rk45", "radau"])
+def test_a_native_steps_crossing_is_located_by_the_loops_own_bisection(solver, monkeypatch):
+    # the expected run is the one whose crossings the Python loop bisects itself
+    # (run/events.py _locate, over the stepper's dense()): located in one compiled call
+    # (variable_step.locate, vlocate), every event time, row and state is the same bits
+    from engine_helpers import thermostat
+    calls = []
+    native = variable_step.locate
+
+    def counted(*args):
+        calls.append(args[1])
+        return native(*args)
+    monkeypatch.setattr(variable_step, "locate", counted)
+    compiled = simulate(thermostat(), t_final=12.0, solver=solver, mode="accelerated")
+    monkeypatch.setattr(variable_step, "locate", lambda *args: None)
+    bisected = simulate(thermostat(), t_final=12.0, solver=solver, mode="accelerated")
+    assert len(calls) == compiled.stats["events"] == 10   # each switch located natively
+    assert compiled.stats["event_times"] == bisected.stats["event_times"]
+    assert np.array_equal(compiled.t, bisected.t)
+    assert np.array_equal(compiled["T.out"], bisected["T.out"])
