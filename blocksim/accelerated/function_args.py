@@ -19,7 +19,9 @@ identity is never reused). Anything else goes to numba's own functions.
 from __future__ import annotations
 
 MAX_REMEMBERED = 4096   # (function, signature) pairs; beyond, numba's own lookups
+NAMES = ("_get_wrapper_address", "_get_jit_address")
 
+_remembered: dict = {}   # (name, id(function), id(signature)) -> (address, function, signature)
 _installed: list = []
 
 
@@ -31,22 +33,20 @@ def install() -> None:
 
     from .program import PREFIX
 
-    def memoised(original):
-        memo: dict = {}
-
+    def memoised(name, original):
         def lookup(func, sig):
-            key = (id(func), id(sig))
-            hit = memo.get(key)
+            key = (name, id(func), id(sig))
+            hit = _remembered.get(key)
             if hit is not None:
                 return hit[0]
-            address = original(func, sig)
+            address = lookup.original(func, sig)
             module = getattr(getattr(func, "py_func", None), "__module__", None) or ""
-            if module.startswith(PREFIX) and address > 0 and len(memo) < MAX_REMEMBERED:
-                memo[key] = (address, func, sig)
+            if module.startswith(PREFIX) and address > 0 and len(_remembered) < MAX_REMEMBERED:
+                _remembered[key] = (address, func, sig)
             return address
         lookup.original = original
         return lookup
 
-    for name in ("_get_wrapper_address", "_get_jit_address"):
-        setattr(function_type, name, memoised(getattr(function_type, name)))
+    for name in NAMES:
+        setattr(function_type, name, memoised(name, getattr(function_type, name)))
     _installed.append(True)

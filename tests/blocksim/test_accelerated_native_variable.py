@@ -18,7 +18,7 @@ import pytest
 
 import blocks
 from blocksim import Diagram, simulate
-from blocksim.accelerated import native_radau, variable_step
+from blocksim.accelerated import function_args, native_radau, variable_step
 
 
 def ode(name, expression, x0):
@@ -221,6 +221,31 @@ def test_a_second_diagram_reuses_the_solvers_compiled_code():
     assert accelerated.stats["steps"] == normal.stats["steps"]
     assert accelerated.stats["native_steps"] >= accelerated.stats["steps"] - 2
     assert_same_solver(normal, accelerated, 1e-6, 1e-9)
+
+
+def test_a_compiled_function_passed_from_python_is_looked_up_once(monkeypatch):
+    # function_args.py: numba's own lookup of a generated function's address for a
+    # signature runs once; later calls get the same address from the memo (the expected
+    # value: numba's own lookup), and a function of no generated module is never kept
+    from numba import njit
+    from numba.experimental import function_type
+    simulate(van_der_pol(), t_final=0.01, solver="rk45", mode="accelerated")   # installs
+    advance = variable_step.solver_module(variable_step.METHODS["rk45"]).rk_advance
+    sig = advance.overloads[advance.signatures[0]].signature
+    twice = njit(lambda v: 2.0 * v)
+    twice(1.0)
+    plain = twice.overloads[twice.signatures[0]].signature
+    for name in function_args.NAMES:
+        lookup = getattr(function_type, name)
+        calls = []
+        monkeypatch.setattr(lookup, "original",
+                            lambda f, s, o=lookup.original: calls.append(f) or o(f, s))
+        monkeypatch.setattr(function_args, "_remembered", {})
+        first, again = lookup(advance, sig), lookup(advance, sig)
+        assert first == again == lookup.original(advance, sig) > 0
+        assert len(calls) == 2    # the first lookup and the check above, not the second
+        lookup(twice, plain)
+        assert [key[1] for key in function_args._remembered] == [id(advance)]
 
 
 def test_the_compiled_lu_solves_as_scipys():
