@@ -239,7 +239,7 @@ def test_a_compiled_function_passed_from_python_is_looked_up_once(monkeypatch):
         lookup = getattr(function_type, name)
         calls = []
         monkeypatch.setattr(lookup, "original",
-                            lambda f, s, o=lookup.original: calls.append(f) or o(f, s))
+                            lambda f, s, o=lookup.original, c=calls: c.append(f) or o(f, s))
         monkeypatch.setattr(function_args, "_remembered", {})
         first, again = lookup(advance, sig), lookup(advance, sig)
         assert first == again == lookup.original(advance, sig) > 0
