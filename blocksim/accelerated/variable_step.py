@@ -159,6 +159,7 @@ def generate_vlocate(model) -> str:
     return "\n".join([
         "def vlocate(W, Ar, t_a, t_b, g_a, fired, mask, directions, leave_zero, hits, D, M,",
         "            H, P, FB, T1, X1, minor, dense):",
+        "    hold = t_b < t_a   # False, not as a literal (fixed_step.py says why)",
         "    tol = 1e-12 * max(1.0, abs(t_b))",
         "    lo, hi = t_a, t_b",
         "    while hi - lo > tol:",
@@ -166,7 +167,7 @@ def generate_vlocate(model) -> str:
         "        T1[0] = mid",
         "        dense(W, Ar, T1, X1, D, M, H, P, FB, minor)",
         "        x_mid = X1[0].copy()",
-        "        S, _ = major(mid, x_mid, hits, False, D, M, H, P, FB)",
+        "        S, _ = major(mid, x_mid, hits, hold, D, M, H, P, FB)",
         f"        g = crossings(mid, x_mid, {_read_crossings(model)}, D, M, H, P, FB)",
         "        rising = (g_a < 0) & (g >= 0)",
         "        falling = (g_a > 0) & (g <= 0)",
