@@ -185,12 +185,21 @@ def module_from_source(source: str, name: str, filename: str) -> types.ModuleTyp
     return module
 
 
+_loaded: dict = {}   # (path, name, sha256 of the verified text) -> module, per process
+
+
 def load(path: Path, name: str) -> types.ModuleType | None:
-    """The module in the verified file `path`, or None (missing, unsafe, altered, broken)."""
+    """The module in the verified file `path`, or None (missing, unsafe, altered, broken).
+    The same verified text loaded again in this process gives the same module (a study's
+    members build the same arm: running its 50-kB text again was ~25 ms a flagship
+    member)."""
     source = read_verified(path)
     if source is None:
         return None
-    try:
-        return module_from_source(source, name, str(path))
-    except Exception:   # our own stamp on a file that no longer runs: regenerate
-        return None
+    text = (str(path), name, hashlib.sha256(source.encode()).hexdigest())
+    if text not in _loaded:
+        try:
+            _loaded[text] = module_from_source(source, name, str(path))
+        except Exception:   # our own stamp on a file that no longer runs: regenerate
+            return None
+    return _loaded[text]

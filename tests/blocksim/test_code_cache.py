@@ -39,6 +39,22 @@ def test_a_stamped_file_round_trips(cache):
     assert [p.name for p in folder.iterdir()] == ["m.py"]     # no temporary, no __pycache__
 
 
+def test_a_text_loaded_again_is_the_module_already_run(cache):
+    # code_cache.load runs a verified text once per process: a second load of the same
+    # text is the same module (the text appends to a file each time it runs), a new
+    # text in the file is run anew
+    folder = code_cache.safe_folder("t")
+    runs = cache / "runs"
+    text = f"open({str(runs)!r}, 'a').write('x')\nX = 1\n"
+    code_cache.write_atomic(folder / "m.py", text)
+    first = code_cache.load(folder / "m.py", "m")
+    assert code_cache.load(folder / "m.py", "m") is first
+    assert runs.read_text() == "x"
+    code_cache.write_atomic(folder / "m.py", text.replace("X = 1", "X = 2"))
+    assert code_cache.load(folder / "m.py", "m").X == 2
+    assert runs.read_text() == "xx"
+
+
 def test_a_planted_py_without_a_valid_stamp_is_not_executed(cache):
     folder = code_cache.safe_folder("t")
     marker = cache / "marker"
