@@ -7,6 +7,8 @@ turns the loader's Map/Seq back into dicts and lists (strings stay strings).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..errors import ExpressionError
@@ -38,7 +40,7 @@ def _evaluate(raw, env, count):
     if isinstance(raw, float):
         return raw
     if isinstance(raw, str):
-        return Expression(raw, allowed=set(env))(env)
+        return _expression(raw, frozenset(env))(env)
     if isinstance(raw, (list, tuple)):
         items = [_evaluate(v, env, count) for v in raw]
         if any(isinstance(v, bool) or v is None for v in items):
@@ -52,6 +54,13 @@ def _evaluate(raw, env, count):
     if isinstance(raw, dict):
         raise ExpressionError("expected a number, an array or an expression, got a mapping")
     raise ExpressionError(f"expected a number, an array or an expression, got {_short(raw)}")
+
+
+@functools.lru_cache(maxsize=4096)
+def _expression(text: str, names: frozenset) -> Expression:
+    """The checked expression of `text` reading only `names`, made once per process (a
+    study's members load the same file: the flagship's ~300 expressions each time)."""
+    return Expression(text, allowed=set(names))
 
 
 def plain(raw, _count=None):
