@@ -60,3 +60,17 @@ def test_allowed_names_are_checked_when_the_expression_is_made():
     with pytest.raises(ExpressionError) as err:
         Expression("k * u", allowed={"u", "t"})
     assert "unknown name 'k' in expression 'k * u'" in str(err.value)
+
+
+def test_a_files_expression_is_made_once_for_the_names_it_may_read():
+    # files/values.py keeps each checked expression per (text, names): the same text read
+    # with the same names is the same object, and with other names it is checked again
+    # (the unknown-name message above), never answered from another file's names
+    from blocksim.files import values
+    assert values.evaluate("k / m", {"k": 4.0, "m": 2.0}) == 2.0
+    assert values._expression("k / m", frozenset({"k", "m"})) is \
+        values._expression("k / m", frozenset({"m", "k"}))
+    assert values.evaluate("k / m", {"k": 9.0, "m": 3.0}) == 3.0
+    with pytest.raises(ExpressionError) as err:
+        values.evaluate("k / m", {"m": 3.0})
+    assert "unknown name 'k' in expression 'k / m'" in str(err.value)
