@@ -47,6 +47,7 @@ def install() -> None:
         lookup.original = original
         return lookup
 
-    for name in NAMES:
-        setattr(function_type, name, memoised(name, getattr(function_type, name)))
+    for name in NAMES:   # a numba without them (another layout): its own lookups, slower
+        if callable(getattr(function_type, name, None)):
+            setattr(function_type, name, memoised(name, getattr(function_type, name)))
     _installed.append(True)
