@@ -20,7 +20,7 @@ import weakref
 from pathlib import Path
 
 from ..compiler import code_cache
-from . import disk_cache
+from . import disk_cache, shape_errors
 from .dense_rows import generate_dense_rows
 from .fixed_step import generate_segment
 from .kernels import fingerprint, jitted
@@ -115,6 +115,7 @@ def _module(stamp, parts, names, functions, wrapped=()):
     if path is not None:
         _write_module(path, body)
     _install_optimise_less()
+    shape_errors.install()   # numba's slice-shape message: 3 s of a first compile, now ~0
     module = types.ModuleType(f"{PREFIX}{sha[:16]}")
     module.__dict__.update({name: f if hasattr(f, "py_func") else jitted(f, python=False)
                             for name, f in functions.items()})

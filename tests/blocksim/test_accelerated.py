@@ -365,6 +365,26 @@ class Halved(Block):
         self.add_kernel("outputs", halved_output)
 
 
+def test_a_compiled_slice_of_another_shape_raises_numbas_plain_value_error():
+    # shape_errors.py: once the accelerated mode has compiled, numba's CPU error for a
+    # slice assigned from an array of another shape is its generic target's (a fixed
+    # message, cheap to compile) instead of the one that formats both shapes; numpy's
+    # own message is the normal mode's, which a failing compiled pass falls back to
+    from numba import njit
+
+    from blocksim.accelerated import shape_errors
+    simulate(build_msd(), t_final=0.01, solver="rk4", dt=1e-3, mode="accelerated")
+
+    @njit
+    def assign(a, b):
+        a[:] = b
+        return a
+    np.testing.assert_array_equal(assign(np.zeros(2), np.ones(2)), [1.0, 1.0])
+    with pytest.raises(ValueError) as err:
+        assign(np.zeros(2), np.ones(3))
+    assert str(err.value) == shape_errors.MESSAGE
+
+
 def test_llvm_optimises_less_only_while_the_passes_compile(tmp_path, monkeypatch):
     """The generated passes, and the kernels compiled on their way, are compiled at LLVM
     level program.LLVM_OPT; numba's setting is restored after (what it was before)."""
