@@ -2,8 +2,10 @@
 and give the Python value? The accelerated mode's equal-results rule, block by block:
 the expected value is the same function run as plain Python (the normal mode)."""
 
+import contextlib
 import hashlib
 import inspect
+import os
 
 import numpy as np
 
@@ -73,9 +75,28 @@ def assert_compiled_equals_python(block, callback: str, *args, rtol: float = 1e-
     kernels.update(block.shape_kernels(tuple(np.shape(v) for v in args[1])))
     kernel = kernels[callback]
     expected = kernel(*args)
-    got = compiled(kernel.function)(*args, *kernel.params)
+    with _optimised_as_in_a_run():
+        got = compiled(kernel.function)(*args, *kernel.params)
     _assert_same(got, expected, rtol, f"{type(block).__name__}.{callback}")
     return got
+
+
+@contextlib.contextmanager
+def _optimised_as_in_a_run():
+    """LLVM's level while a kernel compiles here: the accelerated mode's (program.py's
+    LLVM_OPT, at which a run compiles the kernels its passes call), not numba's default 3,
+    unless the user chose one (NUMBA_OPT)."""
+    from numba.core import config
+
+    from blocksim.accelerated.program import LLVM_OPT
+    if "NUMBA_OPT" in os.environ:
+        yield
+        return
+    saved, config.OPT = config.OPT, config._OptLevel(LLVM_OPT)
+    try:
+        yield
+    finally:
+        config.OPT = saved
 
 
 def _assert_same(got, expected, rtol, where):
