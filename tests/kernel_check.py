@@ -3,15 +3,12 @@ and give the Python value? The accelerated mode's equal-results rule, block by b
 the expected value is the same function run as plain Python (the normal mode)."""
 
 import contextlib
-import hashlib
-import inspect
 import os
 
 import numpy as np
 
-from blocksim.accelerated.kernels import _helpers, fingerprint, jitted
+from blocksim.accelerated.kernels import jitted
 from blocksim.block import Kernel
-from blocksim.compiler import code_cache
 
 _compiled: dict = {}
 
@@ -28,44 +25,12 @@ def kernels_of(block) -> dict[str, Kernel]:
 
 def compiled(function):
     """numba.njit(function) as the accelerated mode compiles it (the module-level helper
-    functions it calls compiled with it): the accelerated mode's own dispatcher, with
-    numba's disk cache turned on, so each signature compiles once, not once per test run.
-    The cache (in BLOCKSIM_CACHE, one for the suite: tests/conftest.py) is keyed by the
-    kernel's fingerprint (its code and its helpers') and the sha256 of the files they are
-    in: an edit there compiles it anew (the key holds numba's version and the bytecode)."""
+    functions it calls compiled with it): the accelerated mode's own dispatcher, its
+    machine code in the checked disk cache (kernels.py; BLOCKSIM_CACHE, one for the
+    suite: tests/conftest.py), so each signature compiles once, not once per test run."""
     if function not in _compiled:
-        dispatcher = jitted(function)
-        _cache_on_disk(dispatcher, function)
-        _compiled[function] = dispatcher
+        _compiled[function] = jitted(function)
     return _compiled[function]
-
-
-def _cache_on_disk(dispatcher, function) -> None:
-    from numba.core.caching import NullCache
-
-    from blocksim.accelerated import disk_cache
-    if not isinstance(dispatcher._cache, NullCache):
-        return
-    key = hashlib.sha256((fingerprint(function) + "".join(_source_digests(function))).encode())
-    folder = code_cache.usable_folder("kernel-tests")
-    if folder is not None:   # blocksim's checked numba cache (disk_cache.py), never numba's
-        disk_cache.attach(dispatcher, key.hexdigest()[:32], key.hexdigest(), folder)
-
-
-def _source_digests(function) -> list[str]:
-    """sha256 of the source files of `function` and of its helpers (their constants and
-    whatever else numba reads at compile time), in a fixed order."""
-    functions, seen, files = [function], set(), set()
-    while functions:
-        f = functions.pop()
-        if f in seen:
-            continue
-        seen.add(f)
-        path = inspect.getsourcefile(f) if inspect.getmodule(f) is not None else None
-        if path:
-            files.add(path)
-        functions += list(_helpers(f).values())
-    return sorted(hashlib.sha256(open(p, "rb").read()).hexdigest() for p in files)
 
 
 def assert_compiled_equals_python(block, callback: str, *args, rtol: float = 1e-12):

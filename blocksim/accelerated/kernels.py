@@ -90,8 +90,47 @@ def jitted(function, python=True):
         target = types.FunctionType(body.__code__, glb, body.__name__, body.__defaults__,
                                     body.__closure__)
     options = {} if python else {"no_cpython_wrapper": True, "no_cfunc_wrapper": True}
-    _jitted[key] = numba.njit(**options)(target)
-    return _jitted[key]
+    dispatcher = numba.njit(**options)(target)
+    _cache_on_disk(dispatcher, function, python)
+    _jitted[key] = dispatcher
+    return dispatcher
+
+
+def _cache_on_disk(dispatcher, function, python) -> None:
+    """The kernel's machine code in the checked folder (disk_cache.py), keyed by its
+    fingerprint (its code and its helpers'), the sha256 of the files they are in and the
+    variant (with or without numba's wrappers): a process compiling a new diagram's
+    passes loads the kernels an earlier one compiled instead of compiling them again."""
+    from . import disk_cache
+    where = disk_cache.folder()
+    if where is None:
+        return
+    stamp = hashlib.sha256("".join([fingerprint(function), str(python),
+                                    *source_digests(function)]).encode()).hexdigest()
+    disk_cache.attach(dispatcher, f"kernel-{stamp[:16]}", stamp, where)
+
+
+def source_digests(function) -> list[str]:
+    """sha256 of the source files of `function` and of its helpers (their constants and
+    whatever else numba reads at compile time), in a fixed order."""
+    functions, seen, files = [function], set(), set()
+    while functions:
+        f = functions.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        path = inspect.getsourcefile(f) if inspect.getmodule(f) is not None else None
+        if path:
+            files.add(path)
+        functions += list(_helpers(compiled_body(f)).values())
+    digests = []
+    for path in sorted(files):
+        try:
+            with open(path, "rb") as fh:
+                digests.append(hashlib.sha256(fh.read()).hexdigest())
+        except OSError:   # no file to read (a frozen install): its fingerprint alone
+            digests.append(path)
+    return digests
 
 
 def fingerprint(function, seen=None) -> str:

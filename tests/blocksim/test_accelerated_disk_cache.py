@@ -399,6 +399,28 @@ def test_no_package_function_is_cached_beside_the_package():
     assert list(folder.glob("plain_lu._substitute-*.nbc"))
 
 
+def test_a_kernel_compiled_once_is_loaded_by_a_new_dispatcher(tmp_path, monkeypatch):
+    """kernels.py caches each kernel's machine code in the checked folder: a dispatcher
+    made anew for the same kernel (as in the next process that compiles a new diagram's
+    passes) loads it instead of compiling — numba counts a cache hit, and the value is
+    the Python kernel's (the expected value: the kernel run as plain Python)."""
+    from blocksim.accelerated import kernels
+    from kernel_check import kernels_of
+    monkeypatch.setenv("BLOCKSIM_CACHE", str(tmp_path))
+    kernel = kernels_of(blocks.Gain(gain=[2.0, -3.0]))["outputs"]
+    args = (0.0, (np.array([1.5, 0.5]),), None, None, *kernel.params)
+    monkeypatch.setattr(kernels, "_jitted", {})
+    first = kernels.jitted(kernel.function)
+    np.testing.assert_array_equal(first(*args), kernel(*args[:4]))
+    assert isinstance(first._cache, disk_cache.CheckedCache)
+    assert not first.stats.cache_hits and first.stats.cache_misses
+    monkeypatch.setattr(kernels, "_jitted", {})
+    again = kernels.jitted(kernel.function)
+    assert again is not first
+    np.testing.assert_array_equal(again(*args), kernel(*args[:4]))
+    assert sum(again.stats.cache_hits.values()) == 1 and not again.stats.cache_misses
+
+
 RATE_FILE = """\
 name: rate
 blocks:
