@@ -57,6 +57,15 @@ class Program:
         self.slots: dict = {}            # id(Kernel) -> its parameters' expressions
         self.bound: list = []
         self.fallbacks: list = []        # (label, maker(weakref to the context) -> Entry)
+        self.time_slots: dict = {}       # block index -> H offset of (t, its output)
+
+    def time_slot(self, cb, size) -> int:
+        """The offset in H (past every signal's) of the block's last evaluation: its time
+        (NaN until the first, `AcceleratedContext`) and its output's `size` numbers."""
+        if cb.index not in self.time_slots:
+            self.time_slots[cb.index] = self.held_size
+            self.held_size += 1 + size
+        return self.time_slots[cb.index]
 
     def kernel_name(self, function) -> str:
         if function not in self.kernels:
@@ -122,6 +131,34 @@ class AcceleratedWriter(_Writer):
                 self.missing[i] = self.ns[self.const(
                     "NA", _unavailable(f"input '{cb.path}.{port.name}'"))]
         return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+
+    def task(self, task, done, copy_d, indent):
+        """As the normal writer's; the output of a block that depends on the time alone
+        (`time_only`) is computed once per time: its last time and value are kept in H,
+        so the passes at one time (an implicit method's Jacobian columns and Newton
+        iterations, a stage and the step end) evaluate it once. The same kernel at the
+        same time: the same bits."""
+        if not time_only(self.model, task):
+            return super().task(task, done, copy_d, indent)
+        cb, (sid,) = task.block, task.signals
+        shape = self.model.signals[sid].shape
+        size = self.model.signals[sid].size
+        a = self.program.time_slot(cb, size)
+        self.emit(f"if H[{a}] == t:", indent)
+        if shape == ():
+            self.emit(f"s{sid} = H[{a + 1}]", indent + 1)
+        else:   # a copy: the signals a pass returns must not change with a later pass
+            view = f"H[{a + 1}:{a + 1 + size}]"
+            self.emit(f"s{sid} = {view}{'' if len(shape) == 1 else f'.reshape({shape})'}"
+                      f".copy()", indent + 1)
+        self.emit("else:", indent)
+        super().task(task, done, copy_d, indent + 1)
+        self.emit(f"H[{a}] = t", indent + 1)
+        if shape == ():
+            self.emit(f"H[{a + 1}] = s{sid}", indent + 1)
+        else:
+            self.emit(f"H[{a + 1}:{a + 1 + size}] = asarray(s{sid}, dtype=float64).ravel()",
+                      indent + 1)
 
     def held(self, sid) -> str:
         """The held value of signal `sid`, read from H."""
@@ -213,6 +250,17 @@ class AcceleratedWriter(_Writer):
         if name.startswith("z"):
             return (cb.zc_size,)
         return cb.m_shape
+
+
+def time_only(model, task) -> bool:
+    """Whether the task's one output is a compiled function of the time and parameters
+    alone: a continuous block without inputs, states, modes, zero crossings, caches or
+    time events, outside any conditional subsystem (a sea state, a Sine, a Clock)."""
+    cb = task.block
+    return (len(task.signals) == 1 and not cb.inputs and not cb.x_size and not cb.d_size
+            and not cb.m_size and not cb.zc_size and cb.rate.is_continuous
+            and not cb.block.caches and not cb.block.time_events
+            and model.contexts.guard(cb) is None and kernel_of(task.calc) is not None)
 
 
 def _unavailable(where):

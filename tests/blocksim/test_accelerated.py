@@ -365,6 +365,38 @@ class Halved(Block):
         self.add_kernel("outputs", halved_output)
 
 
+def test_a_source_of_the_time_alone_is_evaluated_once_per_time(monkeypatch):
+    # source.py's time_only: a vector Sine feeding an integrator under radau (whose
+    # finite-difference Jacobian and Newton iterations evaluate the derivatives many
+    # times at one time) keeps its last time and value in H; the expected run is the
+    # same diagram with the value computed at every evaluation: the same bits
+    from blocksim.accelerated import program, source
+
+    def forced():
+        d = Diagram("forced")
+        d.add("u", blocks.Sine(amplitude=[1.0, 2.0], frequency=[3.0, 0.5]))
+        d.add("x", blocks.Integrator(x0=[0.0, 1.0]))
+        d.add("k", blocks.Gain(gain=-40.0))
+        d.add("s", blocks.Sum(signs="++"))
+        d.connect("u", "s.in1")
+        d.connect("x", "k")
+        d.connect("k", "s.in2")
+        d.connect("s", "x")
+        return d
+    options = dict(t_final=2.0, solver="radau", rtol=1e-8, atol=1e-10, mode="accelerated",
+                   log=["x.out", "u.out"])
+    model = forced().compile()
+    cached = simulate(model, **options)
+    assert list(program.AcceleratedProgram.of(model).program.time_slots) == \
+        [model.block("u").index]
+    monkeypatch.setattr(source, "time_only", lambda model, task: False)
+    every = simulate(forced(), **options)
+    assert cached.stats["steps"] == every.stats["steps"]
+    assert np.array_equal(cached.t, every.t)
+    for name in ("x.out", "u.out"):
+        assert np.array_equal(cached[name], every[name])
+
+
 def test_a_compiled_slice_of_another_shape_raises_numbas_plain_value_error():
     # shape_errors.py: once the accelerated mode has compiled, numba's CPU error for a
     # slice assigned from an array of another shape is its generic target's (a fixed
