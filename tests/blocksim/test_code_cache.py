@@ -165,5 +165,6 @@ def test_a_foreign_owned_cache_folder_is_not_trusted(cache):
     root = cache / "cache"
     (root / "t").mkdir(parents=True, mode=0o700)
     os.chown(root / "t", OTHER_UID, OTHER_UID)
-    with pytest.raises(code_cache.UnsafeCache, match=f"cache folder {root / 't'} is owned by uid {OTHER_UID}"):
+    with pytest.raises(code_cache.UnsafeCache,
+                       match=f"cache folder {root / 't'} is owned by uid {OTHER_UID}"):
         code_cache.safe_folder("t")
