@@ -273,7 +273,7 @@ def call_native(fn, args, functions, function_types):
     (compiled again) and the dispatchers' addresses in it (never cached)."""
     from numba import typeof
     from numba.core.errors import TypingError
-    if fn.signatures:   # closed to compiling (_compile_for)
+    if fn.overloads:   # closed to compiling (_compile_for); not `signatures`, a new list a call
         try:
             return fn(*args, *functions)
         except TypeError as exc:   # numba's "No matching definition for argument type(s)"
