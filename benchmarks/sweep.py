@@ -44,37 +44,14 @@ sys.path.insert(0, HERE)
 ROOT = os.path.join(HERE, "..")
 MSD = os.path.join(ROOT, "diagrams", "msd.yaml")
 HAT = os.path.join(ROOT, "diagrams", "hat.yaml")
+THERMOSTAT = os.path.join(ROOT, "diagrams", "thermostat.yaml")
 WORKERS = 2
 ANCHOR_MEMBERS = {"msd": 200, "hat": 2}
 
 
-THERMOSTAT = """# T' = -0.45 T + 2.5 r, r a Relay of T (on at 25, off at 23): tests' engine_helpers
-name: thermostat
-blocks:
-  T:      {type: Integrator, x0: 0.0}
-  loss:   {type: Gain, gain: -0.45}
-  relay:  {type: Relay, on_point: 25.0, off_point: 23.0, on_value: 0.0, off_value: 5.0}
-  heater: {type: Gain, gain: 2.5}
-  sum:    {type: Sum, signs: "++"}
-connections:
-  - T -> loss
-  - T -> relay -> heater
-  - loss -> sum.in1
-  - heater -> sum.in2
-  - sum -> T
-log: [T.out]
-"""
 
 
-def thermostat(folder):
-    """The thermostat as a diagram file (a study's source: a file, or a Diagram that pickles)."""
-    path = os.path.join(folder, "thermostat.yaml")
-    with open(path, "w") as f:
-        f.write(THERMOSTAT)
-    return path
-
-
-def cases(quick, folder, seeds=None):
+def cases(quick, seeds=None):
     """{name: (source, sweep keyword arguments, members, goal)}."""
     n_msd = 1_000 if quick else 10_000
     side = int(round(math.sqrt(n_msd)))
@@ -92,7 +69,7 @@ def cases(quick, folder, seeds=None):
              "solver": "rk45"}
     return {"msd": (MSD, msd, side * side, "batched >= 10x member by member, <= 10 s"),
             "hat": (HAT, hat, headings * seeds, "batched <= 60 s (500 x 120 s)"),
-            "thermostat": (thermostat(folder), therm, n_th, "batched >= 10x member by member")}
+            "thermostat": (THERMOSTAT, therm, n_th, "batched >= 10x member by member")}
 
 
 def warm(source, kwargs):
@@ -172,10 +149,8 @@ def main(argv):
     quick = "--quick" in argv
     chosen = [a for a in argv if not a.startswith("--")] or ["msd", "hat", "thermostat"]
     from distributed import Client, LocalCluster
-    import tempfile
-    folder = tempfile.mkdtemp(prefix="blocksim-sweep-bench-")
     seeds = next((int(a.split('=')[1]) for a in argv if a.startswith('--seeds=')), None)
-    table = cases(quick, folder, seeds)
+    table = cases(quick, seeds)
     lines = []
     print(f"\n{WORKERS} workers, {os.cpu_count()} cores{' (--quick)' if quick else ''}\n")
     print("| case | members | member by member s | batched s | speed-up | members/s | goal "

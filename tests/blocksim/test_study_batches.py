@@ -22,21 +22,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 MSD = os.path.join(HERE, "..", "..", "diagrams", "msd.yaml")
 HAT = os.path.join(HERE, "..", "..", "diagrams", "hat.yaml")
 FIXED = {"t_final": 2.0, "solver": "rk4", "dt": 1e-3, "mode": "accelerated"}
-THERMOSTAT = """name: thermostat
-blocks:
-  T:      {type: Integrator, x0: 0.0}
-  loss:   {type: Gain, gain: -0.45}
-  relay:  {type: Relay, on_point: 25.0, off_point: 23.0, on_value: 0.0, off_value: 5.0}
-  heater: {type: Gain, gain: 2.5}
-  sum:    {type: Sum, signs: "++"}
-connections:
-  - T -> loss
-  - T -> relay -> heater
-  - loss -> sum.in1
-  - heater -> sum.in2
-  - sum -> T
-log: [T.out]
-"""
+THERMOSTAT = os.path.join(HERE, "..", "..", "diagrams", "thermostat.yaml")
 
 
 def single(source, overrides, **options):
@@ -109,17 +95,15 @@ def test_a_failing_member_of_a_batch_has_its_own_error_and_time(client):
 
 
 @pytest.mark.slow   # its own compile in each of three processes, cold
-def test_thermostat_monte_carlo_in_batches_equals_single_runs(client, tmp_path):
+def test_thermostat_monte_carlo_in_batches_equals_single_runs(client):
     # modes (the relay) and zero crossings: each member its own switching times
-    path = tmp_path / "thermostat.yaml"
-    path.write_text(THERMOSTAT)
     options = {"t_final": 12.0, "solver": "rk45", "mode": "accelerated"}
-    study = blocksim.sweep(path, samples={"loss.gain": "uniform(-0.6, -0.3)"}, n=6, seed=3,
+    study = blocksim.sweep(THERMOSTAT, samples={"loss.gain": "uniform(-0.6, -0.3)"}, n=6, seed=3,
                            metrics={"T_max": "max(T.out)", "T_end": "final(T.out)"},
                            scheduler=client, batch=4, progress=False, **options)
     checks = {"T_max": ("T.out", lambda a: float(np.max(a))),
               "T_end": ("T.out", lambda a: float(a[-1]))}
-    check_members(study, path, ["loss.gain"], options, checks)
+    check_members(study, THERMOSTAT, ["loss.gain"], options, checks)
     assert study.table["loss.gain"].nunique() == 6
 
 
