@@ -20,7 +20,6 @@ anew, as in the Python loop.
 
 from __future__ import annotations
 
-from ..solvers.explicit_rk import _stage_expr
 from .source import crossing_inputs, generate_pack
 from .updates import step_updaters
 
@@ -59,6 +58,7 @@ def generate_segment(model, tableau, recorded, gridded) -> str:
              "    hold = k < 0",
              "    decide = not hold",
              "    row = empty(R.shape[1])",
+             "    xs = empty(x.size)   # a stage's argument",
              "    while k <= k_end:",
              "        Ms[:] = M",
              "        t_new = t0 + k * dt",
@@ -66,14 +66,15 @@ def generate_segment(model, tableau, recorded, gridded) -> str:
              "        k0 = f0"]
     for i, stage in enumerate(A[1:], start=1):
         ti = "t" if c[i] == 0 else f"t + {float(c[i])!r} * h"
-        lines.append(f"        k{i} = minor({ti}, {_stage_expr(stage)}, D, M, H, P, FB)")
-    lines += [f"        x_new = {_stage_expr(b)}",
+        argument = "xs" if any(a != 0 for a in stage) else "x"
+        lines += _stage(stage, "xs", "        ")
+        lines.append(f"        k{i} = minor({ti}, {argument}, D, M, H, P, FB)")
+    lines += ["        x_new = empty(x.size)",   # a new array a step: rows and S may hold it
+              *_stage(b, "x_new", "        "),
               "        if not isfinite(x_new.sum()):",
               "            break",
               "        S, f_new = major(t_new, x_new, hits, decide, D, M, H, P, FB)",
-              "        if not (M == Ms).all():",
-              "            M[:] = Ms",
-              "            break",
+              *_modes_changed("        "),
               "        S_end = S"]
     if nz:
         z = _read_crossings(model)
@@ -100,6 +101,30 @@ def generate_segment(model, tableau, recorded, gridded) -> str:
               *_updates(model),
               "    return n"]
     return "\n".join(lines)
+
+
+def _stage(coefficients, target, indent) -> list[str]:
+    """Lines writing x + h·Σ a_j·k_j into `target` element by element, without the
+    temporary arrays numpy's expression makes, in its order of operations (the
+    Python loop's stages, solvers/explicit_rk.py, give the same bits); nothing where
+    every coefficient is 0 (the stage's argument is x itself)."""
+    terms = [f"{float(a)!r} * k{j}[i]" for j, a in enumerate(coefficients) if a != 0]
+    if not terms:
+        return [f"{indent}{target}[:] = x"] if target == "x_new" else []
+    return [f"{indent}for i in range(x.size):",
+            f"{indent}    {target}[i] = x[i] + h * ({' + '.join(terms)})"]
+
+
+def _modes_changed(indent) -> list[str]:
+    """Lines ending the step where a mode changed (M against Ms, element by element:
+    `(M == Ms).all()` would allocate), the modes put back."""
+    return [f"{indent}changed = False",
+            f"{indent}for i in range(M.size):",
+            f"{indent}    if M[i] != Ms[i]:",
+            f"{indent}        changed = True",
+            f"{indent}if changed:",
+            f"{indent}    M[:] = Ms",
+            f"{indent}    break"]
 
 
 def _step_row() -> list[str]:

@@ -208,11 +208,18 @@ def test_the_loop_ends_a_run_past_its_timeout_in_both_modes(mode):
     t_end = partial.t[-1]
     assert str(err.value) == f"timed out after 0.2 s (wall clock) at t = {t_end:.9g} s"
     assert err.value.time == t_end and partial.meta["partial"] is True
-    # the rows so far are the run's own: a normal run that ends at t_end gives them
-    reference = blocksim.simulate(model, t_final=t_end, solver="rk4", dt=1e-6)
+    # the rows so far are the run's own: an uninterrupted run of the same mode that ends
+    # at t_end gives them bit for bit, and the normal mode's over a first stretch (all of
+    # them would be ~1e5 Python steps in the accelerated case)
+    reference = blocksim.simulate(model, t_final=t_end, solver="rk4", dt=1e-6, mode=mode)
     np.testing.assert_array_equal(partial.t, reference.t)
+    first = min(len(partial.t), 2001)
+    normal = blocksim.simulate(model, t_final=partial.t[first - 1], solver="rk4", dt=1e-6)
+    np.testing.assert_array_equal(partial.t[:first], normal.t)
     for name in ("x.out", "v.out"):
-        np.testing.assert_allclose(partial[name], reference[name], rtol=1e-10, atol=1e-300)
+        np.testing.assert_array_equal(partial[name], reference[name])
+        np.testing.assert_allclose(partial[name][:first], normal[name], rtol=1e-10,
+                                   atol=1e-300)
     if mode == "accelerated":
         assert partial.stats["native_steps"] > 0
 
