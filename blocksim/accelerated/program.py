@@ -20,9 +20,8 @@ import weakref
 from pathlib import Path
 
 from ..compiler import code_cache
-from . import disk_cache, shape_errors
+from . import disk_cache, shape_errors, step_end
 from .dense_rows import generate_dense_rows
-from .fixed_step import generate_segment
 from .kernels import fingerprint, jitted
 from .source import (Program, generate_crossings, generate_major, generate_minor,
                      generate_minor_columns, module_header)
@@ -36,12 +35,11 @@ LLVM_OPT = 1   # LLVM's optimisation level while numba compiles them (numba's de
 _PROGRAMS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()   # model -> {choices: program}
 
 class AcceleratedProgram:
-    """The compiled passes of one model (and, for a fixed-step run, its segment — with
-    the output grid's code if `gridded` —, or for a variable-step run on an output grid,
-    its dense rows: a module of its own, so runs with any solver share the passes'
-    compiled code)."""
+    """The compiled passes of one model (and, for a run taking native steps, its step
+    ends, or for a variable-step run of scipy's on an output grid, its dense rows: a
+    module of its own, so runs with any solver share the passes' compiled code)."""
 
-    def __init__(self, model, tableau=None, recorded=(), dense_rows=False, gridded=False):
+    def __init__(self, model, recorded=(), dense_rows=False, native_steps=False):
         self.model = model
         program = Program(model)
         parts = [generate_minor(program), generate_major(program)]
@@ -64,37 +62,39 @@ class AcceleratedProgram:
         # minor with numba's C wrapper: the native variable-step solvers take it as a
         # first-class function (variable_step.py), which needs the wrapper's address
         self.module = _module(stamp, parts, names, kernels, wrapped=("minor",))
-        # the run's own pass, over the logged signals: a fixed-step solver's native
-        # segment, or a variable-step solver's rows at output-grid times
+        # the run's own functions, over the logged signals: the step ends a native
+        # segment calls (step_end.py; the segment itself is one for every diagram:
+        # fixed_step.py, variable_step.py), or a variable-step solver's rows at
+        # output-grid times
         self.run_module = None
-        if model.n_states and (tableau is not None or dense_rows):
-            passes = {n: getattr(self.module, n) for n in names}
-            name, source = (("segment", generate_segment(model, tableau, recorded, gridded))
-                            if tableau is not None else
-                            ("dense_rows", generate_dense_rows(recorded)))
-            self.run_module = _module([f"# passes {self.module.__name__}"], [source], [name],
-                                      passes)
+        if model.n_states and native_steps:
+            self.run_module = step_end.step_end_module(self, recorded)
+            parts.append(step_end.generate_step_end(model, recorded))
+        elif model.n_states and dense_rows:
+            source = generate_dense_rows(recorded)
+            self.run_module = _module([f"# passes {self.module.__name__}"], [source],
+                                      ["dense_rows"], {n: getattr(self.module, n) for n in names})
             parts.append(source)
         self.lines = sum(part.count("\n") + 1 for part in parts)   # compile_record's size
         where = disk_cache.folder()
         self.folder = None if where is None else where.parent    # the compile records'
 
     @classmethod
-    def of(cls, model, tableau=None, recorded=(), dense_rows=False, gridded=False):
+    def of(cls, model, recorded=(), dense_rows=False, native_steps=False):
         """The program for these choices, made once per model and cache folder: its
         source holds no parameter value, and a model's kernels and their parameters are
         fixed when it is compiled, so a model's later runs reuse it (generating the
         source is ~25 ms of the flagship's run)."""
         where = disk_cache.folder()
-        key = (id(tableau), tuple(s.id for s in recorded), bool(dense_rows), bool(gridded),
+        key = (tuple(s.id for s in recorded), bool(dense_rows), bool(native_steps),
                None if where is None else str(where))
         made = _PROGRAMS.setdefault(model, {})   # beside the model: a run leaves it as it was
-        if key not in made:   # tableau: a solver class's own, alive while the process is
-            made[key] = cls(model, tableau, recorded, dense_rows, gridded)
+        if key not in made:
+            made[key] = cls(model, recorded, dense_rows, native_steps)
         return made[key]
 
     def function(self, name):
-        if name in ("segment", "dense_rows"):
+        if name in ("dense_rows", *step_end.NAMES):
             return getattr(self.run_module, name)
         return getattr(self.module, name)
 

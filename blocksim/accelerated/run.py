@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import BlocksimWarning, SimulationError
 from ..run.simulate import _Run
 from .context import AcceleratedContext
-from . import compile_record, compile_watch, updates
+from . import compile_record, compile_watch, fixed_step, function_args, step_end, updates
 from .fixed_step import progress, progress_size
 from .plain_lu import solve_lu_compiled
 from .program import AcceleratedProgram
@@ -47,10 +47,9 @@ class AcceleratedRun(_Run):
         # dense_rows: scipy's variable steps' grid rows (a native solver's are its
         # segment's, and a step it hands back takes the compiled major a row: no compile)
         try:
-            self.program = AcceleratedProgram.of(model, tableau, recorded, dense_rows=not
-                                                 self.fixed and self.grid is not None
-                                                 and not variable,
-                                                 gridded=self.grid is not None)
+            self.program = AcceleratedProgram.of(
+                model, recorded, native_steps=self.native or variable,
+                dense_rows=not self.fixed and self.grid is not None and not variable)
         except NotCompilable as exc:
             warnings.warn(BlocksimWarning(f"accelerated mode: {exc}; '{model.name}' runs in "
                                           f"the normal mode"), stacklevel=3)
@@ -66,6 +65,13 @@ class AcceleratedRun(_Run):
         self.lines = self.program.lines   # the compile record's size
         self.row_width = sum(s.size for s in recorded)
         if self.native:
+            A, b, c, _ = tableau   # A's rows as long as each stage's (its lower triangle)
+            square = np.zeros((len(b), len(b)))
+            for i, row in enumerate(A):
+                square[i, :len(row)] = row
+            self.tableau = (square, np.array(b, dtype=float), np.array(c, dtype=float))
+            self.segment = None   # the segment and its functions, at the first one
+            self.has_updates = bool(updates.step_updaters(model))
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
                             np.empty((CHUNK, model.n_states)))
             self.native_grid = self.grid if self.grid is not None else np.zeros(0)
@@ -140,9 +146,7 @@ class AcceleratedRun(_Run):
 
     def _use_native_solver(self, recorded):
         """Step with the variable-step solver compiled with the diagram (variable_step.py)."""
-        module, lines = variable_step.build_module(self.program, self.model, self.solver_name,
-                                                   recorded)
-        self.lines += lines
+        module = variable_step.build_module(self.program, self.model, self.solver_name)
         self.native_variable = module
         self.native_grid = self.grid if self.grid is not None else np.zeros(0)
         self.variable_buffers = variable_step.buffers(CHUNK, self.row_width, self.model.n_states,
@@ -189,11 +193,16 @@ class AcceleratedRun(_Run):
         g0 = g if g is not None else np.zeros(0)
         T, R, X = self.buffers
         W, Ms = self.progress_buffers
+        hits = ctx.hits_array(self.nohits)
+        if self.segment is None:
+            self._prepare_segment(hits)
+        segment, functions, types = self.segment
         try:
-            self.program.function("segment")(
-                t, x, f0, g0, t0, dt, k, k_end, ctx.hits_array(self.nohits), ctx.discrete,
-                ctx.modes, ctx.held_values.flat, self.program.params, ctx.fallback_table,
-                ctx.fault, Ms, W, self.native_grid, self.grid_next, T, R, X)
+            variable_step.call_native(segment, (
+                t, x, f0, g0, t0, dt, k, k_end, hits, ctx.discrete, ctx.modes,
+                ctx.held_values.flat, self.program.params, ctx.fallback_table, ctx.fault, Ms,
+                W, self.native_grid, self.grid_next, self.grid is not None,
+                self.has_updates, T, R, X, *self.tableau), functions, types)
         except Exception as exc:   # a pass raised within a step: the steps before it stand
             ctx.normal_passes(exc)   # (numba's own errors go on up)
             ctx.modes[:] = Ms
@@ -218,6 +227,16 @@ class AcceleratedRun(_Run):
                 if g is not None:
                     g_n = ctx.crossings(t_n, x_n, ctx.major(t_n, x_n, self.nohits))
         return t_n, x_n, S_n, g_n
+
+    def _prepare_segment(self, hits):
+        """The fixed-step segment (one for every diagram: fixed_step.py), this diagram's
+        functions it calls, and their first-class types."""
+        from numba import typeof
+        function_args.install()   # the functions passed from Python: addresses looked up once
+        program = self.program
+        functions = (program.function("minor"), *(program.function(n) for n in step_end.NAMES))
+        types = step_end.function_types(program, typeof(hits))
+        self.segment = (fixed_step.segment_module().segment, functions, types)
 
     def _stats(self, wall, stopped):
         """The normal mode's statistics, and `mode` ('accelerated', or 'normal' where the

@@ -23,13 +23,17 @@ left side) and native segments continue one another.
 
 from __future__ import annotations
 
+import functools
+import inspect
+from types import SimpleNamespace
+
 import numpy as np
 
 from ..solvers.base import Stepper
-from . import function_args, native_common as common
+from . import function_args, native_common as common, step_end
 from . import native_bdf, native_radau, native_rk
-from .fixed_step import GRID_TOL, _read_crossings
-from .source import generate_pack
+from .fixed_step import GRID_TOL, crossed, modes_changed
+from .native_common import TNOW, TOLD
 from .updates import step_updaters
 
 METHODS = {"rk23": native_rk, "rk45": native_rk, "dop853": native_rk,
@@ -50,137 +54,142 @@ def supported(solver_name, options) -> bool:
             or (options.jac is None and options.jac_sparsity is None))
 
 
-def generate_vsegment(model, recorded, method) -> str:
-    """vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT, R, X,
-    XD, limit, minor, advance, dense) -> (steps committed, rows written, next grid index,
-    0 / 1: a step taken and handed back / 2: a failed step handed back, crossings at the
-    last committed step).
+def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT, R, X, XD,
+             limit, has_updates, minor, advance, dense, end_step, step_updates):
+    """-> (steps committed, rows written, next grid index, 0 / 1: a step taken and handed
+    back / 2: a failed step handed back, crossings at the last committed step).
     The rows inside a step are at Q[:k] (Q, XD: the buffers of their times and states):
     the output grid's times, or without a grid Refine's `refine` − 1 evenly spaced ones."""
-    nz = model.n_zero_crossings
-    lines = ["def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT,",
-             "             R, X, XD, limit, minor, advance, dense):",
-             "    n = 0",
-             "    m = 0",
-             "    handed = 0",
-             "    Ms = M.copy()",
-             "    hold = limit < 0   # not a literal: fixed_step.py says why",
-             "    decide = not hold",
-             "    row = empty(R.shape[1])",
-             "    y = Ar[0]",
-             "    while n < limit:",
-             "        t = W[TNOW]",
-             "        if advance(W, Ar, D, M, H, P, FB, minor) != 0:",
-             "            handed = 2",
-             "            break",
-             "        handed = 1",
-             "        t_new = W[TNOW]",
-             "        stalled = not t_new - t > 1e-15 * abs(t)",
-             "        if t_new >= guard or stalled or not isfinite(y.sum()):",
-             "            break",
-             "        Ms[:] = M",
-             "        S, _ = major(t_new, y, hits, decide, D, M, H, P, FB)",
-             "        if not (M == Ms).all():",
-             "            M[:] = Ms",
-             "            break",
-             "        S_end = S"]
-    if nz:
-        lines += [f"        g_new = crossings(t_new, y, {_read_crossings(model)}, D, M, H, P, FB)",
-                  "        if ((g < 0) != (g_new < 0)).any() or ((g > 0) != (g_new > 0)).any():",
-                  "            break"]
-    lines += ["        " + line for line in generate_pack(recorded, "row")]
-    lines += ["        if not isfinite(row.sum()):",
-              "            break",
-              "        j = m",
-              f"        near = {GRID_TOL!r} * max(1.0, abs(t_new))",
-              "        k = 0",   # Q[:k]: the rows' times inside the step
-              "        if gridded:",
-              "            while gi + k < G.size and G[gi + k] < t_new - near:",
-              "                k += 1",
-              "            if k > Q.size:",
-              "                break",
-              "            Q[:k] = G[gi:gi + k]",
-              "        elif refine > 1:   # output_grid.py's _record_grid: Refine's rows",
-              "            h = (t_new - W[TOLD]) / refine",
-              "            for q in range(1, refine):",
-              "                if W[TOLD] + q * h < t_new - near:",
-              "                    Q[k] = W[TOLD] + q * h",
-              "                    k += 1",
-              "        if j + k + 1 > TT.size:",
-              "            break",
-              "        ok = True",
-              "        if k > 0:",
-              "            dense(W, Ar, Q[:k], XD, D, M, H, P, FB, minor)",
-              "            for q in range(k):",
-              "                S, _ = major(Q[q], XD[q], hits, hold, D, M, H, P, FB)"]
-    lines += ["                " + line for line in generate_pack(recorded, "R", "j")]
-    lines += ["                if not isfinite(R[j].sum()):",
-              "                    ok = False",
-              "                    break",
-              "                TT[j] = Q[q]",
-              "                X[j] = XD[q]",
-              "                j += 1",
-              "        if not ok:",
-              "            break",
-              "        if gridded:",
-              "            gi += k",
-              "            if gi < G.size and abs(G[gi] - t_new) <= near:",
-              "                TT[j] = G[gi]",
-              "                R[j] = row",
-              "                X[j] = y",
-              "                j += 1",
-              "                gi += 1",
-              "        else:",
-              "            TT[j] = t_new",
-              "            R[j] = row",
-              "            X[j] = y",
-              "            j += 1",
-              "        handed = 0",
-              "        m = j"]
-    if step_updaters(model):   # the Python loop's run_updates at its next pass
-        call = "updates(t_new, y, S_end, D, M, H, P, FB)"
-        lines += ([f"        if {call}:",   # a changed work state may move a crossing signal
-                   "            S, _ = major(t_new, y, hits, hold, D, M, H, P, FB)",
-                   f"            g_new = crossings(t_new, y, {_read_crossings(model)}, D, M, H, "
-                   "P, FB)"] if nz else [f"        {call}"])
-    if nz:
-        lines.append("        g = g_new")
-    lines += ["        n += 1",
-              "    return n, m, gi, handed, g"]
-    return "\n".join(lines)
+    n = 0
+    m = 0
+    handed = 0
+    Ms = M.copy()
+    hold = limit < 0   # not a literal: fixed_step.py says why
+    decide = not hold
+    want_g = g.size > 0
+    g = g.copy()   # the caller's stays as it was
+    g_new = np.empty(g.size)
+    row = np.empty(R.shape[1])
+    y = Ar[0]
+    while n < limit:
+        t = W[TNOW]
+        if advance(W, Ar, D, M, H, P, FB, minor) != 0:
+            handed = 2
+            break
+        handed = 1
+        t_new = W[TNOW]
+        stalled = not t_new - t > 1e-15 * abs(t)
+        if t_new >= guard or stalled or not np.isfinite(y.sum()):
+            break
+        Ms[:] = M
+        end_step(t_new, y, hits, decide, D, M, H, P, FB, row, want_g, g_new)
+        if modes_changed(M, Ms):
+            M[:] = Ms
+            break
+        if crossed(g, g_new):
+            break
+        if not np.isfinite(row.sum()):
+            break
+        j = m
+        near = GRID_TOL * max(1.0, abs(t_new))
+        k = 0   # Q[:k]: the rows' times inside the step
+        if gridded:
+            while gi + k < G.size and G[gi + k] < t_new - near:
+                k += 1
+            if k > Q.size:
+                break
+            Q[:k] = G[gi:gi + k]
+        elif refine > 1:   # output_grid.py's _record_grid: Refine's rows
+            h = (t_new - W[TOLD]) / refine
+            for q in range(1, refine):
+                if W[TOLD] + q * h < t_new - near:
+                    Q[k] = W[TOLD] + q * h
+                    k += 1
+        if j + k + 1 > TT.size:
+            break
+        ok = True
+        if k > 0:
+            dense(W, Ar, Q[:k], XD, D, M, H, P, FB, minor)
+            for q in range(k):
+                end_step(Q[q], XD[q], hits, hold, D, M, H, P, FB, R[j], False, g_new)
+                if not np.isfinite(R[j].sum()):
+                    ok = False
+                    break
+                TT[j] = Q[q]
+                X[j] = XD[q]
+                j += 1
+        if not ok:
+            break
+        if gridded:
+            gi += k
+            if gi < G.size and abs(G[gi] - t_new) <= near:
+                TT[j] = G[gi]
+                R[j] = row
+                X[j] = y
+                j += 1
+                gi += 1
+        else:
+            TT[j] = t_new
+            R[j] = row
+            X[j] = y
+            j += 1
+        handed = 0
+        m = j
+        if want_g:   # the rows' step ends left g_new alone (want_g False there)
+            g, g_new = g_new, g
+        # the Python loop's run_updates at its next pass; a changed work state may move a
+        # crossing signal
+        if has_updates and step_updates(t_new, y, hits, hold, D, M, H, P, FB) and want_g:
+            end_step(t_new, y, hits, hold, D, M, H, P, FB, row, True, g)
+        n += 1
+    return n, m, gi, handed, g
 
 
-def generate_vlocate(model) -> str:
-    """vlocate(W, Ar, t_a, t_b, g_a, fired, mask, directions, leave_zero, hits, D, M, H,
-    P, FB, T1, X1, minor, dense) -> (t just before the earliest crossing, t just after
-    it, the signals crossed by then): run/events.py's `_locate`, the same bisection on
-    the step's dense output with the modes held, in one compiled call (T1, X1: one
-    time's buffers for `dense`)."""
-    return "\n".join([
-        "def vlocate(W, Ar, t_a, t_b, g_a, fired, mask, directions, leave_zero, hits, D, M,",
-        "            H, P, FB, T1, X1, minor, dense):",
-        "    hold = t_b < t_a   # False, not as a literal (fixed_step.py says why)",
-        "    tol = 1e-12 * max(1.0, abs(t_b))",
-        "    lo, hi = t_a, t_b",
-        "    while hi - lo > tol:",
-        "        mid = lo + 0.5 * (hi - lo)",
-        "        T1[0] = mid",
-        "        dense(W, Ar, T1, X1, D, M, H, P, FB, minor)",
-        "        x_mid = X1[0].copy()",
-        "        S, _ = major(mid, x_mid, hits, hold, D, M, H, P, FB)",
-        f"        g = crossings(mid, x_mid, {_read_crossings(model)}, D, M, H, P, FB)",
-        "        rising = (g_a < 0) & (g >= 0)",
-        "        falling = (g_a > 0) & (g <= 0)",
-        "        if leave_zero:",
-        "            rising |= (g_a == 0) & (g > 0)",
-        "            falling |= (g_a == 0) & (g < 0)",
-        "        now = np.where(directions > 0, rising,",
-        "                       np.where(directions < 0, falling, rising | falling)) & mask",
-        "        if now.any():",
-        "            hi, fired = mid, now",
-        "        else:",
-        "            lo = mid",
-        "    return lo, hi, fired"])
+def vlocate(W, Ar, t_a, t_b, g_a, fired, mask, directions, leave_zero, hits, D, M, H, P, FB,
+            T1, X1, row, minor, dense, end_step):
+    """-> (t just before the earliest crossing, t just after it, the signals crossed by
+    then): run/events.py's `_locate`, the same bisection on the step's dense output with
+    the modes held, in one compiled call (T1, X1: one time's buffers for `dense`; row:
+    scratch for the logged signals, which the step end writes too)."""
+    hold = t_b < t_a   # False, not as a literal (fixed_step.py says why)
+    tol = 1e-12 * max(1.0, abs(t_b))
+    lo, hi = t_a, t_b
+    g = np.empty(g_a.size)
+    while hi - lo > tol:
+        mid = lo + 0.5 * (hi - lo)
+        T1[0] = mid
+        dense(W, Ar, T1, X1, D, M, H, P, FB, minor)
+        x_mid = X1[0].copy()
+        end_step(mid, x_mid, hits, hold, D, M, H, P, FB, row, True, g)
+        rising = (g_a < 0) & (g >= 0)
+        falling = (g_a > 0) & (g <= 0)
+        if leave_zero:
+            rising |= (g_a == 0) & (g > 0)
+            falling |= (g_a == 0) & (g < 0)
+        now = np.where(directions > 0, rising,
+                       np.where(directions < 0, falling, rising | falling)) & mask
+        if now.any():
+            hi, fired = mid, now
+        else:
+            lo = mid
+    return lo, hi, fired
+
+
+LOOPS = (modes_changed, crossed, vsegment, vlocate)
+
+
+def segment_module():
+    """The generated module of `vsegment` and `vlocate`: one for every diagram and
+    method family (the diagram's passes and the family's `advance` and `dense` are
+    their last arguments, first-class functions), its machine code cached once."""
+    from .program import _module
+    return _module(["# variable-step segment"], [_slots(), f"GRID_TOL = {GRID_TOL!r}", _source()],
+                   [f.__name__ for f in LOOPS], {})
+
+
+@functools.cache   # inspect.getsource reads the file: once
+def _source() -> str:
+    return "\n\n\n".join(inspect.getsource(f) for f in LOOPS)
 
 
 def solver_module(method):
@@ -236,33 +245,33 @@ def compile_solver(solver, method, method_name, program, n_states):
     return minor_type, types.FunctionType(advance), types.FunctionType(dense)
 
 
-def build_module(program, model, method_name, recorded):
-    """(the generated module of the segment over `program`'s compiled passes, which calls
-    the method family's compiled functions (solver_module) as first-class functions, its
-    arguments: one per diagram, method family and logged signals; its lines). The
-    module's `function_types`: those arguments' types."""
-    from .program import _module
+def build_module(program, model, method_name):
+    """(the functions a native run of `method_name` calls: vsegment and vlocate (one for
+    every diagram: segment_module), the method family's advance and dense (one for every
+    diagram: solver_module), the diagram's minor pass and step ends (step_end.py)). Its
+    `function_types`: the first-class types of (minor, advance, dense,
+    end_step, step_updates), the loops' last arguments."""
     function_args.install()   # the functions passed from Python: addresses looked up once
     method = METHODS[method_name]
     solver = solver_module(method)
-    function_types = compile_solver(solver, method, method_name, program, model.n_states)
-    passes = {n: getattr(program.module, n) for n in ("minor", "major", "crossings", "updates")
-              if hasattr(program.module, n)}
-    for name in ("advance", "dense"):   # for NativeStepper (vsegment gets them as arguments)
-        passes[f"{method.PREFIX}_{name}"] = getattr(solver, f"{method.PREFIX}_{name}")
-    parts = [_slots(), generate_vsegment(model, recorded, method)]
-    names = ["vsegment"]
-    if model.n_zero_crossings:
-        parts.append(generate_vlocate(model))
-        names.append("vlocate")
-    module = _module([f"# passes {program.module.__name__}", f"# solver {solver.__name__}"],
-                     parts, names, passes)
-    module.function_types = function_types
-    return module, sum(part.count("\n") + 1 for part in parts)
+    minor_type, advance_type, dense_type = compile_solver(solver, method, method_name,
+                                                          program, model.n_states)
+    from numba import types
+    _, end_type, updates_type = step_end.function_types(program, types.boolean[::1])
+    loops = segment_module()
+    module = SimpleNamespace(
+        minor=program.module.minor, vsegment=loops.vsegment, vlocate=loops.vlocate,
+        end_step=program.run_module.end_step, step_updates=program.run_module.step_updates,
+        has_updates=bool(step_updaters(model)),
+        function_types=(minor_type, advance_type, dense_type, end_type, updates_type),
+        **{f"{method.PREFIX}_{name}": getattr(solver, f"{method.PREFIX}_{name}")
+           for name in ("advance", "dense")})
+    return module
 
 
 def call_segment(stepper, args):
-    """stepper's vsegment(*args, minor, advance, dense) (call_native)."""
+    """stepper's vsegment(*args, minor, advance, dense, end_step, step_updates)
+    (call_native)."""
     return call_native(stepper.vsegment, args, stepper.functions, stepper.function_types)
 
 
@@ -276,8 +285,11 @@ def call_native(fn, args, functions, function_types):
     if fn.overloads:   # closed to compiling (_compile_for); not `signatures`, a new list a call
         try:
             return fn(*args, *functions)
-        except TypeError as exc:   # numba's "No matching definition for argument type(s)"
-            if isinstance(exc, TypingError) or "No matching definition" not in str(exc):
+        except TypeError as exc:   # numba's: no compiled version takes these types
+            message = str(exc)
+            if isinstance(exc, TypingError) or not (
+                    "No matching definition" in message   # an argument's type
+                    or message.endswith("not available and compilation disabled")):  # a function's
                 raise
     _compile_for(fn, (*(typeof(a) for a in args), *function_types))
     return fn(*args, *functions)
@@ -288,13 +300,14 @@ def locate(run, t_a, t_b, g_a, fired, leave_zero):
     (vlocate); None where a pass raised (the Python loop then locates it itself)."""
     stepper, ctx, model = run.stepper, run.ctx, run.model
     W, Ar = stepper.W.copy(), tuple(a.copy() for a in stepper.Ar)   # as dense() does
-    minor_type, _, dense_type = stepper.function_types
+    minor_type, _, dense_type, end_type, _ = stepper.function_types
     try:
         return call_native(stepper.vlocate, (
             W, Ar, float(t_a), float(t_b), g_a, fired, model.zc_located, model.zc_directions,
             bool(leave_zero), ctx.hits_array(run.nohits), *stepper.passes_args, np.empty(1),
-            np.empty((1, model.n_states))), (stepper.minor_pass, stepper.dense_fn),
-            (minor_type, dense_type))
+            np.empty((1, model.n_states)), np.empty(run.row_width)),
+            (stepper.minor_pass, stepper.dense_fn, stepper.end_step),
+            (minor_type, dense_type, end_type))
     except Exception:   # noqa: BLE001 - the Python loop's own passes say what went wrong
         if hasattr(ctx, "fault"):
             ctx.fault[0] = 0.0
@@ -316,10 +329,13 @@ class NativeStepper(Stepper):
         self.advance = getattr(module, f"{method.PREFIX}_advance")
         self.dense_fn = getattr(module, f"{method.PREFIX}_dense")
         self.minor_pass = module.minor   # the compiled functions' last argument
-        self.functions = (module.minor, self.advance, self.dense_fn)
+        self.end_step = module.end_step
+        self.functions = (module.minor, self.advance, self.dense_fn, module.end_step,
+                          module.step_updates)
         self.function_types = module.function_types
+        self.has_updates = module.has_updates
         self.vsegment = module.vsegment
-        self.vlocate = getattr(module, "vlocate", None)   # with zero crossings
+        self.vlocate = module.vlocate
         self.W = np.zeros(common.SLOTS)
         self.Ar = method.arrays(method_name, n_states, options.atol)
         self.W[common.RTOL] = max(options.rtol, 100 * np.finfo(float).eps)   # validate_tol
@@ -405,7 +421,8 @@ def run_segment(run, t, x, S, g, buffers):
     try:
         n, m, grid_next, handed, g_n = call_segment(stepper, (
             stepper.W, stepper.Ar, guard, ctx.hits_array(run.nohits), *stepper.passes_args,
-            run.native_grid, run.grid_next, gridded, run.refine, Q, g0, TT, R, X, XD, TT.size))
+            run.native_grid, run.grid_next, gridded, run.refine, Q, g0, TT, R, X, XD, TT.size,
+            stepper.has_updates))
     except Exception:   # a pass raised (faults: context.py): nothing of this call stands,
         for a, b in zip(arrays, saved):   # the Python loop takes the step with its passes
             a[...] = b

@@ -207,20 +207,31 @@ def test_refine_rows_are_written_natively_as_the_python_loop_writes_them(
 
 
 def test_a_second_diagram_reuses_the_solvers_compiled_code():
-    # issue 25 §4: the solver's functions are compiled once (their module is the same for
-    # every diagram), for the pass arguments' types, which van der Pol's and this decay's
-    # passes share: the second diagram compiles its passes and segment, no new solver
-    # signature, and still takes scipy's steps (the normal mode's counts)
-    from blocksim.accelerated import native_rk
-    simulate(van_der_pol(), t_final=0.01, solver="rk45", mode="accelerated")
-    advance = variable_step.solver_module(native_rk).rk_advance
-    signatures = list(advance.signatures)
-    normal, accelerated = both(ode("decay", "[-3.0 * u[0] + 1.0]", [2.0]), t_final=2.0,
-                               solver="rk45", rtol=1e-6, atol=1e-9)
-    assert advance.signatures == signatures
+    # issue 25 §4: the solver's functions and the stepping loops are compiled once (their
+    # modules are the same for every diagram), for the pass arguments' types, which van
+    # der Pol's and this decay's passes share: the second diagram compiles its passes and
+    # step ends, no new signature of the solver or of the loops (variable- and fixed-step),
+    # and still takes scipy's steps (the normal mode's counts) and rk4's (its own)
+    from blocksim.accelerated import fixed_step, native_rk
+    for solver in ("rk45", "rk4"):
+        simulate(van_der_pol(), t_final=0.01, solver=solver, mode="accelerated",
+                 **({"dt": 1e-3} if solver == "rk4" else {}))
+    shared = (variable_step.solver_module(native_rk).rk_advance,
+              variable_step.segment_module().vsegment, fixed_step.segment_module().segment)
+    signatures = [list(f.signatures) for f in shared]
+    decay = ode("decay", "[-3.0 * u[0] + 1.0]", [2.0])
+    normal, accelerated = both(decay, t_final=2.0, solver="rk45", rtol=1e-6, atol=1e-9)
+    fixed = simulate(decay, t_final=2.0, solver="rk4", dt=1e-2, mode="accelerated")
+    assert [f.signatures for f in shared] == signatures
     assert accelerated.stats["steps"] == normal.stats["steps"]
     assert accelerated.stats["native_steps"] >= accelerated.stats["steps"] - 2
     assert_same_solver(normal, accelerated, 1e-6, 1e-9)
+    # rk4 on x' = 1 - 3x: x_{k+1} = 1/3 + R(-3h)(x_k - 1/3), R(z) = 1 + z + z²/2 + z³/6 + z⁴/24
+    z = -3.0 * 1e-2
+    amplification = 1 + z + z * z / 2 + z ** 3 / 6 + z ** 4 / 24
+    np.testing.assert_allclose(fixed["x.out"][-1],
+                               1 / 3 + (2.0 - 1 / 3) * amplification ** 200, rtol=1e-12)
+    assert fixed.stats["native_steps"] >= 198
 
 
 def test_a_compiled_function_passed_from_python_is_looked_up_once(monkeypatch):

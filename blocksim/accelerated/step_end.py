@@ -1,0 +1,78 @@
+"""A diagram's step-end functions, which the native stepping loops (fixed_step.py,
+variable_step.py) take as numba first-class functions.
+
+The loops themselves are generic: one compiled loop for every diagram (per type of the
+parameter tuple P and of the functions passed), its machine code cached once, since what
+depends on the diagram is in these two small functions and its passes:
+
+* `end_step(t, x, hits, decide, D, M, H, P, FB, row, want_g, g) -> dx/dt`: the major
+  pass at (t, x) (deciding the modes if `decide`), the logged signals written into `row`,
+  and if `want_g` the zero-crossing signals into `g`;
+* `step_updates(t, x, hits, decide, D, M, H, P, FB) -> whether a work state changed`: the
+  per-step updates of the blocks that update at every major step (updates.py) at the
+  committed (t, x), their inputs from a major pass there with the modes held (the same
+  signals as the step end's own: the modes did not change, or the step was not taken).
+"""
+
+from __future__ import annotations
+
+from .source import crossing_inputs, generate_pack
+from .updates import step_updaters
+
+NAMES = ("end_step", "step_updates")
+
+
+def generate_step_end(model, recorded) -> str:
+    """The two functions' source for `model`, logging the signals `recorded`."""
+    lines = ["def end_step(t, x, hits, decide, D, M, H, P, FB, row, want_g, g):",
+             "    S, dx = major(t, x, hits, decide, D, M, H, P, FB)"]
+    lines += ["    " + line for line in generate_pack(recorded, "row")]
+    if model.n_zero_crossings:
+        z = "(" + "".join(f"S[{sid}], " for sid in crossing_inputs(model)) + ")"
+        lines += ["    if want_g:",
+                  f"        g[:] = crossings(t, x, {z}, D, M, H, P, FB)"]
+    lines += ["    return dx", "", "",
+              "def step_updates(t, x, hits, decide, D, M, H, P, FB):"]
+    if step_updaters(model):
+        lines += ["    S, _ = major(t, x, hits, decide, D, M, H, P, FB)",
+                  "    return updates(t, x, S, D, M, H, P, FB)"]
+    else:
+        lines.append("    return False")
+    return "\n".join(lines)
+
+
+def function_types(program, hits_type):
+    """The first-class function types of (minor, end_step, step_updates) for the pass
+    arguments' types (D, M, H, P, FB), each compiled (or loaded) for them; kept with the
+    program (a study's members run it again)."""
+    made = program.__dict__.setdefault("function_types", {})
+    if hits_type not in made:
+        made[hits_type] = _compile_types(program, program.run_module, hits_type)
+    return made[hits_type]
+
+
+def _compile_types(program, run_module, hits_type):
+    from numba import typeof, types
+    vector = types.float64[::1]
+    tail = (vector, vector, vector, typeof(program.params), types.int64)
+    signatures = {
+        program.module.minor: (types.float64, vector, *tail),
+        run_module.end_step: (types.float64, vector, hits_type, types.boolean, *tail, vector,
+                              types.boolean, vector),
+        run_module.step_updates: (types.float64, vector, hits_type, types.boolean, *tail)}
+    out = []
+    for function, args in signatures.items():
+        if args not in function.overloads:
+            function.compile(args)
+        out.append(types.FunctionType(function.overloads[args].signature))
+    return tuple(out)
+
+
+def step_end_module(program, recorded):
+    """The generated module of `program`'s step-end functions logging `recorded` (with
+    numba's C wrapper: the loops get them as first-class functions)."""
+    from .program import _module
+    passes = {n: getattr(program.module, n) for n in ("major", "crossings", "updates")
+              if hasattr(program.module, n)}
+    return _module([f"# passes {program.module.__name__}"],
+                   [generate_step_end(program.model, recorded)], NAMES, passes, wrapped=NAMES)
