@@ -11,10 +11,14 @@ depends on the diagram is in these two small functions and its passes:
 * `step_updates(t, x, hits, decide, D, M, H, P, FB) -> whether a work state changed`: the
   per-step updates of the blocks that update at every major step (updates.py) at the
   committed (t, x), their inputs from a major pass there with the modes held (the same
-  signals as the step end's own: the modes did not change, or the step was not taken).
+  signals as the step end's own: the modes did not change, or the step was not taken);
+  a diagram without them passes `no_updates`, the same for every diagram.
 """
 
 from __future__ import annotations
+
+import functools
+import inspect
 
 from .source import crossing_inputs, generate_pack
 from .updates import step_updaters
@@ -23,7 +27,8 @@ NAMES = ("end_step", "step_updates")
 
 
 def generate_step_end(model, recorded) -> str:
-    """The two functions' source for `model`, logging the signals `recorded`."""
+    """The source of `model`'s end_step, logging the signals `recorded`, and of its
+    step_updates if it has per-step updates."""
     lines = ["def end_step(t, x, hits, decide, D, M, H, P, FB, row, want_g, g):",
              "    S, dx = major(t, x, hits, decide, D, M, H, P, FB)"]
     lines += ["    " + line for line in generate_pack(recorded, "row")]
@@ -31,14 +36,17 @@ def generate_step_end(model, recorded) -> str:
         z = "(" + "".join(f"S[{sid}], " for sid in crossing_inputs(model)) + ")"
         lines += ["    if want_g:",
                   f"        g[:] = crossings(t, x, {z}, D, M, H, P, FB)"]
-    lines += ["    return dx", "", "",
-              "def step_updates(t, x, hits, decide, D, M, H, P, FB):"]
+    lines.append("    return dx")
     if step_updaters(model):
-        lines += ["    S, _ = major(t, x, hits, decide, D, M, H, P, FB)",
+        lines += ["", "", "def step_updates(t, x, hits, decide, D, M, H, P, FB):",
+                  "    S, _ = major(t, x, hits, decide, D, M, H, P, FB)",
                   "    return updates(t, x, S, D, M, H, P, FB)"]
-    else:
-        lines.append("    return False")
     return "\n".join(lines)
+
+
+def no_updates(t, x, hits, decide, D, M, H, P, FB):
+    """step_updates of a diagram with no per-step updates (one for every diagram)."""
+    return False
 
 
 def function_types(program, hits_type):
@@ -70,9 +78,25 @@ def _compile_types(program, run_module, hits_type):
 
 def step_end_module(program, recorded):
     """The generated module of `program`'s step-end functions logging `recorded` (with
-    numba's C wrapper: the loops get them as first-class functions)."""
+    numba's C wrapper: the loops get them as first-class functions); a diagram without
+    per-step updates gets `no_updates`, compiled once for every diagram."""
     from .program import _module
     passes = {n: getattr(program.module, n) for n in ("major", "crossings", "updates")
               if hasattr(program.module, n)}
-    return _module([f"# passes {program.module.__name__}"],
-                   [generate_step_end(program.model, recorded)], NAMES, passes, wrapped=NAMES)
+    names = NAMES if step_updaters(program.model) else NAMES[:1]
+    module = _module([f"# passes {program.module.__name__}"],
+                     [generate_step_end(program.model, recorded)], names, passes, wrapped=names)
+    if "step_updates" not in names:
+        module.step_updates = _no_updates_module().no_updates
+    return module
+
+
+def _no_updates_module():
+    from .program import _module
+    return _module(["# no per-step updates"], [_no_updates_source()], ["no_updates"], {},
+                   wrapped=("no_updates",))
+
+
+@functools.cache   # inspect.getsource reads the file: once
+def _no_updates_source() -> str:
+    return inspect.getsource(no_updates)

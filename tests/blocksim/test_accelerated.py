@@ -311,7 +311,8 @@ def test_a_second_run_in_the_same_process_compiles_nothing(tmp_path, monkeypatch
     first = simulate(commanded_path(), t_final=0.05, solver="rk4", dt=1e-3, mode="accelerated")
     assert first.stats["compiled"] is True
     modules, signatures = dict(program._loaded), compiled_signatures()
-    assert len(modules) == 3   # the passes, their step ends, the segment (every diagram's)
+    # the passes, their step end, the segment and no_updates (the last two: every diagram's)
+    assert len(modules) == 4
     second = simulate(commanded_path(), t_final=0.05, solver="rk4", dt=1e-3, mode="accelerated")
     assert second.stats["compiled"] is False
     assert program._loaded == modules
