@@ -16,7 +16,7 @@ and time events are never inside a segment (the caller ends it before them). Aft
 step the blocks that update at every major step do (updates.py); a changed work state
 makes the next step's first stage and the crossings anew, as in the Python loop.
 
-The loop is the same for every diagram and tableau (the tableau is its arguments A, B,
+The loop is the same for every diagram and tableau (the tableau is its arguments AB,
 C; the diagram its passes, first-class functions: step_end.py), so it is compiled once per
 type of the diagram's parameter tuple and cached with its module (`segment_module`).
 """
@@ -33,23 +33,24 @@ import numpy as np
 GRID_TOL = 1e-12
 
 
-def combine(out, x, h, a, K, s):
-    """out = x + h·(a_j·K[j] + ...) over the stages j < s whose a_j ≠ 0, added left to right
-    as numpy evaluates `x + h * (a0 * k0 + a1 * k1)` (the Python loop's stages,
-    solvers/explicit_rk.py: the same bits), element by element (no temporary arrays);
-    False, writing nothing, where every a_j is 0 (the argument is x itself)."""
+def combine(out, x, h, AB, r, K, s):
+    """out = x + h·(a_j·K[j] + ...) with a = AB[r], over the stages j < s whose a_j ≠ 0,
+    added left to right as numpy evaluates `x + h * (a0 * k0 + a1 * k1)` (the Python
+    loop's stages, solvers/explicit_rk.py: the same bits), element by element (no
+    temporary arrays, no row views); False, writing nothing, where every a_j is 0 (the
+    argument is x itself)."""
     first = -1
     for j in range(s):
-        if a[j] != 0:
+        if AB[r, j] != 0:
             first = j
             break
     if first < 0:
         return False
     for i in range(x.size):
-        acc = a[first] * K[first, i]
+        acc = AB[r, first] * K[first, i]
         for j in range(first + 1, s):
-            if a[j] != 0:
-                acc = acc + a[j] * K[j, i]
+            if AB[r, j] != 0:
+                acc = acc + AB[r, j] * K[j, i]
         out[i] = x[i] + h * acc
     return True
 
@@ -71,10 +72,11 @@ def crossed(g, g_new):
 
 
 def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, gi,
-            gridded, has_updates, T, R, X, A, B, C, minor, end_step, step_updates):
-    """Steps k..k_end; returns how many it took. G is the output grid (s, used if
-    `gridded`), gi its next time's index; FL the context's fault flag (a fallback raised,
-    fallback.py); Ms scratch for the modes. It writes where it stands into W after each
+            gridded, has_updates, T, R, X, AB, C, minor, end_step, step_updates):
+    """Steps k..k_end; returns how many it took. AB is the tableau's A with b as its last
+    row, C its nodes; G the output grid (s, used if `gridded`), gi its next time's index;
+    FL the context's fault flag (a fallback raised, fallback.py); Ms scratch for the
+    modes. It writes where it stands into W after each
     step it takes (`progress` reads it), so that when a pass raises — numba's exceptions
     leave compiled code at once — the loop keeps the steps taken and their rows, restores
     the modes from Ms, and takes the failing step itself in the normal mode's passes
@@ -96,7 +98,8 @@ def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, g
     decide = not hold
     row = np.empty(R.shape[1])
     xs = np.empty(nx)                 # a stage's argument
-    K = np.empty((B.size, nx))        # the stages' derivatives
+    stages = C.size
+    K = np.empty((stages, nx))        # the stages' derivatives
     W[0], W[1], W[2], W[3], W[4], W[5] = n, m, gi, n_dense, t, 0
     W[6:6 + nx] = x
     W[6 + nx:6 + 2 * nx] = f0
@@ -107,16 +110,16 @@ def segment(t, x, f0, g, t0, dt, k, k_end, hits, D, M, H, P, FB, FL, Ms, W, G, g
         h = t_new - t
         for i in range(nx):   # element by element: numba's row assignment broadcasts
             K[0, i] = f0[i]
-        for s in range(1, B.size):
+        for s in range(1, stages):
             ts = t if C[s] == 0 else t + C[s] * h
-            if combine(xs, x, h, A[s], K, s):
+            if combine(xs, x, h, AB, s, K, s):
                 k_s = minor(ts, xs, D, M, H, P, FB)
             else:
                 k_s = minor(ts, x, D, M, H, P, FB)
             for i in range(nx):
                 K[s, i] = k_s[i]
         x_new = np.empty(nx)   # a new array a step: the rows and the passes' signals hold it
-        if not combine(x_new, x, h, B, K, B.size):
+        if not combine(x_new, x, h, AB, stages, K, stages):
             x_new[:] = x
         if not np.isfinite(x_new.sum()):
             break

@@ -66,10 +66,10 @@ class AcceleratedRun(_Run):
         self.row_width = sum(s.size for s in recorded)
         if self.native:
             A, b, c, _ = tableau   # A's rows as long as each stage's (its lower triangle)
-            square = np.zeros((len(b), len(b)))
-            for i, row in enumerate(A):
-                square[i, :len(row)] = row
-            self.tableau = (square, np.array(b, dtype=float), np.array(c, dtype=float))
+            AB = np.zeros((len(b) + 1, len(b)))   # the segment's: A, and b as its last row
+            for i, row in enumerate([*A, b]):
+                AB[i, :len(row)] = row
+            self.tableau = (AB, np.array(c, dtype=float))
             self.segment = None   # the segment and its functions, at the first one
             self.has_updates = bool(updates.step_updaters(model))
             self.buffers = (np.empty(CHUNK), np.empty((CHUNK, self.row_width)),
