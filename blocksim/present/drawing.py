@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from ..atomic import save_figure
 from ..diagram.builders import Diagram
-from .view.graph import NAME_FONT, PORT_FONT, TITLE, LevelGraph
+from .view.graph import NAME_FONT, PORT_FONT, TITLE, LevelGraph, text_width
 
 COLORS = {"wire": "#333333", "tap": "#888888", "block": "#ffffff", "edge": "#222222",
           "sub": "#eef3fa", "sub_edge": "#56657f", "pill": "#fff4d6", "type": "#555555"}
@@ -77,7 +77,9 @@ def draw(diagram: Diagram, path=None, depth: int | None = None):
     placed = place(diagram, depth)
     head = diagram.name + (f" — {diagram.description}" if diagram.description else "")
     top = 30.0
-    width, height = max(placed.width, 200.0), placed.height + top
+    # as wide as the title too (bold: about a tenth wider than text_width's regular)
+    width = max(placed.width, 200.0, 1.1 * text_width(head, NAME_FONT) + 24.0)
+    height = placed.height + top
     fig = plt.figure(figsize=(width * PX / 72.0, height * PX / 72.0))
     ax = fig.add_axes((0, 0, 1, 1))
     ax.set_xlim(0, width)

@@ -147,3 +147,20 @@ def test_draw_writes_png_and_an_empty_diagram_still_draws(tmp_path):
     plt.close(fig)
     plt.close(draw(Diagram("nothing"), path=tmp_path / "e.png"))
     assert (tmp_path / "e.png").exists()
+
+
+def test_a_title_wider_than_the_diagram_widens_the_picture():
+    # the title (name — description) is drawn whole: matplotlib's own measure of the
+    # rendered text (its window extent) lies inside the figure
+    d = blocksim.Diagram("thermostat", description="relay thermostat (modes and zero "
+                                                   "crossings), a long description")
+    d.add("k", blocks.Constant(value=1.0))
+    d.add("out", blocks.Terminator())
+    d.connect("k", "out")
+    fig = draw(d)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    title = next(t for t in fig.axes[0].texts if t.get_text().startswith("thermostat"))
+    extent = title.get_window_extent(renderer)
+    assert extent.x1 <= fig.bbox.x1
+    assert extent.width > 0.6 * fig.bbox.width   # the picture is as wide as its title
