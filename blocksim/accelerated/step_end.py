@@ -49,31 +49,32 @@ def no_updates(t, x, hits, decide, D, M, H, P, FB):
     return False
 
 
+_types: dict = {}   # (the modules' functions, their argument types) -> function types
+
+
 def function_types(program, hits_type):
     """The first-class function types of (minor, end_step, step_updates) for the pass
-    arguments' types (D, M, H, P, FB), each compiled (or loaded) for them; kept with the
-    program (a study's members run it again)."""
-    made = program.__dict__.setdefault("function_types", {})
-    if hits_type not in made:
-        made[hits_type] = _compile_types(program, program.run_module, hits_type)
-    return made[hits_type]
-
-
-def _compile_types(program, run_module, hits_type):
+    arguments' types (D, M, H, P, FB), each compiled (or loaded) for them; kept per
+    process (a study's members share the modules and the types)."""
     from numba import typeof, types
+    run_module = program.run_module
     vector = types.float64[::1]
     tail = (vector, vector, vector, typeof(program.params), types.int64)
-    signatures = {
-        program.module.minor: (types.float64, vector, *tail),
-        run_module.end_step: (types.float64, vector, hits_type, types.boolean, *tail, vector,
-                              types.boolean, vector),
-        run_module.step_updates: (types.float64, vector, hits_type, types.boolean, *tail)}
-    out = []
-    for function, args in signatures.items():
-        if args not in function.overloads:
-            function.compile(args)
-        out.append(types.FunctionType(function.overloads[args].signature))
-    return tuple(out)
+    key = (program.module.minor, run_module.end_step, run_module.step_updates, hits_type,
+           tail)
+    if key not in _types:
+        signatures = {
+            program.module.minor: (types.float64, vector, *tail),
+            run_module.end_step: (types.float64, vector, hits_type, types.boolean, *tail,
+                                  vector, types.boolean, vector),
+            run_module.step_updates: (types.float64, vector, hits_type, types.boolean, *tail)}
+        out = []
+        for function, args in signatures.items():
+            if args not in function.overloads:
+                function.compile(args)
+            out.append(types.FunctionType(function.overloads[args].signature))
+        _types[key] = tuple(out)
+    return _types[key]
 
 
 def step_end_module(program, recorded):
