@@ -8,8 +8,11 @@ import pytest
 @pytest.fixture(scope="module")
 def client():
     distributed = pytest.importorskip("distributed")
+    # no dashboard (None would mean distributed's default, port 8787: two test files'
+    # clusters then clash, and one moves to another port with a warning)
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
+                                       host="127.0.0.1", dashboard_address="127.0.0.1:0",
+                                       scheduler_kwargs={"dashboard": False})
     c = distributed.Client(cluster)
     yield c
     c.close()
