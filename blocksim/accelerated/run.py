@@ -145,7 +145,7 @@ class AcceleratedRun(_Run):
         return ctx
 
     def _use_native_solver(self, recorded):
-        """Step with the variable-step solver compiled with the diagram (variable_step.py)."""
+        """Step with the native variable-step solver (variable_step.py)."""
         module = variable_step.build_module(self.program, self.model, self.solver_name)
         self.native_variable = module
         self.native_grid = self.grid if self.grid is not None else np.zeros(0)

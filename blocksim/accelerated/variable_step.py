@@ -4,11 +4,12 @@ rk23, rk45, dop853 (native_rk.py), radau (native_radau.py) and bdf (native_bdf.p
 scipy's algorithms compiled once for every diagram: their functions take the diagram's
 compiled `minor` pass as a numba first-class function (their last argument), so one
 module per method family (`solver_module`) holds them and its machine code is cached
-once; only `vsegment`, the diagram's own, is compiled with the diagram. It takes
+once. So is `vsegment` (`segment_module`: one for every diagram and family), which takes
 their steps between the Python loop's stops, as a fixed-step segment does
-(fixed_step.py): after each accepted step the major pass with the modes decided, the
-zero-crossing signals, the logged row (or the output grid's rows from the step's dense
-output, a major pass at each with the modes held), and the per-step work-state updates.
+(fixed_step.py): after each accepted step the step end (step_end.py: the major pass with
+the modes decided, the zero-crossing signals, the logged row), the output grid's rows
+from the step's dense output (a step end at each with the modes held), and the per-step
+work-state updates.
 It stops at a step the Python loop must take itself — one ending at or within the loop's
 tolerance of the next stop (a sample hit, a time event, t_final), a mode change, a
 crossing signal's sign change, a non-finite value, a stalled or failed step, full
