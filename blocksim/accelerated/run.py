@@ -197,7 +197,8 @@ class AcceleratedRun(_Run):
         if self.segment is None:
             self._prepare_segment(hits)
         segment, functions, types = self.segment
-        try:
+        W[0], Ms[:] = 0, ctx.modes   # as the segment sets them first: a call refused before
+        try:                         # it ran (numba's dispatch) then took no step
             variable_step.call_native(segment, (
                 t, x, f0, g0, t0, dt, k, k_end, hits, ctx.discrete, ctx.modes,
                 ctx.held_values.flat, self.program.params, ctx.fallback_table, ctx.fault, Ms,

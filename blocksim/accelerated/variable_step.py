@@ -290,6 +290,7 @@ def call_native(fn, args, functions, function_types):
             message = str(exc)
             if isinstance(exc, TypingError) or not (
                     "No matching definition" in message   # an argument's type
+                    or message.startswith("mismatch of return type")   # a function's type
                     or message.endswith("not available and compilation disabled")):  # a function's
                 raise
     _compile_for(fn, (*(typeof(a) for a in args), *function_types))

@@ -177,6 +177,35 @@ def test_a_zero_crossing_and_a_mode():
     assert accelerated["y.out"][-1] == pytest.approx(0.0, abs=1e-9)   # 2 − 2
 
 
+def test_a_second_diagram_runs_natively_through_the_same_segment():
+    """The stepping loop is one compiled function for every diagram; numba refuses a
+    diagram whose passes' types differ from the last one's (variable_step.call_native)
+    until it is compiled for them: the switching diagram after the MSD must still run its
+    steps natively, not fall back to the Python loop."""
+    simulate(build_msd(), t_final=0.1, solver="rk4", dt=1e-3, mode="accelerated")
+    accelerated = simulate(switching(), t_final=2.0, solver="rk4", dt=0.01, mode="accelerated")
+    assert accelerated.stats["native_steps"] > 0
+
+
+def test_a_segment_refused_before_it_runs_leaves_the_normal_modes_result(monkeypatch):
+    """If the compiled segment is refused at its call (before it sets its progress and
+    modes buffers), the Python loop takes every step with the compiled passes: the modes
+    must stay the run's own, so the result is the normal mode's (a regression: the modes
+    were restored from the uninitialised buffer, and sign.out read 8e-117 at the event)."""
+    from blocksim.accelerated import variable_step
+    real = variable_step.call_native
+
+    def refuse_segment(fn, *args):
+        if fn.__name__ == "segment":
+            raise TypeError("refused at dispatch")
+        return real(fn, *args)
+
+    monkeypatch.setattr(variable_step, "call_native", refuse_segment)
+    normal, accelerated = both(switching(), t_final=2.0, solver="rk4", dt=0.01)
+    assert accelerated.stats["native_steps"] == 0
+    assert_same(normal, accelerated)
+
+
 def pair_out(t, u, x, d):
     return 1.0 * x, 2.0 * x   # a vector output as a tuple (as a hydraulic chamber's cavities)
 
