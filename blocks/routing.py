@@ -112,7 +112,10 @@ def _split(value):
 
 
 def select_element(t, u, x, d, index):
-    return float(flat(u[0])[index])
+    v = u[0]
+    if isinstance(v, float):   # a scalar input (its element 0)
+        return float(v)
+    return float(v.flat[index])   # (compiled: no flattened copy, a tenth of a µs a call)
 
 
 def select_elements(t, u, x, d, indices):

@@ -28,7 +28,7 @@ RAO_PRESETS = ("destroyer", "none")
 
 # ---- the kernels (block contract point 11) ---------------------------------------------
 def synthesised_motion(t, u, x, d, omega_e, cos_part, sin_part, ramp_time):
-    """The 18 signals Σ Re(c·e^{iω_e·t}) (ShipMotion.evaluate's coefficients, (18, N)),
+    """The 18 signals Σ Re(c·e^{iω_e·t}) (ShipMotion.evaluate's coefficients, (N, 18)),
     faded in over ramp_time (s) by r(s) = 10s³ − 15s⁴ + 6s⁵, differentiated exactly."""
     eta = motion_at(t, omega_e, cos_part, sin_part)
     T = ramp_time

@@ -33,12 +33,26 @@ BAND = (1e-4, 0.99)   # the default band: from the 0.01 % to the 99 % point of m
 _CHUNK = 4096   # times per block when evaluating arrays (bounds memory)
 
 
-@jitable
+def _motion_compiled(t, omega_e, cos_part, sin_part):
+    """motion_at in compiled code: each component's cosine and sine accumulated into the
+    18 signals (numba's `@` on these small arrays costs more than the sums)."""
+    n, m = cos_part.shape
+    out = np.zeros(m)
+    for k in range(n):
+        th = omega_e[k] * t
+        c, s = math.cos(th), math.sin(th)
+        for j in range(m):
+            out[j] += cos_part[k, j] * c + sin_part[k, j] * s
+    return out
+
+
+@jitable(compiled=_motion_compiled)
 def motion_at(t, omega_e, cos_part, sin_part):
     """The 18 signals at a scalar t (s): Σ_k Re(c_k·e^{iω_e,k·t}) from the cosine and sine
-    coefficients (18, N) and ω_e (N,), rad/s (a kernel helper, block contract point 11)."""
+    coefficients (N, 18), a component a row, and ω_e (N,), rad/s (a kernel helper, block
+    contract point 11)."""
     th = omega_e * t
-    return cos_part @ np.cos(th) + sin_part @ np.sin(th)
+    return np.cos(th) @ cos_part + np.sin(th) @ sin_part
 
 
 class ShipMotion:
@@ -110,8 +124,8 @@ class ShipMotion:
         we = self.omega_e
         cos_part = np.vstack([c.real, -we * c.imag, -we**2 * c.real])
         sin_part = np.vstack([-c.imag, -we * c.real, we**2 * c.imag])
-        self._mc = np.ascontiguousarray(cos_part)     # (18, N)
-        self._ms = np.ascontiguousarray(sin_part)
+        self._mc = np.ascontiguousarray(cos_part.T)     # (N, 18)
+        self._ms = np.ascontiguousarray(sin_part.T)
         self._ec, self._es = ce.real.copy(), -ce.imag
 
     @classmethod
@@ -149,7 +163,7 @@ class ShipMotion:
         return h
 
     def kernel_params(self) -> tuple:
-        """(ω_e, cosine and sine coefficients (18, N)): what a kernel needs to evaluate
+        """(ω_e, cosine and sine coefficients (N, 18)): what a kernel needs to evaluate
         the signal at a scalar t as `evaluate` does (sea_state_blocks.py)."""
         return self.omega_e, self._mc, self._ms
 
@@ -163,7 +177,7 @@ class ShipMotion:
         out = np.empty((flat.size, N_SIGNALS))
         for i in range(0, flat.size, _CHUNK):
             th = np.multiply.outer(flat[i:i + _CHUNK], self.omega_e)
-            out[i:i + _CHUNK] = np.cos(th) @ self._mc.T + np.sin(th) @ self._ms.T
+            out[i:i + _CHUNK] = np.cos(th) @ self._mc + np.sin(th) @ self._ms
         return out.reshape(t.shape + (N_SIGNALS,))
 
     __call__ = evaluate

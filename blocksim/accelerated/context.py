@@ -70,8 +70,7 @@ class AcceleratedContext(Context):
         self.modes = np.array(modes, dtype=float)
         layout = program.program
         self.held_values = HeldValues(model, layout.offsets, layout.held_size, held_values)
-        for a in layout.time_slots.values():   # no time evaluated yet (source.py)
-            self.held_values.flat[a] = np.nan
+        layout.clear_time_slots(self.held_values.flat)   # (source.py)
         self.mode_changed: list = []
         self.loop_guesses = {k: np.array(v, dtype=float) for k, v in (loop_guesses or {}).items()}
         self._checked = None

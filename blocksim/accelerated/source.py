@@ -30,6 +30,10 @@ from ..compiler.codegen import _state_expr, _Writer, write_major, write_minor
 from .fallback import Entry, type_name
 from .kernels import kernel_of
 
+# times a time-only block's output is kept for: radau's three stage times and one more
+# (its Newton iterations revisit all three; a step end, a Jacobian's time)
+TIME_SLOTS = 4
+
 
 class NotCompilable(Exception):
     """The model uses something the accelerated mode cannot compile (the reason)."""
@@ -57,15 +61,22 @@ class Program:
         self.slots: dict = {}            # id(Kernel) -> its parameters' expressions
         self.bound: list = []
         self.fallbacks: list = []        # (label, maker(weakref to the context) -> Entry)
-        self.time_slots: dict = {}       # block index -> H offset of (t, its output)
+        self.time_slots: dict = {}       # block index -> (H offset, output size)
 
     def time_slot(self, cb, size) -> int:
-        """The offset in H (past every signal's) of the block's last evaluation: its time
-        (NaN until the first, `AcceleratedContext`) and its output's `size` numbers."""
+        """The offset in H (past every signal's) of the block's last TIME_SLOTS
+        evaluations: the slot to write next, then each evaluation's time (NaN until the
+        first: `clear_time_slots`) and its output's `size` numbers."""
         if cb.index not in self.time_slots:
-            self.time_slots[cb.index] = self.held_size
-            self.held_size += 1 + size
-        return self.time_slots[cb.index]
+            self.time_slots[cb.index] = (self.held_size, size)
+            self.held_size += 1 + TIME_SLOTS * (1 + size)
+        return self.time_slots[cb.index][0]
+
+    def clear_time_slots(self, H) -> None:
+        """No time evaluated yet in the held values H."""
+        for a, size in self.time_slots.values():
+            H[a] = 0.0
+            H[a + 1:a + 1 + TIME_SLOTS * (1 + size):1 + size] = np.nan
 
     def kernel_name(self, function) -> str:
         if function not in self.kernels:
@@ -134,31 +145,35 @@ class AcceleratedWriter(_Writer):
 
     def task(self, task, done, copy_d, indent):
         """As the normal writer's; the output of a block that depends on the time alone
-        (`time_only`) is computed once per time: its last time and value are kept in H,
-        so the passes at one time (an implicit method's Jacobian columns and Newton
-        iterations, a stage and the step end) evaluate it once. The same kernel at the
-        same time: the same bits."""
+        (`time_only`) is computed once per time: its last TIME_SLOTS times and values are
+        kept in H, so the passes at one time (an implicit method's Jacobian columns, the
+        Newton iterations at its stages' times, a stage and the step end) evaluate it
+        once. The same kernel at the same time: the same bits."""
         if not time_only(self.model, task):
             return super().task(task, done, copy_d, indent)
         cb, (sid,) = task.block, task.signals
         shape = self.model.signals[sid].shape
         size = self.model.signals[sid].size
         a = self.program.time_slot(cb, size)
-        self.emit(f"if H[{a}] == t:", indent)
-        if shape == ():
-            self.emit(f"s{sid} = H[{a + 1}]", indent + 1)
-        else:   # a copy: the signals a pass returns must not change with a later pass
-            view = f"H[{a + 1}:{a + 1 + size}]"
-            self.emit(f"s{sid} = {view}{'' if len(shape) == 1 else f'.reshape({shape})'}"
-                      f".copy()", indent + 1)
+        reshape = "" if len(shape) <= 1 else f".reshape({shape})"
+        for k in range(TIME_SLOTS):
+            b = a + 1 + k * (1 + size)
+            self.emit(f"{'if' if k == 0 else 'elif'} H[{b}] == t:", indent)
+            if shape == ():
+                self.emit(f"s{sid} = H[{b + 1}]", indent + 1)
+            else:   # a copy: the signals a pass returns must not change with a later pass
+                self.emit(f"s{sid} = H[{b + 1}:{b + 1 + size}]{reshape}.copy()", indent + 1)
         self.emit("else:", indent)
         super().task(task, done, copy_d, indent + 1)
-        self.emit(f"H[{a}] = t", indent + 1)
+        slot = f"slot{cb.index}"
+        self.emit(f"{slot} = {a + 1} + int(H[{a}]) * {1 + size}", indent + 1)
+        self.emit(f"H[{a}] = (H[{a}] + 1.0) % {TIME_SLOTS}.0", indent + 1)
+        self.emit(f"H[{slot}] = t", indent + 1)
         if shape == ():
-            self.emit(f"H[{a + 1}] = s{sid}", indent + 1)
+            self.emit(f"H[{slot} + 1] = s{sid}", indent + 1)
         else:
-            self.emit(f"H[{a + 1}:{a + 1 + size}] = asarray(s{sid}, dtype=float64).ravel()",
-                      indent + 1)
+            self.emit(f"H[{slot} + 1:{slot} + {1 + size}] = asarray(s{sid}, dtype=float64)"
+                      f".ravel()", indent + 1)
 
     def held(self, sid) -> str:
         """The held value of signal `sid`, read from H."""

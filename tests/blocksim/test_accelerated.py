@@ -398,7 +398,7 @@ class Halved(Block):
 def test_a_source_of_the_time_alone_is_evaluated_once_per_time(monkeypatch):
     # source.py's time_only: a vector Sine feeding an integrator under radau (whose
     # finite-difference Jacobian and Newton iterations evaluate the derivatives many
-    # times at one time) keeps its last time and value in H; the expected run is the
+    # times at one time) keeps its last times and values in H; the expected run is the
     # same diagram with the value computed at every evaluation: the same bits
     from blocksim.accelerated import program, source
 
@@ -412,18 +412,21 @@ def test_a_source_of_the_time_alone_is_evaluated_once_per_time(monkeypatch):
         d.connect("x", "k")
         d.connect("k", "s.in2")
         d.connect("s", "x")
+        d.add("v", blocks.Sine(amplitude=0.5, frequency=7.0))   # a scalar output too
+        d.add("y", blocks.Integrator())
+        d.connect("v", "y")
         return d
     options = dict(t_final=2.0, solver="radau", rtol=1e-8, atol=1e-10, mode="accelerated",
-                   log=["x.out", "u.out"])
+                   log=["x.out", "u.out", "y.out", "v.out"])
     model = forced().compile()
     cached = simulate(model, **options)
-    assert list(program.AcceleratedProgram.of(model).program.time_slots) == \
-        [model.block("u").index]
+    assert sorted(program.AcceleratedProgram.of(model).program.time_slots) == \
+        sorted([model.block("u").index, model.block("v").index])
     monkeypatch.setattr(source, "time_only", lambda model, task: False)
     every = simulate(forced(), **options)
     assert cached.stats["steps"] == every.stats["steps"]
     assert np.array_equal(cached.t, every.t)
-    for name in ("x.out", "u.out"):
+    for name in ("x.out", "u.out", "y.out", "v.out"):
         assert np.array_equal(cached[name], every[name])
 
 
