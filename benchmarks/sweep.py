@@ -23,7 +23,9 @@ member after another on a subset and scaled to the case's members on 2 cores (ti
 member x members / 2): on the MSD a numba-compiled RHS under scipy's solve_ivp (Radau,
 rtol 1e-6) and numbalsoda's LSODA with a numba cfunc RHS (rtol 1e-6; numbalsoda is in
 the `bench` extra); on the flagship benchmarks/hat_reference.py's hand-written RHS under
-scipy's Radau (rtol 1e-6, as benchmarks/accelerated.py). Printed as one table, ratios
+scipy's Radau (rtol 1e-6, as benchmarks/accelerated.py) and the same two as on the MSD,
+over benchmarks/hat_numba.py's numba transcription of it (LSODA's outputs every 0.05 s).
+The numba anchors are compiled before their clocks start. Printed as one table, ratios
 against the batched study of the same run.
 """
 
@@ -128,21 +130,39 @@ def msd_anchors(kwargs, members):
 
 
 def hat_anchors(kwargs, members):
+    """{anchor: s per member} on the first ANCHOR_MEMBERS seeds of the flagship grid (at
+    HatReference's heading), each from the diagram's rest state."""
     from scipy.integrate import solve_ivp
 
+    import hat_numba
     from hat_reference import HatReference
     t_final = kwargs["t_final"]
+    seeds = kwargs["grid"]["seed"][:members]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         x0 = blocksim.simulate(blocksim.load(HAT), t_final=0.05).states[0]   # the rest state
+    out = {}
     start = time.perf_counter()
-    for seed in kwargs["grid"]["seed"][:members]:
+    for seed in seeds:
         solve_ivp(HatReference(seed=seed), (0.0, t_final), x0, method="Radau", rtol=1e-6,
                   atol=1e-6, max_step=t_final / 50)
-    return {"hand-written numpy RHS, scipy Radau": (time.perf_counter() - start) / members,
-            "numba RHS, scipy Radau": "not written: the flagship by hand in numba (arm, "
-                                      "sea, 3 valves) is not in the repo",
-            "numbalsoda LSODA": "not written: needs the same hand-written numba RHS"}
+    out["hand-written numpy RHS, scipy Radau"] = (time.perf_counter() - start) / members
+    hat_numba.run_radau(x0, t_final=0.1)           # compiles (the strided x of num_jac too)
+    start = time.perf_counter()
+    for seed in seeds:
+        hat_numba.run_radau(x0, seed=seed, t_final=t_final)
+    out["numba RHS, scipy Radau"] = (time.perf_counter() - start) / members
+    try:
+        import numbalsoda  # noqa: F401
+    except ImportError:
+        out["numbalsoda LSODA"] = "not installed (pip install -e '.[bench]')"
+        return out
+    hat_numba.run_lsoda(x0, t_final=0.1)           # compiles the cfunc
+    start = time.perf_counter()
+    for seed in seeds:
+        hat_numba.run_lsoda(x0, seed=seed, t_final=t_final)   # outputs every 0.05 s
+    out["numbalsoda LSODA"] = (time.perf_counter() - start) / members
+    return out
 
 
 def main(argv):
