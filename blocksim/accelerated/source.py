@@ -356,17 +356,18 @@ def generate_crossings(program):
     return "\n".join(w.lines)
 
 
-def generate_pack(signals, target="R", row=None) -> list[str]:
-    """Lines writing the chosen signals S[id] into the 1-D array `target`, or into its
-    row `row` (an expression) if it is 2-D."""
+def generate_pack(signals, target="R", row=None, value="S[{}]") -> list[str]:
+    """Lines writing the chosen signals S[id] (or `value` formatted with each id) into
+    the 1-D array `target`, or into its row `row` (an expression) if it is 2-D."""
     lines, offset = [], 0
     at = f"{target}[" if row is None else f"{target}[{row}, "
     for sig in signals:
+        v = value.format(sig.id)
         if sig.shape == ():
-            lines.append(f"{at}{offset}] = S[{sig.id}]")
+            lines.append(f"{at}{offset}] = {v}")
         else:
             lines.append(f"{at}{offset}:{offset + sig.size}] = "
-                         f"asarray(S[{sig.id}], dtype=float64).ravel()")   # or a tuple
+                         f"asarray({v}, dtype=float64).ravel()")   # or a tuple
         offset += sig.size
     return lines
 

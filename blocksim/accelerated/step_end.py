@@ -12,7 +12,14 @@ depends on the diagram is in these two small functions and its passes:
   per-step updates of the blocks that update at every major step (updates.py) at the
   committed (t, x), their inputs from a major pass there with the modes held (the same
   signals as the step end's own: the modes did not change, or the step was not taken);
-  a diagram without them passes `no_updates`, the same for every diagram.
+  a diagram without them passes `no_updates`, the same for every diagram;
+* `grid_row(t, x, D, M, H, P, FB, row) -> the row's sum`: the logged signals at an
+  output-grid time inside a step (the dense output's x, the modes held, the discrete
+  signals as held), computed by their cone of the diagram alone: what the major pass
+  gives them there, without the derivatives and the signals nothing logged reads
+  (a third of a grid row's cost on the flagship). A diagram whose logged signals depend
+  on a conditional subsystem (its held outputs are the major pass's to keep) gets the
+  major pass and the packing instead.
 """
 
 from __future__ import annotations
@@ -20,10 +27,12 @@ from __future__ import annotations
 import functools
 import inspect
 
-from .source import crossing_inputs, generate_pack
+from ..compiler.codegen import _cone, write_cone
+from .source import AcceleratedWriter, crossing_inputs, generate_pack
 from .updates import step_updaters
 
 NAMES = ("end_step", "step_updates")
+ROW = "grid_row"
 
 
 def generate_step_end(model, recorded) -> str:
@@ -42,6 +51,27 @@ def generate_step_end(model, recorded) -> str:
                   "    S, _ = major(t, x, hits, decide, D, M, H, P, FB)",
                   "    return updates(t, x, S, D, M, H, P, FB)"]
     return "\n".join(lines)
+
+
+def generate_grid_row(program, recorded) -> str:
+    """The source of grid_row (the module docstring) over `program`'s layout (its
+    parameters, held values and kernels: the same as its passes')."""
+    model = program.model
+    header = "def grid_row(t, x, D, M, H, P, FB, row):"
+    cone, needed = _cone(model, {s.id for s in recorded})
+    if any(model.contexts.guard(item.block) is not None
+           for item in cone if not hasattr(item, "torn")):
+        lines = [header, f"    S, _ = major(t, x, np.zeros({len(model.rates) + 1}, "
+                         f"dtype=np.bool_), False, D, M, H, P, FB)"]
+        lines += ["    " + line for line in generate_pack(recorded, "row")]
+        return "\n".join(lines + ["    return row.sum()"])
+    w = AcceleratedWriter(program)
+    w.emit(header, 0)
+    write_cone(w, cone, needed)
+    for line in generate_pack(recorded, "row", value="s{}"):
+        w.emit(line)
+    w.emit("return row.sum()")
+    return "\n".join(w.lines)
 
 
 def no_updates(t, x, hits, decide, D, M, H, P, FB):
@@ -77,6 +107,18 @@ def function_types(program, hits_type):
     return _types[key]
 
 
+def grid_row_type(program):
+    """The first-class function type of `program`'s grid_row, compiled (or loaded)."""
+    from numba import typeof, types
+    vector = types.float64[::1]
+    function = program.run_module.grid_row
+    args = (types.float64, vector, vector, vector, vector, typeof(program.params),
+            types.int64, vector)
+    if args not in function.overloads:
+        function.compile(args)
+    return types.FunctionType(function.overloads[args].signature)
+
+
 def step_end_module(program, recorded):
     """The generated module of `program`'s step-end functions logging `recorded` (with
     numba's C wrapper: the loops get them as first-class functions); a diagram without
@@ -84,9 +126,12 @@ def step_end_module(program, recorded):
     from .program import _module
     passes = {n: getattr(program.module, n) for n in ("major", "crossings", "updates")
               if hasattr(program.module, n)}
-    names = NAMES if step_updaters(program.model) else NAMES[:1]
+    row = generate_grid_row(program.program, recorded)
+    passes.update({name: f for f, name in program.program.kernels.items()})
+    names = (NAMES if step_updaters(program.model) else NAMES[:1]) + (ROW,)
     module = _module([f"# passes {program.module.__name__}"],
-                     [generate_step_end(program.model, recorded)], names, passes, wrapped=names)
+                     [generate_step_end(program.model, recorded), row], names, passes,
+                     wrapped=names)
     if "step_updates" not in names:
         module.step_updates = _no_updates_module().no_updates
     return module

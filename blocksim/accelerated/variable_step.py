@@ -56,7 +56,7 @@ def supported(solver_name, options) -> bool:
 
 
 def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, TT, R, X, XD,
-             limit, has_updates, minor, advance, dense, end_step, step_updates):
+             limit, has_updates, minor, advance, dense, end_step, step_updates, grid_row):
     """-> (steps committed, rows written, next grid index, 0 / 1: a step taken and handed
     back / 2: a failed step handed back, crossings at the last committed step).
     The rows inside a step are at Q[:k] (Q, XD: the buffers of their times and states):
@@ -112,8 +112,7 @@ def vsegment(W, Ar, guard, hits, D, M, H, P, FB, G, gi, gridded, refine, Q, g, T
         if k > 0:
             dense(W, Ar, Q[:k], XD, D, M, H, P, FB, minor)
             for q in range(k):
-                end_step(Q[q], XD[q], hits, hold, D, M, H, P, FB, R[j], False, g_new)
-                if not np.isfinite(R[j].sum()):
+                if not np.isfinite(grid_row(Q[q], XD[q], D, M, H, P, FB, R[j])):
                     ok = False
                     break
                 TT[j] = Q[q]
@@ -251,7 +250,7 @@ def build_module(program, model, method_name):
     every diagram: segment_module), the method family's advance and dense (one for every
     diagram: solver_module), the diagram's minor pass and step ends (step_end.py)). Its
     `function_types`: the first-class types of (minor, advance, dense,
-    end_step, step_updates), the loops' last arguments."""
+    end_step, step_updates, grid_row), the loops' last arguments."""
     function_args.install()   # the functions passed from Python: addresses looked up once
     method = METHODS[method_name]
     solver = solver_module(method)
@@ -263,15 +262,17 @@ def build_module(program, model, method_name):
     module = SimpleNamespace(
         minor=program.module.minor, vsegment=loops.vsegment, vlocate=loops.vlocate,
         end_step=program.run_module.end_step, step_updates=program.run_module.step_updates,
+        grid_row=program.run_module.grid_row,
         has_updates=bool(step_updaters(model)),
-        function_types=(minor_type, advance_type, dense_type, end_type, updates_type),
+        function_types=(minor_type, advance_type, dense_type, end_type, updates_type,
+                        step_end.grid_row_type(program)),
         **{f"{method.PREFIX}_{name}": getattr(solver, f"{method.PREFIX}_{name}")
            for name in ("advance", "dense")})
     return module
 
 
 def call_segment(stepper, args):
-    """stepper's vsegment(*args, minor, advance, dense, end_step, step_updates)
+    """stepper's vsegment(*args, minor, advance, dense, end_step, step_updates, grid_row)
     (call_native)."""
     return call_native(stepper.vsegment, args, stepper.functions, stepper.function_types)
 
@@ -302,7 +303,7 @@ def locate(run, t_a, t_b, g_a, fired, leave_zero):
     (vlocate); None where a pass raised (the Python loop then locates it itself)."""
     stepper, ctx, model = run.stepper, run.ctx, run.model
     W, Ar = stepper.W.copy(), tuple(a.copy() for a in stepper.Ar)   # as dense() does
-    minor_type, _, dense_type, end_type, _ = stepper.function_types
+    minor_type, _, dense_type, end_type, _, _ = stepper.function_types
     try:
         return call_native(stepper.vlocate, (
             W, Ar, float(t_a), float(t_b), g_a, fired, model.zc_located, model.zc_directions,
@@ -333,7 +334,7 @@ class NativeStepper(Stepper):
         self.minor_pass = module.minor   # the compiled functions' last argument
         self.end_step = module.end_step
         self.functions = (module.minor, self.advance, self.dense_fn, module.end_step,
-                          module.step_updates)
+                          module.step_updates, module.grid_row)
         self.function_types = module.function_types
         self.has_updates = module.has_updates
         self.vsegment = module.vsegment

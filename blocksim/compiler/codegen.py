@@ -326,12 +326,10 @@ def _code(source: str, label: str):
     return compile(source, filename, "exec")
 
 
-def _minor_cone(model):
-    """The items of the sorted order that the derivatives depend on."""
-    needed = set()
-    for cb in model.blocks:
-        if cb.x_size:
-            needed.update(cb.inputs)
+def _cone(model, needed):
+    """The items of the sorted order that the signals `needed` depend on, and the
+    signals they read (`needed` grown)."""
+    needed = set(needed)
     chosen = []
     for item in reversed(model.order):
         tasks = item.tasks if hasattr(item, "torn") else [item]
@@ -346,11 +344,15 @@ def _minor_cone(model):
     return chosen, needed
 
 
-def write_minor(w, header: str) -> None:
-    """The minor pass's body into writer `w` (this module's, or the accelerated mode's,
-    which says how a held signal is read: `w.held(sid)`)."""
-    w.emit(header, 0)
-    cone, needed = _minor_cone(w.model)
+def _minor_cone(model):
+    """The items of the sorted order that the derivatives depend on."""
+    return _cone(model, {s for cb in model.blocks if cb.x_size for s in cb.inputs})
+
+
+def write_cone(w, cone, needed) -> set:
+    """The body computing `cone` (_cone's items and signals) into writer `w`, the
+    signals it reads but does not compute read as held (`w.held(sid)`); returns the
+    blocks whose states it read."""
     computed = {s for item in cone for t in (item.tasks if hasattr(item, "torn") else [item])
                 for s in t.signals}
     for sid in sorted(needed - computed):
@@ -365,6 +367,15 @@ def write_minor(w, header: str) -> None:
             w.task(item, done, False, 1)
         else:
             w.guarded_task(item, guard, done, False, 1, hold=False)
+    return done
+
+
+def write_minor(w, header: str) -> None:
+    """The minor pass's body into writer `w` (this module's, or the accelerated mode's,
+    which says how a held signal is read: `w.held(sid)`)."""
+    w.emit(header, 0)
+    cone, needed = _minor_cone(w.model)
+    done = write_cone(w, cone, needed)
     w.remaining_modes(needed)
     w.derivatives(done)
     w.emit("return dx")

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import blocks
-from blocksim import simulate
+from blocksim import Diagram
 from mode_check import assert_same, both
 
 from conditional_diagrams import (absolute_value, discrete_counter_enabled, enabled_integrator,
@@ -78,6 +78,26 @@ def test_accelerated_equals_normal(name):
     make, options = FAST[name]
     normal, accelerated = check(make(), **options)
     assert len(normal.events) > 0
+
+
+def test_grid_rows_of_a_conditional_subsystem_in_native_steps():
+    """Rows on an output grid inside native rk45 steps (step_end.py's grid_row): the
+    logged outputs of an enabled subsystem are the major pass's to hold, so grid_row
+    is the major pass there (a diagram without guards gets the cone of its logged
+    signals alone); either way the rows are the normal mode's."""
+    from blocksim.accelerated.source import Program
+    from blocksim.accelerated.step_end import generate_grid_row
+    model = enabled_integrator("sine", "reset").compile()
+    assert "major(" in generate_grid_row(Program(model), model.signals)
+    plain = blocks.Integrator(0.0)
+    d = Diagram("plain")
+    d.add("u", blocks.Sine())
+    d.add("int", plain)
+    d.connect("u", "int")
+    flat = d.compile()
+    assert "major(" not in generate_grid_row(Program(flat), flat.signals)
+    _, accelerated = check(model, solver="rk45", t_final=10.0, output_step=0.1)
+    assert accelerated.stats["native_steps"] > 0 and len(accelerated.t) >= 101
 
 
 def test_triggered_with_native_segments_between_edges():
