@@ -3,24 +3,46 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from blocksim import Array, Block, Number, Param
+from blocks._jit import jitable
 
 from ._gains import apply_gain, kernel_gain, vector_gain
 
 
-def accommodation_velocity(t, u, x, d, alpha, is_matrix, k, K, deadband, limit):
-    """ẋ_cmd = K_a·f, f = α·F_human + F_load past the deadband (N), norm limited to
-    `limit` (m/s, inf: none); K_a the gain (is_matrix, k, K) of kernel_gain."""
-    human, load = u
+def _limited(v, limit):
+    """v scaled to the norm `limit` where it is longer."""
+    s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return v * (limit / s) if s > limit else v
+
+
+def _velocity(alpha, is_matrix, k, K, deadband, limit, human, load):
     f = alpha * human + load
     if deadband > 0.0:
         n = math.sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2])
         f = f * (1.0 - deadband / n) if n > deadband else 0.0 * f
-    v = apply_gain(is_matrix, k, K, f)
-    s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    if s > limit:
-        v = v * (limit / s)
-    return v
+    return _limited(apply_gain(is_matrix, k, K, f), limit)
+
+
+def _accommodation_compiled(t, u, x, d, alpha, is_matrix, k, K, deadband, limit):
+    """accommodation_velocity in compiled code: a scalar gain without deadband in one
+    loop, the same arithmetic per element (one array made, not three)."""
+    human, load = u
+    if is_matrix or deadband > 0.0:
+        return _velocity(alpha, is_matrix, k, K, deadband, limit, human, load)
+    v = np.empty(3)
+    for i in range(3):
+        v[i] = k * (alpha * human[i] + load[i])
+    return _limited(v, limit)
+
+
+@jitable(compiled=_accommodation_compiled)
+def accommodation_velocity(t, u, x, d, alpha, is_matrix, k, K, deadband, limit):
+    """ẋ_cmd = K_a·f, f = α·F_human + F_load past the deadband (N), norm limited to
+    `limit` (m/s, inf: none); K_a the gain (is_matrix, k, K) of kernel_gain."""
+    human, load = u
+    return _velocity(alpha, is_matrix, k, K, deadband, limit, human, load)
 
 
 class Accommodation(Block):

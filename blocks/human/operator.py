@@ -1,16 +1,35 @@
 """The human operator: the force a hand applies to the tool handle (Kazerooni's extenders)."""
 from __future__ import annotations
 
-from blocksim import Array, Block, Flag, Param
+import numpy as np
 
+from blocksim import Array, Block, Flag, Param
+from blocks._jit import jitable
 from blocks.control._gains import apply_gain, kernel_gain, vector_gain
 
 
+def _impedance(k_matrix, k, K, b_matrix, b, B, dx, dv):
+    return apply_gain(k_matrix, k, K, dx) + apply_gain(b_matrix, b, B, dv)
+
+
+def _hand_force_compiled(t, u, x, d, k_matrix, k, K, b_matrix, b, B):
+    """hand_force in compiled code: with scalar gains one loop, the same arithmetic per
+    element (one array made, not five: a third of a µs a pass on the flagship)."""
+    hand, hand_velocity, tip, tip_velocity = u
+    if k_matrix or b_matrix:
+        return _impedance(k_matrix, k, K, b_matrix, b, B, hand - tip,
+                          hand_velocity - tip_velocity)
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = k * (hand[i] - tip[i]) + b * (hand_velocity[i] - tip_velocity[i])
+    return out
+
+
+@jitable(compiled=_hand_force_compiled)
 def hand_force(t, u, x, d, k_matrix, k, K, b_matrix, b, B):
     """F = K_h·(x_hand − x_tip) + B_h·(ẋ_hand − ẋ_tip) (N); gains of kernel_gain."""
     hand, hand_velocity, tip, tip_velocity = u
-    return (apply_gain(k_matrix, k, K, hand - tip)
-            + apply_gain(b_matrix, b, B, hand_velocity - tip_velocity))
+    return _impedance(k_matrix, k, K, b_matrix, b, B, hand - tip, hand_velocity - tip_velocity)
 
 
 def still_hand_force(t, u, x, d, k_matrix, k, K, b_matrix, b, B):
