@@ -17,7 +17,7 @@ depends on the diagram is in these two small functions and its passes:
   output-grid time inside a step (the dense output's x, the modes held, the discrete
   signals as held), computed by their cone of the diagram alone: what the major pass
   gives them there, without the derivatives and the signals nothing logged reads
-  (a third of a grid row's cost on the flagship). A diagram whose logged signals depend
+  (a quarter of a grid row's cost on the flagship). A diagram whose logged signals depend
   on a conditional subsystem (its held outputs are the major pass's to keep) gets the
   major pass and the packing instead.
 """
