@@ -48,6 +48,7 @@ def assert_same(got, expected):
         np.max(np.abs(got - expected) / scale, axis=0)
 
 
+@pytest.mark.slow   # numba compiles the anchor's RHS: ~10 s of a test worker
 def test_numba_rhs_equals_the_hand_written_numpy_rhs():
     ref, rhs = HatReference(seed=1), hat_numba.make_rhs(seed=1)
     pts = points()
