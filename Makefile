@@ -31,7 +31,7 @@ chromium:
 		apt-get update && apt-get install -y chromium; fi
 
 test: $(STAMP) chromium
-	@echo "Running the fast tests on 2 cores: about 4 minutes in a fresh clone on 2 idle cores (7 min of CPU: it compiles), 5.5 with one other busy process, longer on a busier machine ('make validate' adds the slow ones)."
+	@echo "Running the fast tests on 2 cores: about 4 minutes in a fresh clone on 2 idle cores (7 min of CPU: it compiles), 5.5 to 6 with one other busy process, longer on a busier machine ('make validate' adds the slow ones)."
 	$(BIN)/python -m pytest $(TEST_PARALLEL) --durations=15
 
 lint: $(STAMP)
