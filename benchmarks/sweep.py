@@ -102,7 +102,8 @@ def msd_anchors(kwargs, members):
     @numba.njit
     def rhs(t, y, m, c, k):
         return np.array([y[1], (math.sin(t) - c * y[1] - k * y[0]) / m])
-    rhs(0.0, np.zeros(2), 1.0, 0.5, 4.0)
+    solve_ivp(rhs, (0.0, 0.1), np.zeros(2), method="Radau", rtol=1e-6, atol=1e-6,
+              args=(1.0, 0.5, 4.0))   # compiles, the strided y of num_jac's columns too
     out = {}
     start = time.perf_counter()
     for k, c in points:
